@@ -1,0 +1,1 @@
+"""Command-line interface: a thin layer, one module per command (see :mod:`locopower.cli.main`)."""

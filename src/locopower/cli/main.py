@@ -1,0 +1,92 @@
+"""Entry point of the ``locopower`` command.
+
+Commands are registered by name in :data:`COMMANDS` and imported only when used, so
+``locopower --help`` stays fast and the core library never imports CLI code. Each command module
+exposes a ``click.Command`` named ``command``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import click
+
+from locopower import __version__
+from locopower.errors import LocopowerError
+
+#: command name -> (module path, one-line help shown by ``locopower --help``)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "power": ("locopower.cli.power", "Evaluate an XRL power model at speeds and turn radii."),
+    "fit": ("locopower.cli.fit", "Fit kinematic, torque and power models from robot logs."),
+    "synth-logs": ("locopower.cli.synth_logs", "Write synthetic XRL logs (labelled synthetic)."),
+    "plan": ("locopower.cli.plan", "Plan a minimum-energy/distance/time path with SBMPO."),
+    "scenarios": ("locopower.cli.scenarios", "List the built-in planning scenarios."),
+    "simulate": ("locopower.cli.simulate", "Simulate the Roller-Walker in MuJoCo (one run)."),
+    "sweep": ("locopower.cli.sweep", "Sweep gait parameters and map specific resistance."),
+    "optimize": ("locopower.cli.optimize", "Find gait parameters minimising specific resistance."),
+    "measure": ("locopower.cli.measure", "Specific resistance from a logged battery/velocity run."),
+    "chart": ("locopower.cli.chart", "Draw the Gabrielli-von Karman specific-resistance chart."),
+    "reproduce": ("locopower.cli.reproduce", "Regenerate every study into one HTML report."),
+}
+
+
+class LazyGroup(click.Group):
+    """A click group that imports a command's module only when that command runs."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return [name for name, (mod, _) in COMMANDS.items() if _module_exists(mod)]
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name not in COMMANDS:
+            return None
+        module_name, short_help = COMMANDS[cmd_name]
+        if not _module_exists(module_name):
+            return None
+        cmd = importlib.import_module(module_name).command
+        cmd.short_help = cmd.short_help or short_help
+        return cmd
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = [(name, COMMANDS[name][1]) for name in self.list_commands(ctx)]
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
+def _module_exists(module_name: str) -> bool:
+    return importlib.util.find_spec(module_name) is not None
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="locopower")
+def cli() -> None:
+    """locopower: energetics of legged and leg-wheel robots.
+
+    Fit power models from logs, simulate leg-wheel locomotion in MuJoCo and measure its specific
+    resistance, optimise gaits, and plan energy-optimal paths (SBMPO). SI units throughout. Every
+    command that prints results accepts --json (one JSON object or list on stdout, nothing else).
+    Run `locopower COMMAND --help` for a command's inputs, outputs and units.
+    """
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI; user errors print one clear line on stderr and exit with status 2."""
+    try:
+        cli.main(args=argv, prog_name="locopower", standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("Aborted.", err=True)
+        return 130
+    except click.ClickException as exc:
+        exc.show()
+        return exc.exit_code
+    except LocopowerError as exc:
+        click.echo(f"Error: {exc}", err=True)
+        return 2
+    except click.exceptions.Exit as exc:
+        return exc.exit_code
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,143 @@
+"""The complete XRL robot model (kinematics, power, optional torque) and its JSON file format.
+
+A model file is what ``locopower fit --out model.json`` writes and what ``locopower power`` and the
+planner load. Format (``"format": "locopower.xrl-model"``, ``"format_version": 1``)::
+
+    {"format": ..., "format_version": 1, "name": str, "synthetic": bool, "source": str,
+     "kinematics": {...}, "power": {...}, "torque": {...} | null,
+     "validation_error_pct": {...}, "meta": {...}}
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from locopower.errors import ConfigError
+from locopower.jsonio import to_json
+from locopower.xrl.curves import ExpCurve
+from locopower.xrl.kinematics import PUBLISHED_KINEMATICS, KinematicModel
+from locopower.xrl.power_model import PowerModel, SidePowerModel, StraightMode
+
+FORMAT = "locopower.xrl-model"
+FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class XrlModel:
+    """A skid-steered hexapod's kinematic and power models (and torque model when fitted).
+
+    Parameters
+    ----------
+    kinematics
+        Speed and turn radius from gait frequency and turn gain.
+    power
+        Per-side power model.
+    name
+        Human-readable label.
+    synthetic
+        True when fitted from synthetic logs (always reported).
+    source
+        Where the numbers come from.
+    torque
+        Serialised torque model (see :mod:`locopower.xrl.torque`), or ``None``.
+    validation_error_pct
+        Held-out average relative errors per model and side, when fitted.
+    meta
+        Free-form provenance (seed, split, data file, version).
+    """
+
+    kinematics: KinematicModel
+    power: PowerModel
+    name: str = "XRL"
+    synthetic: bool = False
+    source: str = ""
+    torque: dict[str, Any] | None = None
+    validation_error_pct: dict[str, Any] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    def with_straight(self, straight: StraightMode) -> XrlModel:
+        return replace(self, power=self.power.with_straight(straight))
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "format_version": FORMAT_VERSION,
+            "name": self.name,
+            "synthetic": self.synthetic,
+            "source": self.source,
+            "kinematics": self.kinematics.to_dict(),
+            "power": self.power.to_dict(),
+            "torque": self.torque,
+            "validation_error_pct": self.validation_error_pct,
+            "meta": self.meta,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> XrlModel:
+        if d.get("format") != FORMAT:
+            raise ConfigError(
+                f"not a locopower XRL model (format={d.get('format')!r}, expected {FORMAT!r}); "
+                "create one with `locopower fit ... --out model.json`."
+            )
+        if int(d.get("format_version", 0)) > FORMAT_VERSION:
+            raise ConfigError(
+                f"model format_version={d['format_version']} is newer than this locopower "
+                f"supports ({FORMAT_VERSION}); upgrade locopower."
+            )
+        try:
+            return cls(
+                kinematics=KinematicModel.from_dict(d["kinematics"]),
+                power=PowerModel.from_dict(d["power"]),
+                name=str(d.get("name", "fitted")),
+                synthetic=bool(d.get("synthetic", False)),
+                source=str(d.get("source", "")),
+                torque=d.get("torque"),
+                validation_error_pct=dict(d.get("validation_error_pct") or {}),
+                meta=dict(d.get("meta") or {}),
+            )
+        except KeyError as exc:
+            raise ConfigError(f"model file is missing key {exc.args[0]!r}.") from None
+
+    def save(self, path: str | Path) -> Path:
+        """Write the model as JSON; returns the path."""
+        p = Path(path)
+        p.write_text(to_json(self.to_dict()) + "\n")
+        return p
+
+    @classmethod
+    def load(cls, path: str | Path) -> XrlModel:
+        """Read a model file written by :meth:`save` (or ``locopower fit``)."""
+        p = Path(path)
+        if not p.is_file():
+            raise ConfigError(f"model file {str(p)!r} does not exist.")
+        try:
+            d = json.loads(p.read_text())
+        except json.JSONDecodeError as exc:
+            raise ConfigError(f"model file {str(p)!r} is not valid JSON: {exc}.") from None
+        return cls.from_dict(d)
+
+
+def published_model(straight: StraightMode = "limit") -> XrlModel:
+    """The published XRL model (xrl-hexapod.md sections 4 and 7), valid over the tested gaits.
+
+    Speeds 0.08-0.176 m/s (f 0.5-1.1 Hz) and radii 1.198-14.68 m (t_g 0.6-0), plus straight
+    motion modelled as ``straight``.
+    """
+    kin = PUBLISHED_KINEMATICS
+    power = PowerModel(
+        inner=SidePowerModel(a=ExpCurve(240.6, 1.26, 88.82), b=ExpCurve(-1.40, 0.07, -4.35)),
+        outer=SidePowerModel(a=ExpCurve.constant(106.9), b=ExpCurve(9.21, 0.34, -6.12)),
+        speed_range_mps=kin.speed_range_mps,
+        radius_range_m=kin.radius_range_m,
+        straight=straight,
+    )
+    return XrlModel(
+        kinematics=kin,
+        power=power,
+        name="XRL (published)",
+        synthetic=False,
+        source="xrl-hexapod.md sections 4 and 7 (published parameters)",
+    )

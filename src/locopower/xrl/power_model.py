@@ -1,0 +1,158 @@
+"""Per-side power model ``P = a(rho) v + b(rho)`` of a skid-steered hexapod (xrl-hexapod.md s. 7).
+
+Straight motion (``rho = inf``) is outside any tested radius. How it is modelled is an explicit
+choice, :attr:`PowerModel.straight`:
+
+``"limit"``
+    the model's limit as ``rho -> inf`` (``a -> C``, ``b -> C`` of each curve). For the published
+    model this costs 64.9 J/m at 0.5 Hz, *more* than the gentlest tested arc (59.4 J/m), so a
+    planner may prefer to weave; the tool reports this instead of hiding it.
+``"gentlest-arc"``
+    straight motion costs the same as the largest tested radius ``rho_max``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from locopower.errors import ConfigError
+from locopower.xrl.curves import ExpCurve
+from locopower.xrl.kinematics import check_within
+
+StraightMode = Literal["limit", "gentlest-arc"]
+STRAIGHT_MODES: tuple[str, ...] = ("limit", "gentlest-arc")
+
+
+@dataclass(frozen=True)
+class SidePowerModel:
+    """``P(v, rho) = a(rho) v + b(rho)`` [W] for one side (three legs).
+
+    Parameters
+    ----------
+    a
+        Slope curve ``a(rho)`` [W per m/s = N] of the turn radius [m].
+    b
+        Intercept curve ``b(rho)`` [W] of the turn radius [m].
+    """
+
+    a: ExpCurve
+    b: ExpCurve
+
+    def __call__(self, speed_mps: ArrayLike, turn_radius_m: ArrayLike) -> NDArray[np.float64]:
+        v = np.asarray(speed_mps, dtype=float)
+        rho = np.asarray(turn_radius_m, dtype=float)
+        return self.a(rho) * v + self.b(rho)
+
+    def to_dict(self) -> dict:
+        return {"a": self.a.to_dict(), "b": self.b.to_dict()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> SidePowerModel:
+        try:
+            return cls(a=ExpCurve.from_dict(d["a"]), b=ExpCurve.from_dict(d["b"]))
+        except KeyError as exc:
+            raise ConfigError(f"side power model is missing key {exc.args[0]!r}.") from None
+
+
+@dataclass(frozen=True)
+class PowerModel:
+    """Inner- and outer-side power of a skid-steered hexapod, with its validity range.
+
+    Parameters
+    ----------
+    inner, outer
+        Side models; in a left turn the left legs (1-3) are inner.
+    speed_range_mps
+        Speeds [m/s] the model was fitted on.
+    radius_range_m
+        Turn radii [m] the model was fitted on, ``(rho_min, rho_max)``.
+    straight
+        How straight motion (``rho = inf``) is modelled, one of :data:`STRAIGHT_MODES`.
+    """
+
+    inner: SidePowerModel
+    outer: SidePowerModel
+    speed_range_mps: tuple[float, float]
+    radius_range_m: tuple[float, float]
+    straight: StraightMode = "limit"
+
+    def __post_init__(self) -> None:
+        v0, v1 = self.speed_range_mps
+        r0, r1 = self.radius_range_m
+        if not (0 < v0 < v1 < np.inf):
+            raise ConfigError(f"speed_range_mps={self.speed_range_mps} must be 0 < min < max.")
+        if not (0 < r0 < r1 < np.inf):
+            raise ConfigError(f"radius_range_m={self.radius_range_m} must be 0 < min < max < inf.")
+        if self.straight not in STRAIGHT_MODES:
+            raise ConfigError(
+                f"straight={self.straight!r} is not a straight-motion mode; use one of "
+                f"{', '.join(STRAIGHT_MODES)}."
+            )
+
+    def with_straight(self, straight: StraightMode) -> PowerModel:
+        """A copy using another straight-motion mode."""
+        return replace(self, straight=straight)
+
+    def _effective_radius(self, rho: NDArray[np.float64], extrapolate: bool) -> NDArray[np.float64]:
+        straight = np.isinf(rho) & (rho > 0)
+        curved = rho[~straight]
+        check_within("turn_radius_m", curved, *self.radius_range_m, "m", extrapolate)
+        if self.straight == "gentlest-arc":
+            return np.where(straight, self.radius_range_m[1], rho)
+        return rho  # ExpCurve evaluates inf as its limit
+
+    def side_powers_w(
+        self, speed_mps: ArrayLike, turn_radius_m: ArrayLike, *, extrapolate: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Inner and outer power [W] at speed ``v`` [m/s] and turn radius ``rho`` [m].
+
+        Inputs broadcast against each other; ``rho = inf`` means straight motion (see
+        :attr:`straight`). Raises :class:`~locopower.errors.OutOfValidityRangeError` outside the
+        fitted ranges unless ``extrapolate`` is true.
+        """
+        v, rho = np.broadcast_arrays(
+            np.asarray(speed_mps, dtype=float), np.asarray(turn_radius_m, dtype=float)
+        )
+        check_within("speed_mps", v, *self.speed_range_mps, "m/s", extrapolate)
+        rho_eff = self._effective_radius(rho, extrapolate)
+        return self.inner(v, rho_eff), self.outer(v, rho_eff)
+
+    def total_power_w(
+        self, speed_mps: ArrayLike, turn_radius_m: ArrayLike, *, extrapolate: bool = False
+    ) -> NDArray[np.float64]:
+        """Total power ``P_i + P_o`` [W] (the power surface)."""
+        p_i, p_o = self.side_powers_w(speed_mps, turn_radius_m, extrapolate=extrapolate)
+        return p_i + p_o
+
+    def energy_per_metre_j(
+        self, speed_mps: ArrayLike, turn_radius_m: ArrayLike, *, extrapolate: bool = False
+    ) -> NDArray[np.float64]:
+        """Energy per metre travelled ``P / v`` [J/m]."""
+        v = np.asarray(speed_mps, dtype=float)
+        return self.total_power_w(v, turn_radius_m, extrapolate=extrapolate) / v
+
+    def to_dict(self) -> dict:
+        return {
+            "inner": self.inner.to_dict(),
+            "outer": self.outer.to_dict(),
+            "speed_range_mps": list(self.speed_range_mps),
+            "radius_range_m": list(self.radius_range_m),
+            "straight": self.straight,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> PowerModel:
+        try:
+            return cls(
+                inner=SidePowerModel.from_dict(d["inner"]),
+                outer=SidePowerModel.from_dict(d["outer"]),
+                speed_range_mps=tuple(float(x) for x in d["speed_range_mps"]),
+                radius_range_m=tuple(float(x) for x in d["radius_range_m"]),
+                straight=d.get("straight", "limit"),
+            )
+        except KeyError as exc:
+            raise ConfigError(f"power model is missing key {exc.args[0]!r}.") from None
