@@ -1,0 +1,116 @@
+"""The contracts between system models, problems and the SBMPO planner.
+
+Arrays: a state is ``(n,)``, a control ``(m,)``; a propagated edge is ``(k + 1, n)`` states
+from the parent state (row 0) to the child state (row ``k``), sampled finely enough that checking
+each row for validity cannot tunnel through the thinnest obstacle of the world.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locopower.errors import ConfigError
+
+FloatArray = NDArray[np.float64]
+
+
+@runtime_checkable
+class SystemModel(Protocol):
+    """Discrete-time model ``x_{k+1} = F(x_k, u_k, T)`` with state limits.
+
+    Attributes
+    ----------
+    state_names, control_names
+        Names with units, e.g. ``("x_m", "y_m", "yaw_rad")``.
+    position_dims
+        Indices of the workspace position inside the state (used by worlds and goal distance).
+    """
+
+    state_names: tuple[str, ...]
+    control_names: tuple[str, ...]
+    position_dims: tuple[int, ...]
+
+    def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
+        """Integrate from ``state`` (n,) under ``control`` (m,) for ``duration_s``; ``(k+1, n)``."""
+        ...
+
+    def states_valid(self, states: FloatArray) -> NDArray[np.bool_]:
+        """Model-side validity of each row of ``states`` (k, n) (e.g. speed, steering limits)."""
+        ...
+
+
+@runtime_checkable
+class World(Protocol):
+    """The workspace: obstacles and bounds for a robot body of a given radius."""
+
+    def positions_free(self, positions: FloatArray) -> NDArray[np.bool_]:
+        """Whether the body centred at each row of ``positions`` (k, 2) is collision-free."""
+        ...
+
+
+@runtime_checkable
+class Objective(Protocol):
+    """Edge cost ``c >= 0`` with an admissible heuristic.
+
+    ``edge_cost`` returns the primary cost of one edge. ``tie_break_cost`` returns a secondary
+    cost used only to order paths of equal primary cost (lexicographic), e.g. duration so that a
+    minimum-distance plan is the fastest of the shortest. ``heuristic`` must never over-estimate
+    the primary cost to go (goal radius already subtracted).
+    """
+
+    name: str
+
+    def edge_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float: ...
+
+    def tie_break_cost(
+        self, states: FloatArray, control: FloatArray, duration_s: float
+    ) -> float: ...
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float: ...
+
+
+@runtime_checkable
+class ControlSampler(Protocol):
+    """The branch-out set ``U_s`` at a state: controls ``(b, m)`` and their durations ``(b,)`` [s].
+
+    Durations are per control so that slow, economical controls still leave their grid cell.
+    """
+
+    def samples(self, state: FloatArray) -> tuple[FloatArray, FloatArray]: ...
+
+
+@dataclass(frozen=True)
+class GoalRegion:
+    """Goal set: Euclidean ball on ``position_dims`` and/or a box on any state dimensions.
+
+    Parameters
+    ----------
+    center
+        Goal state values, one per state dimension (unused dimensions may be 0).
+    radius
+        Radius [m] of the ball around ``center`` on the model's position dimensions, or ``None``.
+    box_tolerance
+        Per-dimension half-widths (``inf`` = unconstrained), or ``None``.
+    """
+
+    center: tuple[float, ...]
+    radius: float | None = None
+    box_tolerance: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.radius is None and self.box_tolerance is None:
+            raise ConfigError("GoalRegion needs a radius, a box_tolerance, or both.")
+        if self.radius is not None and not (self.radius >= 0):
+            raise ConfigError(f"goal radius={self.radius!r} must be >= 0 m.")
+        if self.box_tolerance is not None:
+            if len(self.box_tolerance) != len(self.center):
+                raise ConfigError(
+                    f"box_tolerance has {len(self.box_tolerance)} entries; the goal state has "
+                    f"{len(self.center)}."
+                )
+            if any(not (t >= 0) for t in self.box_tolerance):
+                raise ConfigError(f"box_tolerance={self.box_tolerance} must be >= 0.")
