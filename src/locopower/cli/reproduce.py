@@ -1,0 +1,73 @@
+"""``locopower reproduce``: regenerate every study into one HTML report."""
+
+from __future__ import annotations
+
+import click
+
+from locopower.cli._common import emit_json, json_option
+
+
+@click.command(name="reproduce")
+@click.option(
+    "--out",
+    "out_dir",
+    default="report",
+    show_default=True,
+    type=click.Path(file_okay=False),
+    help="Folder for index.html, the figures and their CSV data.",
+)
+@click.option("--full", is_flag=True, help="Full-resolution studies (tens of minutes).")
+@click.option("--fast", is_flag=True, help="Tiny grids and short runs (smoke test, ~1-2 min).")
+@click.option(
+    "--section",
+    "sections",
+    multiple=True,
+    help="Only this section (repeatable); see the report's table of contents for the keys.",
+)
+@click.option("--no-cache", is_flag=True, help="Recompute every section even if unchanged.")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Simulation workers.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed for synthetic data.")
+@json_option
+def command(
+    out_dir: str,
+    full: bool,
+    fast: bool,
+    sections: tuple[str, ...],
+    no_cache: bool,
+    workers: int | None,
+    seed: int,
+    as_json: bool,
+) -> None:
+    """Regenerate every figure and table of the original work and this project's extensions.
+
+    Runs the XRL model fits (on the shipped synthetic logs), the power surface, minimum-energy
+    versus minimum-distance planning on the field scenario, power-limit and battery examples, the
+    Roller-Walker velocity trace, (d0, theta0) maps and one-parameter sweeps of the three specific
+    resistances, the crawl gait and the Gabrielli-von Karman chart. Writes OUT/index.html with
+    every figure's data as CSV beside it. Sections whose inputs did not change are reused from
+    OUT/.cache. The default run takes under 10 minutes on 2 cores (coarser grids, stated in the
+    report); --full runs the original resolution.
+    """
+    from locopower.errors import ConfigError
+    from locopower.report.builder import build_report
+    from locopower.report.model import ReportSettings
+
+    if full and fast:
+        raise ConfigError("--full and --fast exclude each other; pass at most one.")
+    mode = "full" if full else ("fast" if fast else "default")
+    settings = ReportSettings(mode=mode, seed=seed, workers=workers)
+
+    def progress(line: str) -> None:
+        click.echo(line, err=True)
+
+    index = build_report(
+        out_dir,
+        settings,
+        sections=list(sections) or None,
+        use_cache=not no_cache,
+        progress=progress,
+    )
+    if as_json:
+        emit_json({"index": str(index), "mode": mode})
+    else:
+        click.echo(f"Report written to {index}")

@@ -1,0 +1,146 @@
+"""Run the report sections (with caching and a progress display) and write ``index.html``."""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import json
+import platform
+import shlex
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict
+from datetime import UTC, datetime
+from pathlib import Path
+from types import ModuleType
+
+from locopower import __version__
+from locopower.report.html import render_index
+from locopower.report.model import ReportSettings, SectionResult
+from locopower.report.writer import SectionWriter
+
+#: Section modules in report order. Each defines KEY, TITLE, ``params(settings) -> dict`` (what
+#: its output depends on) and ``run(writer, settings) -> None``.
+SECTION_MODULES: tuple[str, ...] = (
+    "locopower.report.sections.xrl_models",
+    "locopower.report.sections.xrl_planning",
+    "locopower.report.sections.skating_trace",
+    "locopower.report.sections.skating_map",
+    "locopower.report.sections.skating_sweeps",
+    "locopower.report.sections.crawl",
+    "locopower.report.sections.chart",
+)
+
+
+def _provenance(command: str) -> dict[str, str]:
+    versions = {"locopower": __version__, "python": platform.python_version()}
+    for mod in ("numpy", "scipy", "pandas", "matplotlib", "mujoco", "dask"):
+        try:
+            versions[mod] = importlib.import_module(mod).__version__
+        except Exception:  # pragma: no cover - optional at report time
+            versions[mod] = "not installed"
+    return {
+        "command": command,
+        "generated": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "machine": f"{platform.machine()}, {platform.system()} {platform.release()}",
+        **{f"version {k}": v for k, v in versions.items()},
+    }
+
+
+def _cache_key(module: ModuleType, settings: ReportSettings) -> str:
+    payload = {
+        "params": module.params(settings),
+        "version": __version__,
+        "source": hashlib.sha256(inspect.getsource(module).encode()).hexdigest(),
+    }
+    return hashlib.sha256(json.dumps(payload, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def run_section(
+    module: ModuleType, root: Path, settings: ReportSettings, *, use_cache: bool = True
+) -> SectionResult:
+    """Run one section, or reuse its cached result when nothing it depends on changed."""
+    cache_file = root / ".cache" / f"{module.KEY}.json"
+    key = _cache_key(module, settings)
+    if use_cache and cache_file.is_file():
+        cached = json.loads(cache_file.read_text())
+        if cached.get("key") == key:
+            result = SectionResult.from_dict(cached["result"])
+            if result.all_exist(root):
+                result.cached = True
+                return result
+    writer = SectionWriter(root, module.KEY, module.TITLE)
+    module.run(writer, settings)
+    result = writer.finish(module.params(settings))
+    cache_file.parent.mkdir(parents=True, exist_ok=True)
+    cache_file.write_text(json.dumps({"key": key, "result": result.to_dict()}, default=str))
+    return result
+
+
+def build_report(
+    out_dir: str | Path,
+    settings: ReportSettings | None = None,
+    *,
+    sections: Sequence[str] | None = None,
+    use_cache: bool = True,
+    command: str | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Path:
+    """Build the report into ``out_dir``; returns the path of ``index.html``.
+
+    Parameters
+    ----------
+    out_dir
+        Output folder (created).
+    settings
+        Mode, seed and workers; defaults to :class:`ReportSettings()`.
+    sections
+        Section keys to include (default: all, in report order).
+    use_cache
+        Reuse sections whose inputs and code did not change.
+    command
+        The command line shown in the report (default: this process's argv).
+    progress
+        Called with a status line before each section and after it finishes.
+    """
+    settings = settings or ReportSettings()
+    root = Path(out_dir)
+    root.mkdir(parents=True, exist_ok=True)
+    modules = [importlib.import_module(m) for m in SECTION_MODULES]
+    if sections is not None:
+        unknown = sorted(set(sections) - {m.KEY for m in modules})
+        if unknown:
+            from locopower.errors import ConfigError
+
+            raise ConfigError(
+                f"unknown report section(s) {', '.join(unknown)}; choose from "
+                f"{', '.join(m.KEY for m in modules)}."
+            )
+        modules = [m for m in modules if m.KEY in sections]
+    command = command or " ".join(shlex.quote(a) for a in ["locopower", *sys.argv[1:]])
+    results = []
+    for i, module in enumerate(modules, 1):
+        if progress:
+            progress(f"[{i}/{len(modules)}] {module.TITLE} ...")
+        t0 = time.perf_counter()
+        res = run_section(module, root, settings, use_cache=use_cache)
+        results.append(res)
+        if progress:
+            how = "cached" if res.cached else f"{time.perf_counter() - t0:.1f} s"
+            progress(f"[{i}/{len(modules)}] {module.TITLE}: done ({how})")
+    provenance = _provenance(command)
+    provenance["settings"] = json.dumps(asdict(settings))
+    index = root / "index.html"
+    index.write_text(
+        render_index(root, results, command=command, provenance=provenance, mode=settings.mode)
+    )
+    (root / "report.json").write_text(
+        json.dumps(
+            {"provenance": provenance, "sections": [r.to_dict() for r in results]},
+            indent=2,
+            default=str,
+        )
+    )
+    return index
