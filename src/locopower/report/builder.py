@@ -22,7 +22,8 @@ from locopower.report.model import ReportSettings, SectionResult
 from locopower.report.writer import SectionWriter
 
 #: Section modules in report order. Each defines KEY, TITLE, ``params(settings) -> dict`` (what
-#: its output depends on) and ``run(writer, settings) -> None``.
+#: its output depends on), ``run(writer, settings) -> None`` and optionally ``DEPENDS`` (keys of
+#: earlier sections whose CSV outputs it reads; their cache keys enter its own).
 SECTION_MODULES: tuple[str, ...] = (
     "locopower.report.sections.xrl_models",
     "locopower.report.sections.xrl_planning",
@@ -49,9 +50,10 @@ def _provenance(command: str) -> dict[str, str]:
     }
 
 
-def _cache_key(module: ModuleType, settings: ReportSettings) -> str:
+def _cache_key(module: ModuleType, settings: ReportSettings, upstream: dict[str, str]) -> str:
     payload = {
         "params": module.params(settings),
+        "depends": {k: upstream[k] for k in getattr(module, "DEPENDS", ())},
         "version": __version__,
         "source": hashlib.sha256(inspect.getsource(module).encode()).hexdigest(),
     }
@@ -59,24 +61,42 @@ def _cache_key(module: ModuleType, settings: ReportSettings) -> str:
 
 
 def run_section(
-    module: ModuleType, root: Path, settings: ReportSettings, *, use_cache: bool = True
-) -> SectionResult:
-    """Run one section, or reuse its cached result when nothing it depends on changed."""
+    module: ModuleType,
+    root: Path,
+    settings: ReportSettings,
+    *,
+    use_cache: bool = True,
+    upstream: dict[str, str] | None = None,
+) -> tuple[SectionResult, str]:
+    """Run one section, or reuse its cached result when nothing it depends on changed.
+
+    Returns the result and its cache key. ``upstream`` maps earlier section keys to their cache
+    keys (needed for sections with ``DEPENDS``).
+    """
+    upstream = upstream or {}
+    missing = [k for k in getattr(module, "DEPENDS", ()) if k not in upstream]
+    if missing:
+        from locopower.errors import ConfigError
+
+        raise ConfigError(
+            f"report section {module.KEY!r} needs section(s) {', '.join(missing)} first; "
+            "include them (or drop --section)."
+        )
     cache_file = root / ".cache" / f"{module.KEY}.json"
-    key = _cache_key(module, settings)
+    key = _cache_key(module, settings, upstream)
     if use_cache and cache_file.is_file():
         cached = json.loads(cache_file.read_text())
         if cached.get("key") == key:
             result = SectionResult.from_dict(cached["result"])
             if result.all_exist(root):
                 result.cached = True
-                return result
+                return result, key
     writer = SectionWriter(root, module.KEY, module.TITLE)
     module.run(writer, settings)
     result = writer.finish(module.params(settings))
     cache_file.parent.mkdir(parents=True, exist_ok=True)
     cache_file.write_text(json.dumps({"key": key, "result": result.to_dict()}, default=str))
-    return result
+    return result, key
 
 
 def build_report(
@@ -121,11 +141,14 @@ def build_report(
         modules = [m for m in modules if m.KEY in sections]
     command = command or " ".join(shlex.quote(a) for a in ["locopower", *sys.argv[1:]])
     results = []
+    keys: dict[str, str] = {}
     for i, module in enumerate(modules, 1):
         if progress:
             progress(f"[{i}/{len(modules)}] {module.TITLE} ...")
         t0 = time.perf_counter()
-        res = run_section(module, root, settings, use_cache=use_cache)
+        res, keys[module.KEY] = run_section(
+            module, root, settings, use_cache=use_cache, upstream=keys
+        )
         results.append(res)
         if progress:
             how = "cached" if res.cached else f"{time.perf_counter() - t0:.1f} s"
