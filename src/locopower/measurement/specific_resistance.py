@@ -21,6 +21,7 @@ bootstrap percentiles.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -294,7 +295,7 @@ def measure_specific_resistance(
     gross = float(specific_resistance(p_mean, config.mass_kg, v_mean, g_mps2=config.g_mps2))
     net = (p_mean - config.basal_power_w) / (mgv * v_mean)
     cov = np.cov(np.vstack([pb, vb]), ddof=1) / nb  # covariance of the two window means
-    se_p, se_v, c_pv = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1])), float(cov[0, 1])
+    se_p, se_v = float(np.sqrt(cov[0, 0])), float(np.sqrt(cov[1, 1]))
     extra_net_var = (config.basal_power_std_w / (mgv * v_mean)) ** 2
     if config.uncertainty == "batch-means":
         from scipy.stats import t as student_t
@@ -343,7 +344,8 @@ def measure_specific_resistance(
 
 
 def pairwise(edges: NDArray[np.int_]) -> list[tuple[int, int]]:
-    return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    """Consecutive ``(start, end)`` index pairs of batch edges (batches share end points)."""
+    return [(int(a), int(b)) for a, b in itertools.pairwise(edges)]
 
 
 def _rel_var(num: float, den: float, cov: FloatArray) -> float:

@@ -124,7 +124,7 @@ def synthetic_log(config: SyntheticLogConfig | None = None) -> pd.DataFrame:
     """
     c = config or SyntheticLogConfig()
     rng = np.random.default_rng(c.seed)
-    n = int(round(c.duration_s * c.sample_rate_hz)) + 1
+    n = round(c.duration_s * c.sample_rate_hz) + 1
     dt = 1.0 / c.sample_rate_hz
     t = np.arange(n) * dt
     phase = 2 * np.pi * t / c.gait_period_s
