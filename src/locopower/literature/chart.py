@@ -185,7 +185,9 @@ def plot_chart(
     if ax is None:
         _, ax = plt.subplots(figsize=(11, 7.5), layout="constrained")
     groups = list(dict.fromkeys(data["group"]))
-    colors = {g: _GROUP_COLORS[i % len(_GROUP_COLORS)] for i, g in enumerate(groups)}
+    fixed = {LITERATURE_GROUP: "tab:blue", OWN_GROUP: "tab:red", USER_GROUP: "tab:green"}
+    spare = iter([c for c in _GROUP_COLORS if c not in fixed.values()] * len(groups))
+    colors = {g: fixed.get(g) or next(spare) for g in groups}
     pts = data[data["placement"] == "point"]
     edge = data[data["placement"] == "edge"]
     ax.set_xscale("log")

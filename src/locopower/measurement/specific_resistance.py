@@ -191,8 +191,14 @@ class SpecificResistanceResult:
         )
 
     def chart_rows(self, name: str = "measured run") -> list[dict[str, Any]]:
-        """Gross and net points for :func:`locopower.literature.chart_data` (``user=``)."""
+        """Gross and net points for :func:`locopower.literature.chart_data` (``user=``).
+
+        Status is ``"measured"``, or ``"estimated"`` with ``[synthetic]`` in the name when the
+        log is synthetic.
+        """
         common = {"speed_m_s": self.mean_speed_mps, "mass_kg": self.config.mass_kg}
+        if self.synthetic:
+            name = f"{name} [synthetic]"
         status = "estimated" if self.synthetic else "measured"
         src = f"locopower measure {self.source}" + (" (synthetic log)" if self.synthetic else "")
         return [
