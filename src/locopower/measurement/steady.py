@@ -142,14 +142,16 @@ def select_steady_window(
     Returns
     -------
     SteadyWindow
-        ``method="auto"``. The window starts at the end of the first rolling window that is
-        within tolerance (so no sample of the transient is averaged) and ends at the log's end.
+        ``method="auto"``. Among the tails ``[k, end]`` of the log, take the longest whose
+        rolling means (each over ``rolling_s``) all lie within ``tolerance`` of the tail's own
+        mean power and speed; the window starts where the first of those rolling windows ends
+        (so no sample of the transient is averaged) and ends at the log's end.
 
     Raises
     ------
     DataError
-        If the log does not end in steady motion or the steady part is shorter than
-        ``min_duration_s``.
+        If the steady part is shorter than ``min_duration_s`` (the log does not end in steady
+        motion) or the robot does not move forward at the end.
     """
     t = np.asarray(time_s, dtype=float)
     p = np.asarray(power_w, dtype=float)
@@ -168,37 +170,33 @@ def select_steady_window(
     w = max(3, round(rolling / dt))
     rp, rv = _trailing_mean(p, w), _trailing_mean(v, w)  # index k = mean of samples k..k+w-1
 
-    start = t.size - max(w, int(t.size / 3))  # first guess: the last third is steady
-    for _ in range(5):  # reference from the current window, then the window from the reference
-        ref_p, ref_v = p[start:].mean(), v[start:].mean()
-        if not ref_v > 0:
-            raise DataError(
-                f"mean speed over the end of the log is {ref_v:g} m/s; the robot must move "
-                "forward at the end of the run to find a steady state."
-            )
-        ok = (np.abs(rp - ref_p) <= tolerance * abs(ref_p)) & (
-            np.abs(rv - ref_v) <= tolerance * abs(ref_v)
-        )
-        if not ok[-1]:
-            raise DataError(
-                f"the log does not end in steady state: the last {rolling:g} s mean power "
-                f"{rp[-1]:.4g} W / speed {rv[-1]:.4g} m/s differ from the {ref_p:.4g} W / "
-                f"{ref_v:.4g} m/s of the final part by more than {tolerance:.0%}. Record longer, "
-                "raise the tolerance, or give --window START:END."
-            )
-        bad = np.flatnonzero(~ok)
-        first_ok = 0 if bad.size == 0 else int(bad[-1]) + 1  # first window of the stable tail
-        new_start = first_ok + w - 1  # the end of that rolling window
-        if new_start == start:
-            break
-        start = new_start
-    window = SteadyWindow(float(t[start]), float(t[-1]), "auto", rolling, tolerance)
-    if window.duration_s < min_dur:
+    # For every candidate tail [k, n): its mean, and the extreme rolling means inside it. The
+    # window is the longest tail whose rolling means all lie within tolerance of its mean.
+    m = rp.size
+    cond = np.ones(m, dtype=bool)
+    for x, r in ((p, rp), (v, rv)):
+        c = np.concatenate([[0.0], np.cumsum(x)])
+        ref = (c[-1] - c[:m]) / (x.size - np.arange(m))
+        hi = np.maximum.accumulate(r[::-1])[::-1]
+        lo = np.minimum.accumulate(r[::-1])[::-1]
+        cond &= (hi <= ref + tolerance * np.abs(ref)) & (lo >= ref - tolerance * np.abs(ref))
+    first_ok = int(np.argmax(cond))  # cond[-1] holds: the last window is its own mean
+    if not v[first_ok:].mean() > 0:
         raise DataError(
-            f"the steady part of the log ({window.start_s:g}-{window.end_s:g} s, "
-            f"{window.duration_s:g} s) is shorter than {min_dur:g} s (2 x the {rolling:g} s "
-            "rolling mean). Record a longer steady run or give --window START:END."
+            f"mean speed over the end of the log is {v[first_ok:].mean():g} m/s; the robot must "
+            "move forward at the end of the run to find a steady state."
         )
+    # Start where the first stable rolling window ends, so no transient sample is averaged.
+    start = first_ok + w - 1
+    duration = float(t[-1] - t[start])
+    if duration < min_dur:
+        raise DataError(
+            f"the steady part of the log ({t[start]:g}-{t[-1]:g} s, {duration:g} s) is shorter "
+            f"than {min_dur:g} s (2 x the {rolling:g} s rolling mean): the log does not end in "
+            "a long enough steady state. Record a longer steady run, raise the tolerance, or "
+            "give --window START:END."
+        )
+    window = SteadyWindow(float(t[start]), float(t[-1]), "auto", rolling, tolerance)
     return window
 
 

@@ -1,0 +1,5 @@
+"""Plots in these tests render off-screen."""
+
+import matplotlib
+
+matplotlib.use("Agg")
