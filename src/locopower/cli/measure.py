@@ -25,9 +25,10 @@ from locopower.errors import ConfigError
 @click.option(
     "--basal-power-w",
     type=float,
-    default=None,
-    show_default="82.0, Roller-Walker hardware",
-    help="Power with the body on a stand, legs off the ground [W], subtracted for net ε.",
+    default=82.0,
+    show_default=True,
+    help="Power with the body on a stand, legs off the ground [W], subtracted for net ε "
+    "(82.0 W: the Roller-Walker hardware).",
 )
 @click.option(
     "--basal-power-std-w",
@@ -69,7 +70,7 @@ from locopower.errors import ConfigError
     "--rolling-s",
     type=float,
     default=None,
-    help="Automatic window: rolling-mean length [s] (default 10 %% of the log).",
+    help="Automatic window: rolling-mean length [s] (default 10 % of the log).",
 )
 @click.option("--demo", is_flag=True, help="Analyse the built-in SYNTHETIC demo log.")
 @click.option(
@@ -82,7 +83,7 @@ from locopower.errors import ConfigError
 def command(
     log: Path | None,
     mass_kg: float | None,
-    basal_power_w: float | None,
+    basal_power_w: float,
     basal_power_std_w: float,
     window: str | None,
     speed_source: str,
@@ -122,7 +123,7 @@ def command(
         mass_kg = float(data.meta["mass_kg"])
     config = MeasurementConfig(
         mass_kg=mass_kg,
-        **({} if basal_power_w is None else {"basal_power_w": basal_power_w}),
+        basal_power_w=basal_power_w,
         basal_power_std_w=basal_power_std_w,
         speed_source=speed_source,
         uncertainty=uncertainty,
