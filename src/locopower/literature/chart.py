@@ -283,7 +283,9 @@ def _user_tables(user: Any) -> list[pd.DataFrame]:
     if isinstance(user, pd.DataFrame):
         return [validate_robot_table(user, what="user rows")]
     items = list(user)
-    if items and all(isinstance(u, str | Path) for u in items):
+    if not items:
+        return []
+    if all(isinstance(u, str | Path) for u in items):
         return [load_robot_csv(u) for u in items]
     return [validate_robot_table(items, what="user rows")]
 
