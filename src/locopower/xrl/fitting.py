@@ -1,0 +1,621 @@
+"""Fit a robot's kinematic, torque and power models from its logs (xrl-hexapod.md sections 3-7).
+
+- Kinematics: ``v = k f`` (least squares through the origin) and
+  ``rho = A exp(-B t_g) + C`` on the curved trials.
+- Torque: per side ``tau(rho) = A exp(-B rho) + C`` on the trials, with its valid radius range
+  (optionally excluding inner-side trials below a radius, e.g. 2.14 m for the XRL).
+- Power, two stages: per tested turn gain a line ``P = a v + b`` per side, then ``a(rho)`` and
+  ``b(rho)`` across the groups' mean radii as ``A exp(-B rho) + C`` or a constant (F-test).
+
+Straight trials (``turn_radius_m = inf``) take part as points at ``rho = inf``, where a curve
+equals its limit ``C``; they are left out of the radius curve (it has no straight line).
+
+Trials are split with a seed: by default 80/20 at random, stratified by turn gain so each
+group keeps a line; or ``split="held-out-speeds"`` holds out whole frequencies (the spec's
+``v in {0.096, 0.128, 0.16}`` m/s are ``f in {0.6, 0.8, 1.0}`` Hz). Every model reports its
+average relative error on the held-out trials, ``validation_error_pct``. Data that cannot
+support a model raises :class:`~locopower.errors.DataError` saying why.
+
+Entry points: :func:`fit_xrl_models` (returns a :class:`FitReport`) and the scikit-learn-style
+:class:`XrlFitter`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from locopower import __version__
+from locopower.errors import ConfigError, DataError, NotFittedError
+from locopower.xrl.curvefit import CURVE_FORMS, CurveFit, CurveForm, fit_exp_curve
+from locopower.xrl.kinematics import KinematicModel
+from locopower.xrl.logs import load_summary, summarise_raw
+from locopower.xrl.model import XrlModel
+from locopower.xrl.power_model import PowerModel, SidePowerModel
+from locopower.xrl.torque import TorqueModel
+
+SPLIT_METHODS: tuple[str, ...] = ("stratified", "random", "held-out-speeds")
+SPEC_HOLDOUT_FREQUENCIES_HZ: tuple[float, ...] = (0.6, 0.8, 1.0)
+SIDES = ("inner", "outer")
+
+
+# --- split ---------------------------------------------------------------------------------------
+def _gain_key(g: pd.Series) -> pd.Series:
+    return g.round(9)
+
+
+def split_trials(
+    summary: pd.DataFrame,
+    *,
+    test_fraction: float = 0.2,
+    seed: int = 0,
+    method: str = "stratified",
+    holdout_frequencies_hz: tuple[float, ...] = SPEC_HOLDOUT_FREQUENCIES_HZ,
+) -> np.ndarray:
+    """Boolean mask ``(n_trials,)``, true for held-out (validation) trials.
+
+    ``"stratified"``: ``round(test_fraction * n)`` trials at random, spread over the turn-gain
+    groups in proportion to their size (never leaving a group fewer than 2 training trials);
+    ``"random"``: the same count drawn from all trials; ``"held-out-speeds"``: every trial whose
+    ``f_hz`` is in ``holdout_frequencies_hz``.
+    """
+    if method not in SPLIT_METHODS:
+        raise ConfigError(f"split={method!r} must be one of {', '.join(SPLIT_METHODS)}.")
+    n = len(summary)
+    test = np.zeros(n, dtype=bool)
+    if method == "held-out-speeds":
+        f = summary["f_hz"].to_numpy()
+        for fh in holdout_frequencies_hz:
+            test |= np.isclose(f, fh, rtol=0, atol=1e-6)
+        if not test.any():
+            raise DataError(
+                f"split='held-out-speeds': no trial has f_hz in {list(holdout_frequencies_hz)}; "
+                "pass the frequencies to hold out (CLI: --holdout-frequencies-hz)."
+            )
+        return test
+    if not (0.0 <= test_fraction < 1.0):
+        raise ConfigError(f"test_fraction={test_fraction:g} must be in [0, 1).")
+    rng = np.random.default_rng(seed)
+    n_test = int(round(test_fraction * n))
+    if n_test == 0:
+        return test
+    if method == "random":
+        test[rng.permutation(n)[:n_test]] = True
+        return test
+    groups = [
+        np.asarray(idx)
+        for _, idx in summary.groupby(_gain_key(summary["turn_gain"])).indices.items()
+    ]
+    share = np.array([test_fraction * len(g) for g in groups])
+    cap = np.array([max(len(g) - 2, 0) for g in groups])
+    take = np.minimum(np.floor(share).astype(int), cap)
+    order = rng.permutation(len(groups))
+    order = order[np.argsort(-(share - np.floor(share))[order], kind="stable")]
+    i = 0
+    while take.sum() < n_test and (take < cap).any():
+        gi = order[i % len(order)]
+        if take[gi] < cap[gi]:
+            take[gi] += 1
+        i += 1
+    for g, k in zip(groups, take, strict=True):
+        test[rng.permutation(g)[:k]] = True
+    return test
+
+
+# --- individual fits -----------------------------------------------------------------------------
+def fit_kinematics(summary: pd.DataFrame) -> tuple[KinematicModel, CurveFit]:
+    """Fit ``v = k f`` and ``rho(t_g) = A exp(-B t_g) + C`` (curved trials only)."""
+    f = summary["f_hz"].to_numpy(float)
+    v = summary["speed_mps"].to_numpy(float)
+    if np.unique(f).size < 2:
+        raise DataError(
+            f"kinematic fit: all trials have f_hz={f[0]:g}; speed v = k*f needs at least 2 "
+            "distinct gait frequencies."
+        )
+    if np.ptp(v) <= 1e-9 * np.mean(v):
+        raise DataError(
+            f"kinematic fit: speed_mps does not vary (all {v[0]:g} m/s) although f_hz does; "
+            "check the speed column (speed should grow with frequency)."
+        )
+    k = float(f @ v / (f @ f))
+    curved = np.isfinite(summary["turn_radius_m"].to_numpy(float))
+    g = summary["turn_gain"].to_numpy(float)[curved]
+    rho = summary["turn_radius_m"].to_numpy(float)[curved]
+    if np.unique(g).size < 3:
+        raise DataError(
+            f"kinematic fit: the turn radius curve needs curved trials at >= 3 distinct turn "
+            f"gains; got {np.unique(g).size} ({', '.join(f'{x:g}' for x in np.unique(g))})."
+        )
+    fit = fit_exp_curve(g, rho, form="exp", name="turn_radius_m", x_name="turn_gain")
+    if not (fit.curve.A > 0 and fit.curve.B > 0):
+        raise DataError(
+            f"kinematic fit: turn radius does not decrease with turn gain (fit {fit.curve}); "
+            "check that turn_gain and turn_radius_m belong together."
+        )
+    model = KinematicModel(
+        speed_per_hz=k,
+        radius=fit.curve,
+        frequency_range_hz=(float(f.min()), float(f.max())),
+        turn_gain_range=(float(g.min()), float(g.max())),
+    )
+    return model, fit
+
+
+def fit_torque(
+    summary: pd.DataFrame,
+    *,
+    curve_form: CurveForm = "auto",
+    inner_min_radius_m: float | None = None,
+) -> tuple[TorqueModel, dict[str, CurveFit]]:
+    """Fit ``tau(rho) = A exp(-B rho) + C`` per side; the valid range is the fitted radii.
+
+    ``inner_min_radius_m`` leaves inner-side trials below that radius out of the fit (and out of
+    the valid range), for robots whose inner side misbehaves in tight turns.
+    """
+    for col in ("torque_inner_nm", "torque_outer_nm"):
+        if col not in summary:
+            raise DataError(f"torque fit: the summary has no {col!r} column.")
+    fits: dict[str, CurveFit] = {}
+    ranges: dict[str, tuple[float, float]] = {}
+    for side in SIDES:
+        rho = summary["turn_radius_m"].to_numpy(float)
+        keep = np.ones(rho.size, dtype=bool)
+        if side == "inner" and inner_min_radius_m is not None:
+            keep = rho >= inner_min_radius_m
+        gains = np.unique(summary["turn_gain"].to_numpy(float)[keep])
+        finite = rho[keep & np.isfinite(rho)]
+        if gains.size < 3 or np.unique(finite).size < 2:
+            raise DataError(
+                f"torque fit ({side} side): needs trials at >= 3 distinct turn gains with >= 2 "
+                f"finite radii; got {gains.size} turn gains"
+                + (
+                    f" at radius >= {inner_min_radius_m:g} m"
+                    if side == "inner" and inner_min_radius_m is not None
+                    else ""
+                )
+                + "."
+            )
+        y = summary[f"torque_{side}_nm"].to_numpy(float)[keep]
+        fits[side] = fit_exp_curve(
+            rho[keep], y, form=curve_form, name=f"torque_{side}_nm", x_name="turn_radius_m"
+        )
+        ranges[side] = (float(finite.min()), float(finite.max()))
+    model = TorqueModel(
+        inner=fits["inner"].curve,
+        outer=fits["outer"].curve,
+        inner_radius_range_m=ranges["inner"],
+        outer_radius_range_m=ranges["outer"],
+    )
+    return model, fits
+
+
+def radius_lines(summary: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
+    """Stage 1 of the power fit: per turn-gain group a line ``P = a v + b`` per side.
+
+    Returns the table (``turn_gain, turn_radius_m`` (mean; ``inf`` for straight), ``n_trials,
+    a_inner, b_inner, a_outer, b_outer``) and notes on groups left out (< 2 distinct speeds).
+    """
+    for col in ("power_inner_w", "power_outer_w"):
+        if col not in summary:
+            raise DataError(
+                f"power fit: the summary has no {col!r} column; log side power or give raw "
+                "samples (--trials/--samples) so it can be computed."
+            )
+    rows, notes = [], []
+    for g, grp in summary.groupby(_gain_key(summary["turn_gain"])):
+        rho = grp["turn_radius_m"].to_numpy(float)
+        straight = np.isinf(rho)
+        if straight.any() and not straight.all():
+            raise DataError(
+                f"power fit: turn_gain={g:g} has both straight (inf) and finite-radius trials; "
+                "log a group either as straight or with its measured radius."
+            )
+        v = grp["speed_mps"].to_numpy(float)
+        if np.unique(v).size < 2:
+            notes.append(
+                f"turn_gain={g:g} left out of the power fit: fewer than 2 distinct speeds."
+            )
+            continue
+        row: dict[str, Any] = {
+            "turn_gain": float(g),
+            "turn_radius_m": float(np.inf if straight.all() else rho.mean()),
+            "n_trials": len(grp),
+        }
+        for side in SIDES:
+            a, b = np.polyfit(v, grp[f"power_{side}_w"].to_numpy(float), 1)
+            row[f"a_{side}"], row[f"b_{side}"] = float(a), float(b)
+        rows.append(row)
+    table = pd.DataFrame(
+        rows,
+        columns=[
+            "turn_gain",
+            "turn_radius_m",
+            "n_trials",
+            "a_inner",
+            "b_inner",
+            "a_outer",
+            "b_outer",
+        ],
+    )
+    return table, notes
+
+
+def fit_power(
+    summary: pd.DataFrame, kinematics: KinematicModel, *, curve_form: CurveForm = "auto"
+) -> tuple[PowerModel, pd.DataFrame, dict[str, CurveFit], list[str]]:
+    """Two-stage power fit; the validity ranges are the kinematic model's speed and radius ranges."""
+    lines, notes = radius_lines(summary)
+    n_groups = len(lines)
+    n_finite = int(np.isfinite(lines["turn_radius_m"]).sum())
+    if n_groups < 3 or n_finite < 2:
+        raise DataError(
+            f"power fit: a(rho) and b(rho) need >= 3 tested turn radii (>= 2 finite) that each "
+            f"have >= 2 distinct speeds; got {n_groups} radius group(s) "
+            f"({', '.join(f'{r:g} m' for r in lines['turn_radius_m'])}). Log more turn gains."
+        )
+    fits = {}
+    for side in SIDES:
+        for coef in ("a", "b"):
+            fits[f"{coef}_{side}"] = fit_exp_curve(
+                lines["turn_radius_m"],
+                lines[f"{coef}_{side}"],
+                form=curve_form,
+                name=f"{coef}_{side}",
+                x_name="turn_radius_m",
+            )
+    model = PowerModel(
+        inner=SidePowerModel(fits["a_inner"].curve, fits["b_inner"].curve),
+        outer=SidePowerModel(fits["a_outer"].curve, fits["b_outer"].curve),
+        speed_range_mps=kinematics.speed_range_mps,
+        radius_range_m=kinematics.radius_range_m,
+    )
+    return model, lines, fits, notes
+
+
+# --- validation ----------------------------------------------------------------------------------
+def _mean_rel_pct(pred: np.ndarray, meas: np.ndarray) -> float | None:
+    if pred.size == 0:
+        return None
+    return float(np.mean(np.abs(pred - meas) / np.abs(meas)) * 100.0)
+
+
+def predict_trials(
+    summary: pd.DataFrame, model: XrlModel, torque: TorqueModel | None
+) -> pd.DataFrame:
+    """Model predictions for each trial (at its measured speed and radius; may extrapolate)."""
+    out = pd.DataFrame(index=summary.index)
+    f, g = summary["f_hz"].to_numpy(float), summary["turn_gain"].to_numpy(float)
+    v, rho = summary["speed_mps"].to_numpy(float), summary["turn_radius_m"].to_numpy(float)
+    out["pred_speed_mps"] = model.kinematics.speed_mps(f, extrapolate=True)
+    out["pred_turn_radius_m"] = np.where(
+        np.isfinite(rho), model.kinematics.turn_radius_m(g, extrapolate=True), np.nan
+    )
+    if "power_inner_w" in summary:
+        p_i, p_o = model.power.side_powers_w(v, rho, extrapolate=True)
+        out["pred_power_inner_w"], out["pred_power_outer_w"] = p_i, p_o
+    if torque is not None and "torque_inner_nm" in summary:
+        t_i, t_o = torque.side_torques_nm(rho, extrapolate=True)
+        out["pred_torque_inner_nm"], out["pred_torque_outer_nm"] = t_i, t_o
+    return out
+
+
+def relative_errors_pct(
+    summary: pd.DataFrame,
+    pred: pd.DataFrame,
+    mask: np.ndarray,
+    inner_min_radius_m: float | None = None,
+) -> dict[str, dict[str, float | None]]:
+    """Average relative prediction error [%] per model and side over the trials in ``mask``."""
+    s, p = summary[mask], pred[mask]
+    curved = np.isfinite(s["turn_radius_m"].to_numpy(float))
+    err: dict[str, dict[str, float | None]] = {
+        "kinematics": {
+            "speed": _mean_rel_pct(p["pred_speed_mps"].to_numpy(), s["speed_mps"].to_numpy()),
+            "turn_radius": _mean_rel_pct(
+                p["pred_turn_radius_m"].to_numpy()[curved], s["turn_radius_m"].to_numpy()[curved]
+            ),
+        }
+    }
+    if "pred_power_inner_w" in p:
+        pi, po = (p[f"pred_power_{x}_w"].to_numpy() for x in SIDES)
+        mi, mo = (s[f"power_{x}_w"].to_numpy() for x in SIDES)
+        err["power"] = {
+            "inner": _mean_rel_pct(pi, mi),
+            "outer": _mean_rel_pct(po, mo),
+            "total": _mean_rel_pct(pi + po, mi + mo),
+        }
+    if "pred_torque_inner_nm" in p:
+        rho = s["turn_radius_m"].to_numpy(float)
+        ok = rho >= (inner_min_radius_m if inner_min_radius_m is not None else -np.inf)
+        err["torque"] = {
+            "inner": _mean_rel_pct(
+                p["pred_torque_inner_nm"].to_numpy()[ok], s["torque_inner_nm"].to_numpy()[ok]
+            ),
+            "outer": _mean_rel_pct(
+                p["pred_torque_outer_nm"].to_numpy(), s["torque_outer_nm"].to_numpy()
+            ),
+        }
+    return err
+
+
+# --- report --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class FitReport:
+    """Everything :func:`fit_xrl_models` found.
+
+    Attributes
+    ----------
+    model
+        The fitted :class:`XrlModel` (torque model included when torque was logged).
+    torque
+        The fitted :class:`TorqueModel`, or ``None``.
+    data
+        The summary table with a ``split`` column (``"train"``/``"test"``) and predictions.
+    lines
+        Stage-1 power fit: one row per turn-gain group (see :func:`radius_lines`).
+    curve_fits
+        ``"turn_radius"``, ``"a_inner"``, ``"b_inner"``, ``"a_outer"``, ``"b_outer"`` and, when
+        fitted, ``"torque_inner"``, ``"torque_outer"``.
+    validation_error_pct, training_error_pct
+        Average relative error [%] per model and side on the held-out and fitting trials.
+    split
+        Method, seed, fraction and trial counts.
+    notes
+        Things the user should know (groups left out, synthetic input, straight motion).
+    """
+
+    model: XrlModel
+    torque: TorqueModel | None
+    data: pd.DataFrame
+    lines: pd.DataFrame
+    curve_fits: dict[str, CurveFit]
+    validation_error_pct: dict[str, Any]
+    training_error_pct: dict[str, Any]
+    split: dict[str, Any]
+    notes: list[str] = field(default_factory=list)
+
+    def coefficients(self) -> dict[str, Any]:
+        """Fitted coefficients: ``k_v``, radius curve, power ``a``/``b`` and torque per side."""
+        kin = self.model.kinematics
+        out: dict[str, Any] = {
+            "kinematics": {"speed_per_hz": kin.speed_per_hz, "radius": kin.radius.to_dict()},
+            "power": {
+                side: {c: self.curve_fits[f"{c}_{side}"].to_dict() for c in ("a", "b")}
+                for side in SIDES
+            },
+        }
+        if self.torque is not None:
+            out["torque"] = {
+                side: {
+                    **self.curve_fits[f"torque_{side}"].to_dict(),
+                    "radius_range_m": list(getattr(self.torque, f"{side}_radius_range_m")),
+                }
+                for side in SIDES
+            }
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "coefficients": self.coefficients(),
+            "validation_error_pct": self.validation_error_pct,
+            "training_error_pct": self.training_error_pct,
+            "split": self.split,
+            "validity": {
+                "frequency_range_hz": list(self.model.kinematics.frequency_range_hz),
+                "turn_gain_range": list(self.model.kinematics.turn_gain_range),
+                "speed_range_mps": list(self.model.power.speed_range_mps),
+                "radius_range_m": list(self.model.power.radius_range_m),
+            },
+            "synthetic": self.model.synthetic,
+            "notes": list(self.notes),
+            "model": self.model.to_dict(),
+        }
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """Per-trial data, split and predictions."""
+        return self.data.copy()
+
+    def plot(self, ax=None):
+        """Predicted versus measured side power (parity plot); returns the axes."""
+        from locopower.xrl.plots import plot_power_parity
+
+        return plot_power_parity(self, ax=ax)
+
+    def plot_all(self, out_dir: str | Path) -> list[Path]:
+        """Write every fit figure (PNG, with a CSV of its data beside it); returns the PNG paths."""
+        from locopower.xrl.plots import save_fit_figures
+
+        return save_fit_figures(self, out_dir)
+
+
+def fit_xrl_models(
+    summary: str | Path | pd.DataFrame | None = None,
+    *,
+    trials: str | Path | pd.DataFrame | None = None,
+    samples: str | Path | pd.DataFrame | None = None,
+    resistance_ohm: float | None = None,
+    seed: int = 0,
+    test_fraction: float = 0.2,
+    split: str = "stratified",
+    holdout_frequencies_hz: tuple[float, ...] = SPEC_HOLDOUT_FREQUENCIES_HZ,
+    curve_form: CurveForm = "auto",
+    inner_torque_min_radius_m: float | None = None,
+    name: str = "fitted",
+) -> FitReport:
+    """Fit kinematic, torque and power models from a summary table or raw logs.
+
+    Give either ``summary`` (file or DataFrame, see :func:`~locopower.xrl.logs.load_summary`) or
+    ``trials``, ``samples`` and ``resistance_ohm`` (see
+    :func:`~locopower.xrl.logs.summarise_raw`). Other parameters: see :class:`XrlFitter`.
+    """
+    raw = trials is not None or samples is not None or resistance_ohm is not None
+    if (summary is None) == (not raw):
+        raise ConfigError(
+            "give either a summary table, or trials + samples + resistance_ohm (not both)."
+        )
+    if raw:
+        if trials is None or samples is None or resistance_ohm is None:
+            miss = [
+                n
+                for n, x in (
+                    ("trials", trials),
+                    ("samples", samples),
+                    ("resistance_ohm", resistance_ohm),
+                )
+                if x is None
+            ][0]
+            raise ConfigError(
+                f"raw logs need trials, samples and resistance_ohm; {miss} is missing."
+            )
+        table = load_summary(summarise_raw(trials, samples, resistance_ohm))
+    else:
+        table = load_summary(summary)
+    return (
+        XrlFitter(
+            seed=seed,
+            test_fraction=test_fraction,
+            split=split,
+            holdout_frequencies_hz=holdout_frequencies_hz,
+            curve_form=curve_form,
+            inner_torque_min_radius_m=inner_torque_min_radius_m,
+            name=name,
+        )
+        .fit(table)
+        .report_
+    )
+
+
+class XrlFitter:
+    """Scikit-learn-style estimator of an :class:`XrlModel` from a per-trial summary table.
+
+    Parameters
+    ----------
+    seed
+        Seed of the train/validation split.
+    test_fraction
+        Share of trials held out (``"stratified"`` and ``"random"`` splits).
+    split
+        ``"stratified"`` (default), ``"random"`` or ``"held-out-speeds"``.
+    holdout_frequencies_hz
+        Frequencies [Hz] held out by ``"held-out-speeds"``.
+    curve_form
+        Form of ``a(rho)``, ``b(rho)`` and ``tau(rho)``: ``"auto"`` (F-test), ``"exp"`` or
+        ``"constant"``.
+    inner_torque_min_radius_m
+        Leave inner-side torque below this radius [m] out of the torque fit (XRL: 2.14).
+    name
+        Name of the fitted model.
+
+    Attributes
+    ----------
+    model_ : XrlModel
+    report_ : FitReport
+    """
+
+    def __init__(
+        self,
+        *,
+        seed: int = 0,
+        test_fraction: float = 0.2,
+        split: str = "stratified",
+        holdout_frequencies_hz: tuple[float, ...] = SPEC_HOLDOUT_FREQUENCIES_HZ,
+        curve_form: CurveForm = "auto",
+        inner_torque_min_radius_m: float | None = None,
+        name: str = "fitted",
+    ) -> None:
+        self.seed = seed
+        self.test_fraction = test_fraction
+        self.split = split
+        self.holdout_frequencies_hz = holdout_frequencies_hz
+        self.curve_form = curve_form
+        self.inner_torque_min_radius_m = inner_torque_min_radius_m
+        self.name = name
+
+    def fit(self, summary: str | Path | pd.DataFrame) -> XrlFitter:
+        """Fit on a summary table (file or DataFrame); returns ``self``."""
+        if self.curve_form not in CURVE_FORMS:
+            raise ConfigError(f"curve_form={self.curve_form!r} must be one of {CURVE_FORMS}.")
+        table = load_summary(summary)
+        test = split_trials(
+            table,
+            test_fraction=self.test_fraction,
+            seed=self.seed,
+            method=self.split,
+            holdout_frequencies_hz=self.holdout_frequencies_hz,
+        )
+        train = table[~test].reset_index(drop=True)
+        if len(train) < 3:
+            raise DataError(f"only {len(train)} trial(s) left for fitting; log more trials.")
+        if self.test_fraction > 0 and self.split != "held-out-speeds" and not test.any():
+            raise DataError(
+                f"{len(table)} trials are too few for a {self.test_fraction:.0%} validation "
+                "split; log more trials or pass test_fraction=0 (no validation)."
+            )
+        kin, radius_fit = fit_kinematics(train)
+        power, lines, power_fits, notes = fit_power(train, kin, curve_form=self.curve_form)
+        curve_fits = {"turn_radius": radius_fit, **power_fits}
+        torque = None
+        if "torque_inner_nm" in table:
+            torque, tfits = fit_torque(
+                train, curve_form=self.curve_form, inner_min_radius_m=self.inner_torque_min_radius_m
+            )
+            curve_fits.update({f"torque_{k}": v for k, v in tfits.items()})
+        else:
+            notes.append("no torque columns: torque model not fitted.")
+        synthetic = bool(table.attrs.get("synthetic", False))
+        if synthetic:
+            notes.append(
+                "input logs are labelled SYNTHETIC: the fitted model is not of a real robot."
+            )
+        if np.isinf(table["turn_radius_m"]).any():
+            notes.append(
+                "straight trials (inf radius) fitted as points at rho = inf (curve limit C)."
+            )
+        split_info = {
+            "method": self.split,
+            "seed": self.seed,
+            "test_fraction": None if self.split == "held-out-speeds" else self.test_fraction,
+            "holdout_frequencies_hz": list(self.holdout_frequencies_hz)
+            if self.split == "held-out-speeds"
+            else None,
+            "n_train": int((~test).sum()),
+            "n_test": int(test.sum()),
+            "test_trials": table["trial"][test].tolist(),
+        }
+        draft = XrlModel(kinematics=kin, power=power)
+        pred = predict_trials(table, draft, torque)
+        val = relative_errors_pct(table, pred, test, self.inner_torque_min_radius_m)
+        trn = relative_errors_pct(table, pred, ~test, self.inner_torque_min_radius_m)
+        model = XrlModel(
+            kinematics=kin,
+            power=power,
+            name=self.name,
+            synthetic=synthetic,
+            source=str(table.attrs.get("source", "DataFrame")),
+            torque=None if torque is None else torque.to_dict(),
+            validation_error_pct=val,
+            meta={
+                "split": split_info,
+                "locopower_version": __version__,
+                "curve_forms": {k: v.form for k, v in curve_fits.items()},
+                "inner_torque_min_radius_m": self.inner_torque_min_radius_m,
+                "label": table.attrs.get("label", ""),
+            },
+        )
+        data = pd.concat([table, pred], axis=1)
+        data.insert(1, "split", np.where(test, "test", "train"))
+        self.report_ = FitReport(
+            model, torque, data, lines, curve_fits, val, trn, split_info, notes
+        )
+        self.model_ = model
+        return self
+
+    def predict(self, speed_mps, turn_radius_m, *, extrapolate: bool = False):
+        """Inner and outer power [W] of the fitted model (see :meth:`PowerModel.side_powers_w`)."""
+        if not hasattr(self, "model_"):
+            raise NotFittedError("XrlFitter.predict called before fit(); call fit(summary) first.")
+        return self.model_.power.side_powers_w(speed_mps, turn_radius_m, extrapolate=extrapolate)
