@@ -80,7 +80,7 @@ def split_trials(
     if not (0.0 <= test_fraction < 1.0):
         raise ConfigError(f"test_fraction={test_fraction:g} must be in [0, 1).")
     rng = np.random.default_rng(seed)
-    n_test = int(round(test_fraction * n))
+    n_test = round(test_fraction * n)
     if n_test == 0:
         return test
     if method == "random":
@@ -247,7 +247,7 @@ def radius_lines(summary: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
 def fit_power(
     summary: pd.DataFrame, kinematics: KinematicModel, *, curve_form: CurveForm = "auto"
 ) -> tuple[PowerModel, pd.DataFrame, dict[str, CurveFit], list[str]]:
-    """Two-stage power fit; the validity ranges are the kinematic model's speed and radius ranges."""
+    """Two-stage power fit; validity ranges are the kinematic model's speed and radius ranges."""
     lines, notes = radius_lines(summary)
     n_groups = len(lines)
     n_finite = int(np.isfinite(lines["turn_radius_m"]).sum())
@@ -459,15 +459,8 @@ def fit_xrl_models(
         )
     if raw:
         if trials is None or samples is None or resistance_ohm is None:
-            miss = [
-                n
-                for n, x in (
-                    ("trials", trials),
-                    ("samples", samples),
-                    ("resistance_ohm", resistance_ohm),
-                )
-                if x is None
-            ][0]
+            given = {"trials": trials, "samples": samples, "resistance_ohm": resistance_ohm}
+            miss = next(n for n, x in given.items() if x is None)
             raise ConfigError(
                 f"raw logs need trials, samples and resistance_ohm; {miss} is missing."
             )

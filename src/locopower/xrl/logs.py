@@ -102,7 +102,9 @@ def read_table(source: str | Path | pd.DataFrame, what: str = "table") -> pd.Dat
         try:
             table = pq.read_table(path)
         except Exception as exc:  # pyarrow raises several unrelated types
-            raise DataError(f"{what} file {str(path)!r} is not a readable Parquet file: {exc}")
+            raise DataError(
+                f"{what} file {str(path)!r} is not a readable Parquet file: {exc}"
+            ) from None
         meta = table.schema.metadata or {}
         df = table.to_pandas()
         df.attrs["synthetic"] = meta.get(b"locopower.synthetic", b"") == b"true"
@@ -254,7 +256,8 @@ def summarise_raw(
     """Per-trial side power and torque from raw time series, over whole gait cycles only.
 
     For each trial with cycle time ``t_c = 1 / f_hz``, the window is ``[t0, t0 + n t_c)`` with
-    ``t0`` the latest first-sample time over the six legs and ``n`` the number of whole cycles every leg's log
+    ``t0`` the latest first-sample time over the six legs and ``n`` the number of whole cycles
+    every leg's log
     covers (a sample covers the interval to the next sample; the last one its median spacing).
     Per leg ``j`` the window average (sample-and-hold) of ``|tau_j w_j| + I_j^2 R`` and of
     ``tau_j`` is taken; sides sum their three legs (xrl-hexapod.md sections 5-6)::
@@ -356,7 +359,9 @@ def summarise_raw(
     out = pd.DataFrame(rows)
     out.attrs = {
         "synthetic": bool(tr_raw.attrs.get("synthetic") or sm_raw.attrs.get("synthetic")),
-        "source": f"{tr_raw.attrs.get('source', 'trials')} + {sm_raw.attrs.get('source', 'samples')}",
+        "source": " + ".join(
+            (tr_raw.attrs.get("source", "trials"), sm_raw.attrs.get("source", "samples"))
+        ),
         "label": tr_raw.attrs.get("label", ""),
         "resistance_ohm": float(resistance_ohm),
     }

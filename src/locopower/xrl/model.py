@@ -20,6 +20,7 @@ from locopower.jsonio import to_json
 from locopower.xrl.curves import ExpCurve
 from locopower.xrl.kinematics import PUBLISHED_KINEMATICS, KinematicModel
 from locopower.xrl.power_model import PowerModel, SidePowerModel, StraightMode
+from locopower.xrl.torque import TorqueModel
 
 FORMAT = "locopower.xrl-model"
 FORMAT_VERSION = 1
@@ -60,6 +61,13 @@ class XrlModel:
 
     def with_straight(self, straight: StraightMode) -> XrlModel:
         return replace(self, power=self.power.with_straight(straight))
+
+    @property
+    def torque_model(self) -> TorqueModel | None:
+        """The torque model as a :class:`~locopower.xrl.torque.TorqueModel` (``None`` if absent)."""
+        if self.torque is None:
+            return None
+        return TorqueModel.from_dict(self.torque).with_straight(self.power.straight)
 
     def to_dict(self) -> dict[str, Any]:
         return {

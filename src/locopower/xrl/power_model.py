@@ -156,3 +156,27 @@ class PowerModel:
             )
         except KeyError as exc:
             raise ConfigError(f"power model is missing key {exc.args[0]!r}.") from None
+
+
+def straight_motion_note(power: PowerModel, speed_mps: float | None = None) -> str | None:
+    """A warning when straight motion costs more per metre than the gentlest tested arc.
+
+    Compares energy per metre [J/m] at ``speed_mps`` (default: the slowest speed in range) of
+    the straight limit (``rho -> inf``) and of the largest tested radius. Returns ``None`` when
+    the straight limit is not dearer, else a one-line note naming both numbers and the
+    ``straight`` option (published XRL model at 0.08 m/s: 59.36 vs 64.85 J/m, which the spec
+    rounds to 59.4 vs 64.9).
+    """
+    v = power.speed_range_mps[0] if speed_mps is None else float(speed_mps)
+    limit = power.with_straight("limit")
+    rho_max = power.radius_range_m[1]
+    e_arc = float(limit.energy_per_metre_j(v, rho_max, extrapolate=True))
+    e_inf = float(limit.energy_per_metre_j(v, np.inf, extrapolate=True))
+    if e_inf <= e_arc:
+        return None
+    return (
+        f"non-monotonic model: at {v:.3g} m/s the straight limit (rho -> inf) costs "
+        f"{e_inf:.2f} J/m but the gentlest tested arc (rho = {rho_max:.2f} m) only {e_arc:.2f} "
+        "J/m, so a planner may weave rather than drive straight; choose straight='limit' or "
+        "'gentlest-arc' (CLI: --straight) deliberately."
+    )

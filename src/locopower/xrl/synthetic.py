@@ -161,7 +161,7 @@ class SyntheticTruth:
     duty_factor: float = 0.65
     offset_rad: float = -0.314
     sweep_rad: float = 0.785
-    perturbation: TurnPerturbation = TurnPerturbation()
+    perturbation: TurnPerturbation = field(default_factory=TurnPerturbation)
 
     def gait(self, frequency_hz: float, turn_gain: float, turn_direction: str) -> BuehlerGait:
         return BuehlerGait(

@@ -1,0 +1,190 @@
+"""``locopower fit``: fit kinematic, torque and power models from a robot's logs."""
+
+from __future__ import annotations
+
+import click
+
+from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option, parse_values
+from locopower.errors import ConfigError
+from locopower.xrl.curvefit import CURVE_FORMS
+from locopower.xrl.fitting import SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
+
+
+@click.command(
+    "fit",
+    help="""Fit a skid-steered hexapod's kinematic, torque and power models from its logs.
+
+    Input, either a per-trial summary table (--summary FILE, CSV or Parquet; columns f_hz,
+    turn_gain, speed_mps, turn_radius_m (empty or inf = straight), power_inner_w, power_outer_w
+    and optionally torque_inner_nm, torque_outer_nm, turn_direction) or raw time series
+    (--trials FILE with trial, f_hz, turn_gain, speed_mps, turn_radius_m; --samples FILE with
+    trial, time_s, leg (1-6), torque_nm, angular_velocity_radps, current_a; and the motor
+    resistance --resistance-ohm), from which side power and torque are computed over whole
+    gait cycles.
+
+    Fits v = k f, rho = A exp(-B t_g) + C, tau(rho) = A exp(-B rho) + C per side and the
+    two-stage power model P = a(rho) v + b(rho) per side. Trials are split with --seed into
+    fitting and held-out parts (80/20 stratified by turn gain by default); the average relative
+    error on the held-out part is reported per model and side (validation_error_pct).
+
+    Outputs: --out model.json (loadable by `locopower power --model` and the planner), --plots
+    DIR (figures + CSV), --json (coefficients, validation_error_pct, split, notes).
+    """,
+)
+@click.option(
+    "--summary",
+    "summary_file",
+    type=click.Path(dir_okay=False),
+    help="Per-trial summary table (.csv or .parquet).",
+)
+@click.option(
+    "--trials",
+    "trials_file",
+    type=click.Path(dir_okay=False),
+    help="Raw logs: trials table (.csv or .parquet).",
+)
+@click.option(
+    "--samples",
+    "samples_file",
+    type=click.Path(dir_okay=False),
+    help="Raw logs: samples table (.csv or .parquet).",
+)
+@click.option("--resistance-ohm", type=float, help="Raw logs: motor resistance R [ohm].")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the split.")
+@click.option(
+    "--test-fraction",
+    type=float,
+    default=0.2,
+    show_default=True,
+    help="Share of trials held out for validation.",
+)
+@click.option(
+    "--split",
+    type=click.Choice(SPLIT_METHODS),
+    default="stratified",
+    show_default=True,
+    help="How trials are held out.",
+)
+@click.option(
+    "--holdout-frequencies-hz",
+    default=",".join(map(str, SPEC_HOLDOUT_FREQUENCIES_HZ)),
+    show_default=True,
+    help="Frequencies held out by --split held-out-speeds [Hz].",
+)
+@click.option(
+    "--curve-form",
+    type=click.Choice(CURVE_FORMS),
+    default="auto",
+    show_default=True,
+    help="Form of a(rho), b(rho), tau(rho): auto picks exp or constant by F-test.",
+)
+@click.option(
+    "--torque-inner-min-radius-m",
+    type=float,
+    default=None,
+    help="Leave inner torque below this radius out of the torque fit (XRL: 2.14).",
+)
+@click.option("--name", default="fitted", show_default=True, help="Name of the fitted model.")
+@click.option("--out", "out_file", type=click.Path(dir_okay=False), help="Write the model JSON.")
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False),
+    help="Write the fit figures (PNG + CSV) into this folder.",
+)
+@json_option
+def command(
+    summary_file,
+    trials_file,
+    samples_file,
+    resistance_ohm,
+    seed,
+    test_fraction,
+    split,
+    holdout_frequencies_hz,
+    curve_form,
+    torque_inner_min_radius_m,
+    name,
+    out_file,
+    plots_dir,
+    as_json,
+):
+    from locopower.xrl.fitting import fit_xrl_models
+
+    raw = any(x is not None for x in (trials_file, samples_file, resistance_ohm))
+    if summary_file is None and not raw:
+        raise ConfigError(
+            "give --summary FILE, or --trials FILE --samples FILE --resistance-ohm R."
+        )
+    if summary_file is not None and raw:
+        raise ConfigError("give either --summary or --trials/--samples/--resistance-ohm, not both.")
+    if raw:
+        for opt, val in (
+            ("--trials", trials_file),
+            ("--samples", samples_file),
+            ("--resistance-ohm", resistance_ohm),
+        ):
+            if val is None:
+                raise ConfigError(
+                    f"raw logs need --trials, --samples and --resistance-ohm; {opt} is missing."
+                )
+    report = fit_xrl_models(
+        summary_file,
+        trials=trials_file,
+        samples=samples_file,
+        resistance_ohm=resistance_ohm,
+        seed=seed,
+        test_fraction=test_fraction,
+        split=split,
+        holdout_frequencies_hz=tuple(
+            parse_values(holdout_frequencies_hz, "holdout-frequencies-hz")
+        ),
+        curve_form=curve_form,
+        inner_torque_min_radius_m=torque_inner_min_radius_m,
+        name=name,
+    )
+    written = {}
+    if out_file:
+        written["model"] = str(report.model.save(out_file))
+    if plots_dir:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        written["plots"] = [str(p) for p in report.plot_all(ensure_out_dir(plots_dir))]
+    if as_json:
+        emit_json({**report.to_dict(), "written": written})
+        return
+    m = report.model
+    click.echo(
+        f"fitted {len(report.data)} trials ({report.split['n_train']} fit, "
+        f"{report.split['n_test']} held out, split={report.split['method']}, "
+        f"seed={seed}){' from SYNTHETIC logs' if m.synthetic else ''}"
+    )
+    click.echo(
+        f"kinematics: v = {m.kinematics.speed_per_hz:.4g} * f  [m/s], "
+        f"rho = {m.kinematics.radius}  [m] with x = t_g"
+    )
+    for side in ("inner", "outer"):
+        click.echo(
+            f"power {side}: a(rho) = {report.curve_fits[f'a_{side}'].curve}, "
+            f"b(rho) = {report.curve_fits[f'b_{side}'].curve}  (x = rho)"
+        )
+    if report.torque is not None:
+        for side in ("inner", "outer"):
+            r0, r1 = getattr(report.torque, f"{side}_radius_range_m")
+            click.echo(
+                f"torque {side}: {getattr(report.torque, side)} [N m], valid {r0:.3g}-{r1:.3g} m"
+            )
+    rows = [
+        {"model": k, **{s: ("-" if e is None else f"{e:.2f}") for s, e in v.items()}}
+        for k, v in report.validation_error_pct.items()
+    ]
+    click.echo("held-out average relative error [%]:")
+    for r in rows:
+        click.echo("  " + ", ".join(f"{k}={v}" for k, v in r.items()))
+    click.echo("stage-1 lines per turn gain:")
+    echo_table(report.lines.to_dict("records"))
+    for note in report.notes:
+        click.echo(f"note: {note}")
+    for k, v in written.items():
+        click.echo(f"wrote {k}: {v}")

@@ -1,0 +1,124 @@
+"""``locopower synth-logs``: write SYNTHETIC XRL logs (clearly labelled, seeded)."""
+
+from __future__ import annotations
+
+import click
+
+from locopower.cli._common import emit_json, json_option
+
+
+@click.command(
+    "synth-logs",
+    help="""Write SYNTHETIC XRL logs drawn from a known model plus noise (not measured data).
+
+    The experiment follows the XRL design: every f in 0.5-1.1 Hz (step 0.1) with every turn
+    gain in {0, 0.04, 0.1, 0.2, 0.4, 0.5, 0.6}, --repeats times. The truth is the published
+    kinematic and power model with made-up torque and motor constants (written to
+    xrl_synthetic_truth.json). --kind summary writes xrl_synthetic_summary.<fmt>; --kind raw
+    writes xrl_synthetic_trials.<fmt> and xrl_synthetic_samples.<fmt> (per-leg torque [N m],
+    angular velocity [rad/s] from the Buehler clock, current [A]); fit them with
+    `locopower fit --trials ... --samples ... --resistance-ohm 0.3`.
+    Every file is labelled SYNTHETIC (CSV first line, Parquet metadata).
+    """,
+)
+@click.option(
+    "--out", "out_dir", type=click.Path(file_okay=False), required=True, help="Output folder."
+)
+@click.option("--kind", type=click.Choice(["summary", "raw"]), default="summary", show_default=True)
+@click.option(
+    "--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
+@click.option("--noise-free", is_flag=True, help="No noise: the truth exactly.")
+@click.option(
+    "--noise-scale",
+    type=float,
+    default=1.0,
+    show_default=True,
+    help="Multiply every default noise level by this factor.",
+)
+@click.option(
+    "--repeats", type=int, default=1, show_default=True, help="Trials per (frequency, turn gain)."
+)
+@click.option("--both-directions", is_flag=True, help="Alternate left and right turns.")
+@click.option(
+    "--straight-as-inf", is_flag=True, help="Log t_g = 0 trials as straight (turn_radius_m = inf)."
+)
+@click.option(
+    "--sample-rate-hz",
+    type=float,
+    default=100.0,
+    show_default=True,
+    help="Raw logs: sampling rate [Hz].",
+)
+@click.option(
+    "--cycles",
+    type=int,
+    default=3,
+    show_default=True,
+    help="Raw logs: whole gait cycles per trial.",
+)
+@json_option
+def command(
+    out_dir,
+    kind,
+    fmt,
+    seed,
+    noise_free,
+    noise_scale,
+    repeats,
+    both_directions,
+    straight_as_inf,
+    sample_rate_hz,
+    cycles,
+    as_json,
+):
+    from dataclasses import fields, replace
+
+    from locopower.errors import ConfigError
+    from locopower.xrl.synthetic import ExperimentDesign, NoiseSpec, write_synthetic_logs
+
+    if noise_scale < 0:
+        raise ConfigError(f"--noise-scale={noise_scale:g} must be >= 0.")
+    noise = NoiseSpec.none() if noise_free else NoiseSpec()
+    if not noise_free and noise_scale != 1.0:
+        keep = ("unstable_inner_radius_m", "unstable_inner_factor")
+        noise = replace(
+            noise,
+            **{
+                f.name: getattr(noise, f.name) * noise_scale
+                for f in fields(noise)
+                if f.name not in keep
+            },
+        )
+    design = ExperimentDesign(
+        repeats=repeats,
+        straight_as_inf=straight_as_inf,
+        turn_directions=("left", "right") if both_directions else ("left",),
+    )
+    paths = write_synthetic_logs(
+        out_dir,
+        kind,
+        fmt,
+        seed=seed,
+        noise=noise,
+        design=design,
+        sample_rate_hz=sample_rate_hz,
+        cycles=cycles,
+    )
+    result = {
+        "synthetic": True,
+        "kind": kind,
+        "seed": seed,
+        "files": {k: str(v) for k, v in paths.items() if k != "resistance_ohm"},
+    }
+    if "resistance_ohm" in paths:
+        result["resistance_ohm"] = paths["resistance_ohm"]
+    if as_json:
+        emit_json(result)
+        return
+    click.echo("SYNTHETIC XRL logs (not measured data):")
+    for k, v in result["files"].items():
+        click.echo(f"  {k}: {v}")
+    if "resistance_ohm" in result:
+        click.echo(f"  motor resistance for `locopower fit`: {result['resistance_ohm']} ohm")
