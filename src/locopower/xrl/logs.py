@@ -191,7 +191,7 @@ def _validate_trial_columns(df: pd.DataFrame, what: str) -> pd.DataFrame:
         bad = ~(ok & np.isfinite(out[col]))
         if bad.any():
             i = int(np.flatnonzero(bad.to_numpy())[0])
-            raise DataError(f"{what}: {col}={out[col].iloc[i]!r} in row {i}; expected {expected}.")
+            raise DataError(f"{what}: {col}={out[col].iloc[i]:g} in row {i}; expected {expected}.")
     out["turn_radius_m"] = _radius(out, what)
     if "turn_direction" in out:
         d = out["turn_direction"].fillna("left").astype(str).str.strip().str.lower()
@@ -298,10 +298,10 @@ def summarise_raw(
     bad_leg = ~sm["leg"].isin(LEGS)
     if bad_leg.any():
         i = int(np.flatnonzero(bad_leg.to_numpy())[0])
-        raise DataError(f"{sw}: leg={sm['leg'].iloc[i]!r} in row {i}; legs are numbered 1-6.")
+        raise DataError(f"{sw}: leg={sm['leg'].iloc[i]:g} in row {i}; legs are numbered 1-6.")
     if tr["trial"].duplicated().any():
         dup = tr["trial"][tr["trial"].duplicated()].iloc[0]
-        raise DataError(f"{tw}: trial {dup!r} appears more than once.")
+        raise DataError(f"{tw}: trial {str(dup)!r} appears more than once.")
     tr_ids, sm_ids = set(tr["trial"].astype(str)), set(sm["trial"].astype(str))
     if missing := sorted(tr_ids - sm_ids):
         raise DataError(f"{sw} has no samples for trial {missing[0]!r} listed in the {tw}.")
@@ -328,7 +328,15 @@ def summarise_raw(
                     f"{sw}: trial {tid!r} leg {leg} needs >= 2 samples with strictly increasing "
                     "time_s (duplicate or unsorted times found)."
                 )
-            ends.append(t[-1] + float(np.median(np.diff(t))))
+            step = float(np.median(np.diff(t)))
+            gaps = np.flatnonzero(np.diff(t) > 5.0 * step)
+            if gaps.size:
+                raise DataError(
+                    f"{sw}: trial {tid!r} leg {leg} has a gap in time_s from {t[gaps[0]]:.4g} s "
+                    f"to {t[gaps[0] + 1]:.4g} s (median spacing {step:.3g} s); split the trial "
+                    "at the gap or drop it."
+                )
+            ends.append(t[-1] + step)
             series[leg] = d
         t0 = max(float(s["time_s"].iloc[0]) for s in series.values())
         n_cycles = int(np.floor((min(ends) - t0) / cycle_s + 1e-9))

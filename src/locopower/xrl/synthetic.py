@@ -441,3 +441,40 @@ def write_synthetic_logs(
         paths["resistance_ohm"] = truth.motor.resistance_ohm
     paths["truth"] = truth.model().save(out / "xrl_synthetic_truth.json")
     return paths
+
+
+#: How the shipped files in ``locopower/data`` were generated (see :func:`write_shipped_logs`).
+SHIPPED = {
+    "summary": {"kind": "summary", "fmt": "csv", "seed": 0},
+    "raw": {
+        "kind": "raw",
+        "fmt": "parquet",
+        "seed": 0,
+        "sample_rate_hz": 100.0,
+        "cycles": 2,
+        "float32": True,
+    },
+}
+
+
+def shipped_logs() -> dict[str, Path]:
+    """Paths of the SYNTHETIC logs shipped with locopower (``summary``, ``trials``,
+    ``samples``, ``truth``); the raw set's motor resistance is 0.3 ohm."""
+    from importlib.resources import files
+
+    root = Path(str(files("locopower") / "data"))
+    return {
+        "summary": root / "xrl_synthetic_summary.csv",
+        "trials": root / "xrl_synthetic_trials.parquet",
+        "samples": root / "xrl_synthetic_samples.parquet",
+        "truth": root / "xrl_synthetic_truth.json",
+    }
+
+
+def write_shipped_logs(out_dir: str | Path) -> dict[str, Any]:
+    """Regenerate the shipped synthetic logs into ``out_dir`` (identical files)."""
+    paths: dict[str, Any] = {}
+    for spec in SHIPPED.values():
+        opts = dict(spec)
+        paths.update(write_synthetic_logs(out_dir, opts.pop("kind"), opts.pop("fmt"), **opts))
+    return paths
