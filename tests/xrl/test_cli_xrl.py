@@ -177,3 +177,34 @@ def test_synth_logs_json_and_round_trip(capsys, tmp_path):
     )
     fit = _json(capsys, ["fit", "--summary", d2["files"]["summary"], "--json"])
     assert fit["validation_error_pct"]["power"]["total"] < 1e-6
+
+
+def test_power_plots_write_png_and_csv(capsys, tmp_path):
+    truth = shipped_logs()["truth"]  # synthetic truth: has a torque model
+    assert (
+        main(
+            [
+                "power",
+                "--model",
+                str(truth),
+                "--speed-mps",
+                "0.1",
+                "--turn-radius-m",
+                "3",
+                "--plots",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
+    names = {p.name for p in tmp_path.iterdir()}
+    for stem in (
+        "power_surface",
+        "power_vs_speed",
+        "energy_per_metre",
+        "kinematics",
+        "torque_vs_radius",
+        "buehler_clock",
+    ):
+        assert {f"{stem}.png", f"{stem}.csv"} <= names
+    assert "SYNTHETIC" in capsys.readouterr().out

@@ -114,7 +114,7 @@ def test_raw_logs_fit_end_to_end():
     rep = fit_xrl_models(
         trials=trials, samples=samples, resistance_ohm=0.3, inner_torque_min_radius_m=2.14
     )
-    p, r, t = _deviations(rep)
+    p, _r, t = _deviations(rep)
     assert p.mean() < 0.1 and t.mean() < 0.08
     assert rep.torque.inner_radius_range_m[0] >= 2.14
     assert set(rep.validation_error_pct) == {"kinematics", "power", "torque"}

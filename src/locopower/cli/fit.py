@@ -162,18 +162,19 @@ def command(
     )
     click.echo(
         f"kinematics: v = {m.kinematics.speed_per_hz:.4g} * f  [m/s], "
-        f"rho = {m.kinematics.radius}  [m] with x = t_g"
+        f"rho = {m.kinematics.radius.format('t_g')}  [m]"
     )
     for side in ("inner", "outer"):
         click.echo(
-            f"power {side}: a(rho) = {report.curve_fits[f'a_{side}'].curve}, "
-            f"b(rho) = {report.curve_fits[f'b_{side}'].curve}  (x = rho)"
+            f"power {side}: a(rho) = {report.curve_fits[f'a_{side}'].curve.format('rho')} "
+            f"[W/(m/s)], b(rho) = {report.curve_fits[f'b_{side}'].curve.format('rho')} [W]"
         )
     if report.torque is not None:
         for side in ("inner", "outer"):
             r0, r1 = getattr(report.torque, f"{side}_radius_range_m")
             click.echo(
-                f"torque {side}: {getattr(report.torque, side)} [N m], valid {r0:.3g}-{r1:.3g} m"
+                f"torque {side}: {getattr(report.torque, side).format('rho')} [N m], "
+                f"valid {r0:.3g}-{r1:.3g} m"
             )
     rows = [
         {"model": k, **{s: ("-" if e is None else f"{e:.2f}") for s, e in v.items()}}

@@ -129,3 +129,9 @@ def command(model_file, speeds, radii, straight, pairs, extrapolate, plots_dir, 
         click.echo(f"note: {note}")
     for f in figures:
         click.echo(f"wrote {f} (+ .csv)")
+    if plots_dir and model.torque_model is None:
+        click.echo(
+            f"note: {model.name} has no torque model (the XRL torque coefficients are not "
+            "published); fit one with `locopower fit`, or plot the synthetic truth's with "
+            "`locopower synth-logs` + `locopower power --model xrl_synthetic_truth.json`."
+        )

@@ -76,7 +76,12 @@ class ExpCurve:
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"ExpCurve needs keys A, B, C; got {d!r}.") from exc
 
-    def __str__(self) -> str:
+    def format(self, var: str = "x") -> str:
+        """The curve as text in variable ``var``, e.g. ``"13.92*exp(-5.78*t_g) + 0.764"``."""
         if self.is_constant:
             return f"{self.A + self.C if self.B == 0 else self.C:.4g}"
-        return f"{self.A:.4g}*exp(-{self.B:.4g}*x) + {self.C:.4g}"
+        sign = "-" if self.C < 0 else "+"
+        return f"{self.A:.4g}*exp(-{self.B:.4g}*{var}) {sign} {abs(self.C):.4g}"
+
+    def __str__(self) -> str:
+        return self.format("x")

@@ -557,6 +557,12 @@ class XrlFitter:
                 train, curve_form=self.curve_form, inner_min_radius_m=self.inner_torque_min_radius_m
             )
             curve_fits.update({f"torque_{k}": v for k, v in tfits.items()})
+            if self.inner_torque_min_radius_m is None:
+                notes.append(
+                    "inner torque valid range is the logged radius range; pass "
+                    "inner_torque_min_radius_m (CLI: --torque-inner-min-radius-m) if the inner "
+                    "side misbehaves in tight turns (XRL: below 2.14 m)."
+                )
         else:
             notes.append("no torque columns: torque model not fitted.")
         synthetic = bool(table.attrs.get("synthetic", False))

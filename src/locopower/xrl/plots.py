@@ -104,6 +104,7 @@ def plot_power_surface(power: PowerModel, ax=None, *, n_speed: int = 25, n_radiu
     ax.set_xlabel("speed [m/s]")
     ax.set_ylabel("turn radius [m]")
     ax.set_zlabel("total power [W]")
+    ax.view_init(elev=25, azim=40)
     ax.set_title("Power surface P(v, rho) = P_i + P_o")
     return ax
 
@@ -288,7 +289,7 @@ def plot_kinematics(kin: KinematicModel, axes=None, *, data=None):
     df = kinematics_data(kin)
     a0, a1 = axes
     a0.plot(df["f_hz"], df["speed_mps"], label=f"v = {kin.speed_per_hz:.4g} f")
-    a1.plot(df["turn_gain"], df["turn_radius_m"], label=f"rho = {kin.radius}".replace("x", "t_g"))
+    a1.plot(df["turn_gain"], df["turn_radius_m"], label=f"rho = {kin.radius.format('t_g')}")
     if data is not None:
         a0.scatter(data["f_hz"], data["speed_mps"], s=10, c="k", alpha=0.5, label="logged")
         curved = data[np.isfinite(data["turn_radius_m"])]
@@ -354,7 +355,7 @@ def plot_coefficient_fits(report: FitReport, axes=None):
     for ax, coef, unit in ((axes[0], "a", "W/(m/s)"), (axes[1], "b", "W")):
         for side in ("inner", "outer"):
             fit = report.curve_fits[f"{coef}_{side}"]
-            (line,) = ax.plot(rho, fit.curve(rho), label=f"{side}: {fit.curve}".replace("x", "rho"))
+            (line,) = ax.plot(rho, fit.curve(rho), label=f"{side}: {fit.curve.format('rho')}")
             ax.scatter(
                 lines["turn_radius_m"][finite],
                 lines[f"{coef}_{side}"][finite],
@@ -372,41 +373,40 @@ def plot_coefficient_fits(report: FitReport, axes=None):
     return axes
 
 
+def _tag(ax_or_axes, model: XrlModel):
+    """Append the model's name (and SYNTHETIC) to every title of a figure."""
+    tag = f" [{model.name}{', SYNTHETIC' if model.synthetic else ''}]"
+    for ax in np.ravel(ax_or_axes):
+        ax.set_title(ax.get_title() + tag, fontsize=8)
+    return ax_or_axes
+
+
 def save_model_figures(model: XrlModel, out_dir: str | Path) -> list[Path]:
-    """Power surface, power versus speed, energy per metre, kinematics, torque (if any) and the
-    Buehler clock of a tight turn; PNG + CSV each. Returns the PNG paths."""
+    """Power surface, power versus speed, energy per metre, kinematics, torque (if the model has
+    one) and the Buehler clock of the tightest turn; PNG + CSV each. Returns the PNG paths."""
     out = Path(out_dir)
+    p, k = model.power, model.kinematics
     paths = [
+        _save(_tag(plot_power_surface(p), model), out / "power_surface.png", power_surface_data(p)),
         _save(
-            plot_power_surface(model.power),
-            out / "power_surface.png",
-            power_surface_data(model.power),
+            _tag(plot_power_vs_speed(p), model), out / "power_vs_speed.png", power_vs_speed_data(p)
         ),
         _save(
-            plot_power_vs_speed(model.power),
-            out / "power_vs_speed.png",
-            power_vs_speed_data(model.power),
-        ),
-        _save(
-            plot_energy_per_metre(model.power),
+            _tag(plot_energy_per_metre(p), model),
             out / "energy_per_metre.png",
-            energy_per_metre_data(model.power),
+            energy_per_metre_data(p),
         ),
-        _save(
-            plot_kinematics(model.kinematics),
-            out / "kinematics.png",
-            kinematics_data(model.kinematics),
-        ),
+        _save(_tag(plot_kinematics(k), model), out / "kinematics.png", kinematics_data(k)),
     ]
     if model.torque_model is not None:
         paths.append(
             _save(
-                plot_torque_vs_radius(model.torque_model),
+                _tag(plot_torque_vs_radius(model.torque_model), model),
                 out / "torque_vs_radius.png",
                 torque_data(model.torque_model),
             )
         )
-    gait = BuehlerGait(model.kinematics.frequency_range_hz[0], model.kinematics.turn_gain_range[1])
+    gait = BuehlerGait(k.frequency_range_hz[0], k.turn_gain_range[1])
     paths.append(_save(plot_clock(gait), out / "buehler_clock.png", clock_data(gait)))
     return paths
 
