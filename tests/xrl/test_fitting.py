@@ -208,3 +208,20 @@ def test_bad_arguments():
         fit_xrl_models(s.head(4))
     with pytest.raises(DataError, match="no trial has f_hz in"):
         fit_xrl_models(s, split="held-out-speeds", holdout_frequencies_hz=(2.0,))
+
+
+def test_poor_fit_is_flagged():
+    s = synthetic_summary(seed=0)
+    rng = np.random.default_rng(0)
+    s["power_outer_w"] = s["power_outer_w"] * rng.uniform(0.3, 1.7, len(s))
+    rep = fit_xrl_models(s)
+    assert any(n.startswith("poor fit: power outer") for n in rep.notes)
+
+
+def test_summary_without_torque_fits_power_only():
+    s = synthetic_summary(noise=NoiseSpec.none()).drop(
+        columns=["torque_inner_nm", "torque_outer_nm"]
+    )
+    rep = fit_xrl_models(s)
+    assert rep.torque is None and rep.model.torque is None and "torque" not in rep.coefficients()
+    assert "no torque columns: torque model not fitted." in rep.notes

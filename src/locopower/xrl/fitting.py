@@ -41,6 +41,8 @@ from locopower.xrl.torque import TorqueModel
 SPLIT_METHODS: tuple[str, ...] = ("stratified", "random", "held-out-speeds")
 SPEC_HOLDOUT_FREQUENCIES_HZ: tuple[float, ...] = (0.6, 0.8, 1.0)
 SIDES = ("inner", "outer")
+#: held-out average relative error [%] above which the report warns of a poor fit
+POOR_FIT_PCT = 20.0
 
 
 # --- split ---------------------------------------------------------------------------------------
@@ -589,6 +591,13 @@ class XrlFitter:
         pred = predict_trials(table, draft, torque)
         val = relative_errors_pct(table, pred, test, self.inner_torque_min_radius_m)
         trn = relative_errors_pct(table, pred, ~test, self.inner_torque_min_radius_m)
+        for part, sides in val.items():
+            for side, err in sides.items():
+                if err is not None and err > POOR_FIT_PCT:
+                    notes.append(
+                        f"poor fit: {part} {side} misses held-out trials by {err:.1f} % on "
+                        "average; check the logs before relying on this model."
+                    )
         model = XrlModel(
             kinematics=kin,
             power=power,

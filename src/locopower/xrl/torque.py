@@ -126,7 +126,7 @@ class TorqueModel:
         except (KeyError, TypeError) as exc:
             raise ConfigError(f"torque model is missing or has a bad key: {exc}.") from None
 
-    def plot(self, ax=None, *, data=None, extrapolate: bool = False):
+    def plot(self, ax=None, *, data=None):
         """Torque versus radius for both sides (and ``data`` points if given); returns the axes."""
         from locopower.xrl.plots import plot_torque_vs_radius
 
