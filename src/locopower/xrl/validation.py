@@ -1,0 +1,151 @@
+"""Train/validation splits of logged trials and per-model relative prediction errors.
+
+Used by :mod:`locopower.xrl.fitting`. The default split holds out ``round(0.2 n)`` trials at
+random (seeded), stratified by turn gain; ``"held-out-speeds"`` holds out whole frequencies as the
+spec's validation does (``v in {0.096, 0.128, 0.16}`` m/s are ``f in {0.6, 0.8, 1.0}`` Hz).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from locopower.errors import ConfigError, DataError
+from locopower.xrl.model import XrlModel
+from locopower.xrl.torque import TorqueModel
+
+SPLIT_METHODS: tuple[str, ...] = ("stratified", "random", "held-out-speeds")
+SPEC_HOLDOUT_FREQUENCIES_HZ: tuple[float, ...] = (0.6, 0.8, 1.0)
+SIDES = ("inner", "outer")
+#: held-out average relative error [%] above which the report warns of a poor fit
+POOR_FIT_PCT = 20.0
+
+
+# --- split ---------------------------------------------------------------------------------------
+def turn_gain_key(g: pd.Series) -> pd.Series:
+    """Turn gains rounded to 1e-9, so that trials of one tested gain group together."""
+    return g.round(9)
+
+
+def split_trials(
+    summary: pd.DataFrame,
+    *,
+    test_fraction: float = 0.2,
+    seed: int = 0,
+    method: str = "stratified",
+    holdout_frequencies_hz: tuple[float, ...] = SPEC_HOLDOUT_FREQUENCIES_HZ,
+) -> np.ndarray:
+    """Boolean mask ``(n_trials,)``, true for held-out (validation) trials.
+
+    ``"stratified"``: ``round(test_fraction * n)`` trials at random, spread over the turn-gain
+    groups in proportion to their size (never leaving a group fewer than 2 training trials);
+    ``"random"``: the same count drawn from all trials; ``"held-out-speeds"``: every trial whose
+    ``f_hz`` is in ``holdout_frequencies_hz``.
+    """
+    if method not in SPLIT_METHODS:
+        raise ConfigError(f"split={method!r} must be one of {', '.join(SPLIT_METHODS)}.")
+    n = len(summary)
+    test = np.zeros(n, dtype=bool)
+    if method == "held-out-speeds":
+        f = summary["f_hz"].to_numpy()
+        for fh in holdout_frequencies_hz:
+            test |= np.isclose(f, fh, rtol=0, atol=1e-6)
+        if not test.any():
+            raise DataError(
+                f"split='held-out-speeds': no trial has f_hz in {list(holdout_frequencies_hz)}; "
+                "pass the frequencies to hold out (CLI: --holdout-frequencies-hz)."
+            )
+        return test
+    if not (0.0 <= test_fraction < 1.0):
+        raise ConfigError(f"test_fraction={test_fraction:g} must be in [0, 1).")
+    rng = np.random.default_rng(seed)
+    n_test = round(test_fraction * n)
+    if n_test == 0:
+        return test
+    if method == "random":
+        test[rng.permutation(n)[:n_test]] = True
+        return test
+    groups = [
+        np.asarray(idx)
+        for _, idx in summary.groupby(turn_gain_key(summary["turn_gain"])).indices.items()
+    ]
+    share = np.array([test_fraction * len(g) for g in groups])
+    cap = np.array([max(len(g) - 2, 0) for g in groups])
+    take = np.minimum(np.floor(share).astype(int), cap)
+    order = rng.permutation(len(groups))
+    order = order[np.argsort(-(share - np.floor(share))[order], kind="stable")]
+    i = 0
+    while take.sum() < n_test and (take < cap).any():
+        gi = order[i % len(order)]
+        if take[gi] < cap[gi]:
+            take[gi] += 1
+        i += 1
+    for g, k in zip(groups, take, strict=True):
+        test[rng.permutation(g)[:k]] = True
+    return test
+
+
+# --- validation ----------------------------------------------------------------------------------
+def _mean_rel_pct(pred: np.ndarray, meas: np.ndarray) -> float | None:
+    if pred.size == 0:
+        return None
+    return float(np.mean(np.abs(pred - meas) / np.abs(meas)) * 100.0)
+
+
+def predict_trials(
+    summary: pd.DataFrame, model: XrlModel, torque: TorqueModel | None
+) -> pd.DataFrame:
+    """Model predictions for each trial (at its measured speed and radius; may extrapolate)."""
+    out = pd.DataFrame(index=summary.index)
+    f, g = summary["f_hz"].to_numpy(float), summary["turn_gain"].to_numpy(float)
+    v, rho = summary["speed_mps"].to_numpy(float), summary["turn_radius_m"].to_numpy(float)
+    out["pred_speed_mps"] = model.kinematics.speed_mps(f, extrapolate=True)
+    out["pred_turn_radius_m"] = np.where(
+        np.isfinite(rho), model.kinematics.turn_radius_m(g, extrapolate=True), np.nan
+    )
+    if "power_inner_w" in summary:
+        p_i, p_o = model.power.side_powers_w(v, rho, extrapolate=True)
+        out["pred_power_inner_w"], out["pred_power_outer_w"] = p_i, p_o
+    if torque is not None and "torque_inner_nm" in summary:
+        t_i, t_o = torque.side_torques_nm(rho, extrapolate=True)
+        out["pred_torque_inner_nm"], out["pred_torque_outer_nm"] = t_i, t_o
+    return out
+
+
+def relative_errors_pct(
+    summary: pd.DataFrame,
+    pred: pd.DataFrame,
+    mask: np.ndarray,
+    inner_min_radius_m: float | None = None,
+) -> dict[str, dict[str, float | None]]:
+    """Average relative prediction error [%] per model and side over the trials in ``mask``."""
+    s, p = summary[mask], pred[mask]
+    curved = np.isfinite(s["turn_radius_m"].to_numpy(float))
+    err: dict[str, dict[str, float | None]] = {
+        "kinematics": {
+            "speed": _mean_rel_pct(p["pred_speed_mps"].to_numpy(), s["speed_mps"].to_numpy()),
+            "turn_radius": _mean_rel_pct(
+                p["pred_turn_radius_m"].to_numpy()[curved], s["turn_radius_m"].to_numpy()[curved]
+            ),
+        }
+    }
+    if "pred_power_inner_w" in p:
+        pi, po = (p[f"pred_power_{x}_w"].to_numpy() for x in SIDES)
+        mi, mo = (s[f"power_{x}_w"].to_numpy() for x in SIDES)
+        err["power"] = {
+            "inner": _mean_rel_pct(pi, mi),
+            "outer": _mean_rel_pct(po, mo),
+            "total": _mean_rel_pct(pi + po, mi + mo),
+        }
+    if "pred_torque_inner_nm" in p:
+        rho = s["turn_radius_m"].to_numpy(float)
+        ok = rho >= (inner_min_radius_m if inner_min_radius_m is not None else -np.inf)
+        err["torque"] = {
+            "inner": _mean_rel_pct(
+                p["pred_torque_inner_nm"].to_numpy()[ok], s["torque_inner_nm"].to_numpy()[ok]
+            ),
+            "outer": _mean_rel_pct(
+                p["pred_torque_outer_nm"].to_numpy(), s["torque_outer_nm"].to_numpy()
+            ),
+        }
+    return err
