@@ -58,6 +58,20 @@ class SectionWriter:
         self.result.figures.append(out)
         return out
 
+    def existing(self, image: Path, caption: str, data: tuple[Path, ...] = ()) -> FigureOut:
+        """Register a PNG already written under this section's folder; its data defaults to the
+        CSV of the same name beside it (the convention of the library's ``save_*`` helpers)."""
+        image = Path(image)
+        csvs = data or (image.with_suffix(".csv"),)
+        for c in (image, *csvs):
+            if not Path(c).is_file():
+                raise FileNotFoundError(f"figure file {c} was not written")
+        out = FigureOut(
+            image=self._rel(image), caption=caption, data=tuple(self._rel(Path(c)) for c in csvs)
+        )
+        self.result.figures.append(out)
+        return out
+
     def table(self, df: pd.DataFrame, name: str, caption: str) -> TableOut:
         """Save a table as ``name.csv``; it is shown inline in the report."""
         if len(df) == 0:
