@@ -1,0 +1,395 @@
+"""Energy, distance and time objectives for XRL planning, power limits and the energy heuristic.
+
+Edge costs (sbmpo.md, "XRL planning problem"): energy ``(P_i + P_o) T`` [J], distance
+``v T`` [m] (arc length), time ``T`` [s].
+
+The energy heuristic is ``d * e_min`` where ``d`` is the straight-line distance to the goal
+region and ``e_min`` the minimum energy per metre ``P / v`` over the *whole* admissible control
+box (every frequency and turn gain in the model's tested ranges, and straight motion), not only
+over the sampled controls. Every edge costs ``(P / v) * arc length >= e_min * chord``, so the
+heuristic is admissible and consistent. ``e_min`` is found by dense evaluation followed by a
+bounded optimisation (:func:`min_energy_per_metre`); for the published model it is attained at
+the slowest gait on a gentle arc (t_g ~ 0.04), below both the gentlest arc (t_g = 0) and the
+straight limit -- the non-monotonic behaviour xrl-hexapod.md warns about.
+
+Tie-break rules (the secondary cost that orders paths of equal primary cost):
+distance -> ``"time"`` (fastest of the shortest) by default, or ``"energy"``;
+time -> ``"energy"``; energy -> ``"time"``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import minimize, minimize_scalar
+
+from locopower.errors import ConfigError
+from locopower.planning.interfaces import FloatArray, GoalRegion
+from locopower.planning.models.xrl import XrlSystemModel
+from locopower.xrl.model import XrlModel
+
+CostName = Literal["energy", "distance", "time"]
+COST_NAMES: tuple[str, ...] = ("energy", "distance", "time")
+TieBreak = Literal["time", "energy", "distance"]
+
+#: Relative safety margin taken off heuristics against round-off (keeps them admissible).
+_H_MARGIN = 1e-9
+
+
+def goal_distance_m(
+    state: ArrayLike, goal: GoalRegion, position_dims: tuple[int, ...] = (0, 1)
+) -> float:
+    """Lower bound [m] on the straight-line distance from ``state`` to the goal region.
+
+    Uses the ball (``||p - c|| - radius``) and/or the box on the position dimensions; when both
+    are given the goal is their intersection, so the larger bound holds. Never negative.
+    """
+    s = np.asarray(state, dtype=float)
+    p = s[list(position_dims)]
+    c = np.asarray(goal.center, dtype=float)[list(position_dims)]
+    d = 0.0
+    if goal.radius is not None:
+        d = max(d, float(np.linalg.norm(p - c)) - goal.radius)
+    if goal.box_tolerance is not None:
+        tol = np.asarray(goal.box_tolerance, dtype=float)[list(position_dims)]
+        gap = np.maximum(np.abs(p - c) - tol, 0.0)
+        gap = np.where(np.isfinite(gap), gap, 0.0)
+        d = max(d, float(np.linalg.norm(gap)))
+    return max(d, 0.0)
+
+
+# --- minimum energy per metre ------------------------------------------------------------------
+@dataclass(frozen=True)
+class EnergyPerMetreMinimum:
+    """Where a robot's energy per metre ``P / v`` is smallest over its admissible gaits.
+
+    Attributes
+    ----------
+    energy_per_metre_j
+        The minimum [J/m] over the whole control box including straight motion.
+    f_hz, turn_gain, straight
+        The minimising gait (``turn_gain`` is meaningless when ``straight``).
+    arc_min_j_per_m
+        Minimum over arcs only [J/m].
+    straight_min_j_per_m
+        Minimum over straight motion only [J/m].
+    gentlest_arc_j_per_m
+        At the minimising frequency on the gentlest tested arc (smallest turn gain) [J/m].
+    """
+
+    energy_per_metre_j: float
+    f_hz: float
+    turn_gain: float
+    straight: bool
+    arc_min_j_per_m: float
+    straight_min_j_per_m: float
+    gentlest_arc_j_per_m: float
+
+    @property
+    def weaving_cheaper(self) -> bool:
+        """True when some arc is cheaper per metre than straight motion (the model may weave)."""
+        return self.arc_min_j_per_m < self.straight_min_j_per_m
+
+    def to_dict(self) -> dict:
+        return {
+            "energy_per_metre_j": self.energy_per_metre_j,
+            "f_hz": self.f_hz,
+            "turn_gain": self.turn_gain,
+            "straight": self.straight,
+            "arc_min_j_per_m": self.arc_min_j_per_m,
+            "straight_min_j_per_m": self.straight_min_j_per_m,
+            "gentlest_arc_j_per_m": self.gentlest_arc_j_per_m,
+            "weaving_cheaper": self.weaving_cheaper,
+        }
+
+
+def min_energy_per_metre(robot: XrlModel, *, n_grid: int = 121) -> EnergyPerMetreMinimum:
+    """Minimum of ``P(v, rho) / v`` [J/m] over the model's whole tested gait box and straight.
+
+    Dense evaluation on an ``n_grid x n_grid`` grid of (frequency, turn gain), then a bounded
+    L-BFGS-B refinement from the best grid points and a bounded scalar search over the turn gain
+    at both frequency limits (``P / v = a(rho) + b(rho) / v`` is monotonic in ``v`` at fixed
+    ``rho``, so its minimum over ``v`` lies at a speed limit). The result is the smallest value
+    any of these found, so it can only err low, which keeps the heuristic admissible.
+    """
+    if n_grid < 3:
+        raise ConfigError(f"n_grid={n_grid} must be >= 3.")
+    kin, pw = robot.kinematics, robot.power
+    f0, f1 = kin.frequency_range_hz
+    g0, g1 = kin.turn_gain_range
+
+    def jpm(f: float | NDArray, g: float | NDArray) -> NDArray[np.float64]:
+        v = kin.speed_mps(np.clip(f, f0, f1))
+        rho = kin.turn_radius_m(np.clip(g, g0, g1))
+        return pw.energy_per_metre_j(v, rho)
+
+    F, G = np.meshgrid(np.linspace(f0, f1, n_grid), np.linspace(g0, g1, n_grid), indexing="ij")
+    E = jpm(F, G)
+    candidates: list[tuple[float, float, float]] = []  # (j/m, f, g)
+    for idx in np.argsort(E, axis=None)[:5]:
+        i, j = np.unravel_index(idx, E.shape)
+        candidates.append((float(E[i, j]), float(F[i, j]), float(G[i, j])))
+        res = minimize(
+            lambda z: float(jpm(z[0], z[1])),
+            x0=[F[i, j], G[i, j]],
+            bounds=[(f0, f1), (g0, g1)],
+            method="L-BFGS-B",
+        )
+        candidates.append((float(res.fun), float(res.x[0]), float(res.x[1])))
+    for f_end in (f0, f1):
+        res = minimize_scalar(
+            lambda g, f=f_end: float(jpm(f, g)), bounds=(g0, g1), method="bounded"
+        )
+        candidates.append((float(res.fun), f_end, float(res.x)))
+    e_arc, f_arc, g_arc = min(candidates)
+
+    f_dense = np.linspace(f0, f1, n_grid)
+    e_straight_all = pw.energy_per_metre_j(kin.speed_mps(f_dense), np.inf)
+    j = int(np.argmin(e_straight_all))
+    e_straight, f_straight = float(e_straight_all[j]), float(f_dense[j])
+    # straight is linear in 1/v too: check both ends exactly
+    for f_end in (f0, f1):
+        e_end = float(pw.energy_per_metre_j(kin.speed_mps(f_end), np.inf))
+        if e_end < e_straight:
+            e_straight, f_straight = e_end, f_end
+
+    straight = e_straight < e_arc
+    f_best = f_straight if straight else f_arc
+    gentlest = float(jpm(f_best, g0))
+    return EnergyPerMetreMinimum(
+        energy_per_metre_j=min(e_arc, e_straight),
+        f_hz=f_best,
+        turn_gain=0.0 if straight else g_arc,
+        straight=straight,
+        arc_min_j_per_m=e_arc,
+        straight_min_j_per_m=e_straight,
+        gentlest_arc_j_per_m=gentlest,
+    )
+
+
+# --- power limits ------------------------------------------------------------------------------
+def _opt_limit(name: str, value: float | None) -> None:
+    if value is not None and not (value > 0):
+        raise ConfigError(f"{name}={value!r} must be a power > 0 W, or left out for no limit.")
+
+
+@dataclass(frozen=True)
+class PowerLimits:
+    """Actuator power limits [W]; ``None`` means unlimited.
+
+    Parameters
+    ----------
+    max_side_power_w
+        Limit on each side (three legs) alike.
+    max_left_power_w, max_right_power_w
+        Limits on the left (legs 1-3) and right (legs 4-6) side.
+    max_total_power_w
+        Limit on ``P_i + P_o``.
+
+    A control is allowed when every applicable power is ``<=`` its limit. Which side is inner
+    follows the turn direction (see :meth:`XrlSystemModel.side_powers_w`).
+    """
+
+    max_side_power_w: float | None = None
+    max_left_power_w: float | None = None
+    max_right_power_w: float | None = None
+    max_total_power_w: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in (
+            "max_side_power_w",
+            "max_left_power_w",
+            "max_right_power_w",
+            "max_total_power_w",
+        ):
+            _opt_limit(name, getattr(self, name))
+
+    @property
+    def is_unlimited(self) -> bool:
+        return all(
+            getattr(self, n) is None
+            for n in (
+                "max_side_power_w",
+                "max_left_power_w",
+                "max_right_power_w",
+                "max_total_power_w",
+            )
+        )
+
+    def allowed(self, model: XrlSystemModel, controls: ArrayLike) -> NDArray[np.bool_]:
+        """Boolean mask (b,) of the controls (b, 3) whose powers respect every limit."""
+        u = model.check_controls(controls)
+        left, right = model.side_powers_w(u)
+        total = model.total_power_w(u)
+        ok = np.ones(u.shape[0], dtype=bool)
+        inf = math.inf
+        side = self.max_side_power_w if self.max_side_power_w is not None else inf
+        lim_l = min(side, self.max_left_power_w if self.max_left_power_w is not None else inf)
+        lim_r = min(side, self.max_right_power_w if self.max_right_power_w is not None else inf)
+        ok &= left <= lim_l
+        ok &= right <= lim_r
+        if self.max_total_power_w is not None:
+            ok &= total <= self.max_total_power_w
+        return ok
+
+    def filter(self, model: XrlSystemModel, controls: ArrayLike) -> FloatArray:
+        """The controls (b', 3) that respect every limit."""
+        u = model.check_controls(controls)
+        return u[self.allowed(model, u)]
+
+    def to_dict(self) -> dict:
+        return {
+            "max_side_power_w": self.max_side_power_w,
+            "max_left_power_w": self.max_left_power_w,
+            "max_right_power_w": self.max_right_power_w,
+            "max_total_power_w": self.max_total_power_w,
+        }
+
+
+# --- per-edge quantities -----------------------------------------------------------------------
+def edge_energies_j(
+    model: XrlSystemModel, controls: ArrayLike, durations_s: ArrayLike
+) -> NDArray[np.float64]:
+    """Energy ``(P_i + P_o) T`` [J] of each edge; controls (b, 3), durations (b,) [s]."""
+    u = model.check_controls(controls)
+    return model.total_power_w(u) * np.asarray(durations_s, dtype=float).reshape(-1)
+
+
+def edge_lengths_m(
+    model: XrlSystemModel, controls: ArrayLike, durations_s: ArrayLike
+) -> NDArray[np.float64]:
+    """Arc length ``v T`` [m] of each edge; controls (b, 3), durations (b,) [s]."""
+    u = model.check_controls(controls)
+    return model.speed_mps(u) * np.asarray(durations_s, dtype=float).reshape(-1)
+
+
+class _XrlObjective:
+    """Shared machinery: per-control caches of power and speed (controls repeat every edge)."""
+
+    name: str = ""
+
+    def __init__(self, model: XrlSystemModel, tie_break: TieBreak) -> None:
+        if tie_break not in ("time", "energy", "distance"):
+            raise ConfigError(
+                f"tie_break={tie_break!r} is not a tie-break rule; use time, energy or distance."
+            )
+        self.model = model
+        self.tie_break = tie_break
+        self._cache: dict[tuple[float, float, float], tuple[float, float]] = {}
+
+    def _power_speed(self, control: FloatArray) -> tuple[float, float]:
+        key = (float(control[0]), float(control[1]), float(control[2]))
+        hit = self._cache.get(key)
+        if hit is None:
+            u = np.asarray(key)[None, :]
+            hit = (float(self.model.total_power_w(u)[0]), float(self.model.speed_mps(u)[0]))
+            self._cache[key] = hit
+        return hit
+
+    def _cost(self, kind: str, control: FloatArray, duration_s: float) -> float:
+        power_w, speed_mps = self._power_speed(control)
+        if kind == "energy":
+            return power_w * duration_s
+        if kind == "distance":
+            return speed_mps * duration_s
+        return float(duration_s)
+
+    def edge_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float:
+        """Primary cost of one edge (see the class docstring for units)."""
+        return self._cost(self.name, control, duration_s)
+
+    def tie_break_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float:
+        """Secondary cost ordering paths of equal primary cost (:attr:`tie_break`)."""
+        return self._cost(self.tie_break, control, duration_s)
+
+    def describe(self) -> str:
+        return f"minimum {self.name}, ties broken by {self.tie_break}"
+
+
+class XrlEnergyObjective(_XrlObjective):
+    """Minimum energy ``sum (P_i + P_o) T`` [J]; heuristic ``d * e_min`` (admissible).
+
+    Parameters
+    ----------
+    model
+        The XRL system model (its power model and straight mode define the energy).
+    tie_break
+        Secondary cost, default ``"time"``.
+    energy_per_metre_min_j
+        Override of ``e_min`` [J/m]; by default :func:`min_energy_per_metre` of the model.
+        A larger value can make the heuristic inadmissible.
+    """
+
+    name = "energy"
+
+    def __init__(
+        self,
+        model: XrlSystemModel,
+        tie_break: TieBreak = "time",
+        energy_per_metre_min_j: float | None = None,
+    ) -> None:
+        super().__init__(model, tie_break)
+        if energy_per_metre_min_j is None:
+            self.minimum = min_energy_per_metre(model.robot)
+            e = self.minimum.energy_per_metre_j
+        else:
+            self.minimum = None
+            e = float(energy_per_metre_min_j)
+        if not (e > 0 and math.isfinite(e)):
+            raise ConfigError(
+                f"minimum energy per metre {e!r} J/m must be > 0 for an energy heuristic; the "
+                "power model predicts non-positive power somewhere in its range. Check the "
+                "model file."
+            )
+        self.energy_per_metre_min_j = e
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
+        d = goal_distance_m(state, goal, self.model.position_dims)
+        return d * self.energy_per_metre_min_j * (1.0 - _H_MARGIN)
+
+
+class XrlDistanceObjective(_XrlObjective):
+    """Minimum arc length ``sum v T`` [m]; heuristic: straight-line distance to the goal region.
+
+    Distance is indifferent to speed, so the tie-break rule decides the gait: ``"time"`` (the
+    default) picks the fastest of the shortest paths, ``"energy"`` the cheapest.
+    """
+
+    name = "distance"
+
+    def __init__(self, model: XrlSystemModel, tie_break: TieBreak = "time") -> None:
+        super().__init__(model, tie_break)
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
+        return goal_distance_m(state, goal, self.model.position_dims) * (1.0 - _H_MARGIN)
+
+
+class XrlTimeObjective(_XrlObjective):
+    """Minimum duration ``sum T`` [s]; heuristic ``d / v_max``; ties broken by energy."""
+
+    name = "time"
+
+    def __init__(self, model: XrlSystemModel, tie_break: TieBreak = "energy") -> None:
+        super().__init__(model, tie_break)
+        self.max_speed_mps = float(model.robot.kinematics.speed_range_mps[1])
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
+        d = goal_distance_m(state, goal, self.model.position_dims)
+        return d / self.max_speed_mps * (1.0 - _H_MARGIN)
+
+
+def make_objective(
+    cost: str, model: XrlSystemModel, tie_break: TieBreak | None = None
+) -> _XrlObjective:
+    """The XRL objective named ``cost`` (energy, distance or time) with its default tie-break."""
+    if cost == "energy":
+        return XrlEnergyObjective(model, tie_break or "time")
+    if cost == "distance":
+        return XrlDistanceObjective(model, tie_break or "time")
+    if cost == "time":
+        return XrlTimeObjective(model, tie_break or "energy")
+    raise ConfigError(f"cost={cost!r} is not a cost; use one of {', '.join(COST_NAMES)}.")

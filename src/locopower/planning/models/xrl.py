@@ -1,0 +1,371 @@
+"""The XRL hexapod as an SBMPO system model: skid-steered arcs at constant gait.
+
+State ``(x_m, y_m, yaw_rad)``; control ``(f_hz, turn_gain, turn_dir)`` with ``turn_dir`` in
+``{-1 (right), 0 (straight), +1 (left)}``. Per edge the gait is constant: forward speed
+``v = k_v f`` and turn radius ``rho(t_g)`` from the XRL kinematic model
+(:class:`locopower.xrl.kinematics.KinematicModel`), yaw rate ``turn_dir * v / rho``. A straight
+control (``turn_dir = 0``) ignores ``turn_gain`` and drives ``rho = inf``. Arcs are integrated in
+closed form, so every state the planner returns lies exactly on the model's trajectory.
+
+Side mapping (xrl-hexapod.md section 1): in a left turn the left legs (1-3) are the *inner* side,
+in a right turn the right legs (4-6) are. Straight motion has no inner side: both sides are
+reported at ``max(P_i, P_o)`` for per-side limits (conservative), while the total stays
+``P_i + P_o``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from locopower.errors import ConfigError, OutOfValidityRangeError
+from locopower.planning.interfaces import FloatArray
+from locopower.xrl.model import XrlModel, published_model
+
+#: Turn directions: right (clockwise, yaw decreasing), straight, left (counter-clockwise).
+RIGHT, STRAIGHT, LEFT = -1, 0, 1
+
+_YAW_EPS = 1e-12
+
+
+def arc_states(
+    state: ArrayLike, speed_mps: float, yaw_rate_rps: float, times_s: ArrayLike
+) -> FloatArray:
+    """Closed-form states of a planar body at constant speed and yaw rate.
+
+    Parameters
+    ----------
+    state
+        Initial ``(x_m, y_m, yaw_rad)``, shape (3,).
+    speed_mps
+        Forward speed ``v`` [m/s].
+    yaw_rate_rps
+        Yaw rate ``omega`` [rad/s]; 0 drives straight.
+    times_s
+        Times since the initial state [s], shape (k,).
+
+    Returns
+    -------
+    ndarray, shape (k, 3)
+        ``x = x0 + v/omega (sin(yaw0 + omega t) - sin yaw0)``,
+        ``y = y0 - v/omega (cos(yaw0 + omega t) - cos yaw0)``, ``yaw = yaw0 + omega t``
+        (the straight-line limit when ``|omega| < 1e-12``). Yaw is not wrapped.
+    """
+    x0, y0, th0 = (float(s) for s in np.asarray(state, dtype=float)[:3])
+    t = np.asarray(times_s, dtype=float)
+    out = np.empty((t.size, 3))
+    if abs(yaw_rate_rps) < _YAW_EPS:
+        out[:, 0] = x0 + speed_mps * t * math.cos(th0)
+        out[:, 1] = y0 + speed_mps * t * math.sin(th0)
+        out[:, 2] = th0
+        return out
+    th = th0 + yaw_rate_rps * t
+    r = speed_mps / yaw_rate_rps
+    out[:, 0] = x0 + r * (np.sin(th) - math.sin(th0))
+    out[:, 1] = y0 - r * (np.cos(th) - math.cos(th0))
+    out[:, 2] = th
+    return out
+
+
+@dataclass(frozen=True)
+class XrlSystemModel:
+    """SBMPO system model of the XRL hexapod (see the module docstring).
+
+    Parameters
+    ----------
+    robot
+        Kinematic and power model; default the published XRL model with straight motion
+        modelled as the ``rho -> inf`` limit.
+    sample_spacing_m
+        Largest distance [m] between consecutive states returned by :meth:`propagate`; keep it
+        below the thinnest obstacle (and below the body radius) so validity checks cannot tunnel.
+    extrapolate
+        Allow gaits outside the model's tested ranges (otherwise they raise
+        :class:`~locopower.errors.OutOfValidityRangeError`).
+    """
+
+    robot: XrlModel = field(default_factory=published_model)
+    sample_spacing_m: float = 0.1
+    extrapolate: bool = False
+
+    state_names: tuple[str, ...] = ("x_m", "y_m", "yaw_rad")
+    control_names: tuple[str, ...] = ("f_hz", "turn_gain", "turn_dir")
+    position_dims: tuple[int, ...] = (0, 1)
+
+    def __post_init__(self) -> None:
+        if not (self.sample_spacing_m > 0 and math.isfinite(self.sample_spacing_m)):
+            raise ConfigError(
+                f"sample_spacing_m={self.sample_spacing_m!r} must be a finite number > 0 m; "
+                "use e.g. half the robot's body radius."
+            )
+
+    # --- gait -> motion ----------------------------------------------------------------------
+    def check_controls(self, controls: ArrayLike) -> FloatArray:
+        """Validate controls (b, 3) or (3,); return them as a float array of shape (b, 3).
+
+        Raises
+        ------
+        ConfigError
+            When ``turn_dir`` is not one of -1, 0, +1.
+        OutOfValidityRangeError
+            When ``f_hz`` or (for turns) ``turn_gain`` leaves the tested range and
+            ``extrapolate`` is false.
+        """
+        u = np.atleast_2d(np.asarray(controls, dtype=float))
+        if u.ndim != 2 or u.shape[1] != 3:
+            raise ConfigError(
+                f"XRL controls must have shape (b, 3) = (f_hz, turn_gain, turn_dir); got {u.shape}."
+            )
+        bad = ~np.isin(u[:, 2], (-1.0, 0.0, 1.0))
+        if bad.any():
+            raise ConfigError(
+                f"turn_dir={u[bad, 2][0]:g} is not a turn direction; use -1 (right), 0 "
+                "(straight) or +1 (left)."
+            )
+        kin = self.robot.kinematics
+        kin.speed_mps(u[:, 0], extrapolate=self.extrapolate)
+        turning = u[:, 2] != 0
+        kin.turn_radius_m(u[turning, 1], extrapolate=self.extrapolate)
+        return u
+
+    def speed_mps(self, controls: ArrayLike) -> NDArray[np.float64]:
+        """Forward speed [m/s] of each control, shape (b,) (or a scalar array for one control)."""
+        u = np.asarray(controls, dtype=float)
+        return self.robot.kinematics.speed_mps(u[..., 0], extrapolate=self.extrapolate)
+
+    def turn_radius_m(self, controls: ArrayLike) -> NDArray[np.float64]:
+        """Turn radius [m] of each control; ``inf`` for straight controls."""
+        u = np.asarray(controls, dtype=float)
+        g = np.where(u[..., 2] == 0, self.robot.kinematics.turn_gain_range[0], u[..., 1])
+        rho = self.robot.kinematics.turn_radius_m(g, extrapolate=self.extrapolate)
+        return np.where(u[..., 2] == 0, np.inf, rho)
+
+    def yaw_rate_rps(self, controls: ArrayLike) -> NDArray[np.float64]:
+        """Signed yaw rate ``turn_dir * v / rho`` [rad/s] (positive = left, counter-clockwise)."""
+        u = np.asarray(controls, dtype=float)
+        return u[..., 2] * self.speed_mps(u) / self.turn_radius_m(u)
+
+    def inner_outer_power_w(
+        self, controls: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Inner- and outer-side power [W] of each control (model's raw sides)."""
+        u = np.asarray(controls, dtype=float)
+        return self.robot.power.side_powers_w(
+            self.speed_mps(u), self.turn_radius_m(u), extrapolate=self.extrapolate
+        )
+
+    def side_powers_w(self, controls: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Left-side (legs 1-3) and right-side (legs 4-6) power [W] of each control.
+
+        Left turn: left = inner, right = outer; right turn: mirrored; straight: both sides at
+        ``max(P_i, P_o)`` (the model has no inner side when straight).
+        """
+        u = np.asarray(controls, dtype=float)
+        p_i, p_o = self.inner_outer_power_w(u)
+        d = u[..., 2]
+        hi = np.maximum(p_i, p_o)
+        left = np.where(d > 0, p_i, np.where(d < 0, p_o, hi))
+        right = np.where(d > 0, p_o, np.where(d < 0, p_i, hi))
+        return left, right
+
+    def total_power_w(self, controls: ArrayLike) -> NDArray[np.float64]:
+        """Total power ``P_i + P_o`` [W] of each control."""
+        p_i, p_o = self.inner_outer_power_w(controls)
+        return p_i + p_o
+
+    # --- SystemModel protocol ----------------------------------------------------------------
+    def n_substeps(self, speed_mps: float, duration_s: float) -> int:
+        """Intervals needed so consecutive samples are at most ``sample_spacing_m`` apart."""
+        return max(1, math.ceil(speed_mps * duration_s / self.sample_spacing_m - 1e-9))
+
+    def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
+        """Exact arc from ``state`` (3,) under ``control`` (3,) for ``duration_s`` [s].
+
+        Returns
+        -------
+        ndarray, shape (k + 1, 3)
+            Row 0 is ``state``; rows are evenly spaced in time, at most ``sample_spacing_m``
+            apart along the arc. Yaw is not wrapped.
+        """
+        u = self.check_controls(control)[0]
+        if not (duration_s > 0):
+            raise ConfigError(f"duration_s={duration_s!r} must be > 0 s.")
+        v = float(self.speed_mps(u))
+        omega = float(self.yaw_rate_rps(u))
+        k = self.n_substeps(v, duration_s)
+        return arc_states(state, v, omega, np.linspace(0.0, duration_s, k + 1))
+
+    def propagate_batch(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Propagate many controls from one state at once.
+
+        Parameters
+        ----------
+        state
+            Parent state (3,).
+        controls
+            Controls (b, 3).
+        durations_s
+            Per-control durations (b,) [s].
+
+        Returns
+        -------
+        ndarray, shape (b, k + 1, 3)
+            One common ``k`` (the largest any control needs), so every edge is sampled at least
+            as finely as :meth:`propagate` would.
+        """
+        u = self.check_controls(controls)
+        T = np.asarray(durations_s, dtype=float).reshape(-1)
+        if T.shape[0] != u.shape[0] or not np.all(T > 0):
+            raise ConfigError(
+                f"durations_s must be {u.shape[0]} values > 0 s, one per control; got {T}."
+            )
+        v = self.speed_mps(u)
+        omega = self.yaw_rate_rps(u)
+        k = max(1, math.ceil(float(np.max(v * T)) / self.sample_spacing_m - 1e-9))
+        t = T[:, None] * np.linspace(0.0, 1.0, k + 1)[None, :]  # (b, k+1)
+        x0, y0, th0 = (float(s) for s in np.asarray(state, dtype=float)[:3])
+        th = th0 + omega[:, None] * t
+        straight = np.abs(omega) < _YAW_EPS
+        safe = np.where(straight, 1.0, omega)
+        r = (v / safe)[:, None]
+        dx_arc = r * (np.sin(th) - math.sin(th0))
+        dy_arc = -r * (np.cos(th) - math.cos(th0))
+        dist = v[:, None] * t
+        out = np.empty((u.shape[0], k + 1, 3))
+        out[..., 0] = x0 + np.where(straight[:, None], dist * math.cos(th0), dx_arc)
+        out[..., 1] = y0 + np.where(straight[:, None], dist * math.sin(th0), dy_arc)
+        out[..., 2] = th
+        return out
+
+    def states_valid(self, states: FloatArray) -> NDArray[np.bool_]:
+        """Every finite state is valid for the XRL (no speed or steering states), shape (k,)."""
+        s = np.atleast_2d(np.asarray(states, dtype=float))
+        return np.all(np.isfinite(s), axis=1)
+
+
+def wrap_angle(yaw_rad: ArrayLike) -> NDArray[np.float64]:
+    """Wrap angles into ``[-pi, pi)``."""
+    a = np.asarray(yaw_rad, dtype=float)
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def _require_in(name: str, values: NDArray[np.float64], low: float, high: float) -> None:
+    if np.any((values < low - 1e-12) | (values > high + 1e-12)):
+        bad = values[(values < low - 1e-12) | (values > high + 1e-12)][0]
+        raise OutOfValidityRangeError(
+            f"{name}={bad:g} is outside the model's tested range [{low:g}, {high:g}]; choose "
+            "values inside it or set extrapolate: true."
+        )
+
+
+def control_grid(
+    robot: XrlModel,
+    frequencies_hz: ArrayLike,
+    turn_gains: ArrayLike,
+    *,
+    include_straight: bool = True,
+    both_directions: bool = True,
+    extrapolate: bool = False,
+) -> FloatArray:
+    """The XRL branch-out set: every frequency x every turn gain x each turn direction.
+
+    Parameters
+    ----------
+    robot
+        Model whose tested ranges the values must respect (unless ``extrapolate``).
+    frequencies_hz
+        Gait frequencies [Hz], shape (nf,).
+    turn_gains
+        Turn gains (dimensionless), shape (ng,).
+    include_straight
+        Add one straight control (``turn_dir = 0``, ``turn_gain = 0``) per frequency.
+    both_directions
+        Turn left and right (otherwise left only).
+
+    Returns
+    -------
+    ndarray, shape (nf * (ng * ndir + straight), 3)
+        Rows ``(f_hz, turn_gain, turn_dir)``.
+    """
+    f = np.unique(np.asarray(frequencies_hz, dtype=float).reshape(-1))
+    g = np.unique(np.asarray(turn_gains, dtype=float).reshape(-1))
+    if f.size == 0:
+        raise ConfigError("control_grid needs at least one gait frequency.")
+    if not extrapolate:
+        _require_in("f_hz", f, *robot.kinematics.frequency_range_hz)
+        _require_in("turn_gain", g, *robot.kinematics.turn_gain_range)
+    dirs = (LEFT, RIGHT) if both_directions else (LEFT,)
+    rows = []
+    for fi in f:
+        if include_straight:
+            rows.append((fi, 0.0, STRAIGHT))
+        for gi in g:
+            for d in dirs:
+                rows.append((fi, gi, d))
+    if not rows:
+        raise ConfigError("control_grid produced no controls; give turn gains or straight.")
+    return np.asarray(rows, dtype=float)
+
+
+@dataclass(frozen=True, eq=False)
+class XrlControlSampler:
+    """A fixed branch-out set with one duration per control (``ControlSampler`` protocol).
+
+    Build it with :meth:`fixed_step` (every edge has the same length, so slow, economical gaits
+    leave their grid cell exactly like fast ones) or :meth:`fixed_period` (one sampling period
+    ``T`` for all controls, as in classic SBMPO).
+
+    Parameters
+    ----------
+    controls
+        Controls (b, 3) ``(f_hz, turn_gain, turn_dir)``.
+    durations_s
+        Duration of each control's edge (b,) [s].
+    """
+
+    controls: FloatArray
+    durations_s: FloatArray
+
+    def __post_init__(self) -> None:
+        u = np.atleast_2d(np.asarray(self.controls, dtype=float))
+        T = np.asarray(self.durations_s, dtype=float).reshape(-1)
+        if u.shape[0] == 0:
+            raise ConfigError(
+                "the XRL control set is empty (power limits or settings excluded every control); "
+                "raise the power limits or add slower gaits."
+            )
+        if T.shape != (u.shape[0],) or not np.all(np.isfinite(T) & (T > 0)):
+            raise ConfigError(f"durations_s must be {u.shape[0]} finite values > 0 s.")
+        u.setflags(write=False)
+        T.setflags(write=False)
+        object.__setattr__(self, "controls", u)
+        object.__setattr__(self, "durations_s", T)
+
+    @classmethod
+    def fixed_step(
+        cls, model: XrlSystemModel, controls: ArrayLike, step_length_m: float
+    ) -> XrlControlSampler:
+        """Every edge travels ``step_length_m`` [m] of arc: ``T_j = L / v_j``."""
+        if not (step_length_m > 0 and math.isfinite(step_length_m)):
+            raise ConfigError(f"step_length_m={step_length_m!r} must be a finite number > 0 m.")
+        u = model.check_controls(controls)
+        return cls(u, step_length_m / model.speed_mps(u))
+
+    @classmethod
+    def fixed_period(
+        cls, model: XrlSystemModel, controls: ArrayLike, duration_s: float
+    ) -> XrlControlSampler:
+        """Every edge lasts ``duration_s`` [s] (slow gaits then make shorter edges)."""
+        if not (duration_s > 0 and math.isfinite(duration_s)):
+            raise ConfigError(f"duration_s={duration_s!r} must be a finite number > 0 s.")
+        u = model.check_controls(controls)
+        return cls(u, np.full(u.shape[0], float(duration_s)))
+
+    def samples(self, state: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """The same controls (b, 3) and durations (b,) [s] at every state."""
+        return self.controls, self.durations_s
