@@ -40,26 +40,34 @@ TieBreak = Literal["time", "energy", "distance"]
 _H_MARGIN = 1e-9
 
 
+def goal_distances_m(
+    states: ArrayLike, goal: GoalRegion, position_dims: tuple[int, ...] = (0, 1)
+) -> NDArray[np.float64]:
+    """Lower bound [m] on the straight-line distance from each state (k, n) to the goal region.
+
+    Uses the ball (``||p - c|| - radius``) and/or the box on the position dimensions; when both
+    are given the goal is their intersection, so the larger bound holds. Never negative; (k,).
+    """
+    s = np.atleast_2d(np.asarray(states, dtype=float))
+    dims = list(position_dims)
+    p = s[:, dims]
+    c = np.asarray(goal.center, dtype=float)[dims]
+    d = np.zeros(s.shape[0])
+    if goal.radius is not None:
+        d = np.maximum(d, np.linalg.norm(p - c, axis=1) - goal.radius)
+    if goal.box_tolerance is not None:
+        tol = np.asarray(goal.box_tolerance, dtype=float)[dims]
+        gap = np.maximum(np.abs(p - c) - tol, 0.0)
+        gap = np.where(np.isfinite(tol), gap, 0.0)
+        d = np.maximum(d, np.linalg.norm(gap, axis=1))
+    return d
+
+
 def goal_distance_m(
     state: ArrayLike, goal: GoalRegion, position_dims: tuple[int, ...] = (0, 1)
 ) -> float:
-    """Lower bound [m] on the straight-line distance from ``state`` to the goal region.
-
-    Uses the ball (``||p - c|| - radius``) and/or the box on the position dimensions; when both
-    are given the goal is their intersection, so the larger bound holds. Never negative.
-    """
-    s = np.asarray(state, dtype=float)
-    p = s[list(position_dims)]
-    c = np.asarray(goal.center, dtype=float)[list(position_dims)]
-    d = 0.0
-    if goal.radius is not None:
-        d = max(d, float(np.linalg.norm(p - c)) - goal.radius)
-    if goal.box_tolerance is not None:
-        tol = np.asarray(goal.box_tolerance, dtype=float)[list(position_dims)]
-        gap = np.maximum(np.abs(p - c) - tol, 0.0)
-        gap = np.where(np.isfinite(gap), gap, 0.0)
-        d = max(d, float(np.linalg.norm(gap)))
-    return max(d, 0.0)
+    """:func:`goal_distances_m` of one state (n,) [m]."""
+    return float(goal_distances_m(np.asarray(state, dtype=float)[None, :], goal, position_dims)[0])
 
 
 # --- minimum energy per metre ------------------------------------------------------------------
@@ -306,6 +314,39 @@ class _XrlObjective:
         """Secondary cost ordering paths of equal primary cost (:attr:`tie_break`)."""
         return self._cost(self.tie_break, control, duration_s)
 
+    def _costs(self, kind: str, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+        u = np.asarray(controls, dtype=float)
+        T = np.asarray(durations_s, dtype=float).reshape(-1)
+        if kind == "energy":
+            return self.model.total_power_w(u) * T
+        if kind == "distance":
+            return self.model.speed_mps(u) * T
+        return T.copy()
+
+    def edge_costs(
+        self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Primary cost (b,) of the edges of one expansion; controls (b, 3), durations (b,)."""
+        return self._costs(self.name, controls, durations_s)
+
+    def tie_break_costs(
+        self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Secondary cost (b,) of the edges of one expansion."""
+        return self._costs(self.tie_break, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Heuristic (b,) of states (b, 3) (same values as :meth:`heuristic`, row by row)."""
+        s = np.atleast_2d(np.asarray(states, dtype=float))
+        return self._rate() * goal_distances_m(s, goal, self.model.position_dims)
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
+        """Admissible cost to go from ``state`` (3,): goal distance [m] x a lower-bound rate."""
+        return float(self.heuristics(np.asarray(state, dtype=float)[None, :], goal)[0])
+
+    def _rate(self) -> float:  # primary cost per metre of straight-line distance, lower bound
+        raise NotImplementedError
+
     def describe(self) -> str:
         return f"minimum {self.name}, ties broken by {self.tie_break}"
 
@@ -347,9 +388,8 @@ class XrlEnergyObjective(_XrlObjective):
             )
         self.energy_per_metre_min_j = e
 
-    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
-        d = goal_distance_m(state, goal, self.model.position_dims)
-        return d * self.energy_per_metre_min_j * (1.0 - _H_MARGIN)
+    def _rate(self) -> float:
+        return self.energy_per_metre_min_j * (1.0 - _H_MARGIN)
 
 
 class XrlDistanceObjective(_XrlObjective):
@@ -364,8 +404,8 @@ class XrlDistanceObjective(_XrlObjective):
     def __init__(self, model: XrlSystemModel, tie_break: TieBreak = "time") -> None:
         super().__init__(model, tie_break)
 
-    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
-        return goal_distance_m(state, goal, self.model.position_dims) * (1.0 - _H_MARGIN)
+    def _rate(self) -> float:
+        return 1.0 - _H_MARGIN
 
 
 class XrlTimeObjective(_XrlObjective):
@@ -377,9 +417,8 @@ class XrlTimeObjective(_XrlObjective):
         super().__init__(model, tie_break)
         self.max_speed_mps = float(model.robot.kinematics.speed_range_mps[1])
 
-    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
-        d = goal_distance_m(state, goal, self.model.position_dims)
-        return d / self.max_speed_mps * (1.0 - _H_MARGIN)
+    def _rate(self) -> float:
+        return (1.0 - _H_MARGIN) / self.max_speed_mps
 
 
 def make_objective(

@@ -48,11 +48,16 @@ def test_arc_matches_fine_numerical_integration(f, g, d, yaw0, T):
         rtol=1e-11,
         atol=1e-12,
     )
-    np.testing.assert_allclose(states, sol.y.T, atol=1e-8)
+    ref = sol.y.T.copy()
+    ref[:, 2] = (ref[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(states[:, :2], ref[:, :2], atol=1e-8)
+    dyaw = (states[:, 2] - ref[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(dyaw, 0.0, atol=1e-8)
     # samples evenly spaced and no further apart than the spacing
     steps = np.hypot(*np.diff(states[:, :2], axis=0).T)
     assert steps.max() <= 0.05 + 1e-12
-    np.testing.assert_allclose(states[-1, 2] - yaw0, omega * T, atol=1e-12)
+    turned = (states[-1, 2] - yaw0 - omega * T + np.pi) % (2 * np.pi) - np.pi
+    assert abs(turned) < 1e-9
 
 
 def test_left_turn_is_counter_clockwise_right_mirrors():

@@ -94,6 +94,7 @@ class XrlSystemModel:
     state_names: tuple[str, ...] = ("x_m", "y_m", "yaw_rad")
     control_names: tuple[str, ...] = ("f_hz", "turn_gain", "turn_dir")
     position_dims: tuple[int, ...] = (0, 1)
+    angle_dims: tuple[int, ...] = (2,)
 
     def __post_init__(self) -> None:
         if not (self.sample_spacing_m > 0 and math.isfinite(self.sample_spacing_m)):
@@ -187,8 +188,8 @@ class XrlSystemModel:
         Returns
         -------
         ndarray, shape (k + 1, 3)
-            Row 0 is ``state``; rows are evenly spaced in time, at most ``sample_spacing_m``
-            apart along the arc. Yaw is not wrapped.
+            Row 0 is ``state`` (yaw wrapped); rows are evenly spaced in time, at most
+            ``sample_spacing_m`` apart along the arc. Yaw is wrapped to ``[-pi, pi)``.
         """
         u = self.check_controls(control)[0]
         if not (duration_s > 0):
@@ -196,7 +197,9 @@ class XrlSystemModel:
         v = float(self.speed_mps(u))
         omega = float(self.yaw_rate_rps(u))
         k = self.n_substeps(v, duration_s)
-        return arc_states(state, v, omega, np.linspace(0.0, duration_s, k + 1))
+        out = arc_states(state, v, omega, np.linspace(0.0, duration_s, k + 1))
+        out[:, 2] = wrap_angle(out[:, 2])
+        return out
 
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
@@ -216,7 +219,7 @@ class XrlSystemModel:
         -------
         ndarray, shape (b, k + 1, 3)
             One common ``k`` (the largest any control needs), so every edge is sampled at least
-            as finely as :meth:`propagate` would.
+            as finely as :meth:`propagate` would. Yaw is wrapped to ``[-pi, pi)``.
         """
         u = self.check_controls(controls)
         T = np.asarray(durations_s, dtype=float).reshape(-1)
@@ -239,7 +242,7 @@ class XrlSystemModel:
         out = np.empty((u.shape[0], k + 1, 3))
         out[..., 0] = x0 + np.where(straight[:, None], dist * math.cos(th0), dx_arc)
         out[..., 1] = y0 + np.where(straight[:, None], dist * math.sin(th0), dy_arc)
-        out[..., 2] = th
+        out[..., 2] = wrap_angle(th)
         return out
 
     def states_valid(self, states: FloatArray) -> NDArray[np.bool_]:
