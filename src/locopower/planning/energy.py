@@ -289,6 +289,11 @@ class _XrlObjective:
         self.tie_break = tie_break
         self._cache: dict[tuple[float, float, float], tuple[float, float]] = {}
 
+    @property
+    def tie_break_name(self) -> str:
+        """The tie-break rule's name (reported with results)."""
+        return self.tie_break
+
     def _power_speed(self, control: FloatArray) -> tuple[float, float]:
         key = (float(control[0]), float(control[1]), float(control[2]))
         hit = self._cache.get(key)

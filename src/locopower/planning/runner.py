@@ -1,0 +1,403 @@
+"""Run a scenario: plan with a cost, compare minimum energy with minimum distance, battery and
+recharging. This is what ``locopower plan`` calls; results have ``to_dict``, ``to_dataframe``
+and ``plot(ax=None)``.
+
+Summary keys of a plan: ``status, energy_j, distance_m, duration_s, expansions, vertices,
+plan_time_s`` (plus ``cost``, ``objective``, ``tie_break``, ``goal_reached``, ``edges``,
+``message``). ``energy_j`` is ``None`` for robots without a power model.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.battery import BatteryCheck
+from locopower.planning.energy import XrlEnergyObjective, make_objective
+from locopower.planning.interfaces import GoalRegion
+from locopower.planning.problem import Problem
+from locopower.planning.recharge import LegPlan, RechargePlan, plan_with_recharging
+from locopower.planning.result import PlanResult
+from locopower.planning.sbmpo import PlannerConfig, plan
+from locopower.planning.scenario import Scenario
+
+SUMMARY_KEYS: tuple[str, ...] = (
+    "status",
+    "energy_j",
+    "distance_m",
+    "duration_s",
+    "expansions",
+    "vertices",
+    "plan_time_s",
+)
+
+
+def build_objective(scenario: Scenario, cost: str | None = None, tie_break: str | None = None):
+    """The objective for ``cost`` (default: the scenario's) with the scenario's tie-break rule."""
+    from locopower.planning.objectives import (
+        DistanceObjective,
+        DoubleIntegratorTimeObjective,
+        TimeObjective,
+    )
+
+    cost = cost or scenario.cost
+    tb = tie_break or scenario.tie_break
+    model = scenario.model
+    if scenario.is_xrl:
+        if tb == "none":
+            raise ConfigError("tie_break 'none' is not offered for xrl; use time or energy.")
+        return make_objective(cost, model, tb)
+    if cost == "energy":
+        raise ConfigError(
+            f"cost 'energy' needs a power model; scenario {scenario.name!r} uses robot model "
+            f"{scenario.model_name!r}. Use --cost distance or --cost time."
+        )
+    controls, _ = scenario.sampler.samples(scenario.start)
+    if scenario.model_name == "double-integrator":
+        if cost != "time":
+            return DistanceObjective((0,), tie_break=tb or "time")
+        return DoubleIntegratorTimeObjective(
+            float(np.max(np.abs(controls[:, 0]))), tie_break=tb or "none"
+        )
+    if cost == "distance":
+        length = getattr(model, "edge_lengths_m", None)
+        return DistanceObjective(model.position_dims, length_fn=length, tie_break=tb or "time")
+    if scenario.model_name == "ackermann":
+        vmax = float(model.speed_limits_mps[1])
+    else:
+        vmax = float(np.max(np.abs(controls[:, 0])))
+    return TimeObjective(vmax, model.position_dims, tie_break=tb or "distance")
+
+
+def build_problem(
+    scenario: Scenario,
+    cost: str | None = None,
+    tie_break: str | None = None,
+    *,
+    start: np.ndarray | None = None,
+    goal: GoalRegion | None = None,
+) -> Problem:
+    """The planning problem of ``scenario`` (optionally from another start or to another goal)."""
+    return Problem(
+        model=scenario.model,
+        start=scenario.start if start is None else start,
+        goal=scenario.goal if goal is None else goal,
+        world=scenario.world,
+        objective=build_objective(scenario, cost, tie_break),
+        sampler=scenario.sampler,
+        name=scenario.name,
+    )
+
+
+def planner_config(scenario: Scenario) -> PlannerConfig:
+    """The scenario's planner settings as a :class:`PlannerConfig`."""
+    p = scenario.planner
+    kw: dict[str, Any] = {"grid_resolution": p.resolution}
+    if p.max_expansions is not None:
+        kw["max_expansions"] = p.max_expansions
+    if p.max_generations is not None:
+        kw["max_generations"] = p.max_generations
+    if p.max_time_s is not None:
+        kw["max_time_s"] = p.max_time_s
+    return PlannerConfig(**kw)
+
+
+# --- one plan ----------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class PlanOutcome:
+    """A plan of a scenario with its energy, distance, power profile and battery check.
+
+    Attributes
+    ----------
+    scenario
+        The scenario planned.
+    result
+        The planner's :class:`~locopower.planning.result.PlanResult`.
+    energy_j
+        Motor energy of the path [J] (``None`` without a power model).
+    distance_m
+        Path length [m].
+    duration_s
+        Path duration [s].
+    edge_power_w
+        Total power of each edge (N,) [W] (``None`` without a power model).
+    battery
+        Battery check of the path (``None`` without a battery in the scenario).
+    """
+
+    scenario: Scenario
+    result: PlanResult
+    energy_j: float | None
+    distance_m: float
+    duration_s: float
+    edge_power_w: np.ndarray | None
+    edge_left_w: np.ndarray | None
+    edge_right_w: np.ndarray | None
+    battery: BatteryCheck | None
+
+    def summary(self) -> dict[str, Any]:
+        """``status, energy_j, distance_m, duration_s, expansions, vertices, plan_time_s`` and
+        ``cost, objective, tie_break, goal_reached, edges, message``."""
+        r = self.result
+        out = {
+            "status": r.status.value,
+            "energy_j": self.energy_j,
+            "distance_m": self.distance_m,
+            "duration_s": self.duration_s,
+            "expansions": r.expansions,
+            "vertices": r.vertices,
+            "plan_time_s": r.plan_time_s,
+            "cost": r.cost,
+            "objective": r.objective_name,
+            "tie_break": r.tie_break_name,
+            "goal_reached": r.goal_reached,
+            "edges": r.n_edges,
+            "message": r.message,
+        }
+        if self.battery is not None:
+            out["battery"] = self.battery.to_dict()
+        return out
+
+    def to_dataframe(self):
+        """One row per vertex: time, state, the control leaving it, its duration, powers and
+        energy, and the cumulative distance and energy."""
+        df = self.result.to_dataframe()
+        n_rows = len(df)
+        pad = n_rows - self.result.n_edges
+
+        def padded(a):
+            return np.concatenate([np.asarray(a, float), np.full(pad, np.nan)])[:n_rows]
+
+        lengths = _edge_lengths(self.scenario, self.result)
+        df["edge_distance_m"] = padded(lengths)
+        df["distance_to_here_m"] = np.concatenate([[0.0], np.cumsum(lengths)])[:n_rows]
+        if self.edge_power_w is not None:
+            e = self.edge_power_w * self.result.durations_s
+            df["left_power_w"] = padded(self.edge_left_w)
+            df["right_power_w"] = padded(self.edge_right_w)
+            df["total_power_w"] = padded(self.edge_power_w)
+            df["edge_energy_j"] = padded(e)
+            df["energy_to_here_j"] = np.concatenate([[0.0], np.cumsum(e)])[:n_rows]
+        return df
+
+    def plot(self, ax=None, *, colorbar: bool = True, label: str | None = None, cmap="viridis",
+             norm=None):  # fmt: skip
+        """Map with the path coloured by total power [W] (plain line without a power model)."""
+        return plot_outcomes([self], ax=ax, colorbar=colorbar, labels=[label], cmap=cmap, norm=norm)
+
+
+def _edge_lengths(scenario: Scenario, r: PlanResult) -> np.ndarray:
+    if scenario.is_xrl:
+        return scenario.model.speed_mps(r.controls) * r.durations_s if r.n_edges else np.zeros(0)
+    dims = list(scenario.model.position_dims)
+    out = []
+    for e in r.edges:
+        d = np.diff(np.asarray(e)[:, dims], axis=0)
+        out.append(float(np.sqrt((d * d).sum(axis=1)).sum()))
+    return np.asarray(out, dtype=float)
+
+
+def outcome_of(scenario: Scenario, result: PlanResult) -> PlanOutcome:
+    """Energy, distance, powers and battery check of a planner result on ``scenario``."""
+    lengths = _edge_lengths(scenario, result)
+    distance = float(lengths.sum())
+    duration = float(np.sum(result.durations_s))
+    power = left = right = None
+    energy = None
+    if scenario.is_xrl:
+        if result.n_edges:
+            power = scenario.model.total_power_w(result.controls)
+            left, right = scenario.model.side_powers_w(result.controls)
+        else:
+            power = left = right = np.zeros(0)
+        energy = float(np.sum(power * result.durations_s))
+    battery = None
+    if scenario.battery is not None and energy is not None:
+        battery = scenario.battery.check(energy if result.found else None)
+    return PlanOutcome(scenario, result, energy, distance, duration, power, left, right, battery)
+
+
+def plan_scenario(
+    scenario: Scenario, cost: str | None = None, tie_break: str | None = None
+) -> PlanOutcome:
+    """Plan ``scenario`` with ``cost`` (default: the scenario's)."""
+    result = plan(build_problem(scenario, cost, tie_break), planner_config(scenario))
+    return outcome_of(scenario, result)
+
+
+# --- energy vs distance ------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """Minimum-energy versus minimum-distance plan on the same map.
+
+    ``energy_saving_pct = 100 (E_dist - E_energy) / E_dist`` and
+    ``extra_distance_pct = 100 (D_energy - D_dist) / D_dist``.
+    """
+
+    energy: PlanOutcome
+    distance: PlanOutcome
+
+    @property
+    def energy_saving_pct(self) -> float | None:
+        e, d = self.energy.energy_j, self.distance.energy_j
+        if e is None or d is None or not (d > 0):
+            return None
+        return 100.0 * (d - e) / d
+
+    @property
+    def extra_distance_pct(self) -> float | None:
+        d = self.distance.distance_m
+        if not (d > 0):
+            return None
+        return 100.0 * (self.energy.distance_m - d) / d
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "scenario": self.energy.scenario.name,
+            "energy": self.energy.summary(),
+            "distance": self.distance.summary(),
+            "energy_saving_pct": self.energy_saving_pct,
+            "extra_distance_pct": self.extra_distance_pct,
+        }
+
+    def to_dataframe(self):
+        """Both paths, one row per vertex, with a ``plan`` column (``energy`` / ``distance``)."""
+        import pandas as pd
+
+        a = self.energy.to_dataframe().assign(plan="energy")
+        b = self.distance.to_dataframe().assign(plan="distance")
+        return pd.concat([a, b], ignore_index=True)
+
+    def plot(self, ax=None):
+        """Both paths on the map, coloured by power on one colour scale."""
+        return plot_outcomes(
+            [self.energy, self.distance],
+            ax=ax,
+            labels=["minimum energy", "minimum distance"],
+            styles=["-", "--"],
+        )
+
+
+def compare_scenario(scenario: Scenario, tie_break: str | None = None) -> Comparison:
+    """Plan minimum energy and minimum distance (``tie_break``, default fastest) on one map."""
+    if not scenario.is_xrl:
+        raise ConfigError(
+            f"--compare needs a power model; scenario {scenario.name!r} uses robot model "
+            f"{scenario.model_name!r} (use a scenario with robot model xrl)."
+        )
+    return Comparison(
+        energy=plan_scenario(scenario, "energy"),
+        distance=plan_scenario(scenario, "distance", tie_break),
+    )
+
+
+# --- recharging --------------------------------------------------------------------------------
+def recharge_scenario(scenario: Scenario) -> RechargePlan:
+    """Plan from start to goal through the scenario's stations under its battery (min energy)."""
+    if scenario.battery is None or not scenario.stations:
+        raise ConfigError(
+            f"scenario {scenario.name!r} has no battery and stations; add 'battery:' and "
+            "'stations:' sections to plan with recharging."
+        )
+    radius = scenario.goal.radius if scenario.goal.radius is not None else 0.0
+    goal_xy = tuple(scenario.goal.center[d] for d in scenario.model.position_dims)
+    cfg = planner_config(scenario)
+
+    def plan_leg(state, target_xy, is_goal):
+        goal = scenario.goal
+        if not is_goal:
+            goal = GoalRegion(
+                center=(float(target_xy[0]), float(target_xy[1]), 0.0),
+                radius=radius,
+                angle_dims=(2,),
+            )
+        res = plan(build_problem(scenario, "energy", start=state, goal=goal), cfg)
+        if not res.found:
+            return None
+        out = outcome_of(scenario, res)
+        return LegPlan(
+            out.energy_j, out.duration_s, out.distance_m, tuple(res.states[-1].tolist()), out
+        )
+
+    e_min = XrlEnergyObjective(scenario.model).energy_per_metre_min_j
+    return plan_with_recharging(
+        scenario.start,
+        goal_xy,
+        scenario.stations,
+        scenario.battery,
+        plan_leg,
+        energy_per_metre_min_j=e_min,
+        minimise=scenario.recharge_minimise,
+        target_radius_m=radius,
+    )
+
+
+# --- plotting ----------------------------------------------------------------------------------
+def plot_outcomes(
+    outcomes, ax=None, *, colorbar=True, labels=None, styles=None, cmap="viridis", norm=None
+):
+    """Draw the world once and each outcome's path, coloured by total power on one scale."""
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.5, 5.5))
+    scen = outcomes[0].scenario
+    if hasattr(scen.world, "plot"):
+        scen.world.plot(ax)
+    powers = [o.edge_power_w for o in outcomes if o.edge_power_w is not None and o.edge_power_w.size]
+    if powers and norm is None:
+        allp = np.concatenate(powers)
+        norm = Normalize(float(allp.min()), float(max(allp.max(), allp.min() + 1e-9)))
+    labels = labels or [None] * len(outcomes)
+    styles = styles or ["-"] * len(outcomes)
+    i, j = list(scen.model.position_dims)[:2] if len(scen.model.position_dims) > 1 else (0, 0)
+    lc = None
+    for o, lab, ls in zip(outcomes, labels, styles, strict=False):
+        r = o.result
+        if not r.edges:
+            continue
+        lab = lab or f"{r.objective_name} ({r.status.value})"
+        if o.edge_power_w is not None and norm is not None:
+            segs, cols = [], []
+            for e, p in zip(r.edges, o.edge_power_w, strict=True):
+                e = np.asarray(e)
+                pts = e[:, [i, j]]
+                segs.extend(np.stack([pts[:-1], pts[1:]], axis=1))
+                cols.extend([p] * (len(pts) - 1))
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=2.5, linestyles=ls)
+            lc.set_array(np.asarray(cols))
+            ax.add_collection(lc)
+            ax.plot([], [], ls, color="0.3", label=lab)
+        else:
+            dense = np.vstack([np.asarray(e) for e in r.edges])
+            ax.plot(dense[:, i], dense[:, j], ls, lw=1.8, label=lab)
+        ax.plot(*r.states[0, [i, j]], "o", color="tab:green")
+        ax.plot(*r.states[-1, [i, j]], "*", color="tab:red", ms=10)
+    g = scen.goal
+    if g.radius and len(scen.model.position_dims) == 2:
+        from matplotlib.patches import Circle
+
+        ax.add_patch(Circle((g.center[i], g.center[j]), g.radius, fill=False, color="tab:red"))
+    for st in scen.stations:
+        ax.plot(*st.xy_m, "s", color="tab:orange", ms=7)
+        ax.annotate(st.name, st.xy_m, textcoords="offset points", xytext=(4, 4), fontsize=8)
+    if lc is not None and colorbar:
+        ax.figure.colorbar(lc, ax=ax, label="total power P_i + P_o [W]")
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(scen.name if not scen.description else f"{scen.name}: {scen.description[:60]}")
+    ax.legend(loc="best", fontsize=8)
+    return ax
+
+
+def finite_or_none(x: float | None) -> float | None:
+    """``x`` if finite, else ``None`` (JSON-friendly)."""
+    return x if x is not None and math.isfinite(x) else None
