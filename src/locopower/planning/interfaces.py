@@ -3,6 +3,17 @@
 Arrays: a state is ``(n,)``, a control ``(m,)``; a propagated edge is ``(k + 1, n)`` states
 from the parent state (row 0) to the child state (row ``k``), sampled finely enough that checking
 each row for validity cannot tunnel through the thinnest obstacle of the world.
+
+Optional, batched extensions (used by the planner when present, for speed):
+
+- ``SystemModel.propagate_batch(state (n,), controls (b, m), durations (b,)) -> (b, k+1, n)``
+  (see :class:`BatchSystemModel`); edges of one batch share ``k``.
+- ``Objective.edge_costs / tie_break_costs(edges (b, k+1, n), controls (b, m), durations (b,))
+  -> (b,)`` and ``Objective.heuristics(states (b, n), goal) -> (b,)`` (see
+  :class:`BatchObjective`).
+
+Without them the planner loops over the scalar methods (and pads edges of unequal length by
+repeating their final state).
 """
 
 from __future__ import annotations
@@ -74,6 +85,38 @@ class Objective(Protocol):
 
 
 @runtime_checkable
+class BatchSystemModel(SystemModel, Protocol):
+    """A :class:`SystemModel` that also propagates all ``b`` controls of an expansion at once."""
+
+    def propagate_batch(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Edges ``(b, k + 1, n)`` from ``state`` (n,) under ``controls`` (b, m)."""
+        ...
+
+
+@runtime_checkable
+class BatchObjective(Objective, Protocol):
+    """An :class:`Objective` with vectorised costs over the ``b`` edges of one expansion."""
+
+    def edge_costs(
+        self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Primary cost ``(b,)`` of edges ``(b, k + 1, n)``."""
+        ...
+
+    def tie_break_costs(
+        self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Secondary (tie-break) cost ``(b,)`` of edges ``(b, k + 1, n)``."""
+        ...
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Admissible cost-to-go ``(b,)`` of states ``(b, n)``."""
+        ...
+
+
+@runtime_checkable
 class ControlSampler(Protocol):
     """The branch-out set ``U_s`` at a state: controls ``(b, m)`` and their durations ``(b,)`` [s].
 
@@ -95,11 +138,16 @@ class GoalRegion:
         Radius [m] of the ball around ``center`` on the model's position dimensions, or ``None``.
     box_tolerance
         Per-dimension half-widths (``inf`` = unconstrained), or ``None``.
+    angle_dims
+        State dimensions that are angles [rad]: their box difference is wrapped to [-pi, pi).
+
+    The region is the intersection of the ball and the box (when both are given).
     """
 
     center: tuple[float, ...]
     radius: float | None = None
     box_tolerance: tuple[float, ...] | None = None
+    angle_dims: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
         if self.radius is None and self.box_tolerance is None:
@@ -114,3 +162,41 @@ class GoalRegion:
                 )
             if any(not (t >= 0) for t in self.box_tolerance):
                 raise ConfigError(f"box_tolerance={self.box_tolerance} must be >= 0.")
+        if any(not (0 <= d < len(self.center)) for d in self.angle_dims):
+            raise ConfigError(
+                f"angle_dims={self.angle_dims} must index the goal state "
+                f"(0..{len(self.center) - 1})."
+            )
+        object.__setattr__(self, "center", tuple(float(c) for c in self.center))
+
+    def _excess(self, states: FloatArray, position_dims: tuple[int, ...]) -> FloatArray:
+        """Per row of ``states`` (k, n): ball excess [m] and box excess, shape (k, 2)."""
+        states = np.atleast_2d(np.asarray(states, dtype=float))
+        c = np.asarray(self.center)
+        out = np.zeros((states.shape[0], 2))
+        if self.radius is not None:
+            d = states[:, position_dims] - c[list(position_dims)]
+            out[:, 0] = np.maximum(np.sqrt(np.einsum("ij,ij->i", d, d)) - self.radius, 0.0)
+        if self.box_tolerance is not None:
+            diff = states - c
+            for a in self.angle_dims:
+                diff[:, a] = (diff[:, a] + np.pi) % (2.0 * np.pi) - np.pi
+            tol = np.asarray(self.box_tolerance)
+            finite = np.isfinite(tol)
+            e = np.maximum(np.abs(diff[:, finite]) - tol[finite], 0.0)
+            out[:, 1] = np.sqrt(np.einsum("ij,ij->i", e, e))
+        return out
+
+    def contains(self, states: FloatArray, position_dims: tuple[int, ...]) -> NDArray[np.bool_]:
+        """Whether each row of ``states`` (k, n) lies in the goal region; shape (k,)."""
+        e = self._excess(states, position_dims)
+        return (e[:, 0] <= 0.0) & (e[:, 1] <= 0.0)
+
+    def distance(self, states: FloatArray, position_dims: tuple[int, ...]) -> FloatArray:
+        """How far each row of ``states`` (k, n) is from the region (0 inside); shape (k,).
+
+        The Euclidean norm of the ball excess [m] and the box excess (in state units); used to
+        pick the vertex closest to the goal for partial results, not as a heuristic.
+        """
+        e = self._excess(states, position_dims)
+        return np.hypot(e[:, 0], e[:, 1])

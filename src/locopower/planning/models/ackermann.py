@@ -1,0 +1,133 @@
+"""Kinematic Ackermann (bicycle) car with rate-controlled speed and steering, RK4 sub-steps."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.interfaces import FloatArray
+from locopower.planning.models.unicycle import substep_count
+
+
+@dataclass(frozen=True)
+class AckermannCar:
+    """State ``(x_m, y_m, yaw_rad, v_mps, steer_rad)``; controls ``(accel_mps2, steer_rate_radps)``.
+
+    ``x' = v cos(yaw)``, ``y' = v sin(yaw)``, ``yaw' = v tan(steer) / L``, ``v' = a``,
+    ``steer' = steer_rate``, integrated with classical RK4 sub-steps. Because ``v`` and ``steer``
+    are linear in time under constant controls, the RK4 stages of all sub-steps can be evaluated
+    at once (vectorised over controls *and* sub-steps); the result is identical to stepping the
+    five-state RK4 sub-step by sub-step.
+
+    A state is valid (to a round-off tolerance of 1e-9) when
+    ``speed_limits_mps[0] <= v <= speed_limits_mps[1]``, ``|steer| <= max_steer_rad`` and the
+    lateral acceleration ``v^2 |tan(steer)| / L`` is at most ``max_lateral_accel_mps2``.
+    Edges leaving these limits are invalid (never clipped).
+
+    Parameters
+    ----------
+    wheelbase_m
+        Axle distance ``L`` [m] (problem C: 1 m).
+    check_spacing_m
+        Maximum distance between consecutive checked states of an edge [m].
+    max_substep_s
+        Longest RK4 sub-step [s] (accuracy); the sub-step count is the larger of both demands.
+    """
+
+    wheelbase_m: float = 1.0
+    speed_limits_mps: tuple[float, float] = (0.0, 5.0)
+    max_steer_rad: float = math.pi / 6
+    max_lateral_accel_mps2: float = 10.0
+    check_spacing_m: float = 0.25
+    max_substep_s: float = 0.1
+
+    state_names: tuple[str, ...] = ("x_m", "y_m", "yaw_rad", "v_mps", "steer_rad")
+    control_names: tuple[str, ...] = ("accel_mps2", "steer_rate_radps")
+    position_dims: tuple[int, ...] = (0, 1)
+    angle_dims: tuple[int, ...] = (2,)
+
+    def __post_init__(self) -> None:
+        for name in ("wheelbase_m", "check_spacing_m", "max_substep_s", "max_steer_rad"):
+            val = getattr(self, name)
+            if not (val > 0 and math.isfinite(val)):
+                raise ConfigError(f"{name}={val!r} must be positive and finite.")
+        lo, hi = self.speed_limits_mps
+        if not lo <= hi:
+            raise ConfigError(f"speed_limits_mps={self.speed_limits_mps} needs low <= high.")
+        if not self.max_lateral_accel_mps2 > 0:
+            raise ConfigError(
+                f"max_lateral_accel_mps2={self.max_lateral_accel_mps2!r} must be > 0 (or inf)."
+            )
+
+    def propagate_batch(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Edges ``(b, k+1, 5)`` for controls ``(b, 2)`` and durations ``(b,)`` [s]."""
+        controls = np.asarray(controls, dtype=float)
+        dur = np.asarray(durations_s, dtype=float)
+        x0, y0, yaw0, v0, d0 = (float(s) for s in state)
+        acc = controls[:, 0:1]
+        rate = controls[:, 1:2]
+        tmax = float(np.max(dur))
+        vmax = float(np.max(np.abs(v0) + np.abs(acc[:, 0]) * dur))
+        k = max(
+            substep_count(vmax * tmax, self.check_spacing_m),
+            math.ceil(tmax / self.max_substep_s - 1e-12),
+        )
+        h = dur[:, None] / k  # (b, 1)
+        j = np.arange(k + 1)
+        t = h * j  # node times (b, k+1)
+        tm = t[:, :-1] + 0.5 * h  # midpoints (b, k)
+        v = v0 + acc * t
+        vm = v0 + acc * tm
+        g = v * np.tan(d0 + rate * t) / self.wheelbase_m  # yaw rate at nodes
+        gm = vm * np.tan(d0 + rate * tm) / self.wheelbase_m
+        # RK4 on yaw' = g(t) (Simpson per sub-step), cumulated over sub-steps.
+        yaw = np.empty_like(t)
+        yaw[:, 0] = yaw0
+        np.cumsum(h / 6.0 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1, out=yaw[:, 1:])
+        yaw[:, 1:] += yaw0
+        yj = yaw[:, :-1]
+        y2 = yj + 0.5 * h * g[:, :-1]  # stage 2 yaw
+        y3 = yj + 0.5 * h * gm  # stage 3 yaw
+        y4 = yj + h * gm  # stage 4 yaw
+        vj, vn = v[:, :-1], v[:, 1:]
+        dx = h / 6.0 * (vj * np.cos(yj) + 2.0 * vm * (np.cos(y2) + np.cos(y3)) + vn * np.cos(y4))
+        dy = h / 6.0 * (vj * np.sin(yj) + 2.0 * vm * (np.sin(y2) + np.sin(y3)) + vn * np.sin(y4))
+        out = np.empty((controls.shape[0], k + 1, 5))
+        out[:, 0, 0] = x0
+        out[:, 0, 1] = y0
+        np.cumsum(dx, axis=1, out=out[:, 1:, 0])
+        np.cumsum(dy, axis=1, out=out[:, 1:, 1])
+        out[:, 1:, 0] += x0
+        out[:, 1:, 1] += y0
+        out[:, :, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi
+        out[:, :, 3] = v
+        out[:, :, 4] = d0 + rate * t
+        return out
+
+    def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
+        """Edge ``(k+1, 5)`` from ``state`` (5,) under ``control`` (2,) for ``duration_s`` [s]."""
+        return self.propagate_batch(
+            np.asarray(state, dtype=float),
+            np.asarray(control, dtype=float)[None, :],
+            np.asarray([duration_s], dtype=float),
+        )[0]
+
+    def states_valid(self, states: FloatArray) -> np.ndarray:
+        """Speed, steering and lateral-acceleration limits for each row of ``states`` (k, 5)."""
+        states = np.asarray(states)
+        v = states[:, 3]
+        d = states[:, 4]
+        lo, hi = self.speed_limits_mps
+        lat = v * v * np.abs(np.tan(d)) / self.wheelbase_m
+        eps = 1e-9  # round-off of the sub-step times only; limits are otherwise exact
+        return (
+            (v >= lo - eps)
+            & (v <= hi + eps)
+            & (np.abs(d) <= self.max_steer_rad + eps)
+            & (lat <= self.max_lateral_accel_mps2 + eps)
+        )

@@ -1,0 +1,68 @@
+"""One-dimensional double integrator ``x'' = a``, integrated exactly."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.interfaces import FloatArray
+from locopower.planning.models.unicycle import substep_count
+
+
+@dataclass(frozen=True)
+class DoubleIntegrator:
+    """State ``(x_m, v_mps)``; control ``(accel_mps2,)``; exact constant-acceleration edges.
+
+    Parameters
+    ----------
+    check_spacing_m
+        Maximum distance travelled between consecutive states of an edge.
+    speed_limit_mps
+        States with ``|v| > speed_limit_mps`` are invalid (``inf``: no limit).
+    """
+
+    check_spacing_m: float = 0.05
+    speed_limit_mps: float = math.inf
+
+    state_names: tuple[str, ...] = ("x_m", "v_mps")
+    control_names: tuple[str, ...] = ("accel_mps2",)
+    position_dims: tuple[int, ...] = (0,)
+    angle_dims: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not (self.check_spacing_m > 0 and math.isfinite(self.check_spacing_m)):
+            raise ConfigError(
+                f"check_spacing_m={self.check_spacing_m!r} must be a positive finite distance [m]."
+            )
+        if not self.speed_limit_mps > 0:
+            raise ConfigError(f"speed_limit_mps={self.speed_limit_mps!r} must be > 0 (or inf).")
+
+    def propagate_batch(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Edges ``(b, k+1, 2)`` for accelerations ``(b, 1)`` and durations ``(b,)`` [s]."""
+        a = np.asarray(controls, dtype=float)[:, 0]
+        durations_s = np.asarray(durations_s, dtype=float)
+        x0, v0 = float(state[0]), float(state[1])
+        reach = float(np.max((abs(v0) + np.abs(a) * durations_s) * durations_s))
+        k = substep_count(reach, self.check_spacing_m)
+        t = durations_s[:, None] * (np.arange(k + 1) / k)
+        out = np.empty((a.shape[0], k + 1, 2))
+        out[:, :, 0] = x0 + v0 * t + 0.5 * a[:, None] * t * t
+        out[:, :, 1] = v0 + a[:, None] * t
+        return out
+
+    def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
+        """Edge ``(k+1, 2)`` from ``state`` (2,) under ``control`` (1,) for ``duration_s`` [s]."""
+        return self.propagate_batch(
+            np.asarray(state, dtype=float),
+            np.asarray(control, dtype=float).reshape(1, 1),
+            np.asarray([duration_s], dtype=float),
+        )[0]
+
+    def states_valid(self, states: FloatArray) -> np.ndarray:
+        """``|v| <= speed_limit_mps`` for each row of ``states`` (k, 2)."""
+        return np.abs(np.asarray(states)[:, 1]) <= self.speed_limit_mps

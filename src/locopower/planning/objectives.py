@@ -1,0 +1,288 @@
+"""Generic objectives with admissible heuristics: distance, time, double-integrator time.
+
+Every objective has a *primary* edge cost (minimised) and a *tie-break* cost that only orders
+paths of equal primary cost (compared lexicographically, see :mod:`locopower.planning.sbmpo`).
+Tie-break rules are named (``tie_break_name``) so that reports can state them.
+
+Edge functions have the signature ``fn(edges (b, k+1, n), controls (b, m), durations (b,)) ->
+(b,)``; the scalar :class:`~locopower.planning.interfaces.Objective` methods wrap them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.interfaces import FloatArray, GoalRegion
+
+EdgeFn = Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
+
+
+def polyline_length_fn(position_dims: tuple[int, ...]) -> EdgeFn:
+    """Edge cost: length [m] of the polyline through the edge's states on ``position_dims``."""
+    dims = list(position_dims)
+
+    def length(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+        d = np.diff(edges[:, :, dims], axis=1)
+        return np.sqrt((d * d).sum(axis=2)).sum(axis=1)
+
+    return length
+
+
+def duration_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+    """Edge cost: the edge's duration [s]."""
+    return np.asarray(durations_s, dtype=float).copy()
+
+
+def zero_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+    """Edge cost 0 (no tie-break)."""
+    return np.zeros(len(durations_s))
+
+
+def position_gap_m(states: FloatArray, goal: GoalRegion, position_dims: tuple[int, ...]):
+    """Lower bound [m] on the straight-line distance from each state ``(b, n)`` to the goal.
+
+    The larger of the gap to the goal ball (distance minus radius) and the Euclidean distance to
+    the goal box restricted to ``position_dims``; 0 inside. Shape ``(b,)``.
+    """
+    states = np.atleast_2d(states)
+    dims = list(position_dims)
+    c = np.asarray(goal.center)[dims]
+    d = states[:, dims] - c
+    gap = np.zeros(states.shape[0])
+    if goal.radius is not None:
+        gap = np.maximum(np.sqrt((d * d).sum(axis=1)) - goal.radius, 0.0)
+    if goal.box_tolerance is not None:
+        tol = np.asarray(goal.box_tolerance)[dims]
+        e = np.maximum(np.abs(d) - tol, 0.0)  # inf tolerance -> 0
+        gap = np.maximum(gap, np.sqrt((e * e).sum(axis=1)))
+    return gap
+
+
+def _tie_break(spec: str | EdgeFn, position_dims: tuple[int, ...]) -> tuple[str, EdgeFn]:
+    if callable(spec):
+        return getattr(spec, "__name__", "custom"), spec
+    table = {
+        "time": duration_fn,
+        "distance": polyline_length_fn(position_dims),
+        "none": zero_fn,
+    }
+    if spec not in table:
+        raise ConfigError(
+            f"tie_break={spec!r} is not one of {sorted(table)}; or pass a callable "
+            "fn(edges, controls, durations) -> (b,)."
+        )
+    return spec, table[spec]
+
+
+class BatchedObjective:
+    """Base class: scalar Objective methods implemented through the batched ones."""
+
+    name: str = "objective"
+    tie_break_name: str = "none"
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:  # pragma: no cover
+        raise NotImplementedError
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        return zero_fn(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:  # pragma: no cover
+        raise NotImplementedError
+
+    def edge_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float:
+        """Primary cost of one edge ``states (k+1, n)``."""
+        return float(
+            self.edge_costs(
+                np.asarray(states)[None], np.atleast_2d(control), np.asarray([duration_s])
+            )[0]
+        )
+
+    def tie_break_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float:
+        """Tie-break cost of one edge ``states (k+1, n)``."""
+        return float(
+            self.tie_break_costs(
+                np.asarray(states)[None], np.atleast_2d(control), np.asarray([duration_s])
+            )[0]
+        )
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
+        """Admissible cost-to-go of one state ``(n,)``."""
+        return float(self.heuristics(np.asarray(state, dtype=float)[None], goal)[0])
+
+
+class DistanceObjective(BatchedObjective):
+    """Minimise distance travelled [m]; heuristic: straight-line gap to the goal region.
+
+    Parameters
+    ----------
+    position_dims
+        State dimensions of the workspace position.
+    length_fn
+        Edge length ``fn(edges, controls, durations) -> (b,)`` [m]. Default: the polyline through
+        the edge's states (a slight under-estimate on arcs); pass an exact one where the model
+        has it (e.g. ``Unicycle.edge_lengths_m``: ``|v| T``). Either way the straight-line
+        heuristic is admissible, since no path is shorter than the straight segment.
+    tie_break
+        ``"time"`` (default: the fastest of the shortest paths), ``"none"``, ``"distance"`` or a
+        callable edge function.
+    """
+
+    name = "distance"
+
+    def __init__(
+        self,
+        position_dims: tuple[int, ...] = (0, 1),
+        length_fn: EdgeFn | None = None,
+        tie_break: str | EdgeFn = "time",
+    ) -> None:
+        self.position_dims = tuple(position_dims)
+        self._length = length_fn or polyline_length_fn(self.position_dims)
+        self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Edge lengths ``(b,)`` [m]."""
+        return self._length(edges, controls, durations_s)
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Tie-break costs ``(b,)``."""
+        return self._tie(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Straight-line gap [m] to the goal region ``(b,)``."""
+        return position_gap_m(states, goal, self.position_dims)
+
+
+class TimeObjective(BatchedObjective):
+    """Minimise travel time [s]; heuristic: straight-line gap / ``max_speed_mps``.
+
+    Parameters
+    ----------
+    max_speed_mps
+        Upper bound of the speed over the whole admissible control set (not only the sampled
+        controls), or the heuristic over-estimates.
+    position_dims
+        State dimensions of the workspace position.
+    tie_break
+        ``"distance"`` (default: the shortest of the fastest), ``"none"``, ``"time"`` or a callable.
+    """
+
+    name = "time"
+
+    def __init__(
+        self,
+        max_speed_mps: float,
+        position_dims: tuple[int, ...] = (0, 1),
+        tie_break: str | EdgeFn = "distance",
+    ) -> None:
+        if not (max_speed_mps > 0):
+            raise ConfigError(f"max_speed_mps={max_speed_mps!r} must be > 0 (the fastest speed).")
+        self.max_speed_mps = float(max_speed_mps)
+        self.position_dims = tuple(position_dims)
+        self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Edge durations ``(b,)`` [s]."""
+        return duration_fn(edges, controls, durations_s)
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Tie-break costs ``(b,)``."""
+        return self._tie(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Lower bound on the time to go ``(b,)`` [s]."""
+        return position_gap_m(states, goal, self.position_dims) / self.max_speed_mps
+
+
+def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:
+    """Minimum time [s] from ``(x0, v0)`` to ``(x1, v1)`` with ``|a| <= max_accel_mps2``.
+
+    Bang-bang: accelerate with ``+a`` then ``-a`` (or the reverse) switching at velocity ``v_s``
+    with ``v_s^2 = (v0^2 + v1^2) / 2 +- a (x1 - x0)``; the faster feasible family wins.
+    Vectorised over array arguments.
+    """
+    a = float(max_accel_mps2)
+    x0, v0, x1, v1 = np.broadcast_arrays(*(np.asarray(z, dtype=float) for z in (x0, v0, x1, v1)))
+    dx = x1 - x0
+    base = 0.5 * (v0 * v0 + v1 * v1)
+    tol = 1e-9 * (1.0 + np.abs(v0) + np.abs(v1))
+    s_up = base + a * dx
+    vs_up = np.sqrt(np.maximum(s_up, 0.0))
+    ok_up = (s_up >= -tol) & (vs_up >= v0 - tol) & (vs_up >= v1 - tol)
+    t_up = np.where(ok_up, (2.0 * vs_up - v0 - v1) / a, np.inf)
+    s_dn = base - a * dx
+    vs_dn = -np.sqrt(np.maximum(s_dn, 0.0))
+    ok_dn = (s_dn >= -tol) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
+    t_dn = np.where(ok_dn, (v0 + v1 - 2.0 * vs_dn) / a, np.inf)
+    return np.maximum(np.minimum(t_up, t_dn), 0.0)
+
+
+class DoubleIntegratorTimeObjective(BatchedObjective):
+    """Minimum time [s] for a 1-D double integrator ``(x, v)`` to a goal box.
+
+    The heuristic is the largest of three lower bounds on the time to reach the box
+    ``|x - x_g| <= dx, |v - v_g| <= dv`` with ``|a| <= max_accel_mps2``:
+
+    1. velocity: ``(|v - v_g| - dv)^+ / a``;
+    2. position with free final velocity: first time ``x`` can enter ``[x_g - dx, x_g + dx]``;
+    3. bang-bang (only for ``v_g = 0``): ``T(s -> g) - tau_B`` where ``T`` is the minimum time to
+       the box *centre* and ``tau_B = dv / a + 2 sqrt((dx + dv^2 / (2a)) / a)`` bounds the time
+       from any box point to the centre (brake, then a rest-to-rest move); by the triangle
+       inequality ``T(s -> p) >= T(s -> g) - T(p -> g)`` for the entry point ``p``.
+
+    Each is admissible, hence so is their maximum (it need not be consistent).
+    """
+
+    name = "time"
+
+    def __init__(
+        self,
+        max_accel_mps2: float,
+        position_dim: int = 0,
+        velocity_dim: int = 1,
+        tie_break: str | EdgeFn = "none",
+    ) -> None:
+        if not (max_accel_mps2 > 0 and math.isfinite(max_accel_mps2)):
+            raise ConfigError(f"max_accel_mps2={max_accel_mps2!r} must be positive and finite.")
+        self.max_accel_mps2 = float(max_accel_mps2)
+        self.position_dim = position_dim
+        self.velocity_dim = velocity_dim
+        self.tie_break_name, self._tie = _tie_break(tie_break, (position_dim,))
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Edge durations ``(b,)`` [s]."""
+        return duration_fn(edges, controls, durations_s)
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Tie-break costs ``(b,)``."""
+        return self._tie(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Admissible time to go ``(b,)`` [s] to the goal box."""
+        states = np.atleast_2d(states)
+        a = self.max_accel_mps2
+        x = states[:, self.position_dim]
+        v = states[:, self.velocity_dim]
+        xg = goal.center[self.position_dim]
+        vg = goal.center[self.velocity_dim]
+        tol = goal.box_tolerance or tuple(math.inf for _ in goal.center)
+        dx = tol[self.position_dim]
+        dv = tol[self.velocity_dim]
+        if goal.radius is not None:
+            dx = min(dx, goal.radius)
+        h = np.zeros(states.shape[0])
+        if math.isfinite(dv):
+            h = np.maximum(np.abs(v - vg) - dv, 0.0) / a
+        if math.isfinite(dx):
+            gap = np.maximum(np.abs(x - xg) - dx, 0.0)
+            toward = v * np.sign(xg - x)  # speed component towards the band
+            h_pos = np.where(gap > 0, (np.sqrt(toward * toward + 2.0 * a * gap) - toward) / a, 0.0)
+            h = np.maximum(h, h_pos)
+            if vg == 0.0 and math.isfinite(dv):
+                tau_b = dv / a + 2.0 * math.sqrt((dx + dv * dv / (2.0 * a)) / a)
+                t_c = min_time_double_integrator(x, v, xg, vg, a)
+                h = np.maximum(h, t_c - tau_b)
+        return h

@@ -1,0 +1,147 @@
+"""A planning problem: model, start, goal region, world, objective and control samples."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from locopower.planning.interfaces import (
+    ControlSampler,
+    FloatArray,
+    GoalRegion,
+    Objective,
+    SystemModel,
+    World,
+)
+from locopower.planning.result import PlannerStatus
+from locopower.planning.world import FreeSpace
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Everything but the search parameters.
+
+    Parameters
+    ----------
+    model
+        System model (propagation and state validity).
+    start
+        Start state ``(n,)``.
+    goal
+        Goal region.
+    world
+        Obstacles and bounds on the model's ``position_dims``; ``None``: free space.
+    objective
+        Cost with an admissible heuristic.
+    sampler
+        Control samples (and their durations) at each state.
+    name
+        Label for reports.
+
+    Inputs are checked by :meth:`validate`, which *returns* a status instead of raising, so the
+    planner can report ``invalid start`` / ``invalid goal`` / ``invalid parameters``.
+    """
+
+    model: SystemModel
+    start: FloatArray
+    goal: GoalRegion
+    world: World | None
+    objective: Objective
+    sampler: ControlSampler
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        start = np.array(self.start, dtype=float)
+        start.setflags(write=False)
+        object.__setattr__(self, "start", start)
+        if self.world is None:
+            object.__setattr__(self, "world", FreeSpace())
+
+    @property
+    def n_states(self) -> int:
+        """State dimension ``n``."""
+        return len(self.model.state_names)
+
+    @property
+    def n_controls(self) -> int:
+        """Control dimension ``m``."""
+        return len(self.model.control_names)
+
+    def with_start(self, start: FloatArray) -> Problem:
+        """The same problem from another start state (receding-horizon re-planning)."""
+        return dataclasses.replace(self, start=np.asarray(start, dtype=float))
+
+    def states_valid(self, states: FloatArray) -> np.ndarray:
+        """Model validity and collision-freedom of each row of ``states`` (k, n)."""
+        states = np.atleast_2d(states)
+        pos = states[:, list(self.model.position_dims)]
+        return np.asarray(self.model.states_valid(states), bool) & np.asarray(
+            self.world.positions_free(pos), bool
+        )
+
+    def validate(self) -> tuple[PlannerStatus | None, str]:
+        """``(None, "")`` when the problem is well posed, else ``(status, explanation)``."""
+        n, m = self.n_states, self.n_controls
+        dims = tuple(self.model.position_dims)
+        if not dims or any(not (0 <= d < n) for d in dims):
+            return PlannerStatus.INVALID_PARAMETERS, (
+                f"model position_dims={dims} must index the {n}-dimensional state."
+            )
+        s = self.start
+        if s.shape != (n,) or not np.isfinite(s).all():
+            return PlannerStatus.INVALID_START, (
+                f"start {s.tolist()} must be {n} finite values {self.model.state_names}."
+            )
+        if not bool(self.states_valid(s[None])[0]):
+            return PlannerStatus.INVALID_START, (
+                f"start {s.tolist()} violates the model's state limits or is in collision."
+            )
+        g = self.goal
+        if len(g.center) != n or not np.isfinite(g.center).all():
+            return PlannerStatus.INVALID_GOAL, (
+                f"goal centre {g.center} must be {n} finite values {self.model.state_names}."
+            )
+        if not self._goal_reachable_in_world():
+            return PlannerStatus.INVALID_GOAL, (
+                f"the goal region around {[g.center[d] for d in dims]} lies entirely in "
+                "obstacles or outside the bounds; move the goal or enlarge its radius."
+            )
+        try:
+            u, d = self.sampler.samples(s)
+            u = np.asarray(u, dtype=float)
+            d = np.asarray(d, dtype=float)
+        except ValueError as exc:
+            return PlannerStatus.INVALID_PARAMETERS, f"control sampler failed at the start: {exc}"
+        if u.ndim != 2 or u.shape[1] != m or d.shape != (u.shape[0],):
+            return PlannerStatus.INVALID_PARAMETERS, (
+                f"sampler returned controls {u.shape} and durations {d.shape}; expected (b, {m}) "
+                "and (b,)."
+            )
+        if not (np.isfinite(u).all() and np.isfinite(d).all() and (d > 0).all()):
+            return PlannerStatus.INVALID_PARAMETERS, (
+                "sampler controls must be finite and durations positive and finite [s]."
+            )
+        h = float(self.objective.heuristic(s, g))
+        if not (h >= 0 and np.isfinite(h)):
+            return PlannerStatus.INVALID_PARAMETERS, (
+                f"heuristic at the start is {h!r}; it must be finite and >= 0."
+            )
+        return None, ""
+
+    def _goal_reachable_in_world(self) -> bool:
+        dims = list(self.model.position_dims)
+        c = np.asarray(self.goal.center)[dims]
+        pts = [c]
+        if self.goal.radius and len(dims) == 2:
+            ang = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+            for frac in (0.5, 1.0):
+                r = frac * self.goal.radius
+                pts.append(c + r * np.column_stack([np.cos(ang), np.sin(ang)]))
+        elif self.goal.box_tolerance is not None:
+            tol = np.asarray(self.goal.box_tolerance)[dims]
+            tol = np.where(np.isfinite(tol), tol, 0.0)
+            pts.append(c + tol)
+            pts.append(c - tol)
+        return bool(np.asarray(self.world.positions_free(np.vstack(pts))).any())

@@ -1,0 +1,389 @@
+"""SBMPO: A* over model rollouts on an implicit state grid.
+
+Search rules (see ``shared/spec/sbmpo.md``):
+
+- **Vertices and the grid.** A state is keyed by ``floor(x_i / r_i)`` over the dimensions with
+  ``r_i > 0``; a dict maps keys to vertices (the grid is never allocated), one vertex per cell.
+  A vertex stores the *real* propagated state of its best incoming edge (not the cell centre),
+  so every returned path is executable by the model. A child landing in its parent's cell is
+  dropped.
+- **Edges.** Each control is propagated for its own duration; every intermediate state of the
+  edge must be valid (model limits and world), so fast edges cannot tunnel through obstacles.
+- **A\\*.** Heap entries ``(f, h, counter, vertex)`` with ``f = g + h``: ties in ``f`` go to the
+  smaller ``h`` (deeper), then first-in. Stale entries (the vertex improved or was closed since)
+  are skipped when popped (lazy deletion). The goal test is applied when a vertex is popped.
+- **Closed vertices are never reopened.** With a consistent heuristic and no cell merging this
+  is exact A\\*. Here two effects can make it suboptimal w.r.t. the control lattice: an
+  inconsistent (though admissible) heuristic, and cell merging itself (a cheaper state may
+  arrive in a cell after it was expanded from a worse state; it is dropped). The returned cost
+  is always the true cost of the returned, executable path; it is never below the optimum.
+- **Costs** compare lexicographically: primary cost ``g`` (relative tolerance
+  ``cost_rel_tolerance``), then the objective's tie-break cost. When the first goal vertex is
+  popped with cost ``g*``, the planner returns, among the goal vertices generated so far with
+  ``g <= g*`` (within tolerance), the one with the smallest tie-break cost.
+- **Limits.** ``max_expansions`` (status ``ITERATION_LIMIT``), ``max_time_s`` (``TIME_LIMIT``),
+  ``max_generations``: vertices at that depth are not expanded; if the queue then empties the
+  status is ``GENERATION_LIMIT`` (else ``NO_PATH``). Without a goal, the path to the generated
+  vertex closest to the goal region is returned (ties: lower cost).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.problem import Problem
+from locopower.planning.result import PlannerStatus, PlanResult
+from locopower.planning.samplers import ExplicitSampler
+
+__all__ = ["PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Search parameters (validated on construction; mismatches with a problem are reported by
+    the planner as ``INVALID_PARAMETERS``).
+
+    Parameters
+    ----------
+    grid_resolution
+        Cell size per state dimension (state units; ``0`` = not gridded). At least one > 0.
+    max_expansions
+        Most vertices expanded.
+    max_generations
+        Deepest vertex expanded (horizon in edges).
+    max_time_s
+        Wall-time limit [s] (``inf``: none).
+    cost_rel_tolerance
+        Relative tolerance under which two primary costs count as equal (tie-break decides).
+    """
+
+    grid_resolution: tuple[float, ...]
+    max_expansions: int = 100_000
+    max_generations: int = 10_000
+    max_time_s: float = math.inf
+    cost_rel_tolerance: float = 1e-9
+
+    def __post_init__(self) -> None:
+        res = tuple(float(r) for r in self.grid_resolution)
+        if not res or any(not (r >= 0 and math.isfinite(r)) for r in res):
+            raise ConfigError(
+                f"grid_resolution={self.grid_resolution} must be finite values >= 0 (0 = not "
+                "gridded), one per state dimension."
+            )
+        object.__setattr__(self, "grid_resolution", res)
+        for name in ("max_expansions", "max_generations"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise ConfigError(f"{name}={v!r} must be an integer >= 1.")
+        if not (self.max_time_s > 0):
+            raise ConfigError(f"max_time_s={self.max_time_s!r} must be > 0 (inf: no limit).")
+        if not (0 <= self.cost_rel_tolerance < 1e-3):
+            raise ConfigError(
+                f"cost_rel_tolerance={self.cost_rel_tolerance!r} must be in [0, 1e-3)."
+            )
+
+
+def _batch_propagate(model):
+    fn = getattr(model, "propagate_batch", None)
+    if fn is not None:
+        return fn
+
+    def fallback(state, controls, durations):
+        edges = [
+            np.asarray(model.propagate(state, u, d), float)
+            for u, d in zip(controls, durations, strict=True)
+        ]
+        k = max(e.shape[0] for e in edges)
+        out = np.empty((len(edges), k, state.shape[0]))
+        for i, e in enumerate(edges):
+            out[i, : e.shape[0]] = e
+            out[i, e.shape[0] :] = e[-1]  # pad by repeating the final state
+        return out
+
+    return fallback
+
+
+def _batch_objective(obj):
+    if all(hasattr(obj, a) for a in ("edge_costs", "tie_break_costs", "heuristics")):
+        return obj.edge_costs, obj.tie_break_costs, obj.heuristics
+
+    def costs(edges, u, d):
+        return np.array([obj.edge_cost(e, ui, di) for e, ui, di in zip(edges, u, d, strict=True)])
+
+    def ties(edges, u, d):
+        return np.array(
+            [obj.tie_break_cost(e, ui, di) for e, ui, di in zip(edges, u, d, strict=True)]
+        )
+
+    def heur(states, goal):
+        return np.array([obj.heuristic(s, goal) for s in states])
+
+    return costs, ties, heur
+
+
+class SBMPOPlanner:
+    """SBMPO search with a fixed :class:`PlannerConfig`; :meth:`solve` a :class:`Problem`."""
+
+    def __init__(self, config: PlannerConfig) -> None:
+        self.config = config
+
+    def solve(self, problem: Problem) -> PlanResult:
+        """Search; always returns a :class:`PlanResult` (never raises for bad problems)."""
+        t0 = time.perf_counter()
+        cfg = self.config
+        model = problem.model
+        n, m = problem.n_states, problem.n_controls
+        names = (tuple(model.state_names), tuple(model.control_names))
+
+        def fail(status, msg, start=None):
+            return PlanResult.failed(
+                status,
+                msg,
+                n,
+                m,
+                start=start,
+                plan_time_s=time.perf_counter() - t0,
+                state_names=names[0],
+                control_names=names[1],
+            )
+
+        if len(cfg.grid_resolution) != n:
+            return fail(
+                PlannerStatus.INVALID_PARAMETERS,
+                f"grid_resolution has {len(cfg.grid_resolution)} entries; the state has {n} "
+                f"{names[0]}.",
+            )
+        if not any(r > 0 for r in cfg.grid_resolution):
+            return fail(
+                PlannerStatus.INVALID_PARAMETERS,
+                "grid_resolution must grid at least one dimension (r > 0), or every child "
+                "lands in its parent's cell.",
+            )
+        status, msg = problem.validate()
+        if status is not None:
+            ok_start = problem.start.shape == (n,) and status is not PlannerStatus.INVALID_START
+            return fail(status, msg, problem.start if ok_start else None)
+        return self._search(problem, t0)
+
+    # The search loop is deliberately one function with local bindings: it is the hot path.
+    def _search(self, problem: Problem, t0: float) -> PlanResult:
+        cfg = self.config
+        model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
+        n, m = problem.n_states, problem.n_controls
+        pos = list(model.position_dims)
+        prop = _batch_propagate(model)
+        edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
+        states_valid = model.states_valid
+        positions_free = world.positions_free
+        goal_distance = goal.distance
+        trusted = isinstance(sampler, ExplicitSampler)
+        gdims = [i for i, r in enumerate(cfg.grid_resolution) if r > 0]
+        inv_res = 1.0 / np.asarray([cfg.grid_resolution[i] for i in gdims])
+        rtol = cfg.cost_rel_tolerance
+        max_exp, max_gen, max_time = cfg.max_expansions, cfg.max_generations, cfg.max_time_s
+
+        start = problem.start.copy()
+        h0 = float(heuristics(start[None], goal)[0])
+        d0 = float(goal_distance(start[None], model.position_dims)[0])
+        # Per-vertex parallel lists.
+        v_state = [start]
+        v_g = [0.0]
+        v_tb = [0.0]
+        v_parent = [-1]
+        v_edge: list = [None]  # (batch controls, batch durations, index) of the best edge
+        v_cost = [0.0]
+        v_depth = [0]
+        v_closed = [False]
+        v_goal = [d0 <= 0.0]
+        v_entry = [0]
+        grid = {tuple(np.floor(start[gdims] * inv_res).astype(np.int64).tolist()): 0}
+        heap = [(h0, h0, 0, 0)]
+        counter = 0
+        goal_list = [0] if d0 <= 0.0 else []
+        best, best_d = 0, d0
+        expansions = 0
+        max_depth = 0
+        pruned_by_generation = False
+        found = -1
+        status = PlannerStatus.NO_PATH
+        pop, push = heapq.heappop, heapq.heappush
+        perf = time.perf_counter
+        floor, flatnonzero = np.floor, np.flatnonzero
+
+        while heap:
+            if expansions >= max_exp:
+                status = PlannerStatus.ITERATION_LIMIT
+                break
+            if perf() - t0 > max_time:
+                status = PlannerStatus.TIME_LIMIT
+                break
+            _, _, cnt, vid = pop(heap)
+            if v_closed[vid] or v_entry[vid] != cnt:
+                continue  # stale entry
+            if v_goal[vid]:
+                found = vid
+                status = PlannerStatus.FOUND
+                break
+            v_closed[vid] = True
+            expansions += 1
+            depth = v_depth[vid]
+            if depth >= max_gen:
+                pruned_by_generation = True
+                continue
+            state = v_state[vid]
+            u, d = sampler.samples(state)
+            if not trusted:
+                u = np.asarray(u, dtype=float)
+                d = np.asarray(d, dtype=float)
+                if u.ndim != 2 or u.shape[1] != m or d.shape != (u.shape[0],):
+                    status = PlannerStatus.INVALID_PARAMETERS
+                    break
+                if u.shape[0] and not (d > 0).all():
+                    status = PlannerStatus.INVALID_PARAMETERS
+                    break
+            b = u.shape[0]
+            if b == 0:
+                continue
+            edges = prop(state, u, d)
+            inner = edges[:, 1:, :].reshape(-1, n)
+            ok = states_valid(inner) & positions_free(inner[:, pos])
+            ok = ok.reshape(b, -1).all(axis=1)
+            child = edges[:, -1, :]
+            keys = floor(child[:, gdims] * inv_res).astype(np.int64)
+            pkey = floor(state[gdims] * inv_res).astype(np.int64)
+            ok &= (keys != pkey).any(axis=1)
+            idx = flatnonzero(ok)
+            nk = idx.size
+            if nk == 0:
+                continue
+            if nk < b:
+                e_sel, u_sel, d_sel = edges[idx], u[idx], d[idx]
+                child, keys = child[idx], keys[idx]
+            else:
+                e_sel, u_sel, d_sel = edges, u, d
+            child = child.copy()
+            g0, tb0 = v_g[vid], v_tb[vid]
+            c_arr = edge_costs(e_sel, u_sel, d_sel)
+            g_l = (g0 + c_arr).tolist()
+            c_l = c_arr.tolist()
+            tb_l = (tb0 + tie_costs(e_sel, u_sel, d_sel)).tolist()
+            h_l = heuristics(child, goal).tolist()
+            gd_l = goal_distance(child, model.position_dims).tolist()
+            keys_l = keys.tolist()
+            idx_l = idx.tolist()
+            cdepth = depth + 1
+            for j in range(nk):
+                key = tuple(keys_l[j])
+                gj = g_l[j]
+                w = grid.get(key)
+                if w is None:
+                    w = len(v_g)
+                    grid[key] = w
+                    v_state.append(child[j])
+                    v_g.append(gj)
+                    v_tb.append(tb_l[j])
+                    v_parent.append(vid)
+                    v_edge.append((u, d, idx_l[j]))
+                    v_cost.append(c_l[j])
+                    v_depth.append(cdepth)
+                    v_closed.append(False)
+                    v_goal.append(gd_l[j] <= 0.0)
+                    v_entry.append(0)
+                else:
+                    if v_closed[w]:
+                        continue
+                    gw = v_g[w]
+                    tol = rtol * (gw if gw > 1.0 else 1.0)
+                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[j] < v_tb[w])):
+                        continue
+                    v_state[w] = child[j]
+                    v_g[w] = gj
+                    v_tb[w] = tb_l[j]
+                    v_parent[w] = vid
+                    v_edge[w] = (u, d, idx_l[j])
+                    v_cost[w] = c_l[j]
+                    v_depth[w] = cdepth
+                    v_goal[w] = gd_l[j] <= 0.0
+                counter += 1
+                v_entry[w] = counter
+                hj = h_l[j]
+                push(heap, (gj + hj, hj, counter, w))
+                gdj = gd_l[j]
+                if gdj <= 0.0:
+                    goal_list.append(w)
+                if gdj < best_d or (gdj == best_d and gj < v_g[best]):
+                    best, best_d = w, gdj
+            if cdepth > max_depth:
+                max_depth = cdepth
+
+        if status is PlannerStatus.NO_PATH and pruned_by_generation:
+            status = PlannerStatus.GENERATION_LIMIT
+        if found >= 0:
+            g_star = v_g[found]
+            tol = rtol * max(g_star, 1.0)
+            cands = [w for w in set(goal_list) if v_goal[w] and v_g[w] <= g_star + tol]
+            found = min(cands, key=lambda w: (v_tb[w], v_g[w], w))
+            end = found
+            message = f"goal reached after {expansions} expansions"
+        else:
+            end = best
+            message = {
+                PlannerStatus.ITERATION_LIMIT: f"max_expansions={max_exp} reached",
+                PlannerStatus.TIME_LIMIT: f"max_time_s={max_time:g} reached",
+                PlannerStatus.GENERATION_LIMIT: (
+                    f"no path within max_generations={max_gen} (queue exhausted)"
+                ),
+                PlannerStatus.NO_PATH: "queue exhausted: no path on this control set and grid",
+                PlannerStatus.INVALID_PARAMETERS: (
+                    "the control sampler returned malformed controls or non-positive durations"
+                ),
+            }[status]
+            message += f"; returning the path to the vertex closest to the goal ({best_d:.4g})."
+
+        # Path extraction. Each edge is re-propagated from its parent with the very batch it
+        # came from, so the dense states are those checked and end exactly at the child state.
+        chain = []
+        w = end
+        while w >= 0:
+            chain.append(w)
+            w = v_parent[w]
+        chain.reverse()
+        states = np.array([v_state[w] for w in chain]).reshape(len(chain), n)
+        controls, durations, dense = [], [], []
+        for w in chain[1:]:
+            ub, db, j = v_edge[w]
+            controls.append(ub[j])
+            durations.append(db[j])
+            dense.append(prop(v_state[v_parent[w]], ub, db)[j].copy())
+        return PlanResult(
+            status=status,
+            states=states,
+            controls=np.array(controls, dtype=float).reshape(len(controls), m),
+            durations_s=np.array(durations, dtype=float),
+            edge_costs=np.array([v_cost[w] for w in chain[1:]], dtype=float),
+            cost=float(v_g[end]),
+            tie_break_cost=float(v_tb[end]),
+            expansions=expansions,
+            vertices=len(v_g),
+            generations=max_depth,
+            plan_time_s=time.perf_counter() - t0,
+            goal_reached=bool(v_goal[end]),
+            goal_distance=float(best_d if found < 0 else 0.0),
+            message=message,
+            state_names=tuple(model.state_names),
+            control_names=tuple(model.control_names),
+            objective_name=getattr(problem.objective, "name", ""),
+            tie_break_name=getattr(problem.objective, "tie_break_name", ""),
+            edges=tuple(dense),
+        )
+
+
+def plan(problem: Problem, config: PlannerConfig) -> PlanResult:
+    """Solve ``problem`` with SBMPO under ``config``; see :class:`SBMPOPlanner`."""
+    return SBMPOPlanner(config).solve(problem)

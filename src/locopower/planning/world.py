@@ -1,0 +1,276 @@
+"""Planar worlds: rectangular bounds, circles, polygons and occupancy-grid images.
+
+A position ``(x, y)`` [m] is *free* when a disc of radius ``body_radius_m`` centred there lies
+inside the bounds and overlaps no obstacle (touching is allowed). All checks are vectorised over
+``(k, 2)`` position arrays.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locopower.errors import ConfigError, DataError
+from locopower.planning.interfaces import FloatArray
+
+
+@dataclass(frozen=True)
+class Polygon:
+    """A simple polygon (convex or not) given by its vertices ``(p, 2)`` [m] in order."""
+
+    vertices: tuple[tuple[float, float], ...]
+
+    def __post_init__(self) -> None:
+        v = np.asarray(self.vertices, dtype=float)
+        if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3 or not np.isfinite(v).all():
+            raise ConfigError(
+                f"Polygon needs >= 3 finite (x, y) vertices; got an array of shape {v.shape}."
+            )
+        object.__setattr__(self, "vertices", tuple((float(a), float(b)) for a, b in v))
+
+    def contains_or_near(self, positions: FloatArray, margin_m: float) -> NDArray[np.bool_]:
+        """Whether each position ``(k, 2)`` is inside the polygon or closer than ``margin_m``."""
+        a = np.asarray(self.vertices)
+        b = np.roll(a, -1, axis=0)
+        px = positions[:, 0:1]
+        py = positions[:, 1:2]
+        ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
+        # Even-odd rule: count edge crossings of a ray towards +x.
+        crosses = (ay > py) != (by > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xint = ax + (py - ay) * (bx - ax) / (by - ay)
+        inside = np.logical_xor.reduce(crosses & (px < xint), axis=1)
+        if margin_m <= 0:
+            return inside
+        ex, ey = bx - ax, by - ay
+        len2 = ex * ex + ey * ey
+        u = np.clip(((px - ax) * ex + (py - ay) * ey) / len2, 0.0, 1.0)
+        dx = px - (ax + u * ex)
+        dy = py - (ay + u * ey)
+        near = (dx * dx + dy * dy).min(axis=1) < margin_m * margin_m
+        return inside | near
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyGrid:
+    """An occupancy image: ``occupied (H, W)`` booleans, row 0 at the top.
+
+    Parameters
+    ----------
+    occupied
+        ``True`` where a pixel is an obstacle.
+    metres_per_pixel
+        Pixel edge length [m].
+    origin_m
+        World position ``(x, y)`` [m] of the image's lower-left corner.
+
+    Positions outside the image are treated as occupied.
+    """
+
+    occupied: NDArray[np.bool_]
+    metres_per_pixel: float
+    origin_m: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        occ = np.asarray(self.occupied, dtype=bool)
+        if occ.ndim != 2 or occ.size == 0:
+            raise ConfigError(f"occupied must be a non-empty 2-D array; got shape {occ.shape}.")
+        if not (self.metres_per_pixel > 0 and math.isfinite(self.metres_per_pixel)):
+            raise ConfigError(
+                f"metres_per_pixel={self.metres_per_pixel!r} must be positive and finite."
+            )
+        object.__setattr__(self, "occupied", occ)
+
+    @classmethod
+    def from_png(
+        cls,
+        path: str | Path,
+        metres_per_pixel: float,
+        origin_m: tuple[float, float] = (0.0, 0.0),
+        threshold: float = 0.5,
+    ) -> OccupancyGrid:
+        """Read an image; pixels darker than ``threshold`` (0..1 grey level) are obstacles."""
+        from PIL import Image
+
+        try:
+            with Image.open(path) as img:
+                grey = np.asarray(img.convert("L"), dtype=float) / 255.0
+        except (OSError, ValueError) as exc:
+            raise DataError(f"cannot read occupancy image {path!s}: {exc}") from exc
+        if not 0.0 < threshold <= 1.0:
+            raise ConfigError(f"threshold={threshold!r} must be in (0, 1] (grey level).")
+        return cls(grey < threshold, metres_per_pixel, origin_m)
+
+    @property
+    def extent_m(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` [m] covered by the image."""
+        h, w = self.occupied.shape
+        x0, y0 = self.origin_m
+        return (x0, x0 + w * self.metres_per_pixel, y0, y0 + h * self.metres_per_pixel)
+
+    def blocked_for_body(self, body_radius_m: float) -> NDArray[np.bool_]:
+        """Pixels whose centre is within ``body_radius_m`` of an occupied pixel centre."""
+        if body_radius_m <= 0:
+            return self.occupied
+        from scipy.ndimage import distance_transform_edt
+
+        dist_px = distance_transform_edt(~self.occupied)
+        return dist_px * self.metres_per_pixel <= body_radius_m
+
+
+@dataclass(frozen=True)
+class PlanarWorld:
+    """Obstacles and bounds in the plane for a disc-shaped robot body.
+
+    Parameters
+    ----------
+    bounds_m
+        ``(x_min, x_max, y_min, y_max)`` [m]; the whole body must stay inside. ``None``: no bounds.
+    circles
+        Obstacles ``(x, y, radius)`` [m].
+    polygons
+        Polygon obstacles (convex or not).
+    occupancy
+        An occupancy image (pixel resolution; positions outside the image are blocked).
+    body_radius_m
+        Robot body radius [m]; obstacles are inflated by it.
+    """
+
+    bounds_m: tuple[float, float, float, float] | None = None
+    circles: tuple[tuple[float, float, float], ...] = ()
+    polygons: tuple[Polygon, ...] = ()
+    occupancy: OccupancyGrid | None = None
+    body_radius_m: float = 0.0
+    _blocked: NDArray[np.bool_] | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not (self.body_radius_m >= 0 and math.isfinite(self.body_radius_m)):
+            raise ConfigError(f"body_radius_m={self.body_radius_m!r} must be >= 0 and finite.")
+        if self.bounds_m is not None:
+            b = tuple(float(v) for v in self.bounds_m)
+            if len(b) != 4 or not (b[0] < b[1] and b[2] < b[3]):
+                raise ConfigError(
+                    f"bounds_m={self.bounds_m} must be (x_min, x_max, y_min, y_max), min < max."
+                )
+            object.__setattr__(self, "bounds_m", b)
+        circles = tuple(tuple(float(v) for v in c) for c in self.circles)
+        for c in circles:
+            if len(c) != 3 or not (c[2] >= 0) or not all(math.isfinite(v) for v in c):
+                raise ConfigError(f"circle {c} must be (x, y, radius) with a finite radius >= 0.")
+        object.__setattr__(self, "circles", circles)
+        polys = tuple(p if isinstance(p, Polygon) else Polygon(tuple(p)) for p in self.polygons)
+        object.__setattr__(self, "polygons", polys)
+        self._cache_arrays()
+
+    def _cache_arrays(self) -> None:
+        c = np.asarray(self.circles, dtype=float).reshape(-1, 3)
+        object.__setattr__(self, "_cx", c[:, 0].copy())
+        object.__setattr__(self, "_cy", c[:, 1].copy())
+        object.__setattr__(self, "_cr2", (c[:, 2] + self.body_radius_m) ** 2)
+        if self.occupancy is not None:
+            object.__setattr__(
+                self, "_blocked", self.occupancy.blocked_for_body(self.body_radius_m)
+            )
+
+    @classmethod
+    def from_circles(
+        cls,
+        circles: Sequence[tuple[float, float, float]],
+        bounds_m: tuple[float, float, float, float] | None = None,
+        body_radius_m: float = 0.0,
+    ) -> PlanarWorld:
+        """A world of circular obstacles ``(x, y, radius)`` [m]."""
+        return cls(bounds_m=bounds_m, circles=tuple(circles), body_radius_m=body_radius_m)
+
+    def positions_free(self, positions: FloatArray) -> NDArray[np.bool_]:
+        """Whether the body centred at each row of ``positions`` (k, 2) [m] is collision-free."""
+        p = np.asarray(positions, dtype=float)
+        if p.ndim != 2 or p.shape[1] != 2:
+            raise ConfigError(f"positions must have shape (k, 2); got {p.shape}.")
+        px = p[:, 0]
+        py = p[:, 1]
+        free = np.isfinite(px) & np.isfinite(py)
+        r = self.body_radius_m
+        if self.bounds_m is not None:
+            x0, x1, y0, y1 = self.bounds_m
+            free &= (px >= x0 + r) & (px <= x1 - r) & (py >= y0 + r) & (py <= y1 - r)
+        if self._cx.size:
+            dx = px[:, None] - self._cx
+            dy = py[:, None] - self._cy
+            free &= ((dx * dx + dy * dy) >= self._cr2).all(axis=1)
+        for poly in self.polygons:
+            free &= ~poly.contains_or_near(p, r)
+        if self.occupancy is not None:
+            free &= self._grid_free(px, py)
+        return free
+
+    def _grid_free(self, px: FloatArray, py: FloatArray) -> NDArray[np.bool_]:
+        occ = self.occupancy
+        assert occ is not None and self._blocked is not None
+        h, w = self._blocked.shape
+        with np.errstate(invalid="ignore"):
+            col = np.floor((px - occ.origin_m[0]) / occ.metres_per_pixel)
+            row_up = np.floor((py - occ.origin_m[1]) / occ.metres_per_pixel)
+        inside = (col >= 0) & (col < w) & (row_up >= 0) & (row_up < h)
+        out = np.zeros(px.shape, dtype=bool)
+        ci = col[inside].astype(np.int64)
+        ri = (h - 1 - row_up[inside]).astype(np.int64)
+        out[inside] = ~self._blocked[ri, ci]
+        return out
+
+    def plot(self, ax=None, *, inflated: bool = False):
+        """Draw bounds, obstacles (grey) and, if ``inflated``, their body-radius margin."""
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import Circle, Rectangle
+        from matplotlib.patches import Polygon as MplPolygon
+
+        if ax is None:
+            _, ax = plt.subplots()
+        if self.occupancy is not None:
+            ax.imshow(
+                self.occupancy.occupied,
+                cmap="Greys",
+                origin="upper",
+                extent=self.occupancy.extent_m,
+                vmin=0,
+                vmax=1.5,
+            )
+        if self.bounds_m is not None:
+            x0, x1, y0, y1 = self.bounds_m
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, color="k", lw=1))
+        for cx, cy, cr in self.circles:
+            ax.add_patch(Circle((cx, cy), cr, color="0.5"))
+            if inflated and self.body_radius_m > 0:
+                ax.add_patch(
+                    Circle((cx, cy), cr + self.body_radius_m, fill=False, ls="--", color="0.5")
+                )
+        for poly in self.polygons:
+            ax.add_patch(MplPolygon(np.asarray(poly.vertices), closed=True, color="0.5"))
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        return ax
+
+
+@dataclass(frozen=True)
+class FreeSpace:
+    """A world without obstacles or bounds, for any position dimension (e.g. 1-D problems)."""
+
+    def positions_free(self, positions: FloatArray) -> NDArray[np.bool_]:
+        """All finite positions ``(k, d)`` are free."""
+        p = np.asarray(positions, dtype=float)
+        return np.isfinite(p).all(axis=1) if p.ndim == 2 else np.isfinite(p)
+
+    def plot(self, ax=None):
+        """Nothing to draw; returns the axes."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        return ax
