@@ -1,7 +1,8 @@
 """Planning through charging stations when the battery is too small for the direct trip.
 
 Method: plan *legs* (start -> station, station -> station, station -> goal, start -> goal) with
-the minimum-energy planner, then search the graph of legs (Dijkstra) under the battery
+the minimum-energy planner, then search the graph of legs (A* with the admissible bound
+``e_min * distance to goal`` for energy, Dijkstra for time, re-opening nodes) under the battery
 constraint. Each leg must fit the energy available when it starts: the starting charge for the
 first leg, a full charge after a station. Legs are planned lazily, only from nodes the graph
 search reaches, and skipped when their lower bound ``e_min * distance`` already exceeds the
@@ -273,31 +274,42 @@ def plan_with_recharging(
             return leg.plan.energy_j
         return leg.plan.duration_s + leg.charge_time_s
 
-    # Dijkstra over nodes; a node's battery state is fixed (start charge or full), so it is exact.
+    n_legs_max = len(stations) + 1
+
+    def h(node: str) -> float:
+        """Admissible lower bound for energy: every leg costs at least ``e_min`` times its
+        straight line less the target radius, and a route has at most ``n_legs_max`` legs."""
+        if minimise != "energy":
+            return 0.0
+        d = math.dist(pos[node], goal) - n_legs_max * target_radius_m
+        return max(d, 0.0) * energy_per_metre_min_j
+
+    # A* over nodes with re-opening (Dijkstra for time). A node's battery state is fixed (start
+    # charge or full), so the search over legs is exact; legs are cached, never planned twice.
+    cache: dict[tuple[str, str], Leg | None] = {}
     best: dict[str, float] = {"start": 0.0}
     back: dict[str, Leg] = {}
-    heap: list[tuple[float, int, str]] = [(0.0, 0, "start")]
+    heap: list[tuple[float, int, str, float]] = [(h("start"), 0, "start", 0.0)]
     counter = 1
-    done: set[str] = set()
     while heap:
-        cost, _, node = heapq.heappop(heap)
-        if node in done:
-            continue
-        done.add(node)
+        _, _, node, cost = heapq.heappop(heap)
+        if cost > best[node]:
+            continue  # stale entry
         if node == "goal":
             break
-        targets = [n for n in names if n not in done and n != node] + ["goal"]
-        for t in targets:
+        for t, *_ in [(n,) for n in names if n != node] + [("goal",)]:
             if node == "start" and t == "goal":
                 continue  # already tried
-            leg = make_leg(node, t)
+            if (node, t) not in cache:
+                cache[(node, t)] = make_leg(node, t)
+            leg = cache[(node, t)]
             if leg is None:
                 continue
             c = cost + weight(leg)
             if c < best.get(t, math.inf):
                 best[t] = c
                 back[t] = leg
-                heapq.heappush(heap, (c, counter, t))
+                heapq.heappush(heap, (c + h(t), counter, t, c))
                 counter += 1
     direct_e = direct_energy[0] if direct_energy else None
     if "goal" not in back:

@@ -350,7 +350,9 @@ def plot_outcomes(
     scen = outcomes[0].scenario
     if hasattr(scen.world, "plot"):
         scen.world.plot(ax)
-    powers = [o.edge_power_w for o in outcomes if o.edge_power_w is not None and o.edge_power_w.size]
+    powers = [
+        o.edge_power_w for o in outcomes if o.edge_power_w is not None and o.edge_power_w.size
+    ]
     if powers and norm is None:
         allp = np.concatenate(powers)
         norm = Normalize(float(allp.min()), float(max(allp.max(), allp.min() + 1e-9)))

@@ -163,16 +163,31 @@ def _scenario_dir():
     return resources.files("locopower.planning") / "scenarios"
 
 
-def builtin_scenarios() -> dict[str, str]:
-    """Built-in scenario names -> one-line descriptions."""
-    out = {}
+def builtin_scenario_info() -> list[dict[str, str]]:
+    """Built-in scenarios: ``name``, ``description`` (one line), ``model``, ``cost``, ``file``."""
+    out = []
     for entry in sorted(_scenario_dir().iterdir(), key=lambda e: e.name):
         if entry.name.endswith((".yaml", ".yml")):
             data = yaml.safe_load(entry.read_text()) or {}
-            name = str(data.get("name", entry.name.rsplit(".", 1)[0]))
-            out[name] = str(data.get("description", "")).strip().splitlines()[0:1]
-            out[name] = out[name][0] if out[name] else ""
+            lines = str(data.get("description", "")).strip().splitlines()
+            robot = data.get("robot") or {}
+            model = str(robot.get("model", "")) if isinstance(robot, dict) else ""
+            out.append(
+                {
+                    "name": str(data.get("name", entry.name.rsplit(".", 1)[0])),
+                    "description": lines[0] if lines else "",
+                    "model": model,
+                    "cost": str(data.get("cost", "energy" if model == "xrl" else "distance")),
+                    "stations": len(data.get("stations") or []),
+                    "file": str(entry),
+                }
+            )
     return out
+
+
+def builtin_scenarios() -> dict[str, str]:
+    """Built-in scenario names -> one-line descriptions."""
+    return {d["name"]: d["description"] for d in builtin_scenario_info()}
 
 
 def _builtin_path(name: str):
@@ -238,9 +253,7 @@ def _build(
     world = _build_world(root.node("world", {}), base_dir, model_name)
     start = np.asarray(root.numbers("start", length=n))
     goal = _build_goal(root.node("goal"), n, model)
-    cost = root.string(
-        "cost", "energy" if model_name == "xrl" else "distance", choices=COST_NAMES
-    )
+    cost = root.string("cost", "energy" if model_name == "xrl" else "distance", choices=COST_NAMES)
     if cost == "energy" and model_name != "xrl":
         raise root.error(
             f"'cost'='energy' needs a power model, but robot model is {model_name!r}",
@@ -552,8 +565,8 @@ def _build_sampler(s: Node, model_name: str, model, limits: PowerLimits | None):
     else:
         durations = s.number("duration_s", low=0, low_open=True, unit="s")
     s.finish()
-    sampler = GridSampler(axes, durations) if axes is not None else ExplicitSampler(
-        controls, durations
+    sampler = (
+        GridSampler(axes, durations) if axes is not None else ExplicitSampler(controls, durations)
     )
     return sampler, 0
 
