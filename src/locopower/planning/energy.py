@@ -320,13 +320,11 @@ class _XrlObjective:
         return self._cost(self.tie_break, control, duration_s)
 
     def _costs(self, kind: str, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
-        u = np.asarray(controls, dtype=float)
         T = np.asarray(durations_s, dtype=float).reshape(-1)
-        if kind == "energy":
-            return self.model.total_power_w(u) * T
-        if kind == "distance":
-            return self.model.speed_mps(u) * T
-        return T.copy()
+        if kind == "time":
+            return T.copy()
+        v, _, p = self.model.motion_and_power(controls)
+        return (p if kind == "energy" else v) * T
 
     def edge_costs(
         self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray

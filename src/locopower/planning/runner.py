@@ -395,7 +395,7 @@ def plot_outcomes(
     ax.autoscale_view()
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_title(scen.name if not scen.description else f"{scen.name}: {scen.description[:60]}")
+    ax.set_title(f"scenario {scen.name}")
     ax.legend(loc="best", fontsize=8)
     return ax
 

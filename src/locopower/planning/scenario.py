@@ -143,14 +143,17 @@ class Scenario:
     def is_xrl(self) -> bool:
         return self.model_name == "xrl"
 
-    def with_robot(self, robot: XrlModel) -> Scenario:
-        """The same scenario with another XRL model (e.g. a fitted one from ``locopower fit``)."""
+    def with_robot(self, robot: XrlModel | None = None, *, straight: str | None = None) -> Scenario:
+        """The same scenario with another XRL model (e.g. a fitted one from ``locopower fit``)
+        and/or another straight-motion mode (``"limit"`` or ``"gentlest-arc"``)."""
         if not self.is_xrl:
             raise ConfigError(
                 f"scenario {self.name!r} uses robot model {self.model_name!r}; a fitted XRL "
-                "model file only applies to robot model 'xrl'."
+                "model file or straight mode only applies to robot model 'xrl'."
             )
         raw = dict(self.raw)
+        if straight is not None:
+            raw["robot"] = {**raw["robot"], "straight": straight}
         return _build(raw, self.source, self._base_dir(), robot_override=robot)
 
     def _base_dir(self) -> Path:

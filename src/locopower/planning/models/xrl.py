@@ -95,6 +95,7 @@ class XrlSystemModel:
     control_names: tuple[str, ...] = ("f_hz", "turn_gain", "turn_dir")
     position_dims: tuple[int, ...] = (0, 1)
     angle_dims: tuple[int, ...] = (2,)
+    _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not (self.sample_spacing_m > 0 and math.isfinite(self.sample_spacing_m)):
@@ -177,6 +178,27 @@ class XrlSystemModel:
         p_i, p_o = self.inner_outer_power_w(controls)
         return p_i + p_o
 
+    def motion_and_power(
+        self, controls: FloatArray
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Speed [m/s], yaw rate [rad/s] and total power [W] of controls (b, 3), each (b,).
+
+        Validated and memoised per distinct control array (the planner asks for the same
+        branch-out set at every expansion).
+        """
+        u = np.ascontiguousarray(controls, dtype=float)
+        key = (u.shape, u.tobytes())
+        hit = self._memo.get(key)
+        if hit is None:
+            u = self.check_controls(u)
+            hit = (self.speed_mps(u), self.yaw_rate_rps(u), self.total_power_w(u))
+            for a in hit:
+                a.setflags(write=False)
+            if len(self._memo) > 4096:
+                self._memo.clear()
+            self._memo[key] = hit
+        return hit
+
     # --- SystemModel protocol ----------------------------------------------------------------
     def n_substeps(self, speed_mps: float, duration_s: float) -> int:
         """Intervals needed so consecutive samples are at most ``sample_spacing_m`` apart."""
@@ -221,14 +243,13 @@ class XrlSystemModel:
             One common ``k`` (the largest any control needs), so every edge is sampled at least
             as finely as :meth:`propagate` would. Yaw is wrapped to ``[-pi, pi)``.
         """
-        u = self.check_controls(controls)
+        u = np.asarray(controls, dtype=float)
         T = np.asarray(durations_s, dtype=float).reshape(-1)
+        v, omega, _ = self.motion_and_power(u)
         if T.shape[0] != u.shape[0] or not np.all(T > 0):
             raise ConfigError(
                 f"durations_s must be {u.shape[0]} values > 0 s, one per control; got {T}."
             )
-        v = self.speed_mps(u)
-        omega = self.yaw_rate_rps(u)
         k = max(1, math.ceil(float(np.max(v * T)) / self.sample_spacing_m - 1e-9))
         t = T[:, None] * np.linspace(0.0, 1.0, k + 1)[None, :]  # (b, k+1)
         x0, y0, th0 = (float(s) for s in np.asarray(state, dtype=float)[:3])

@@ -1,0 +1,196 @@
+"""``locopower plan``: plan a scenario with SBMPO (energy, distance or time), compare, battery."""
+
+from __future__ import annotations
+
+import click
+
+from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+
+_HELP = """Plan a path for SCENARIO (a built-in name, see `locopower scenarios`, or a YAML file).
+
+\b
+Prints a summary: status, energy_j [J], distance_m [m], duration_s [s], expansions,
+vertices, plan_time_s [s]; the battery check (feasible, remaining energy) when the
+scenario has a battery; the recharging legs when it has charging stations.
+energy_j is null for robots without a power model (unicycle, ackermann, double-integrator).
+
+\b
+--compare plans minimum-energy and minimum-distance paths on the same map and reports
+both and energy_saving_pct = 100 (E_dist - E_energy) / E_dist and
+extra_distance_pct = 100 (D_energy - D_dist) / D_dist. Minimum distance is indifferent
+to speed; its ties are broken by --tie-break (default time: the fastest of the shortest).
+
+\b
+--out DIR writes path.csv (one row per vertex: state, control, powers, energy), plan.png
+(map, path coloured by total power) and summary.json; with --compare path_energy.csv,
+path_distance.csv and compare.png; with stations recharge_legs.csv.
+"""
+
+
+@click.command("plan", help=_HELP)
+@click.argument("scenario")
+@click.option(
+    "--cost",
+    type=click.Choice(["energy", "distance", "time"]),
+    default=None,
+    help="Cost to minimise (default: the scenario's 'cost').",
+)
+@click.option(
+    "--tie-break",
+    type=click.Choice(["time", "energy", "distance", "none"]),
+    default=None,
+    help="Secondary cost ordering paths of equal cost (default: time for distance and energy, "
+    "energy for time with the XRL).",
+)
+@click.option(
+    "--compare", is_flag=True, help="Plan minimum energy AND minimum distance; report ratios."
+)
+@click.option(
+    "--model",
+    "model_file",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="XRL model file from `locopower fit` (overrides the scenario's robot model).",
+)
+@click.option(
+    "--straight",
+    type=click.Choice(["limit", "gentlest-arc"]),
+    default=None,
+    help="How straight motion is costed: the power model's rho->inf limit, or as the gentlest "
+    "tested arc (default: the scenario's).",
+)
+@click.option("--no-recharge", is_flag=True, help="Skip planning through charging stations.")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
+              help="Folder for path CSV(s), figure(s) and summary.json.")  # fmt: skip
+@json_option
+def command(
+    scenario, cost, tie_break, compare, model_file, straight, no_recharge, out_dir, as_json
+) -> None:
+    from locopower.planning.runner import compare_scenario, plan_scenario, recharge_scenario
+    from locopower.planning.scenario import load_scenario
+
+    scen = _load(scenario, model_file, straight, load_scenario)
+    out = ensure_out_dir(out_dir) if out_dir else None
+    doc: dict = {"scenario": scen.name, "model": scen.model_name}
+    if scen.is_xrl:
+        doc["straight"] = scen.robot.power.straight
+        doc["excluded_controls"] = scen.excluded_controls
+    files: list[str] = []
+    if compare:
+        cmp = compare_scenario(scen, tie_break)
+        doc.update(cmp.to_dict())
+        if out is not None:
+            files += _write_csv(cmp.energy.to_dataframe(), out / "path_energy.csv")
+            files += _write_csv(cmp.distance.to_dataframe(), out / "path_distance.csv")
+            files += _save_fig(cmp.plot(), out / "compare.png")
+    else:
+        outcome = plan_scenario(scen, cost, tie_break)
+        doc.update(outcome.summary())
+        if out is not None:
+            files += _write_csv(outcome.to_dataframe(), out / "path.csv")
+            files += _save_fig(outcome.plot(), out / "plan.png")
+    if scen.stations and not no_recharge:
+        rc = recharge_scenario(scen)
+        doc["recharge"] = rc.to_dict()
+        if out is not None and rc.legs:
+            files += _write_csv(rc.to_dataframe(), out / "recharge_legs.csv")
+    if out is not None:
+        from locopower.jsonio import to_json
+
+        (out / "summary.json").write_text(to_json(doc) + "\n")
+        files.append(str(out / "summary.json"))
+        doc["files"] = files
+    if as_json:
+        emit_json(doc)
+    else:
+        _print_human(doc, compare)
+
+
+def _load(name, model_file, straight, load_scenario):
+    from locopower.xrl.model import XrlModel
+
+    scen = load_scenario(name)
+    if model_file is not None:
+        scen = scen.with_robot(XrlModel.load(model_file))
+    if straight is not None:
+        if not scen.is_xrl:
+            from locopower.errors import ConfigError
+
+            raise ConfigError(
+                f"--straight applies to robot model xrl; scenario {scen.name!r} uses "
+                f"{scen.model_name!r}. Drop the option."
+            )
+        scen = scen.with_robot(straight=straight)
+    return scen
+
+
+def _write_csv(df, path) -> list[str]:
+    df.to_csv(path, index=False)
+    return [str(path)]
+
+
+def _save_fig(ax, path) -> list[str]:
+    import matplotlib.pyplot as plt
+
+    ax.figure.tight_layout()
+    ax.figure.savefig(path, dpi=120)
+    plt.close(ax.figure)
+    return [str(path)]
+
+
+def _fmt(v):
+    return "null" if v is None else v
+
+
+def _print_human(doc: dict, compare: bool) -> None:
+    keys = ("status", "energy_j", "distance_m", "duration_s", "expansions", "vertices",
+            "plan_time_s")  # fmt: skip
+    click.echo(f"scenario {doc['scenario']} ({doc['model']})")
+    if compare:
+        rows = []
+        for which in ("energy", "distance"):
+            s = doc[which]
+            rows.append({"plan": f"min {which}", **{k: _fmt(s[k]) for k in keys}})
+        echo_table(rows)
+        e, d = doc["energy_saving_pct"], doc["extra_distance_pct"]
+        click.echo(
+            f"energy saved: {e:.1f} %   extra distance: {d:.1f} %   "
+            f"(distance ties broken by {doc['distance']['tie_break']})"
+            if e is not None and d is not None
+            else "ratios unavailable (a plan failed)"
+        )
+        for which in ("energy", "distance"):
+            if "battery" in doc[which]:
+                _print_battery(f"min {which}", doc[which]["battery"])
+    else:
+        echo_table([{k: _fmt(doc[k]) for k in ("objective", *keys)}])
+        click.echo(doc["message"])
+        if "battery" in doc:
+            _print_battery("plan", doc["battery"])
+    if "recharge" in doc:
+        rc = doc["recharge"]
+        click.echo(
+            f"recharging ({rc['minimise']}): {rc['status']}, stations {rc['stations_visited']}, "
+            f"total {_num(rc['total_energy_j'])} J, {_num(rc['total_distance_m'])} m, "
+            f"driving {_num(rc['driving_time_s'])} s + charging {_num(rc['charging_time_s'])} s"
+        )
+        if rc["legs"]:
+            echo_table(rc["legs"])
+    for f in doc.get("files", []):
+        click.echo(f"wrote {f}")
+
+
+def _num(v) -> str:
+    return "-" if v is None else f"{v:.4g}"
+
+
+def _print_battery(label: str, b: dict) -> None:
+    if b["feasible"] is None:
+        click.echo(f"battery ({label}): not checked (no path to the goal)")
+        return
+    verdict = "feasible" if b["feasible"] else "NOT feasible"
+    click.echo(
+        f"battery ({label}): {verdict}: draws {b['drawn_j']:.4g} J of {b['available_j']:.4g} J "
+        f"available; {b['remaining_wh']:.4g} Wh left ({100 * b['remaining_charge_fraction']:.1f} "
+        "% charge)"
+    )
