@@ -126,6 +126,17 @@ def min_energy_per_metre(robot: XrlModel, *, n_grid: int = 121) -> EnergyPerMetr
     """
     if n_grid < 3:
         raise ConfigError(f"n_grid={n_grid} must be >= 3.")
+    key = (repr(robot.kinematics.to_dict()), repr(robot.power.to_dict()), n_grid)
+    hit = _MIN_JPM_CACHE.get(key)
+    if hit is None:
+        hit = _MIN_JPM_CACHE[key] = _min_energy_per_metre(robot, n_grid)
+    return hit
+
+
+_MIN_JPM_CACHE: dict[tuple, EnergyPerMetreMinimum] = {}
+
+
+def _min_energy_per_metre(robot: XrlModel, n_grid: int) -> EnergyPerMetreMinimum:
     kin, pw = robot.kinematics, robot.power
     f0, f1 = kin.frequency_range_hz
     g0, g1 = kin.turn_gain_range
@@ -412,26 +423,69 @@ class XrlDistanceObjective(_XrlObjective):
 
 
 class XrlTimeObjective(_XrlObjective):
-    """Minimum duration ``sum T`` [s]; heuristic ``d / v_max``; ties broken by energy."""
+    """Minimum duration ``sum T`` [s]; heuristic ``d / v_max``; ties broken by energy.
+
+    ``v_max`` is the top speed of the model's range, or, with ``limits``, an upper bound on the
+    fastest gait the power limits allow anywhere in the control box
+    (:func:`max_speed_under_limits`), which keeps the heuristic admissible but much tighter.
+    """
 
     name = "time"
 
-    def __init__(self, model: XrlSystemModel, tie_break: TieBreak = "energy") -> None:
+    def __init__(
+        self,
+        model: XrlSystemModel,
+        tie_break: TieBreak = "energy",
+        limits: PowerLimits | None = None,
+    ) -> None:
         super().__init__(model, tie_break)
-        self.max_speed_mps = float(model.robot.kinematics.speed_range_mps[1])
+        if limits is None or limits.is_unlimited:
+            self.max_speed_mps = float(model.robot.kinematics.speed_range_mps[1])
+        else:
+            self.max_speed_mps = max_speed_under_limits(model, limits)
 
     def _rate(self) -> float:
         return (1.0 - _H_MARGIN) / self.max_speed_mps
 
 
+def max_speed_under_limits(model: XrlSystemModel, limits: PowerLimits, n_grid: int = 401) -> float:
+    """Upper bound [m/s] on the speed of any gait in the control box that respects ``limits``.
+
+    Dense evaluation over (frequency, turn gain) for both turn directions and straight motion;
+    the bound is the speed one frequency grid step above the fastest allowed grid gait (power is
+    linear in speed at a fixed radius, so the allowed speeds at each radius form an interval and
+    the step covers the discretisation). Returns the range's top speed if nothing is excluded.
+    """
+    kin = model.robot.kinematics
+    f = np.linspace(*kin.frequency_range_hz, n_grid)
+    g = np.linspace(*kin.turn_gain_range, n_grid)
+    F, G = np.meshgrid(f, g, indexing="ij")
+    rows = [np.column_stack([f, np.zeros_like(f), np.zeros_like(f)])]
+    for d in (1.0, -1.0):
+        rows.append(np.column_stack([F.ravel(), G.ravel(), np.full(F.size, d)]))
+    u = np.vstack(rows)
+    ok = limits.allowed(model, u)
+    if not ok.any():
+        raise ConfigError(
+            f"the power limits {limits.to_dict()} exclude every gait of the model; raise them."
+        )
+    i = int(np.searchsorted(f, u[ok, 0].max()))
+    f_cap = f[min(i + 1, n_grid - 1)]
+    return float(kin.speed_mps(f_cap))
+
+
 def make_objective(
-    cost: str, model: XrlSystemModel, tie_break: TieBreak | None = None
+    cost: str,
+    model: XrlSystemModel,
+    tie_break: TieBreak | None = None,
+    limits: PowerLimits | None = None,
 ) -> _XrlObjective:
-    """The XRL objective named ``cost`` (energy, distance or time) with its default tie-break."""
+    """The XRL objective named ``cost`` (energy, distance or time) with its default tie-break;
+    ``limits`` tighten the time heuristic (see :class:`XrlTimeObjective`)."""
     if cost == "energy":
         return XrlEnergyObjective(model, tie_break or "time")
     if cost == "distance":
         return XrlDistanceObjective(model, tie_break or "time")
     if cost == "time":
-        return XrlTimeObjective(model, tie_break or "energy")
+        return XrlTimeObjective(model, tie_break or "energy", limits)
     raise ConfigError(f"cost={cost!r} is not a cost; use one of {', '.join(COST_NAMES)}.")

@@ -50,7 +50,7 @@ def build_objective(scenario: Scenario, cost: str | None = None, tie_break: str 
     if scenario.is_xrl:
         if tb == "none":
             raise ConfigError("tie_break 'none' is not offered for xrl; use time or energy.")
-        return make_objective(cost, model, tb)
+        return make_objective(cost, model, tb, scenario.power_limits)
     if cost == "energy":
         raise ConfigError(
             f"cost 'energy' needs a power model; scenario {scenario.name!r} uses robot model "

@@ -157,3 +157,19 @@ def test_edge_energies_vectorised():
     np.testing.assert_allclose(
         edge_energies_j(model, u, T), [obj.edge_cost(None, u[j], T[j]) for j in range(len(u))]
     )
+
+
+def test_time_heuristic_speed_bound_under_power_limits():
+    from locopower.planning.energy import XrlTimeObjective, max_speed_under_limits
+
+    model = XrlSystemModel()
+    lim = PowerLimits(max_total_power_w=20.0)
+    cap = max_speed_under_limits(model, lim)
+    # brute force on a finer grid: the fastest allowed gait never beats the bound
+    u = control_grid(model.robot, np.linspace(0.5, 1.1, 1201), np.linspace(0, 0.6, 61))
+    ok = lim.allowed(model, u)
+    fastest = 0.16 * u[ok, 0].max()
+    assert fastest <= cap <= fastest + 0.16 * 0.6 / 400 * 2 + 1e-12
+    assert cap < 0.176
+    assert XrlTimeObjective(model, limits=lim).max_speed_mps == cap
+    assert XrlTimeObjective(model).max_speed_mps == pytest.approx(0.176)
