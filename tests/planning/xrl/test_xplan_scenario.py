@@ -12,6 +12,7 @@ import yaml
 from locopower.errors import ConfigError
 from locopower.planning.reference import REFERENCE_PROBLEMS
 from locopower.planning.runner import build_problem, plan_scenario, planner_config
+from locopower.planning.sbmpo import plan
 from locopower.planning.scenario import (
     builtin_scenario_info,
     builtin_scenarios,
@@ -19,7 +20,6 @@ from locopower.planning.scenario import (
     scenario_from_dict,
     scenario_from_yaml,
 )
-from locopower.planning.sbmpo import plan
 from locopower.xrl.model import published_model
 
 
