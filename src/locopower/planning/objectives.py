@@ -62,6 +62,32 @@ def position_gap_m(states: FloatArray, goal: GoalRegion, position_dims: tuple[in
     return gap
 
 
+def _gap_fn(owner, goal: GoalRegion, position_dims: tuple[int, ...]):
+    """``position_gap_m`` specialised (and cached on ``owner``) for one goal; fast for balls."""
+    cached = owner.__dict__.get("_gap_cache")
+    if cached is not None and cached[0] is goal:
+        return cached[1]
+    dims = list(position_dims)
+    if goal.box_tolerance is None and goal.radius is not None:
+        contiguous = dims == list(range(dims[0], dims[-1] + 1))
+        sl = slice(dims[0], dims[-1] + 1) if contiguous else dims
+        c = np.asarray(goal.center)[dims]
+        r = float(goal.radius)
+
+        def fn(states):
+            d = states[:, sl] - c
+            d *= d
+            return np.maximum(np.sqrt(d.sum(axis=1)) - r, 0.0)
+
+    else:
+
+        def fn(states):
+            return position_gap_m(states, goal, position_dims)
+
+    owner.__dict__["_gap_cache"] = (goal, fn)
+    return fn
+
+
 def _tie_break(spec: str | EdgeFn, position_dims: tuple[int, ...]) -> tuple[str, EdgeFn]:
     if callable(spec):
         return getattr(spec, "__name__", "custom"), spec
@@ -153,7 +179,7 @@ class DistanceObjective(BatchedObjective):
 
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Straight-line gap [m] to the goal region ``(b,)``."""
-        return position_gap_m(states, goal, self.position_dims)
+        return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states))
 
 
 class TimeObjective(BatchedObjective):
@@ -194,7 +220,7 @@ class TimeObjective(BatchedObjective):
 
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Lower bound on the time to go ``(b,)`` [s]."""
-        return position_gap_m(states, goal, self.position_dims) / self.max_speed_mps
+        return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states)) / self.max_speed_mps
 
 
 def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:

@@ -176,33 +176,32 @@ class SBMPOPlanner:
         cfg = self.config
         model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
         n, m = problem.n_states, problem.n_controls
-        pos = list(model.position_dims)
+        pos = _index(model.position_dims)
         prop = _batch_propagate(model)
         edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
-        states_valid = model.states_valid
+        states_valid = None if getattr(model, "always_valid", False) else model.states_valid
         positions_free = world.positions_free
-        goal_distance = goal.distance
+        goal_distance = _goal_distance_fn(goal, model.position_dims)
         trusted = isinstance(sampler, ExplicitSampler)
-        gdims = [i for i, r in enumerate(cfg.grid_resolution) if r > 0]
-        inv_res = 1.0 / np.asarray([cfg.grid_resolution[i] for i in gdims])
+        gdims = _index(tuple(i for i, r in enumerate(cfg.grid_resolution) if r > 0))
+        inv_res = 1.0 / np.asarray([r for r in cfg.grid_resolution if r > 0])
+        key_dtype = np.dtype((np.void, 8 * inv_res.size))
         rtol = cfg.cost_rel_tolerance
         max_exp, max_gen, max_time = cfg.max_expansions, cfg.max_generations, cfg.max_time_s
 
+        def cell_keys(states):
+            k = np.floor(states[:, gdims] * inv_res).astype(np.int64)
+            return np.ascontiguousarray(k).view(key_dtype).ravel().tolist()
+
         start = problem.start.copy()
         h0 = float(heuristics(start[None], goal)[0])
-        d0 = float(goal_distance(start[None], model.position_dims)[0])
-        # Per-vertex parallel lists.
-        v_state = [start]
-        v_g = [0.0]
-        v_tb = [0.0]
-        v_parent = [-1]
-        v_edge: list = [None]  # (batch controls, batch durations, index) of the best edge
-        v_cost = [0.0]
-        v_depth = [0]
-        v_closed = [False]
-        v_goal = [d0 <= 0.0]
-        v_entry = [0]
-        grid = {tuple(np.floor(start[gdims] * inv_res).astype(np.int64).tolist()): 0}
+        d0 = float(goal_distance(start[None])[0])
+        key0 = cell_keys(start[None])[0]
+        # One record per vertex (a list, for speed):
+        # [state, g, tie-break g, parent, (batch controls, batch durations, index), edge cost,
+        #  depth, closed, in goal, latest heap counter, cell key]
+        V: list[list] = [[start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0]]
+        grid = {key0: 0}
         heap = [(h0, h0, 0, 0)]
         counter = 0
         goal_list = [0] if d0 <= 0.0 else []
@@ -214,7 +213,9 @@ class SBMPOPlanner:
         status = PlannerStatus.NO_PATH
         pop, push = heapq.heappop, heapq.heappush
         perf = time.perf_counter
-        floor, flatnonzero = np.floor, np.flatnonzero
+        flatnonzero = np.flatnonzero
+        grid_get = grid.get
+        append = V.append
 
         while heap:
             if expansions >= max_exp:
@@ -224,19 +225,20 @@ class SBMPOPlanner:
                 status = PlannerStatus.TIME_LIMIT
                 break
             _, _, cnt, vid = pop(heap)
-            if v_closed[vid] or v_entry[vid] != cnt:
+            rec = V[vid]
+            if rec[7] or rec[9] != cnt:
                 continue  # stale entry
-            if v_goal[vid]:
+            if rec[8]:
                 found = vid
                 status = PlannerStatus.FOUND
                 break
-            v_closed[vid] = True
+            rec[7] = True
             expansions += 1
-            depth = v_depth[vid]
+            depth = rec[6]
             if depth >= max_gen:
                 pruned_by_generation = True
                 continue
-            state = v_state[vid]
+            state = rec[0]
             u, d = sampler.samples(state)
             if not trusted:
                 u = np.asarray(u, dtype=float)
@@ -251,73 +253,55 @@ class SBMPOPlanner:
             if b == 0:
                 continue
             edges = prop(state, u, d)
-            inner = edges[:, 1:, :].reshape(-1, n)
-            ok = states_valid(inner) & positions_free(inner[:, pos])
-            ok = ok.reshape(b, -1).all(axis=1)
-            child = edges[:, -1, :]
-            keys = floor(child[:, gdims] * inv_res).astype(np.int64)
-            pkey = floor(state[gdims] * inv_res).astype(np.int64)
-            ok &= (keys != pkey).any(axis=1)
-            idx = flatnonzero(ok)
-            nk = idx.size
-            if nk == 0:
+            inner = edges[:, 1:]
+            ok = positions_free(inner[:, :, pos].reshape(-1, len(model.position_dims)))
+            if states_valid is not None:
+                ok &= states_valid(inner.reshape(-1, n))
+            ok_l = flatnonzero(ok.reshape(b, -1).all(axis=1)).tolist()
+            if not ok_l:
                 continue
-            if nk < b:
-                e_sel, u_sel, d_sel = edges[idx], u[idx], d[idx]
-                child, keys = child[idx], keys[idx]
-            else:
-                e_sel, u_sel, d_sel = edges, u, d
-            child = child.copy()
-            g0, tb0 = v_g[vid], v_tb[vid]
-            c_arr = edge_costs(e_sel, u_sel, d_sel)
+            child = edges[:, -1].copy()
+            keys_l = cell_keys(child)
+            pkey = rec[10]
+            g0 = rec[1]
+            c_arr = edge_costs(edges, u, d)
             g_l = (g0 + c_arr).tolist()
             c_l = c_arr.tolist()
-            tb_l = (tb0 + tie_costs(e_sel, u_sel, d_sel)).tolist()
+            tb_l = (rec[2] + tie_costs(edges, u, d)).tolist()
             h_l = heuristics(child, goal).tolist()
-            gd_l = goal_distance(child, model.position_dims).tolist()
-            keys_l = keys.tolist()
-            idx_l = idx.tolist()
+            gd_l = goal_distance(child).tolist()
             cdepth = depth + 1
-            for j in range(nk):
-                key = tuple(keys_l[j])
+            for j in ok_l:
+                key = keys_l[j]
+                if key == pkey:
+                    continue  # child stays in its parent's cell
                 gj = g_l[j]
-                w = grid.get(key)
+                w = grid_get(key)
                 if w is None:
-                    w = len(v_g)
+                    w = len(V)
                     grid[key] = w
-                    v_state.append(child[j])
-                    v_g.append(gj)
-                    v_tb.append(tb_l[j])
-                    v_parent.append(vid)
-                    v_edge.append((u, d, idx_l[j]))
-                    v_cost.append(c_l[j])
-                    v_depth.append(cdepth)
-                    v_closed.append(False)
-                    v_goal.append(gd_l[j] <= 0.0)
-                    v_entry.append(0)
+                    counter += 1
+                    append(
+                        [child[j], gj, tb_l[j], vid, (u, d, j), c_l[j], cdepth, False,
+                         gd_l[j] <= 0.0, counter, key]
+                    )  # fmt: skip
                 else:
-                    if v_closed[w]:
-                        continue
-                    gw = v_g[w]
+                    r = V[w]
+                    if r[7]:
+                        continue  # closed: never reopened
+                    gw = r[1]
                     tol = rtol * (gw if gw > 1.0 else 1.0)
-                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[j] < v_tb[w])):
+                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[j] < r[2])):
                         continue
-                    v_state[w] = child[j]
-                    v_g[w] = gj
-                    v_tb[w] = tb_l[j]
-                    v_parent[w] = vid
-                    v_edge[w] = (u, d, idx_l[j])
-                    v_cost[w] = c_l[j]
-                    v_depth[w] = cdepth
-                    v_goal[w] = gd_l[j] <= 0.0
-                counter += 1
-                v_entry[w] = counter
+                    counter += 1
+                    r[0:10] = [child[j], gj, tb_l[j], vid, (u, d, j), c_l[j], cdepth, False,
+                               gd_l[j] <= 0.0, counter]  # fmt: skip
                 hj = h_l[j]
                 push(heap, (gj + hj, hj, counter, w))
                 gdj = gd_l[j]
                 if gdj <= 0.0:
                     goal_list.append(w)
-                if gdj < best_d or (gdj == best_d and gj < v_g[best]):
+                if gdj < best_d or (gdj == best_d and gj < V[best][1]):
                     best, best_d = w, gdj
             if cdepth > max_depth:
                 max_depth = cdepth
@@ -325,10 +309,10 @@ class SBMPOPlanner:
         if status is PlannerStatus.NO_PATH and pruned_by_generation:
             status = PlannerStatus.GENERATION_LIMIT
         if found >= 0:
-            g_star = v_g[found]
+            g_star = V[found][1]
             tol = rtol * max(g_star, 1.0)
-            cands = [w for w in set(goal_list) if v_goal[w] and v_g[w] <= g_star + tol]
-            found = min(cands, key=lambda w: (v_tb[w], v_g[w], w))
+            cands = [w for w in set(goal_list) if V[w][8] and V[w][1] <= g_star + tol]
+            found = min(cands, key=lambda w: (V[w][2], V[w][1], w))
             end = found
             message = f"goal reached after {expansions} expansions"
         else:
@@ -352,28 +336,29 @@ class SBMPOPlanner:
         w = end
         while w >= 0:
             chain.append(w)
-            w = v_parent[w]
+            w = V[w][3]
         chain.reverse()
-        states = np.array([v_state[w] for w in chain]).reshape(len(chain), n)
+        states = np.array([V[w][0] for w in chain]).reshape(len(chain), n)
         controls, durations, dense = [], [], []
         for w in chain[1:]:
-            ub, db, j = v_edge[w]
+            ub, db, j = V[w][4]
             controls.append(ub[j])
             durations.append(db[j])
-            dense.append(prop(v_state[v_parent[w]], ub, db)[j].copy())
+            dense.append(prop(V[V[w][3]][0], ub, db)[j].copy())
+        rec = V[end]
         return PlanResult(
             status=status,
             states=states,
             controls=np.array(controls, dtype=float).reshape(len(controls), m),
             durations_s=np.array(durations, dtype=float),
-            edge_costs=np.array([v_cost[w] for w in chain[1:]], dtype=float),
-            cost=float(v_g[end]),
-            tie_break_cost=float(v_tb[end]),
+            edge_costs=np.array([V[w][5] for w in chain[1:]], dtype=float),
+            cost=float(rec[1]),
+            tie_break_cost=float(rec[2]),
             expansions=expansions,
-            vertices=len(v_g),
+            vertices=len(V),
             generations=max_depth,
             plan_time_s=time.perf_counter() - t0,
-            goal_reached=bool(v_goal[end]),
+            goal_reached=bool(rec[8]),
             goal_distance=float(best_d if found < 0 else 0.0),
             message=message,
             state_names=tuple(model.state_names),
@@ -382,6 +367,28 @@ class SBMPOPlanner:
             tie_break_name=getattr(problem.objective, "tie_break_name", ""),
             edges=tuple(dense),
         )
+
+
+def _index(dims: tuple[int, ...]):
+    """A slice for contiguous dimensions (cheap views), else the index list."""
+    if dims and list(dims) == list(range(dims[0], dims[-1] + 1)):
+        return slice(dims[0], dims[-1] + 1)
+    return list(dims)
+
+
+def _goal_distance_fn(goal, position_dims: tuple[int, ...]):
+    """``states (b, n) -> (b,)`` distance to the goal; a fast path for ball-only goals."""
+    if goal.box_tolerance is None and goal.radius is not None:
+        sl = _index(position_dims)
+        c = np.asarray(goal.center)[list(position_dims)]
+        r = goal.radius
+
+        def ball(states):
+            dd = states[:, sl] - c
+            return np.maximum(np.sqrt((dd * dd).sum(axis=1)) - r, 0.0)
+
+        return ball
+    return lambda states: goal.distance(states, position_dims)
 
 
 def plan(problem: Problem, config: PlannerConfig) -> PlanResult:

@@ -194,15 +194,26 @@ class PlanarWorld:
             raise ConfigError(f"positions must have shape (k, 2); got {p.shape}.")
         px = p[:, 0]
         py = p[:, 1]
-        free = np.isfinite(px) & np.isfinite(py)
         r = self.body_radius_m
+        free = np.isfinite(px)
+        free &= np.isfinite(py)
         if self.bounds_m is not None:
             x0, x1, y0, y1 = self.bounds_m
-            free &= (px >= x0 + r) & (px <= x1 - r) & (py >= y0 + r) & (py <= y1 - r)
-        if self._cx.size:
+            free &= px >= x0 + r
+            free &= px <= x1 - r
+            free &= py >= y0 + r
+            free &= py <= y1 - r
+        if self._cx.size == 1:
+            dx = px - self._cx[0]
+            dy = py - self._cy[0]
+            free &= dx * dx + dy * dy >= self._cr2[0]
+        elif self._cx.size:
             dx = px[:, None] - self._cx
             dy = py[:, None] - self._cy
-            free &= ((dx * dx + dy * dy) >= self._cr2).all(axis=1)
+            dx *= dx
+            dy *= dy
+            dx += dy
+            free &= (dx >= self._cr2).all(axis=1)
         for poly in self.polygons:
             free &= ~poly.contains_or_near(p, r)
         if self.occupancy is not None:

@@ -48,32 +48,50 @@ class Unicycle:
                 f"check_spacing_m={self.check_spacing_m!r} must be a positive finite distance [m]."
             )
 
+    def _body_frame(self, controls: FloatArray, durations_s: FloatArray):
+        """Edge offsets in the start's body frame: ``(dx, dy, dyaw)``, each ``(b, k+1)``."""
+        cache = self.__dict__.setdefault("_cache", {})
+        key = (id(controls), id(durations_s))
+        hit = cache.get(key)
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        u = np.asarray(controls, dtype=float)
+        dur = np.asarray(durations_s, dtype=float)
+        v = u[:, 0:1]
+        w = u[:, 1:2]
+        k = substep_count(float(np.max(np.abs(v[:, 0]) * dur)), self.check_spacing_m)
+        t = dur[:, None] * (np.arange(k + 1) / k)
+        dyaw = w * t
+        small = np.abs(dyaw) < 1e-9
+        safe = np.where(small, 1.0, dyaw)
+        vt = v * t
+        dx = np.where(small, vt, vt * np.sin(dyaw) / safe)
+        dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
+        out = (dx, dy, dyaw)
+        if len(cache) > 256:  # state-dependent samplers make new arrays: keep the cache small
+            cache.clear()
+        # Keep references to the arrays so their ids cannot be reused while cached.
+        cache[key] = (controls, durations_s, out)
+        return out
+
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:
-        """Edges ``(b, k+1, 3)`` for controls ``(b, 2)`` and durations ``(b,)`` [s]."""
-        controls = np.asarray(controls, dtype=float)
-        durations_s = np.asarray(durations_s, dtype=float)
-        v = controls[:, 0]
-        w = controls[:, 1]
-        length = float(np.max(np.abs(v) * durations_s))
-        k = substep_count(length, self.check_spacing_m)
-        t = durations_s[:, None] * (np.arange(k + 1) / k)  # (b, k+1)
-        yaw0 = float(state[2])
-        dyaw = w[:, None] * t
-        yaw = yaw0 + dyaw
-        # Exact arc: dx = v t * sinc-like terms; small |w t| falls back to the straight line.
-        small = np.abs(dyaw) < 1e-9
-        safe = np.where(small, 1.0, dyaw)
-        s0, c0 = math.sin(yaw0), math.cos(yaw0)
-        sy, cy = np.sin(yaw), np.cos(yaw)
-        vt = v[:, None] * t
-        fx = np.where(small, c0, (sy - s0) / safe)
-        fy = np.where(small, s0, (c0 - cy) / safe)
-        out = np.empty((controls.shape[0], k + 1, 3))
-        out[:, :, 0] = state[0] + vt * fx
-        out[:, :, 1] = state[1] + vt * fy
-        out[:, :, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi
+        """Edges ``(b, k+1, 3)`` for controls ``(b, 2)`` and durations ``(b,)`` [s].
+
+        The arc offsets in the body frame depend only on the controls and durations; they are
+        cached per (controls, durations) array pair and rotated into the world frame.
+        """
+        dx, dy, dyaw = self._body_frame(controls, durations_s)
+        x0, y0, yaw0 = float(state[0]), float(state[1]), float(state[2])
+        c0, s0 = math.cos(yaw0), math.sin(yaw0)
+        out = np.empty((*dx.shape, 3))
+        out[:, :, 0] = x0 + c0 * dx - s0 * dy
+        out[:, :, 1] = y0 + s0 * dx + c0 * dy
+        yaw = out[:, :, 2]
+        np.add(dyaw, yaw0 + math.pi, out=yaw)
+        np.remainder(yaw, 2.0 * math.pi, out=yaw)
+        yaw -= math.pi
         return out
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
@@ -83,6 +101,11 @@ class Unicycle:
             np.asarray(control, dtype=float)[None, :],
             np.asarray([duration_s], dtype=float),
         )[0]
+
+    @property
+    def always_valid(self) -> bool:
+        """``states_valid`` is identically true (lets the planner skip the call)."""
+        return True
 
     def states_valid(self, states: FloatArray) -> np.ndarray:
         """Every state of a unicycle is valid (limits on speed are the sampler's business)."""
