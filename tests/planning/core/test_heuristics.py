@@ -1,0 +1,104 @@
+"""Admissibility of the heuristics (hypothesis property tests against exact lower bounds)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from locopower.planning import GoalRegion, plan
+from locopower.planning.objectives import (
+    DistanceObjective,
+    DoubleIntegratorTimeObjective,
+    TimeObjective,
+    min_time_double_integrator,
+)
+from locopower.planning.reference import problem_d
+
+coord = st.floats(-20, 20, allow_nan=False)
+
+
+def _reachable(x0, v0, x1, v1, t):
+    """Independent oracle: is (x1, v1) reachable at exactly time t with |a| <= 1?
+
+    The reachable set at time t is convex; for a final velocity v1 (|v1 - v0| <= t) its
+    position extremes come from +1-then-(-1) (max) and -1-then-(+1) (min) bang-bang profiles.
+    """
+    if abs(v1 - v0) > t + 1e-12:
+        return False
+    t1 = 0.5 * (t + v1 - v0)
+    t2 = t - t1
+    x_hi = x0 + v0 * t1 + 0.5 * t1**2 + (v0 + t1) * t2 - 0.5 * t2**2
+    t1 = 0.5 * (t - v1 + v0)
+    t2 = t - t1
+    x_lo = x0 + v0 * t1 - 0.5 * t1**2 + (v0 - t1) * t2 + 0.5 * t2**2
+    return x_lo - 1e-12 <= x1 <= x_hi + 1e-12
+
+
+def _min_time_oracle(x0, v0, x1, v1):
+    """First time the target becomes reachable: coarse scan then bisection."""
+    ts = np.linspace(0, 60, 6001)
+    for i, t in enumerate(ts):
+        if _reachable(x0, v0, x1, v1, t):
+            lo, hi = (ts[i - 1] if i else 0.0), t
+            for _ in range(50):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if _reachable(x0, v0, x1, v1, mid) else (mid, hi)
+            return hi
+    return math.inf
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.floats(-8, 8),
+    st.floats(-3, 3),
+    st.floats(-0.05, 0.05),
+    st.floats(-0.05, 0.05),
+)
+def test_double_integrator_heuristic_admissible_for_every_box_point(x, v, px, pv):
+    """h(s) <= T(s -> p) for any point p of the goal box (so h <= time to reach the box)."""
+    goal = GoalRegion(center=(0.0, 0.0), box_tolerance=(0.05, 0.05))
+    obj = DoubleIntegratorTimeObjective(max_accel_mps2=1.0)
+    h = obj.heuristic(np.array([x, v]), goal)
+    t_p = _min_time_oracle(x, v, px, pv)
+    assert h <= t_p + 1e-6
+    # The closed-form point-to-point time agrees with the reachability oracle.
+    assert min_time_double_integrator(x, v, px, pv, 1.0) == pytest.approx(t_p, abs=1e-5)
+
+
+def test_double_integrator_heuristic_below_planned_cost_from_random_starts():
+    rng = np.random.default_rng(3)
+    problem, config = problem_d()
+    obj = problem.objective
+    for _ in range(4):
+        start = np.array([rng.uniform(-2.5, 2.5), rng.uniform(-1, 1)])
+        result = plan(problem.with_start(start), config)
+        assert result.found
+        assert obj.heuristic(start, problem.goal) <= result.cost + 1e-12
+
+
+@settings(max_examples=100, deadline=None)
+@given(coord, coord, coord, coord, st.floats(0, 3))
+def test_distance_and_time_heuristics_bounded_by_straight_line(x, y, gx, gy, radius):
+    goal = GoalRegion(center=(gx, gy, 0.0), radius=radius)
+    s = np.array([x, y, 1.0])
+    straight = max(math.hypot(x - gx, y - gy) - radius, 0.0)  # exact lower bound on any path
+    assert DistanceObjective().heuristic(s, goal) <= straight + 1e-9
+    assert DistanceObjective().heuristic(s, goal) >= straight - 1e-9
+    assert TimeObjective(max_speed_mps=2.0).heuristic(s, goal) <= straight / 2.0 + 1e-9
+
+
+@settings(max_examples=60, deadline=None)
+@given(coord, coord, st.floats(0.1, 2), st.floats(0.1, 2))
+def test_box_goal_gap_is_distance_to_box(x, y, tx, ty):
+    goal = GoalRegion(center=(1.0, -1.0, 0.0), box_tolerance=(tx, ty, math.inf))
+    h = DistanceObjective().heuristic(np.array([x, y, 0.0]), goal)
+    # Brute force: nearest point of the box on a fine grid (an upper bound of the true gap).
+    gxs = np.linspace(1 - tx, 1 + tx, 201)
+    gys = np.linspace(-1 - ty, -1 + ty, 201)
+    brute = np.hypot(x - gxs[:, None], y - gys[None, :]).min()
+    assert h <= brute + 1e-9
+    assert h >= brute - 2 * max(tx, ty) / 200
