@@ -21,6 +21,10 @@ extra_distance_pct = 100 (D_energy - D_dist) / D_dist. Minimum distance is indif
 to speed; its ties are broken by --tie-break (default time: the fastest of the shortest).
 
 \b
+XRL: --straight chooses how straight motion is costed (the fitted curves never reach
+rho = inf); with 'limit' gentle arcs can be cheaper than straight and plans may weave.
+
+\b
 --out DIR writes path.csv (one row per vertex: state, control, powers, energy), plan.png
 (map, path coloured by total power) and summary.json; with --compare path_energy.csv,
 path_distance.csv and compare.png; with stations recharge_legs.csv.
@@ -73,8 +77,11 @@ def command(
     out = ensure_out_dir(out_dir) if out_dir else None
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
     if scen.is_xrl:
+        from locopower.planning.energy import min_energy_per_metre
+
         doc["straight"] = scen.robot.power.straight
         doc["excluded_controls"] = scen.excluded_controls
+        doc["energy_per_metre"] = min_energy_per_metre(scen.robot).to_dict()
     files: list[str] = []
     if compare:
         cmp = compare_scenario(scen, tie_break)
@@ -146,6 +153,25 @@ def _print_human(doc: dict, compare: bool) -> None:
     keys = ("status", "energy_j", "distance_m", "duration_s", "expansions", "vertices",
             "plan_time_s")  # fmt: skip
     click.echo(f"scenario {doc['scenario']} ({doc['model']})")
+    jpm = doc.get("energy_per_metre")
+    if jpm is not None:
+        click.echo(
+            f"straight motion: {doc['straight']}; cheapest gait {jpm['energy_per_metre_j']:.4g} "
+            f"J/m (f {jpm['f_hz']:.3g} Hz, {'straight' if jpm['straight'] else 'arc'})"
+        )
+        if jpm["weaving_cheaper"]:
+            hint = (
+                "; --straight gentlest-arc costs straight like the gentlest tested arc"
+                if doc["straight"] == "limit"
+                else ""
+            )
+            click.echo(
+                f"note: gentle arcs ({jpm['arc_min_j_per_m']:.4g} J/m) are cheaper than straight "
+                f"motion ({jpm['straight_min_j_per_m']:.4g} J/m) in this model, so minimum-energy "
+                f"paths may weave{hint}."
+            )
+        if doc.get("excluded_controls"):
+            click.echo(f"power limits exclude {doc['excluded_controls']} sampled controls")
     if compare:
         rows = []
         for which in ("energy", "distance"):

@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from locopower.errors import ConfigError, OutOfValidityRangeError
 from locopower.planning.interfaces import FloatArray
+from locopower.planning.samplers import ExplicitSampler
 from locopower.xrl.model import XrlModel, published_model
 
 #: Turn directions: right (clockwise, yaw decreasing), straight, left (counter-clockwise).
@@ -336,13 +337,13 @@ def control_grid(
     return np.asarray(rows, dtype=float)
 
 
-@dataclass(frozen=True, eq=False)
-class XrlControlSampler:
+class XrlControlSampler(ExplicitSampler):
     """A fixed branch-out set with one duration per control (``ControlSampler`` protocol).
 
     Build it with :meth:`fixed_step` (every edge has the same length, so slow, economical gaits
     leave their grid cell exactly like fast ones) or :meth:`fixed_period` (one sampling period
-    ``T`` for all controls, as in classic SBMPO).
+    ``T`` for all controls, as in classic SBMPO). An
+    :class:`~locopower.planning.samplers.ExplicitSampler`, so the planner trusts its shapes.
 
     Parameters
     ----------
@@ -352,23 +353,16 @@ class XrlControlSampler:
         Duration of each control's edge (b,) [s].
     """
 
-    controls: FloatArray
-    durations_s: FloatArray
-
-    def __post_init__(self) -> None:
-        u = np.atleast_2d(np.asarray(self.controls, dtype=float))
-        T = np.asarray(self.durations_s, dtype=float).reshape(-1)
-        if u.shape[0] == 0:
+    def __init__(self, controls: ArrayLike, durations_s: ArrayLike) -> None:
+        u = np.atleast_2d(np.asarray(controls, dtype=float))
+        if u.size == 0 or u.shape[0] == 0:
             raise ConfigError(
                 "the XRL control set is empty (power limits or settings excluded every control); "
                 "raise the power limits or add slower gaits."
             )
-        if T.shape != (u.shape[0],) or not np.all(np.isfinite(T) & (T > 0)):
-            raise ConfigError(f"durations_s must be {u.shape[0]} finite values > 0 s.")
-        u.setflags(write=False)
-        T.setflags(write=False)
-        object.__setattr__(self, "controls", u)
-        object.__setattr__(self, "durations_s", T)
+        if u.shape[1] != 3:
+            raise ConfigError(f"XRL controls must have shape (b, 3); got {u.shape}.")
+        super().__init__(u, np.asarray(durations_s, dtype=float).reshape(-1))
 
     @classmethod
     def fixed_step(
@@ -389,7 +383,3 @@ class XrlControlSampler:
             raise ConfigError(f"duration_s={duration_s!r} must be a finite number > 0 s.")
         u = model.check_controls(controls)
         return cls(u, np.full(u.shape[0], float(duration_s)))
-
-    def samples(self, state: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """The same controls (b, 3) and durations (b,) [s] at every state."""
-        return self.controls, self.durations_s
