@@ -27,7 +27,7 @@ rho = inf); with 'limit' gentle arcs can be cheaper than straight and plans may 
 \b
 --out DIR writes path.csv (one row per vertex: state, control, powers, energy), plan.png
 (map, path coloured by total power) and summary.json; with --compare path_energy.csv,
-path_distance.csv and compare.png; with stations recharge_legs.csv.
+path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.png.
 """
 
 
@@ -100,7 +100,10 @@ def command(
         rc = recharge_scenario(scen)
         doc["recharge"] = rc.to_dict()
         if out is not None and rc.legs:
+            from locopower.planning.runner import plot_recharge
+
             files += _write_csv(rc.to_dataframe(), out / "recharge_legs.csv")
+            files += _save_fig(plot_recharge(rc), out / "recharge.png")
     if out is not None:
         from locopower.jsonio import to_json
 

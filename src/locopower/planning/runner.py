@@ -390,7 +390,7 @@ def plot_outcomes(
         ax.plot(*st.xy_m, "s", color="tab:orange", ms=7)
         ax.annotate(st.name, st.xy_m, textcoords="offset points", xytext=(4, 4), fontsize=8)
     if lc is not None and colorbar:
-        ax.figure.colorbar(lc, ax=ax, label="total power P_i + P_o [W]")
+        ax.figure.colorbar(lc, ax=ax, label="total power P_i + P_o [W]", shrink=0.8)
     ax.set_aspect("equal")
     ax.autoscale_view()
     ax.set_xlabel("x [m]")
@@ -403,3 +403,12 @@ def plot_outcomes(
 def finite_or_none(x: float | None) -> float | None:
     """``x`` if finite, else ``None`` (JSON-friendly)."""
     return x if x is not None and math.isfinite(x) else None
+
+
+def plot_recharge(rc: RechargePlan, ax=None):
+    """Draw the legs of a recharging plan (from :func:`recharge_scenario`) on one power scale."""
+    outcomes = [leg.plan.path for leg in rc.legs if leg.plan.path is not None]
+    if not outcomes:
+        raise ConfigError(f"recharging plan is {rc.status!r}: it has no legs to plot.")
+    labels = [f"{leg.origin} -> {leg.target}" for leg in rc.legs]
+    return plot_outcomes(outcomes, ax=ax, labels=labels, styles=["-"] * len(outcomes))

@@ -80,6 +80,7 @@ def test_plan_recharging_legs(capsys, tmp_path):
     assert doc["battery"]["feasible"] is False
     assert len(rc["legs"]) == len(rc["stations_visited"]) + 1
     assert (tmp_path / "recharge_legs.csv").is_file()
+    assert (tmp_path / "recharge.png").is_file()
 
 
 def test_plan_errors_exit_2(capsys, tmp_path, small_dict):
