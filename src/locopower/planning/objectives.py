@@ -223,15 +223,8 @@ class TimeObjective(BatchedObjective):
         return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states)) / self.max_speed_mps
 
 
-def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:
-    """Minimum time [s] from ``(x0, v0)`` to ``(x1, v1)`` with ``|a| <= max_accel_mps2``.
-
-    Bang-bang: accelerate with ``+a`` then ``-a`` (or the reverse) switching at velocity ``v_s``
-    with ``v_s^2 = (v0^2 + v1^2) / 2 +- a (x1 - x0)``; the faster feasible family wins.
-    Vectorised over array arguments.
-    """
-    a = float(max_accel_mps2)
-    x0, v0, x1, v1 = np.broadcast_arrays(*(np.asarray(z, dtype=float) for z in (x0, v0, x1, v1)))
+def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:
+    """Bang-bang minimum time for broadcastable arrays (no argument checking)."""
     dx = x1 - x0
     base = 0.5 * (v0 * v0 + v1 * v1)
     tol = 1e-9 * (1.0 + np.abs(v0) + np.abs(v1))
@@ -246,20 +239,64 @@ def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatAr
     return np.maximum(np.minimum(t_up, t_dn), 0.0)
 
 
+def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:
+    """Minimum time [s] from ``(x0, v0)`` to ``(x1, v1)`` with ``|a| <= max_accel_mps2``.
+
+    Bang-bang: accelerate with ``+a`` then ``-a`` (or the reverse) switching at velocity ``v_s``
+    with ``v_s^2 = (v0^2 + v1^2) / 2 +- a (x1 - x0)``; the faster feasible family wins.
+    Vectorised over array arguments.
+    """
+    x0, v0, x1, v1 = np.broadcast_arrays(*(np.asarray(z, dtype=float) for z in (x0, v0, x1, v1)))
+    return _min_time(x0, v0, x1, v1, float(max_accel_mps2))
+
+
+def min_time_to_box(x0, v0, x_range, v_range, max_accel_mps2: float) -> FloatArray:
+    """Exact minimum time [s] from states ``(x0, v0)`` (arrays ``(b,)``) into a box.
+
+    The box is ``x in x_range, v in v_range``. Outside the box the minimiser of the point-to-
+    point time ``T(s, p)`` over the box lies on its boundary, and on each edge either at a
+    corner or where the edge meets one of the two single-bang parabolas through ``s``
+    (``x = x0 +- (v^2 - v0^2) / (2a)``): along a line ``v = const`` ``T`` is quasi-convex with
+    its minimum on such a parabola; along ``x = const`` the "+-" family's time decreases and
+    the "-+" family's increases with ``v``, so the minimum is at an end of a family's
+    feasible range, i.e. a corner or a parabola point. The minimum over these 16 candidates
+    (each clipped into the box, so every candidate is a box point) is therefore exact.
+    """
+    a = float(max_accel_mps2)
+    x0 = np.asarray(x0, dtype=float)[:, None]
+    v0 = np.asarray(v0, dtype=float)[:, None]
+    xl, xh = (float(z) for z in x_range)
+    vl, vh = (float(z) for z in v_range)
+    b = x0.shape[0]
+    xs = np.empty((b, 16))
+    vs = np.empty((b, 16))
+    xs[:, 0:4] = (xl, xl, xh, xh)
+    vs[:, 0:4] = (vl, vh, vl, vh)
+    ve = np.array([vl, vh, vl, vh])
+    sign = np.array([1.0, 1.0, -1.0, -1.0])
+    xs[:, 4:8] = x0 + sign * (ve * ve - v0 * v0) / (2.0 * a)
+    vs[:, 4:8] = ve
+    xe = np.array([xl, xh, xl, xh])
+    sq = np.sqrt(np.maximum(v0 * v0 + 2.0 * a * sign * (xe - x0), 0.0))
+    xs[:, 8:12] = xe
+    xs[:, 12:16] = xe
+    vs[:, 8:12] = sq
+    vs[:, 12:16] = -sq
+    np.clip(xs, xl, xh, out=xs)
+    np.clip(vs, vl, vh, out=vs)
+    t = _min_time(x0, v0, xs, vs, a).min(axis=1)
+    inside = (x0[:, 0] >= xl) & (x0[:, 0] <= xh) & (v0[:, 0] >= vl) & (v0[:, 0] <= vh)
+    return np.where(inside, 0.0, t)
+
+
 class DoubleIntegratorTimeObjective(BatchedObjective):
     """Minimum time [s] for a 1-D double integrator ``(x, v)`` to a goal box.
 
-    The heuristic is the largest of three lower bounds on the time to reach the box
-    ``|x - x_g| <= dx, |v - v_g| <= dv`` with ``|a| <= max_accel_mps2``:
-
-    1. velocity: ``(|v - v_g| - dv)^+ / a``;
-    2. position with free final velocity: first time ``x`` can enter ``[x_g - dx, x_g + dx]``;
-    3. bang-bang (only for ``v_g = 0``): ``T(s -> g) - tau_B`` where ``T`` is the minimum time to
-       the box *centre* and ``tau_B = dv / a + 2 sqrt((dx + dv^2 / (2a)) / a)`` bounds the time
-       from any box point to the centre (brake, then a rest-to-rest move); by the triangle
-       inequality ``T(s -> p) >= T(s -> g) - T(p -> g)`` for the entry point ``p``.
-
-    Each is admissible, hence so is their maximum (it need not be consistent).
+    The heuristic is the exact minimum time to enter the goal box
+    ``|x - x_g| <= dx, |v - v_g| <= dv`` under ``|a| <= max_accel_mps2`` (bang-bang, see
+    :func:`min_time_to_box`), hence admissible and consistent w.r.t. any control samples within
+    ``[-a, a]``. With an unbounded velocity tolerance it is the first time ``x`` can enter the
+    position band; with an unbounded position tolerance, ``(|v - v_g| - dv)^+ / a``.
     """
 
     name = "time"
@@ -299,16 +336,14 @@ class DoubleIntegratorTimeObjective(BatchedObjective):
         dv = tol[self.velocity_dim]
         if goal.radius is not None:
             dx = min(dx, goal.radius)
+        if math.isfinite(dx) and math.isfinite(dv):
+            return min_time_to_box(x, v, (xg - dx, xg + dx), (vg - dv, vg + dv), a)
         h = np.zeros(states.shape[0])
         if math.isfinite(dv):
             h = np.maximum(np.abs(v - vg) - dv, 0.0) / a
         if math.isfinite(dx):
             gap = np.maximum(np.abs(x - xg) - dx, 0.0)
             toward = v * np.sign(xg - x)  # speed component towards the band
-            h_pos = np.where(gap > 0, (np.sqrt(toward * toward + 2.0 * a * gap) - toward) / a, 0.0)
-            h = np.maximum(h, h_pos)
-            if vg == 0.0 and math.isfinite(dv):
-                tau_b = dv / a + 2.0 * math.sqrt((dx + dv * dv / (2.0 * a)) / a)
-                t_c = min_time_double_integrator(x, v, xg, vg, a)
-                h = np.maximum(h, t_c - tau_b)
+            h_pos = (np.sqrt(toward * toward + 2.0 * a * gap) - toward) / a
+            h = np.maximum(h, np.where(gap > 0, h_pos, 0.0))
         return h

@@ -15,6 +15,7 @@ from locopower.planning.objectives import (
     DoubleIntegratorTimeObjective,
     TimeObjective,
     min_time_double_integrator,
+    min_time_to_box,
 )
 from locopower.planning.reference import problem_d
 
@@ -102,3 +103,36 @@ def test_box_goal_gap_is_distance_to_box(x, y, tx, ty):
     brute = np.hypot(x - gxs[:, None], y - gys[None, :]).min()
     assert h <= brute + 1e-9
     assert h >= brute - 2 * max(tx, ty) / 200
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.floats(-6, 6),
+    st.floats(-3, 3),
+    st.floats(-1, 1),
+    st.floats(-1, 1),
+    st.floats(0.01, 1.0),
+    st.floats(0.01, 1.0),
+)
+def test_min_time_to_box_equals_dense_boundary_minimum(x, v, xg, vg, dx, dv):
+    """The 16-candidate closed form equals a brute-force minimum over the box boundary."""
+    h = float(
+        min_time_to_box(np.array([x]), np.array([v]), (xg - dx, xg + dx), (vg - dv, vg + dv), 1.0)[
+            0
+        ]
+    )
+    if abs(x - xg) <= dx and abs(v - vg) <= dv:
+        assert h == pytest.approx(0.0, abs=1e-12)
+        return
+    s = np.linspace(-1, 1, 4001)
+    bx = np.concatenate(
+        [xg + dx * s, xg + dx * s, np.full_like(s, xg - dx), np.full_like(s, xg + dx)]
+    )
+    bv = np.concatenate(
+        [np.full_like(s, vg - dv), np.full_like(s, vg + dv), vg + dv * s, vg + dv * s]
+    )
+    dense = min_time_double_integrator(x, v, bx, bv, 1.0).min()
+    assert h <= dense + 1e-9  # admissible (never above a box point's time)
+    # Tight, up to the boundary sampling (T(s, p) is steep near the box, so only away from it).
+    if max(abs(x - xg) - dx, abs(v - vg) - dv) > 0.05:
+        assert h >= dense - 0.02

@@ -1,0 +1,117 @@
+"""SBMPO reference-problem benchmark: cost, expansions, vertices, plan time, status.
+
+Usage::
+
+    python benchmarks/planner.py                # all cases, 5 runs each
+    python benchmarks/planner.py --cases B,D --repeats 11
+
+Each case is a named entry of ``CASES`` (a builder returning ``(Problem, PlannerConfig)`` and
+the C++ reference figures of shared/benchmarks/planner-problems.md). Other modules add cases
+with ``CASES.append(Case(...))`` (e.g. problem E, the XRL hexapod field).
+
+Timings are wall-clock plan times of this Python implementation; on a shared machine they are
+noisy, so the median and the best of ``--repeats`` runs are printed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from locopower.planning import plan
+from locopower.planning.reference import (
+    PROBLEM_A_RESOLUTIONS_M,
+    problem_a,
+    problem_b,
+    problem_c,
+    problem_d,
+)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One benchmark row: a builder and the C++ reference figures (``None`` where not given)."""
+
+    name: str
+    build: Callable
+    ref_cost: float | None = None
+    ref_expansions: int | None = None
+    ref_time_ms: float | None = None
+
+
+_A_REFS = {0.10: (15.03, 26258, 170), 0.20: (14.92, 7650, 36), 0.25: (15.09, 4380, 19),
+           0.30: (15.32, 3426, 15)}  # fmt: skip
+
+CASES: list[Case] = [
+    Case(f"A r={r:.2f}", (lambda r=r: problem_a(r)), *_A_REFS.get(r, (None, None, None)))
+    for r in PROBLEM_A_RESOLUTIONS_M
+]
+CASES += [
+    Case("B", problem_b, 8.43, 706, 1.4),
+    Case("C", problem_c, 7.0, 1250, 3.5),
+    Case("D", problem_d, 6.5, 2397, 5.0),
+]
+
+
+def _fmt(v, spec):
+    return "-" if v is None else format(v, spec)
+
+
+def run(cases: list[Case], repeats: int) -> list[dict]:
+    """Plan each case ``repeats`` times; returns one row of figures per case."""
+    rows = []
+    for case in cases:
+        problem, config = case.build()
+        times = []
+        for _ in range(repeats):
+            result = plan(problem, config)
+            times.append(result.plan_time_s * 1e3)
+        rows.append(
+            {
+                "case": case.name,
+                "status": result.status.value,
+                "cost": result.cost,
+                "edges": result.n_edges,
+                "expansions": result.expansions,
+                "vertices": result.vertices,
+                "median_ms": statistics.median(times),
+                "best_ms": min(times),
+                "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
+                "ref": case,
+            }
+        )
+    return rows
+
+
+def print_table(rows: list[dict]) -> None:
+    head = (
+        f"{'case':9s} {'status':16s} {'cost':>7s} {'C++':>6s} {'edges':>5s} {'expans.':>8s} "
+        f"{'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} {'C++ ms':>6s} "
+        f"{'us/exp':>6s}"
+    )
+    print(head)
+    print("-" * len(head))
+    for r in rows:
+        ref = r["ref"]
+        print(
+            f"{r['case']:9s} {r['status']:16s} {r['cost']:7.3f} {_fmt(ref.ref_cost, '6.2f')} "
+            f"{r['edges']:5d} {r['expansions']:8d} {_fmt(ref.ref_expansions, '6d')} "
+            f"{r['vertices']:8d} {r['median_ms']:9.1f} {r['best_ms']:8.1f} "
+            f"{_fmt(ref.ref_time_ms, '6.1f')} {r['us_per_exp']:6.1f}"
+        )
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--cases", default="", help="comma-separated case names (default all)")
+    parser.add_argument("--repeats", type=int, default=5, help="runs per case (median, best)")
+    args = parser.parse_args(argv)
+    wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
+    cases = [c for c in CASES if not wanted or c.name in wanted or c.name.split()[0] in wanted]
+    print_table(run(cases, max(1, args.repeats)))
+
+
+if __name__ == "__main__":
+    main()
