@@ -55,6 +55,26 @@ CASES += [
 ]
 
 
+def _scenario_case(scenario: str, cost: str) -> Callable:
+    """Builder of a built-in scenario's problem (problem E: the XRL hexapod field)."""
+
+    def build():
+        from locopower.planning.runner import build_problem, planner_config
+        from locopower.planning.scenario import load_scenario
+
+        scen = load_scenario(scenario)
+        return build_problem(scen, cost), planner_config(scen)
+
+    return build
+
+
+# Problem E (defined by this project, planning/scenarios/E.yaml): no C++ reference figures.
+CASES += [
+    Case("E energy", _scenario_case("E", "energy")),
+    Case("E dist", _scenario_case("E", "distance")),
+]
+
+
 def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
