@@ -223,3 +223,5 @@ def _print_battery(label: str, b: dict) -> None:
         f"available; {b['remaining_wh']:.4g} Wh left ({100 * b['remaining_charge_fraction']:.1f} "
         "% charge)"
     )
+    if b.get("max_range_m") is not None:
+        click.echo(f"battery range: at most {b['max_range_m']:.4g} m at the cheapest gait")

@@ -160,6 +160,7 @@ class PlanOutcome:
         }
         if self.battery is not None:
             out["battery"] = self.battery.to_dict()
+            out["battery"]["max_range_m"] = max_range_m(self.scenario)
         return out
 
     def to_dataframe(self):
@@ -293,6 +294,43 @@ def compare_scenario(scenario: Scenario, tie_break: str | None = None) -> Compar
         energy=plan_scenario(scenario, "energy"),
         distance=plan_scenario(scenario, "distance", tie_break),
     )
+
+
+# --- battery range -----------------------------------------------------------------------------
+def max_range_m(scenario: Scenario) -> float | None:
+    """Upper bound [m] on the distance the starting charge covers: ``E_avail * eff / e_min``
+    (open ground at the cheapest gait); ``None`` without a battery."""
+    if scenario.battery is None or not scenario.is_xrl:
+        return None
+    e_min = XrlEnergyObjective(scenario.model).energy_per_metre_min_j
+    return scenario.battery.range_m(e_min)
+
+
+def reachable_goals_for(scenario: Scenario, goals_xy, goal_radius_m: float | None = None):
+    """Which of ``goals_xy`` (g, 2) [m] the scenario's battery reaches from its start.
+
+    Goals whose lower bound ``e_min * distance`` already exceeds the battery are not planned;
+    the rest are planned with minimum energy. Returns one
+    :class:`~locopower.planning.battery.Reachability` per goal.
+    """
+    from locopower.planning.battery import reachable_goals
+
+    if scenario.battery is None or not scenario.is_xrl:
+        raise ConfigError(
+            f"scenario {scenario.name!r} needs robot model xrl and a 'battery:' section for a "
+            "range query."
+        )
+    r = scenario.goal.radius if goal_radius_m is None else float(goal_radius_m)
+    cfg = planner_config(scenario)
+
+    def plan_energy(gxy):
+        goal = GoalRegion(center=(gxy[0], gxy[1], 0.0), radius=r, angle_dims=(2,))
+        res = plan(build_problem(scenario, "energy", goal=goal), cfg)
+        return (outcome_of(scenario, res).energy_j if res.found else None), res.status.value
+
+    e_min = XrlEnergyObjective(scenario.model).energy_per_metre_min_j
+    start_xy = scenario.start[list(scenario.model.position_dims)]
+    return reachable_goals(scenario.battery, start_xy, goals_xy, r, e_min, plan_energy)
 
 
 # --- recharging --------------------------------------------------------------------------------

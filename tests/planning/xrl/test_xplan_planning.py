@@ -212,3 +212,21 @@ def test_energy_objective_vectorised_matches_scalar():
         obj.heuristics(states, scen.goal), [obj.heuristic(s, scen.goal) for s in states]
     )
     assert obj.heuristic(states[2], scen.goal) == 0.0
+
+
+def test_range_query_on_small_map(small_dict):
+    from locopower.planning.runner import max_range_m, reachable_goals_for
+
+    small_dict["battery"] = {"capacity_wh": 0.15}  # 540 J -> at most 540 / 59.18 = 9.12 m
+    scen = scenario_from_dict(small_dict)
+    e_min = XrlEnergyObjective(scen.model).energy_per_metre_min_j
+    assert max_range_m(scen) == pytest.approx(540.0 / e_min)
+    goals = [(6.0, -3.0), (8.0, 5.0), (12.0, 1.0)]
+    res = reachable_goals_for(scen, goals, goal_radius_m=0.5)
+    assert [r.status for r in res][2] == "pruned by lower bound"  # 11.5 m > 9.12 m
+    assert res[0].reachable and res[0].energy_j <= 540.0
+    for r in res:
+        if r.energy_j is not None:
+            assert r.energy_j >= r.lower_bound_j
+            assert r.reachable == (r.energy_j <= 540.0)
+    assert plan_scenario(scen).summary()["battery"]["max_range_m"] == pytest.approx(540 / e_min)
