@@ -185,6 +185,11 @@ class DistanceObjective(BatchedObjective):
 class TimeObjective(BatchedObjective):
     """Minimise travel time [s]; heuristic: straight-line gap / ``max_speed_mps``.
 
+    With ``speed_dim`` and ``max_accel_mps2`` (models whose speed is a state, e.g. a car) the
+    heuristic is the shortest time to cover the gap starting at the current speed ``|v|`` and
+    accelerating at most ``max_accel_mps2`` up to ``max_speed_mps``, still a lower bound for
+    any path (no path is shorter than the gap and no speed profile is faster).
+
     Parameters
     ----------
     max_speed_mps
@@ -194,6 +199,8 @@ class TimeObjective(BatchedObjective):
         State dimensions of the workspace position.
     tie_break
         ``"distance"`` (default: the shortest of the fastest), ``"none"``, ``"time"`` or a callable.
+    speed_dim, max_accel_mps2
+        Optional: state index of the speed and the largest admissible acceleration [m/s^2].
     """
 
     name = "time"
@@ -203,11 +210,20 @@ class TimeObjective(BatchedObjective):
         max_speed_mps: float,
         position_dims: tuple[int, ...] = (0, 1),
         tie_break: str | EdgeFn = "distance",
+        *,
+        speed_dim: int | None = None,
+        max_accel_mps2: float | None = None,
     ) -> None:
-        if not (max_speed_mps > 0):
+        if not (max_speed_mps > 0 and math.isfinite(max_speed_mps)):
             raise ConfigError(f"max_speed_mps={max_speed_mps!r} must be > 0 (the fastest speed).")
+        if (speed_dim is None) != (max_accel_mps2 is None):
+            raise ConfigError("give both speed_dim and max_accel_mps2, or neither.")
+        if max_accel_mps2 is not None and not (max_accel_mps2 > 0):
+            raise ConfigError(f"max_accel_mps2={max_accel_mps2!r} must be > 0.")
         self.max_speed_mps = float(max_speed_mps)
         self.position_dims = tuple(position_dims)
+        self.speed_dim = speed_dim
+        self.max_accel_mps2 = None if max_accel_mps2 is None else float(max_accel_mps2)
         self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
 
     def edge_costs(self, edges, controls, durations_s) -> FloatArray:
@@ -220,7 +236,17 @@ class TimeObjective(BatchedObjective):
 
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Lower bound on the time to go ``(b,)`` [s]."""
-        return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states)) / self.max_speed_mps
+        states = np.atleast_2d(states)
+        gap = _gap_fn(self, goal, self.position_dims)(states)
+        vmax = self.max_speed_mps
+        if self.speed_dim is None:
+            return gap / vmax
+        a = self.max_accel_mps2
+        v0 = np.minimum(np.abs(states[:, self.speed_dim]), vmax)
+        d_acc = (vmax * vmax - v0 * v0) / (2.0 * a)  # distance to reach top speed
+        t_short = (np.sqrt(v0 * v0 + 2.0 * a * gap) - v0) / a
+        t_long = (vmax - v0) / a + (gap - d_acc) / vmax
+        return np.where(gap <= d_acc, t_short, t_long)
 
 
 def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:

@@ -87,7 +87,11 @@ def problem_b() -> tuple[Problem, PlannerConfig]:
 
 
 def problem_c() -> tuple[Problem, PlannerConfig]:
-    """C: Ackermann car (wheelbase 1 m), four obstacles, time cost, heuristic distance / 5 m/s."""
+    """C: Ackermann car (wheelbase 1 m), four obstacles, time cost.
+
+    Heuristic: the time to cover the straight-line gap from the current speed, accelerating at
+    most 2.5 m/s^2 up to 5 m/s (the sheet's "distance / v_max" ignores the start from rest).
+    """
     model = AckermannCar(wheelbase_m=1.0)
     sampler = GridSampler([[2.5, 0.0, -1.25], [0.523, 0.0, -0.523]], durations_s=0.5)
     circles = ((-3.0, -4.0, 1.5), (2.0, 3.0, 2.0), (4.0, -3.0, 1.2), (-4.0, 3.0, 1.8))
@@ -96,7 +100,14 @@ def problem_c() -> tuple[Problem, PlannerConfig]:
         start=np.array([-10.0, -10.0, math.pi / 4, 0.0, 0.0]),
         goal=GoalRegion(center=(10.0, 10.0, 0.0, 0.0, 0.0), radius=0.5),
         world=PlanarWorld(bounds_m=(-20.0, 20.0, -20.0, 20.0), circles=circles, body_radius_m=0.5),
-        objective=TimeObjective(max_speed_mps=model.speed_limits_mps[1], tie_break="distance"),
+        # Heuristic: gap covered from the current speed at <= 2.5 m/s^2 (the largest dv/dt of
+        # the control box) up to 5 m/s; admissible, and tighter than gap / 5 m/s from rest.
+        objective=TimeObjective(
+            max_speed_mps=model.speed_limits_mps[1],
+            tie_break="distance",
+            speed_dim=3,
+            max_accel_mps2=2.5,
+        ),
         sampler=sampler,
         name="C",
     )

@@ -388,6 +388,20 @@ def _goal_distance_fn(goal, position_dims: tuple[int, ...]):
             return np.maximum(np.sqrt((dd * dd).sum(axis=1)) - r, 0.0)
 
         return ball
+    if goal.radius is None and not goal.angle_dims:
+        tol = np.asarray(goal.box_tolerance)
+        dims = np.flatnonzero(np.isfinite(tol))
+        c = np.asarray(goal.center)[dims]
+        t = tol[dims]
+
+        def box(states):
+            e = np.abs(states[:, dims] - c)
+            e -= t
+            np.maximum(e, 0.0, out=e)
+            e *= e
+            return np.sqrt(e.sum(axis=1))
+
+        return box
     return lambda states: goal.distance(states, position_dims)
 
 

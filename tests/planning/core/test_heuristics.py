@@ -136,3 +136,20 @@ def test_min_time_to_box_equals_dense_boundary_minimum(x, v, xg, vg, dx, dv):
     # Tight, up to the boundary sampling (T(s, p) is steep near the box, so only away from it).
     if max(abs(x - xg) - dx, abs(v - vg) - dv) > 0.05:
         assert h >= dense - 0.02
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0, 30), st.floats(0, 5))
+def test_car_time_heuristic_is_below_fastest_speed_profile(gap, v0):
+    """Oracle: integrate the fastest possible speed profile min(5, v0 + 2.5 t) numerically."""
+    obj = TimeObjective(max_speed_mps=5.0, speed_dim=3, max_accel_mps2=2.5)
+    goal = GoalRegion(center=(0.0, 0.0, 0, 0, 0), radius=0.5)
+    state = np.array([gap + 0.5, 0.0, 0.0, v0, 0.0])
+    h = obj.heuristic(state, goal)
+    dt = 1e-4
+    t = np.arange(0, 20, dt)
+    dist = np.cumsum(np.minimum(5.0, v0 + 2.5 * (t + dt)) * dt)  # distance covered by t + dt
+    t_oracle = t[np.searchsorted(dist, gap)] + dt if gap > 0 else 0.0  # within dt of the truth
+    assert h <= t_oracle + dt
+    assert h >= t_oracle - 2e-3
+    assert h >= gap / 5.0 - 1e-12  # never weaker than the plain distance / v_max bound
