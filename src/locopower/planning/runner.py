@@ -67,9 +67,16 @@ def build_objective(scenario: Scenario, cost: str | None = None, tie_break: str 
         length = getattr(model, "edge_lengths_m", None)
         return DistanceObjective(model.position_dims, length_fn=length, tie_break=tb or "time")
     if scenario.model_name == "ackermann":
-        vmax = float(model.speed_limits_mps[1])
-    else:
-        vmax = float(np.max(np.abs(controls[:, 0])))
+        # speed-aware bound: the gap covered from the current speed, accelerating at most at
+        # the largest sampled dv/dt up to the speed limit (as reference problem C)
+        return TimeObjective(
+            float(model.speed_limits_mps[1]),
+            model.position_dims,
+            tie_break=tb or "distance",
+            speed_dim=3,
+            max_accel_mps2=float(max(np.max(controls[:, 0]), 1e-9)),
+        )
+    vmax = float(np.max(np.abs(controls[:, 0])))
     return TimeObjective(vmax, model.position_dims, tie_break=tb or "distance")
 
 
@@ -243,7 +250,14 @@ class Comparison:
     distance: PlanOutcome
 
     @property
+    def both_found(self) -> bool:
+        return self.energy.result.found and self.distance.result.found
+
+    @property
     def energy_saving_pct(self) -> float | None:
+        """``None`` unless both plans reached the goal."""
+        if not self.both_found:
+            return None
         e, d = self.energy.energy_j, self.distance.energy_j
         if e is None or d is None or not (d > 0):
             return None
@@ -251,6 +265,9 @@ class Comparison:
 
     @property
     def extra_distance_pct(self) -> float | None:
+        """``None`` unless both plans reached the goal."""
+        if not self.both_found:
+            return None
         d = self.distance.distance_m
         if not (d > 0):
             return None

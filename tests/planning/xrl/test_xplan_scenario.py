@@ -53,6 +53,12 @@ def test_reference_scenarios_equal_the_reference_problems(name):
     assert getattr(mine.world, "bounds_m", None) == getattr(prob.world, "bounds_m", None)
     assert type(mine.objective) is type(prob.objective)
     assert mine.objective.tie_break_name == prob.objective.tie_break_name
+    rng = np.random.default_rng(0)
+    states = prob.start + rng.normal(0.0, 1.0, (20, prob.start.size))
+    states[:, -1] = np.abs(states[:, -1]) if name == "C" else states[:, -1]
+    np.testing.assert_allclose(
+        mine.objective.heuristics(states, mine.goal), prob.objective.heuristics(states, prob.goal)
+    )
     if name == "B":  # the fastest: plan both and compare the numbers
         a, b = plan(mine, mc), plan(prob, cfg)
         assert (a.cost, a.expansions, a.status) == (b.cost, b.expansions, b.status)
