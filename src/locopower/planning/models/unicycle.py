@@ -1,0 +1,118 @@
+"""Unicycle (differential-drive / skid-steer) kinematics with exact arc integration."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.interfaces import FloatArray
+
+
+def wrap_angle(angle_rad: FloatArray | float) -> FloatArray:
+    """Wrap angles [rad] to ``[-pi, pi)``."""
+    return (np.asarray(angle_rad) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def substep_count(path_length_m: float, check_spacing_m: float, min_substeps: int = 1) -> int:
+    """Number of sub-steps ``k`` so that consecutive checked states are <= ``check_spacing_m``."""
+    return max(min_substeps, math.ceil(path_length_m / check_spacing_m - 1e-12))
+
+
+@dataclass(frozen=True)
+class Unicycle:
+    """State ``(x_m, y_m, yaw_rad)``; controls ``(speed_mps, yaw_rate_radps)``.
+
+    Constant controls over an edge give a straight line or a circular arc, integrated exactly.
+    The yaw of every returned state is wrapped to ``[-pi, pi)``.
+
+    Parameters
+    ----------
+    check_spacing_m
+        Maximum distance between consecutive states of an edge (validity is checked on each), so
+        an obstacle thicker than about ``check_spacing_m - 2 * body radius`` cannot be tunnelled.
+    """
+
+    check_spacing_m: float = 0.05
+
+    state_names: tuple[str, ...] = ("x_m", "y_m", "yaw_rad")
+    control_names: tuple[str, ...] = ("speed_mps", "yaw_rate_radps")
+    position_dims: tuple[int, ...] = (0, 1)
+    angle_dims: tuple[int, ...] = (2,)
+
+    def __post_init__(self) -> None:
+        if not (self.check_spacing_m > 0 and math.isfinite(self.check_spacing_m)):
+            raise ConfigError(
+                f"check_spacing_m={self.check_spacing_m!r} must be a positive finite distance [m]."
+            )
+
+    def _body_frame(self, controls: FloatArray, durations_s: FloatArray):
+        """Edge offsets in the start's body frame: ``(dx, dy, dyaw)``, each ``(b, k+1)``."""
+        cache = self.__dict__.setdefault("_cache", {})
+        key = (id(controls), id(durations_s))
+        hit = cache.get(key)
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        u = np.asarray(controls, dtype=float)
+        dur = np.asarray(durations_s, dtype=float)
+        v = u[:, 0:1]
+        w = u[:, 1:2]
+        k = substep_count(float(np.max(np.abs(v[:, 0]) * dur)), self.check_spacing_m)
+        t = dur[:, None] * (np.arange(k + 1) / k)
+        dyaw = w * t
+        small = np.abs(dyaw) < 1e-9
+        safe = np.where(small, 1.0, dyaw)
+        vt = v * t
+        dx = np.where(small, vt, vt * np.sin(dyaw) / safe)
+        dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
+        out = (dx, dy, dyaw)
+        if len(cache) > 256:  # state-dependent samplers make new arrays: keep the cache small
+            cache.clear()
+        # Keep references to the arrays so their ids cannot be reused while cached.
+        cache[key] = (controls, durations_s, out)
+        return out
+
+    def propagate_batch(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Edges ``(b, k+1, 3)`` for controls ``(b, 2)`` and durations ``(b,)`` [s].
+
+        The arc offsets in the body frame depend only on the controls and durations; they are
+        cached per (controls, durations) array pair and rotated into the world frame.
+        """
+        dx, dy, dyaw = self._body_frame(controls, durations_s)
+        x0, y0, yaw0 = float(state[0]), float(state[1]), float(state[2])
+        c0, s0 = math.cos(yaw0), math.sin(yaw0)
+        out = np.empty((*dx.shape, 3))
+        out[:, :, 0] = x0 + c0 * dx - s0 * dy
+        out[:, :, 1] = y0 + s0 * dx + c0 * dy
+        yaw = out[:, :, 2]
+        np.add(dyaw, yaw0 + math.pi, out=yaw)
+        np.remainder(yaw, 2.0 * math.pi, out=yaw)
+        yaw -= math.pi
+        return out
+
+    def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
+        """Edge ``(k+1, 3)`` from ``state`` (3,) under ``control`` (2,) for ``duration_s`` [s]."""
+        return self.propagate_batch(
+            np.asarray(state, dtype=float),
+            np.asarray(control, dtype=float)[None, :],
+            np.asarray([duration_s], dtype=float),
+        )[0]
+
+    @property
+    def always_valid(self) -> bool:
+        """``states_valid`` is identically true (lets the planner skip the call)."""
+        return True
+
+    def states_valid(self, states: FloatArray) -> np.ndarray:
+        """Every state of a unicycle is valid (limits on speed are the sampler's business)."""
+        return np.ones(np.asarray(states).shape[0], dtype=bool)
+
+    def edge_lengths_m(
+        self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Exact path length ``|v| * T`` [m] of each edge (``(b,)``); usable as a distance cost."""
+        return np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)

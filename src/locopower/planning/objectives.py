@@ -1,0 +1,375 @@
+"""Generic objectives with admissible heuristics: distance, time, double-integrator time.
+
+Every objective has a *primary* edge cost (minimised) and a *tie-break* cost that only orders
+paths of equal primary cost (compared lexicographically, see :mod:`locopower.planning.sbmpo`).
+Tie-break rules are named (``tie_break_name``) so that reports can state them.
+
+Edge functions have the signature ``fn(edges (b, k+1, n), controls (b, m), durations (b,)) ->
+(b,)``; the scalar :class:`~locopower.planning.interfaces.Objective` methods wrap them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.interfaces import FloatArray, GoalRegion
+
+EdgeFn = Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
+
+
+def polyline_length_fn(position_dims: tuple[int, ...]) -> EdgeFn:
+    """Edge cost: length [m] of the polyline through the edge's states on ``position_dims``."""
+    dims = list(position_dims)
+
+    def length(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+        d = np.diff(edges[:, :, dims], axis=1)
+        return np.sqrt((d * d).sum(axis=2)).sum(axis=1)
+
+    return length
+
+
+def duration_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+    """Edge cost: the edge's duration [s]."""
+    return np.asarray(durations_s, dtype=float).copy()
+
+
+def zero_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
+    """Edge cost 0 (no tie-break)."""
+    return np.zeros(len(durations_s))
+
+
+def position_gap_m(states: FloatArray, goal: GoalRegion, position_dims: tuple[int, ...]):
+    """Lower bound [m] on the straight-line distance from each state ``(b, n)`` to the goal.
+
+    The larger of the gap to the goal ball (distance minus radius) and the Euclidean distance to
+    the goal box restricted to ``position_dims``; 0 inside. Shape ``(b,)``.
+    """
+    states = np.atleast_2d(states)
+    dims = list(position_dims)
+    c = np.asarray(goal.center)[dims]
+    d = states[:, dims] - c
+    gap = np.zeros(states.shape[0])
+    if goal.radius is not None:
+        gap = np.maximum(np.sqrt((d * d).sum(axis=1)) - goal.radius, 0.0)
+    if goal.box_tolerance is not None:
+        tol = np.asarray(goal.box_tolerance)[dims]
+        e = np.maximum(np.abs(d) - tol, 0.0)  # inf tolerance -> 0
+        gap = np.maximum(gap, np.sqrt((e * e).sum(axis=1)))
+    return gap
+
+
+def _gap_fn(owner, goal: GoalRegion, position_dims: tuple[int, ...]):
+    """``position_gap_m`` specialised (and cached on ``owner``) for one goal; fast for balls."""
+    cached = owner.__dict__.get("_gap_cache")
+    if cached is not None and cached[0] is goal:
+        return cached[1]
+    dims = list(position_dims)
+    if goal.box_tolerance is None and goal.radius is not None:
+        contiguous = dims == list(range(dims[0], dims[-1] + 1))
+        sl = slice(dims[0], dims[-1] + 1) if contiguous else dims
+        c = np.asarray(goal.center)[dims]
+        r = float(goal.radius)
+
+        def fn(states):
+            d = states[:, sl] - c
+            d *= d
+            return np.maximum(np.sqrt(d.sum(axis=1)) - r, 0.0)
+
+    else:
+
+        def fn(states):
+            return position_gap_m(states, goal, position_dims)
+
+    owner.__dict__["_gap_cache"] = (goal, fn)
+    return fn
+
+
+def _tie_break(spec: str | EdgeFn, position_dims: tuple[int, ...]) -> tuple[str, EdgeFn]:
+    if callable(spec):
+        return getattr(spec, "__name__", "custom"), spec
+    table = {
+        "time": duration_fn,
+        "distance": polyline_length_fn(position_dims),
+        "none": zero_fn,
+    }
+    if spec not in table:
+        raise ConfigError(
+            f"tie_break={spec!r} is not one of {sorted(table)}; or pass a callable "
+            "fn(edges, controls, durations) -> (b,)."
+        )
+    return spec, table[spec]
+
+
+class BatchedObjective:
+    """Base class: scalar Objective methods implemented through the batched ones."""
+
+    name: str = "objective"
+    tie_break_name: str = "none"
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:  # pragma: no cover
+        raise NotImplementedError
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        return zero_fn(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:  # pragma: no cover
+        raise NotImplementedError
+
+    def edge_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float:
+        """Primary cost of one edge ``states (k+1, n)``."""
+        return float(
+            self.edge_costs(
+                np.asarray(states)[None], np.atleast_2d(control), np.asarray([duration_s])
+            )[0]
+        )
+
+    def tie_break_cost(self, states: FloatArray, control: FloatArray, duration_s: float) -> float:
+        """Tie-break cost of one edge ``states (k+1, n)``."""
+        return float(
+            self.tie_break_costs(
+                np.asarray(states)[None], np.atleast_2d(control), np.asarray([duration_s])
+            )[0]
+        )
+
+    def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
+        """Admissible cost-to-go of one state ``(n,)``."""
+        return float(self.heuristics(np.asarray(state, dtype=float)[None], goal)[0])
+
+
+class DistanceObjective(BatchedObjective):
+    """Minimise distance travelled [m]; heuristic: straight-line gap to the goal region.
+
+    Parameters
+    ----------
+    position_dims
+        State dimensions of the workspace position.
+    length_fn
+        Edge length ``fn(edges, controls, durations) -> (b,)`` [m]. Default: the polyline through
+        the edge's states (a slight under-estimate on arcs); pass an exact one where the model
+        has it (e.g. ``Unicycle.edge_lengths_m``: ``|v| T``). Either way the straight-line
+        heuristic is admissible, since no path is shorter than the straight segment.
+    tie_break
+        ``"time"`` (default: the fastest of the shortest paths), ``"none"``, ``"distance"`` or a
+        callable edge function.
+    """
+
+    name = "distance"
+
+    def __init__(
+        self,
+        position_dims: tuple[int, ...] = (0, 1),
+        length_fn: EdgeFn | None = None,
+        tie_break: str | EdgeFn = "time",
+    ) -> None:
+        self.position_dims = tuple(position_dims)
+        self._length = length_fn or polyline_length_fn(self.position_dims)
+        self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Edge lengths ``(b,)`` [m]."""
+        return self._length(edges, controls, durations_s)
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Tie-break costs ``(b,)``."""
+        return self._tie(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Straight-line gap [m] to the goal region ``(b,)``."""
+        return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states))
+
+
+class TimeObjective(BatchedObjective):
+    """Minimise travel time [s]; heuristic: straight-line gap / ``max_speed_mps``.
+
+    With ``speed_dim`` and ``max_accel_mps2`` (models whose speed is a state, e.g. a car) the
+    heuristic is the shortest time to cover the gap starting at the current speed ``|v|`` and
+    accelerating at most ``max_accel_mps2`` up to ``max_speed_mps``, still a lower bound for
+    any path (no path is shorter than the gap and no speed profile is faster).
+
+    Parameters
+    ----------
+    max_speed_mps
+        Upper bound of the speed over the whole admissible control set (not only the sampled
+        controls), or the heuristic over-estimates.
+    position_dims
+        State dimensions of the workspace position.
+    tie_break
+        ``"distance"`` (default: the shortest of the fastest), ``"none"``, ``"time"`` or a callable.
+    speed_dim, max_accel_mps2
+        Optional: state index of the speed and the largest admissible acceleration [m/s^2].
+    """
+
+    name = "time"
+
+    def __init__(
+        self,
+        max_speed_mps: float,
+        position_dims: tuple[int, ...] = (0, 1),
+        tie_break: str | EdgeFn = "distance",
+        *,
+        speed_dim: int | None = None,
+        max_accel_mps2: float | None = None,
+    ) -> None:
+        if not (max_speed_mps > 0 and math.isfinite(max_speed_mps)):
+            raise ConfigError(f"max_speed_mps={max_speed_mps!r} must be > 0 (the fastest speed).")
+        if (speed_dim is None) != (max_accel_mps2 is None):
+            raise ConfigError("give both speed_dim and max_accel_mps2, or neither.")
+        if max_accel_mps2 is not None and not (max_accel_mps2 > 0):
+            raise ConfigError(f"max_accel_mps2={max_accel_mps2!r} must be > 0.")
+        self.max_speed_mps = float(max_speed_mps)
+        self.position_dims = tuple(position_dims)
+        self.speed_dim = speed_dim
+        self.max_accel_mps2 = None if max_accel_mps2 is None else float(max_accel_mps2)
+        self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Edge durations ``(b,)`` [s]."""
+        return duration_fn(edges, controls, durations_s)
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Tie-break costs ``(b,)``."""
+        return self._tie(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Lower bound on the time to go ``(b,)`` [s]."""
+        states = np.atleast_2d(states)
+        gap = _gap_fn(self, goal, self.position_dims)(states)
+        vmax = self.max_speed_mps
+        if self.speed_dim is None:
+            return gap / vmax
+        a = self.max_accel_mps2
+        v0 = np.minimum(np.abs(states[:, self.speed_dim]), vmax)
+        d_acc = (vmax * vmax - v0 * v0) / (2.0 * a)  # distance to reach top speed
+        t_short = (np.sqrt(v0 * v0 + 2.0 * a * gap) - v0) / a
+        t_long = (vmax - v0) / a + (gap - d_acc) / vmax
+        return np.where(gap <= d_acc, t_short, t_long)
+
+
+def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:
+    """Bang-bang minimum time for broadcastable arrays (no argument checking)."""
+    dx = x1 - x0
+    base = 0.5 * (v0 * v0 + v1 * v1)
+    tol = 1e-9 * (1.0 + np.abs(v0) + np.abs(v1))
+    s_up = base + a * dx
+    vs_up = np.sqrt(np.maximum(s_up, 0.0))
+    ok_up = (s_up >= -tol) & (vs_up >= v0 - tol) & (vs_up >= v1 - tol)
+    t_up = np.where(ok_up, (2.0 * vs_up - v0 - v1) / a, np.inf)
+    s_dn = base - a * dx
+    vs_dn = -np.sqrt(np.maximum(s_dn, 0.0))
+    ok_dn = (s_dn >= -tol) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
+    t_dn = np.where(ok_dn, (v0 + v1 - 2.0 * vs_dn) / a, np.inf)
+    return np.maximum(np.minimum(t_up, t_dn), 0.0)
+
+
+def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:
+    """Minimum time [s] from ``(x0, v0)`` to ``(x1, v1)`` with ``|a| <= max_accel_mps2``.
+
+    Bang-bang: accelerate with ``+a`` then ``-a`` (or the reverse) switching at velocity ``v_s``
+    with ``v_s^2 = (v0^2 + v1^2) / 2 +- a (x1 - x0)``; the faster feasible family wins.
+    Vectorised over array arguments.
+    """
+    x0, v0, x1, v1 = np.broadcast_arrays(*(np.asarray(z, dtype=float) for z in (x0, v0, x1, v1)))
+    return _min_time(x0, v0, x1, v1, float(max_accel_mps2))
+
+
+def min_time_to_box(x0, v0, x_range, v_range, max_accel_mps2: float) -> FloatArray:
+    """Exact minimum time [s] from states ``(x0, v0)`` (arrays ``(b,)``) into a box.
+
+    The box is ``x in x_range, v in v_range``. Outside the box the minimiser of the point-to-
+    point time ``T(s, p)`` over the box lies on its boundary, and on each edge either at a
+    corner or where the edge meets one of the two single-bang parabolas through ``s``
+    (``x = x0 +- (v^2 - v0^2) / (2a)``): along a line ``v = const`` ``T`` is quasi-convex with
+    its minimum on such a parabola; along ``x = const`` the "+-" family's time decreases and
+    the "-+" family's increases with ``v``, so the minimum is at an end of a family's
+    feasible range, i.e. a corner or a parabola point. The minimum over these 16 candidates
+    (each clipped into the box, so every candidate is a box point) is therefore exact.
+    """
+    a = float(max_accel_mps2)
+    x0 = np.asarray(x0, dtype=float)[:, None]
+    v0 = np.asarray(v0, dtype=float)[:, None]
+    xl, xh = (float(z) for z in x_range)
+    vl, vh = (float(z) for z in v_range)
+    b = x0.shape[0]
+    xs = np.empty((b, 16))
+    vs = np.empty((b, 16))
+    xs[:, 0:4] = (xl, xl, xh, xh)
+    vs[:, 0:4] = (vl, vh, vl, vh)
+    ve = np.array([vl, vh, vl, vh])
+    sign = np.array([1.0, 1.0, -1.0, -1.0])
+    xs[:, 4:8] = x0 + sign * (ve * ve - v0 * v0) / (2.0 * a)
+    vs[:, 4:8] = ve
+    xe = np.array([xl, xh, xl, xh])
+    sq = np.sqrt(np.maximum(v0 * v0 + 2.0 * a * sign * (xe - x0), 0.0))
+    xs[:, 8:12] = xe
+    xs[:, 12:16] = xe
+    vs[:, 8:12] = sq
+    vs[:, 12:16] = -sq
+    np.clip(xs, xl, xh, out=xs)
+    np.clip(vs, vl, vh, out=vs)
+    t = _min_time(x0, v0, xs, vs, a).min(axis=1)
+    inside = (x0[:, 0] >= xl) & (x0[:, 0] <= xh) & (v0[:, 0] >= vl) & (v0[:, 0] <= vh)
+    return np.where(inside, 0.0, t)
+
+
+class DoubleIntegratorTimeObjective(BatchedObjective):
+    """Minimum time [s] for a 1-D double integrator ``(x, v)`` to a goal box.
+
+    The heuristic is the exact minimum time to enter the goal box
+    ``|x - x_g| <= dx, |v - v_g| <= dv`` under ``|a| <= max_accel_mps2`` (bang-bang, see
+    :func:`min_time_to_box`), hence admissible and consistent w.r.t. any control samples within
+    ``[-a, a]``. With an unbounded velocity tolerance it is the first time ``x`` can enter the
+    position band; with an unbounded position tolerance, ``(|v - v_g| - dv)^+ / a``.
+    """
+
+    name = "time"
+
+    def __init__(
+        self,
+        max_accel_mps2: float,
+        position_dim: int = 0,
+        velocity_dim: int = 1,
+        tie_break: str | EdgeFn = "none",
+    ) -> None:
+        if not (max_accel_mps2 > 0 and math.isfinite(max_accel_mps2)):
+            raise ConfigError(f"max_accel_mps2={max_accel_mps2!r} must be positive and finite.")
+        self.max_accel_mps2 = float(max_accel_mps2)
+        self.position_dim = position_dim
+        self.velocity_dim = velocity_dim
+        self.tie_break_name, self._tie = _tie_break(tie_break, (position_dim,))
+
+    def edge_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Edge durations ``(b,)`` [s]."""
+        return duration_fn(edges, controls, durations_s)
+
+    def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
+        """Tie-break costs ``(b,)``."""
+        return self._tie(edges, controls, durations_s)
+
+    def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
+        """Admissible time to go ``(b,)`` [s] to the goal box."""
+        states = np.atleast_2d(states)
+        a = self.max_accel_mps2
+        x = states[:, self.position_dim]
+        v = states[:, self.velocity_dim]
+        xg = goal.center[self.position_dim]
+        vg = goal.center[self.velocity_dim]
+        tol = goal.box_tolerance or tuple(math.inf for _ in goal.center)
+        dx = tol[self.position_dim]
+        dv = tol[self.velocity_dim]
+        if goal.radius is not None:
+            dx = min(dx, goal.radius)
+        if math.isfinite(dx) and math.isfinite(dv):
+            return min_time_to_box(x, v, (xg - dx, xg + dx), (vg - dv, vg + dv), a)
+        h = np.zeros(states.shape[0])
+        if math.isfinite(dv):
+            h = np.maximum(np.abs(v - vg) - dv, 0.0) / a
+        if math.isfinite(dx):
+            gap = np.maximum(np.abs(x - xg) - dx, 0.0)
+            toward = v * np.sign(xg - x)  # speed component towards the band
+            h_pos = (np.sqrt(toward * toward + 2.0 * a * gap) - toward) / a
+            h = np.maximum(h, np.where(gap > 0, h_pos, 0.0))
+        return h
