@@ -64,12 +64,13 @@ class SectionResult:
     summary: list[str] = field(default_factory=list)  # paragraphs (plain text, escaped on output)
     figures: list[FigureOut] = field(default_factory=list)
     tables: list[TableOut] = field(default_factory=list)
+    data_files: list[str] = field(default_factory=list)  # other CSVs (e.g. raw sweep rows)
     settings: dict[str, Any] = field(default_factory=dict)  # the settings that produced it
     elapsed_s: float = 0.0
     cached: bool = False
 
     def files(self) -> list[str]:
-        out = [f.image for f in self.figures] + [t.csv for t in self.tables]
+        out = [f.image for f in self.figures] + [t.csv for t in self.tables] + self.data_files
         for f in self.figures:
             out.extend(f.data)
         return out

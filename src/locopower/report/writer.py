@@ -72,6 +72,10 @@ class SectionWriter:
         self.result.figures.append(out)
         return out
 
+    def register_csv(self, path: Path) -> None:
+        """Record a data file written by the section itself (kept by the cache check)."""
+        self.result.data_files.append(self._rel(Path(path)))
+
     def table(self, df: pd.DataFrame, name: str, caption: str) -> TableOut:
         """Save a table as ``name.csv``; it is shown inline in the report."""
         if len(df) == 0:

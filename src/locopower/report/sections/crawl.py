@@ -1,0 +1,89 @@
+"""Roller-Walker study 5: the crawl gait (wheels as soles) and its ratio to skating."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from locopower.report.model import ReportSettings
+from locopower.report.sections._sweeps import sweep
+from locopower.report.writer import SectionWriter
+
+KEY = "crawl"
+TITLE = "Roller-Walker: crawl gait versus skating (study 5)"
+DEPENDS = ("skating_map",)
+
+_SPEEDS = {
+    "fast": np.array([0.06]),
+    "default": np.array([0.02, 0.04, 0.06, 0.09, 0.12]),
+    "full": np.linspace(0.01, 0.12, 12),
+}
+_DURATION_S = {"fast": 10.0, "default": None, "full": None}
+
+
+def params(settings: ReportSettings) -> dict[str, Any]:
+    return {
+        "speed_mps": [round(float(v), 6) for v in _SPEEDS[settings.mode]],
+        "duration_s": _DURATION_S[settings.mode] or "simulation default",
+        "gait": "duty factor 0.75, step 0.18 m, height 0.05 m",
+    }
+
+
+def run(w: SectionWriter, settings: ReportSettings) -> None:
+    import matplotlib.pyplot as plt
+
+    result = sweep(
+        w,
+        settings,
+        "crawl",
+        {"speed_mps": _SPEEDS[settings.mode]},
+        gait="crawl",
+        duration_s=_DURATION_S[settings.mode],
+    )
+    df = result.to_dataframe().rename(columns={"speed_mps": "commanded_speed_mps"})
+    df["speed_mps"] = (
+        df["achieved_speed_mps"]
+        if "achieved_speed_mps" in df
+        else df.get("speed_mps_achieved", df["commanded_speed_mps"])
+    )
+    df["valid"] = df["valid"].fillna(False).astype(bool) if "valid" in df else True
+    optima = pd.read_csv(w.root / "skating_map" / "optima.csv").set_index("metric")
+    for m in ("eps_e", "eps_j"):
+        if m in optima.index and "value" in optima and np.isfinite(optima.loc[m, "value"]):
+            df[f"{m}_over_skating_optimum"] = df[m] / float(optima.loc[m, "value"])
+    cols = [c for c in ("commanded_speed_mps", "speed_mps", "period_s", "eps_j", "eps_e",
+                        "eps_e_over_skating_optimum", "eps_j_over_skating_optimum",
+                        "stability_margin_min_m", "fell", "valid", "steady_state", "status")
+            if c in df]  # fmt: skip
+    table = df[cols]
+    w.table(table, "crawl", "Crawl gait at each commanded speed")
+    valid = table[table["valid"]]
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    ax.plot(valid["speed_mps"], valid["eps_e"], "o-", label="epsilon_e (electrical)")
+    ax.plot(valid["speed_mps"], valid["eps_j"], "s--", label="epsilon_j (joint mechanical)")
+    if "eps_e" in optima.index:
+        ax.axhline(optima.loc["eps_e", "value"], color="k", lw=0.8, ls=":",
+                   label="skating optimum epsilon_e")  # fmt: skip
+    ax.set_xlabel("achieved speed [m/s]")
+    ax.set_ylabel("specific resistance [-]")
+    ax.set_yscale("log")
+    ax.set_title("Crawl gait: specific resistance versus speed")
+    ax.legend()
+    w.figure(fig, "crawl_eps_vs_speed", "Crawl gait specific resistance versus speed (valid "
+             "runs only: no fall, positive static stability margin).", table)  # fmt: skip
+    bad = table[~table["valid"]]
+    w.text(
+        f"{len(valid)} of {len(table)} crawl runs were statically stable throughout"
+        + (
+            f"; not valid (fell or lost the margin, never averaged): "
+            f"{', '.join(f'{v:.3g} m/s' for v in bad['commanded_speed_mps'])}"
+            if len(bad)
+            else ""
+        )
+        + "."
+    )
+    if "eps_e_over_skating_optimum" in valid and len(valid):
+        r = valid["eps_e_over_skating_optimum"]
+        w.text(f"The crawl's epsilon_e is {r.min():.1f}-{r.max():.1f} times the skating optimum.")

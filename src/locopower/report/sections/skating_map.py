@@ -1,0 +1,81 @@
+"""Roller-Walker study 2: (d0, theta0) maps of the three specific resistances and their optima."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from locopower.report.model import ReportSettings
+from locopower.report.sections._sweeps import save_sweep_figures, sweep
+from locopower.report.writer import SectionWriter
+
+KEY = "skating_map"
+TITLE = "Roller-Walker: (d0, theta0) maps of specific resistance (study 2)"
+
+#: (d0 values, theta0 values) per mode; full = the original 6 x 15 grid.
+_GRID = {
+    "fast": (np.linspace(0.04, 0.08, 2), np.linspace(0.1, 0.3, 2)),
+    "default": (np.linspace(0.03, 0.08, 4), np.linspace(0.05, 0.4, 8)),
+    "full": (np.linspace(0.03, 0.08, 6), np.linspace(0.05, 0.4, 15)),
+}
+_DURATION_S = {"fast": 6.0, "default": None, "full": None}
+METRICS = ("eps_wh", "eps_j", "eps_e")
+
+
+def params(settings: ReportSettings) -> dict[str, Any]:
+    d0, th = _GRID[settings.mode]
+    return {
+        "d0_m": [round(x, 6) for x in d0],
+        "theta0_rad": [round(x, 6) for x in th],
+        "omega_radps": "pi",
+        "phi_rad": "pi/2",
+        "duration_s": _DURATION_S[settings.mode] or "simulation default",
+    }
+
+
+def run(w: SectionWriter, settings: ReportSettings) -> None:
+    from locopower.sim.contact import MU_T_VINYL
+
+    d0, th = _GRID[settings.mode]
+    result = sweep(
+        w,
+        settings,
+        "map",
+        {"d0_m": d0, "theta0_rad": th, "omega_radps": [math.pi], "phi_rad": [math.pi / 2]},
+        duration_s=_DURATION_S[settings.mode],
+    )
+    save_sweep_figures(
+        w, result, "map", "Specific resistances over (d0, theta0) at omega = pi, phi = pi/2; "
+        "the optimum of each is marked.",
+    )  # fmt: skip
+    rows = []
+    for metric in METRICS:
+        try:
+            best = result.optimum(metric)
+        except Exception as exc:  # no steady row: say so in the table rather than fail
+            rows.append({"metric": metric, "note": str(exc)})
+            continue
+        rows.append(
+            {
+                "metric": metric,
+                "d0_m": best["d0_m"],
+                "theta0_rad": best["theta0_rad"],
+                "speed_mps": best["speed_mps"],
+                "value": best[metric],
+                "eps_wh_over_mu_t": best["eps_wh"] / MU_T_VINYL,
+            }
+        )
+    optima = pd.DataFrame(rows)
+    w.table(optima, "optima", "Optimum of each specific resistance on the map")
+    df = result.to_dataframe()
+    n_ok = int((df["status"] == "ok").sum())
+    n_steady = int(df.get("steady_state", pd.Series(dtype=bool)).fillna(False).astype(bool).sum())
+    w.text(
+        f"{len(df)} runs ({len(d0)} d0 x {len(th)} theta0), {n_ok} ok, {n_steady} reached steady "
+        "state (only steady runs are candidates for the optima). epsilon_wh / mu_t compares "
+        f"the wheel-level specific resistance with the rolling-resistance coefficient mu_t = "
+        f"{MU_T_VINYL}: a ratio near 1 means little lateral slip."
+    )

@@ -1,0 +1,70 @@
+"""Roller-Walker studies 3 and 4: one-parameter sweeps of omega, d0 and theta0."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from locopower.report.model import ReportSettings
+from locopower.report.sections._sweeps import save_sweep_figures, sweep
+from locopower.report.writer import SectionWriter
+
+KEY = "skating_sweeps"
+TITLE = "Roller-Walker: omega, d0 and theta0 sweeps (studies 3 and 4)"
+
+_N = {"fast": 2, "default": 5, "full": 10}
+_DURATION_S = {"fast": 6.0, "default": None, "full": None}
+
+
+def _sweeps(mode: str) -> dict[str, dict[str, Any]]:
+    n = _N[mode]
+    half_pi = math.pi / 2
+    return {
+        "omega": {"d0_m": [0.05], "theta0_rad": [0.15],
+                  "omega_radps": np.linspace(1.0, 10.0, n), "phi_rad": [half_pi]},
+        "d0": {"d0_m": np.linspace(0.02, 0.08, n), "theta0_rad": [0.15],
+               "omega_radps": [3.14], "phi_rad": [half_pi]},
+        "theta0": {"d0_m": [0.08], "theta0_rad": np.linspace(0.05, 0.4, n),
+                   "omega_radps": [3.14], "phi_rad": [half_pi]},
+    }  # fmt: skip
+
+
+def params(settings: ReportSettings) -> dict[str, Any]:
+    return {
+        "sweeps": {
+            k: {p: [round(float(x), 6) for x in v] for p, v in ax.items()}
+            for k, ax in _sweeps(settings.mode).items()
+        },
+        "duration_s": _DURATION_S[settings.mode] or "simulation default",
+    }
+
+
+_CAPTIONS = {
+    "omega": "Sweep of omega at d0 = 0.05 m, theta0 = 0.15 rad: speed, power and specific "
+    "resistances. Coulomb forces do not depend on speed, so the mechanical specific resistances "
+    "are expected to be nearly independent of omega.",
+    "d0": "Sweep of d0 at theta0 = 0.15 rad, omega = 3.14 rad/s.",
+    "theta0": "Sweep of theta0 at d0 = 0.08 m, omega = 3.14 rad/s.",
+}
+
+
+def run(w: SectionWriter, settings: ReportSettings) -> None:
+    for name, axes in _sweeps(settings.mode).items():
+        result = sweep(w, settings, name, axes, duration_s=_DURATION_S[settings.mode])
+        save_sweep_figures(w, result, name, _CAPTIONS[name])
+        if name == "omega":
+            df = result.to_dataframe()
+            ok = df[df["status"] == "ok"]
+            if len(ok) >= 2:
+                spread = {
+                    m: float(ok[m].max() / ok[m].min())
+                    for m in ("eps_wh", "eps_j", "eps_e")
+                    if ok[m].min() > 0
+                }
+                w.text(
+                    "Across the omega sweep the max/min ratio of each specific resistance is "
+                    + ", ".join(f"{m}: {r:.2f}" for m, r in spread.items())
+                    + " (1.00 would be exact independence of speed)."
+                )

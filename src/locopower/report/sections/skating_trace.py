@@ -1,0 +1,58 @@
+"""Roller-Walker study 1: straight, steady propulsion from rest (velocity-time trace)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pandas as pd
+
+from locopower.report.model import ReportSettings
+from locopower.report.writer import SectionWriter
+
+KEY = "skating_trace"
+TITLE = "Roller-Walker: skating from rest (study 1)"
+
+_DURATION_S = {"fast": 8.0, "default": 60.0, "full": 90.0}
+
+
+def params(settings: ReportSettings) -> dict[str, Any]:
+    from locopower.sim.api import SKATING_DEFAULTS
+
+    return {**SKATING_DEFAULTS, "duration_s": _DURATION_S[settings.mode], "start": "rest"}
+
+
+def run(w: SectionWriter, settings: ReportSettings) -> None:
+    import matplotlib.pyplot as plt
+
+    from locopower.sim.api import SKATING_DEFAULTS, run_skating_point
+    from locopower.sim.skating import simulate_skating
+
+    p = SKATING_DEFAULTS
+    duration = _DURATION_S[settings.mode]
+    res = simulate_skating(
+        p["d0_m"], p["theta0_rad"], p["omega_radps"], p["phi_rad"],
+        duration_s=duration, warm_start=False,
+    )  # fmt: skip
+    fig, ax = plt.subplots(figsize=(9, 4.5), layout="constrained")
+    res.plot(ax=ax)
+    w.figure(
+        fig,
+        "velocity_from_rest",
+        f"Forward body velocity from rest at d0 = {p['d0_m']} m, theta0 = {p['theta0_rad']} rad, "
+        f"omega = {p['omega_radps']:.4g} rad/s, phi = {p['phi_rad']:.4g} rad ({duration:g} s).",
+        res.to_dataframe(),
+    )
+    warm = run_skating_point(p, seed=settings.seed)
+    rest = res.metrics() if hasattr(res, "metrics") else {}
+    rows = [{"start": "warm start near steady state (used by the maps)", **warm}]
+    if rest:
+        rows.insert(0, {"start": f"from rest, averaged after settling ({duration:g} s)", **rest})
+    w.table(pd.DataFrame(rows), "steady_metrics", "Speed, powers and specific resistances")
+    w.text(
+        "The robot accelerates from rest to a steady skating speed; the hardware needed about "
+        "50 m of travel. The parameter maps therefore start each run near its steady state "
+        "(warm start) and average only after a settling time, checking that steady state was "
+        f"reached. Warm-started steady speed here: {warm['speed_mps']:.3f} m/s; quasi-static "
+        f"no-slip estimate d0 omega / theta0 = "
+        f"{p['d0_m'] * p['omega_radps'] / p['theta0_rad']:.3f} m/s."
+    )
