@@ -1,0 +1,156 @@
+"""Stable single-run API used by studies (sweeps, optimisation, executors) and the CLI.
+
+``run_skating_point`` is a top-level, picklable, deterministic function: one MuJoCo simulation
+of straight skating at the given gait parameters, returning plain floats and bools.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from locopower.errors import ConfigError, OutOfValidityRangeError
+from locopower.sim.motor import NEGATIVE_POWER_CHOICES, NegativePower
+
+#: Default skating parameters (spec study 1 and the centre of studies 3 and 4).
+SKATING_DEFAULTS: dict[str, float] = {
+    "d0_m": 0.05,
+    "theta0_rad": 0.15,
+    "omega_radps": math.pi,
+    "phi_rad": math.pi / 2,
+}
+
+#: Validity range of each parameter (inclusive): d0 within the hardware's 0.08 m workspace,
+#: theta0 within the +-0.4 rad steering range, omega up to 4 pi rad/s (2 Hz; the servo and the
+#: contact model are not validated beyond), phi one full turn. ``d0 = 0`` or ``theta0 = 0``
+#: run (the robot does not propel itself: speed ~0, epsilons NaN, steady_state False).
+SKATING_BOUNDS: dict[str, tuple[float, float]] = {
+    "d0_m": (0.0, 0.08),
+    "theta0_rad": (0.0, 0.4),
+    "omega_radps": (1e-3, 4 * math.pi),
+    "phi_rad": (-math.pi, math.pi),
+}
+
+#: Keys every run returns (plus extras such as ``duration_s``, ``sim_time_s``, ``wall_time_s``).
+METRIC_KEYS: tuple[str, ...] = (
+    "speed_mps",
+    "power_wh_w",
+    "power_j_w",
+    "power_e_w",
+    "eps_wh",
+    "eps_j",
+    "eps_e",
+    "steady_state",
+)
+
+_UNITS = {"d0_m": "m", "theta0_rad": "rad", "omega_radps": "rad/s", "phi_rad": "rad"}
+
+
+def default_duration_s(omega_radps: float) -> float:
+    """Default simulated time [s]: 10 gait periods, at least 20 s (warm start included)."""
+    return max(20.0, 10.0 * 2.0 * math.pi / omega_radps)
+
+
+def resolve_skating_point(
+    point: Mapping[str, float], *, extrapolate: bool = False
+) -> dict[str, float]:
+    """Fill missing parameters from :data:`SKATING_DEFAULTS` and check them against the bounds.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown parameter name or a non-finite value.
+    OutOfValidityRangeError
+        For a value outside :data:`SKATING_BOUNDS` (unless ``extrapolate``).
+    """
+    unknown = set(point) - set(SKATING_DEFAULTS)
+    if unknown:
+        raise ConfigError(
+            f"unknown skating parameter(s) {sorted(unknown)}; expected a subset of "
+            f"{list(SKATING_DEFAULTS)}."
+        )
+    out = dict(SKATING_DEFAULTS)
+    for k, v in point.items():
+        try:
+            out[k] = float(v)
+        except (TypeError, ValueError):
+            raise ConfigError(f"{k}={v!r} is not a number.") from None
+        if not math.isfinite(out[k]):
+            raise ConfigError(f"{k}={v!r} must be finite.")
+    if not extrapolate:
+        for k, (lo, hi) in SKATING_BOUNDS.items():
+            v = out[k]
+            if not (lo <= v <= hi):
+                raise OutOfValidityRangeError(
+                    f"{k}={v:g} {_UNITS[k]} is outside the model's validity range "
+                    f"[{lo:g}, {hi:g}] {_UNITS[k]}; choose a value inside it, or pass "
+                    "extrapolate=True (--extrapolate) to simulate anyway."
+                )
+    if out["omega_radps"] <= 0:
+        raise ConfigError(f"omega_radps={out['omega_radps']:g} rad/s must be > 0.")
+    return out
+
+
+def run_skating_point(
+    point: Mapping[str, float],
+    *,
+    duration_s: float | None = None,
+    seed: int = 0,
+    negative_power: NegativePower = "count",
+    extrapolate: bool = False,
+) -> dict[str, float | bool]:
+    """Simulate straight skating once and return its metrics.
+
+    Parameters
+    ----------
+    point
+        Any subset of ``d0_m`` [m], ``theta0_rad`` [rad], ``omega_radps`` [rad/s], ``phi_rad``
+        [rad]; missing keys take :data:`SKATING_DEFAULTS`.
+    duration_s
+        Simulated time [s], warm-up included (default :func:`default_duration_s`).
+    seed
+        Recorded only: the simulation is deterministic (no random input), so equal arguments
+        give equal results on the same machine.
+    negative_power
+        Regenerated electrical power in ``power_e_w``: ``"count"`` or ``"clip"`` (both are
+        also returned as ``power_e_count_w`` / ``power_e_clip_w``).
+    extrapolate
+        Allow parameters outside :data:`SKATING_BOUNDS`.
+
+    Returns
+    -------
+    dict
+        :data:`METRIC_KEYS` plus extras (``d0_m`` ... ``phi_rad``, ``power_roll_w``,
+        ``power_slip_w``, ``power_j_net_w``, ``quasi_static_speed_mps``, ``duration_s``,
+        ``sim_time_s``, ``wall_time_s``, ``real_time_factor``, ``seed``, ...). Epsilons are NaN
+        when the robot does not move forward.
+
+    Raises
+    ------
+    OutOfValidityRangeError
+        For a parameter outside :data:`SKATING_BOUNDS` (a :class:`LocopowerError`).
+    """
+    from locopower.sim.skating import simulate_skating
+
+    p = resolve_skating_point(point, extrapolate=extrapolate)
+    if negative_power not in NEGATIVE_POWER_CHOICES:
+        raise ConfigError(
+            f"negative_power={negative_power!r} must be one of {NEGATIVE_POWER_CHOICES}."
+        )
+    if duration_s is None:
+        duration_s = default_duration_s(p["omega_radps"])
+    result = simulate_skating(
+        p["d0_m"],
+        p["theta0_rad"],
+        p["omega_radps"],
+        p["phi_rad"],
+        duration_s=float(duration_s),
+        negative_power=negative_power,
+    )
+    out: dict[str, float | bool] = {k: result.metrics[k] for k in METRIC_KEYS}
+    for k, v in result.metrics.items():
+        if k not in out and isinstance(v, bool | int | float):
+            out[k] = v
+    out.update(p)
+    out["seed"] = int(seed)
+    return out

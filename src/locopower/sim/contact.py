@@ -1,0 +1,87 @@
+"""Wheel-floor contact on vinyl: rolling resistance applied each update, contact power, loads.
+
+MuJoCo's own rolling friction (condim 6) shares one friction cone with the sliding friction and
+loses most of its torque while the wheel slides sideways, which is what skating does. So the
+contacts are condim 3 (Coulomb friction ``mu_n`` in every tangent direction, elliptic cone) and
+the rolling resistance of spec section 2,
+
+    tau_wh = -sgn(omega_wh) * mu_t * F_z * r_wh,
+
+is applied as a generalised force on each wheel hinge with ``sgn`` smoothed to
+``tanh(omega / 0.05 rad/s)`` (see ``notes/mujoco-passive-wheels.md``). ``F_z`` comes from a
+``contact`` sensor (``reduce="netforce"``, global frame) and so lags one update.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+#: Coulomb friction along the wheel axle, vinyl floor (spec section 2).
+MU_N_VINYL = 0.417
+#: Rolling-resistance coefficient of the passive wheels on vinyl (spec section 2).
+MU_T_VINYL = 0.0264
+#: Angular speed [rad/s] over which the smoothed sign tanh(omega / OMEGA_SMOOTH) goes from 0 to ~1.
+OMEGA_SMOOTH_RADPS = 0.05
+
+
+def rolling_resistance_torque_nm(
+    omega_radps: ArrayLike,
+    load_n: ArrayLike,
+    *,
+    mu_t: float = MU_T_VINYL,
+    radius_m: float = 0.0425,
+    omega_smooth_radps: float = OMEGA_SMOOTH_RADPS,
+) -> NDArray[np.float64]:
+    """Rolling-resistance torque on each wheel hinge [N m], ``-tanh(w/w_s) mu_t r F_z``.
+
+    Parameters
+    ----------
+    omega_radps
+        Wheel angular speeds about the axle [rad/s], shape (n,).
+    load_n
+        Vertical wheel loads ``F_z >= 0`` [N], shape (n,) (negative values count as 0).
+    mu_t, radius_m, omega_smooth_radps
+        Rolling-resistance coefficient, wheel radius [m], smoothing speed [rad/s].
+    """
+    w = np.asarray(omega_radps, dtype=float)
+    fz = np.maximum(np.asarray(load_n, dtype=float), 0.0)
+    return -np.tanh(w / omega_smooth_radps) * (mu_t * radius_m) * fz
+
+
+def wheel_loads_n(d: mujoco.MjData, sensor_adr: NDArray[np.int_]) -> NDArray[np.float64]:
+    """Vertical loads of the wheels [N] from their ``contact`` net-force sensors.
+
+    The sensors are declared ``geom1="floor" geom2="tyre_<leg>"`` in the global frame; their
+    z component is the wheel's vertical load (positive when pressed onto the floor).
+    """
+    return d.sensordata[sensor_adr + 2]
+
+
+def contact_power_w(d: mujoco.MjData) -> tuple[float, float]:
+    """Instantaneous power dissipated by all contacts [W]: ``(tangential, normal)``.
+
+    Computed from the constraint rows of the last step (elliptic cones, condim 3: a normal row
+    then two tangent rows in the contact frame) as ``-f . v``: the tangential part is the work
+    of friction in sliding (sideways slip of the wheels, or a sliding block), positive when
+    dissipative; the normal part is what the soft contact spring-damper absorbs (impacts and
+    chatter), mean positive.
+    """
+    ncon = d.ncon
+    if ncon == 0:
+        return 0.0, 0.0
+    adr = d.contact.efc_address[:ncon]
+    dim = d.contact.dim[:ncon]
+    keep = adr >= 0
+    adr, dim = adr[keep], dim[keep]
+    if adr.size == 0:
+        return 0.0, 0.0
+    f = d.efc_force
+    v = d.efc_vel
+    normal = -float(np.dot(f[adr], v[adr]))
+    tangential = 0.0
+    for k in range(1, int(dim.max())):
+        rows = adr[dim > k] + k
+        tangential -= float(np.dot(f[rows], v[rows]))
+    return tangential, normal

@@ -1,0 +1,435 @@
+"""One skating run of the Roller-Walker in MuJoCo: time series, steady speed, powers, epsilons.
+
+How a run goes (:func:`simulate_skating`):
+
+1. **Warm start** (default): the robot starts in the trajectory's posture at ``t = 0``, joints
+   moving at the trajectory's rates, the body moving forward at ``warm_speed_mps`` (default the
+   quasi-static no-slip speed ``d0 omega / theta0``, capped at 1.5 m/s) and each wheel spinning
+   at ``v / r``. From rest the robot needs tens of seconds to reach its steady speed; starting
+   near it shortens the transient to a few periods. ``warm_start=False`` starts from rest.
+2. **Integration**: 1 ms MuJoCo steps in blocks of ``substeps`` (``mj_step(m, d, nstep=k)``);
+   the joint targets (inverse kinematics of ``d(t), theta(t)``, PD with velocity feed-forward)
+   and the rolling-resistance torques (from the wheel loads) are updated once per block and held
+   within it. Every block end is one sample of the time series.
+3. **Averaging**: the last half of the whole gait periods after ``settle_s``
+   (:func:`locopower.sim.metrics.steady_window`); the speed is the body's forward displacement
+   over that window divided by its length, the powers are sample means over it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from locopower.errors import ConfigError
+from locopower.sim.contact import MU_T_VINYL, OMEGA_SMOOTH_RADPS
+from locopower.sim.kinematics import leg_ik
+from locopower.sim.metrics import (
+    SteadyWindow,
+    positive_joint_power_w,
+    specific_resistances,
+    steady_window,
+)
+from locopower.sim.model import (
+    LEG_FRONT,
+    LEG_JOINTS,
+    LEG_SIDE,
+    LEGS,
+    ModelIndex,
+    RollerWalkerConfig,
+    load_model,
+)
+from locopower.sim.motor import MotorParameters, NegativePower, electrical_power_w
+from locopower.sim.trajectory import SkatingTrajectory
+
+#: Cap on the warm-start speed [m/s] (the no-slip estimate diverges as theta0 -> 0).
+WARM_SPEED_CAP_MPS = 1.5
+
+
+def joint_targets(
+    traj: SkatingTrajectory, cfg: RollerWalkerConfig, t_s: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Joint angle targets and rates of the 12 actuated joints at times ``t_s``.
+
+    Returns
+    -------
+    q, qd
+        Shape (n, 12), order ``LEGS`` x ``LEG_JOINTS`` [rad], [rad/s]. Rates are the exact
+        chain rule of the analytic IK, evaluated by central differences of 1e-5 s.
+    """
+    t = np.asarray(t_s, dtype=float)
+    h = 1e-5
+    q = np.empty((t.size, 12))
+    qd = np.empty((t.size, 12))
+    lengths = {
+        "coxa_m": cfg.coxa_length_m,
+        "thigh_m": cfg.thigh_length_m,
+        "shank_m": cfg.shank_length_m,
+    }
+    for i, leg in enumerate(LEGS):
+        front = LEG_FRONT[leg]
+        out = []
+        for tt in (t, t + h, t - h):
+            d, _ = traj.reach(tt, front)
+            th, _ = traj.steering(tt, front)
+            out.append(leg_ik(d, cfg.foot_drop_m, th, side=LEG_SIDE[leg], **lengths))
+        for k in range(len(LEG_JOINTS)):
+            q[:, 3 * i + k] = out[0][k]
+            qd[:, 3 * i + k] = (out[1][k] - out[2][k]) / (2 * h)
+    return q, qd
+
+
+def set_initial_state(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    ix: ModelIndex,
+    cfg: RollerWalkerConfig,
+    q0: NDArray[np.float64],
+    qd0: NDArray[np.float64],
+    speed_mps: float,
+) -> None:
+    """Put the robot in posture ``q0`` (rates ``qd0``), wheels on the floor, moving at ``speed``.
+
+    The body is level at the ride height, every wheel spins at ``speed / r`` in the direction
+    that rolls it forward, and the ankles are level (belt constraint satisfied).
+    """
+    mujoco.mj_resetData(m, d)
+    d.qpos[ix.root_qpos : ix.root_qpos + 3] = [0.0, 0.0, cfg.ride_height_m]
+    d.qpos[ix.root_qpos + 3 : ix.root_qpos + 7] = [1.0, 0.0, 0.0, 0.0]
+    d.qpos[ix.joint_qpos] = q0
+    d.qvel[ix.joint_dof] = qd0
+    hip, knee = q0[1::3], q0[2::3]
+    d.qpos[ix.ankle_qpos] = -(hip + knee)
+    d.qvel[ix.ankle_dof] = -(qd0[1::3] + qd0[2::3])
+    d.qvel[ix.root_dof] = speed_mps
+    mujoco.mj_forward(m, d)
+    axle = d.xaxis[ix.wheel_joint]  # (4, 3) world axle directions a
+    # spin w moves the contact point at r * w * (z x a); rolling without slip needs
+    # v * x + r * w * (z x a) = 0, and (z x a)_x = -a_y
+    t_x = -axle[:, 1]
+    ok = np.abs(t_x) > 0.3
+    d.qvel[ix.wheel_dof] = np.where(
+        ok, -speed_mps / (cfg.wheel_radius_m * np.where(ok, t_x, 1.0)), 0.0
+    )
+    d.act[ix.pos_act_adr] = q0
+    d.act[ix.vel_act_adr] = qd0
+    mujoco.mj_forward(m, d)
+
+
+@dataclass
+class SimResult:
+    """One simulated run: sampled time series, the averaging window and the metrics.
+
+    Attributes
+    ----------
+    params
+        Gait parameters ``d0_m, theta0_rad, omega_radps, phi_rad``.
+    t_s
+        Sample times [s], shape (n,).
+    series
+        Time series keyed by name, each shape (n,) or (n, k): ``x_m, y_m, yaw_rad, vx_mps,
+        vy_mps`` (body), ``joint_torque_nm, joint_speed_radps`` (n, 12), ``wheel_load_n,
+        wheel_speed_radps, rolling_torque_nm, slip_speed_mps, rolling_speed_mps`` (n, 4),
+        ``power_wh_w, power_j_w, power_e_w, power_contact_normal_w`` (n,).
+    window
+        Averaging window and steady-state verdict.
+    metrics
+        ``speed_mps, power_wh_w, power_j_w, power_e_w, eps_wh, eps_j, eps_e, steady_state``
+        plus extras (``power_roll_w, power_slip_w, power_contact_normal_w, power_j_net_w,
+        lateral_drift_m, yaw_drift_rad, quasi_static_speed_mps, duration_s, sim_time_s,
+        wall_time_s, real_time_factor``).
+    """
+
+    params: dict[str, float]
+    t_s: NDArray[np.float64]
+    series: dict[str, NDArray[np.float64]]
+    window: SteadyWindow
+    metrics: dict[str, Any]
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def to_dataframe(self):
+        """Time series as a :class:`pandas.DataFrame` (one column per scalar, ``name_<leg>`` /
+        ``name_<joint>_<leg>`` for per-wheel and per-joint series)."""
+        import pandas as pd
+
+        cols: dict[str, NDArray] = {"t_s": self.t_s}
+        joint_names = [f"{j}_{leg}" for leg in LEGS for j in LEG_JOINTS]
+        for name, arr in self.series.items():
+            if arr.ndim == 1:
+                cols[name] = arr
+            else:
+                labels = joint_names if arr.shape[1] == 12 else list(LEGS)
+                for k, lab in enumerate(labels):
+                    cols[f"{name}_{lab}"] = arr[:, k]
+        return pd.DataFrame(cols)
+
+    def plot(self, ax=None):
+        """Forward velocity versus time with per-period means and the averaging window."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(7, 3.5))
+        ax.plot(self.t_s, self.series["vx_mps"], lw=0.6, color="0.6", label="body $v_x$")
+        cyc = self.window.cycle_speeds_mps
+        if cyc.size:
+            period = 2 * math.pi / self.params["omega_radps"]
+            t_end = self.t_s[-1]
+            t_mid = t_end - period * (np.arange(cyc.size, 0, -1) - 0.5)
+            ax.plot(t_mid, cyc, "o-", ms=3, color="C0", label="mean per period")
+        ax.axvspan(
+            self.window.start_s, self.window.end_s, color="C2", alpha=0.12, label="averaging window"
+        )
+        ax.axhline(self.metrics["speed_mps"], color="C2", lw=1)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("forward velocity [m/s]")
+        p = self.params
+        ax.set_title(
+            f"d0={p['d0_m']:.3g} m, theta0={p['theta0_rad']:.3g} rad, "
+            f"omega={p['omega_radps']:.3g} rad/s, phi={p['phi_rad']:.3g} rad"
+        )
+        ax.legend(loc="lower right", fontsize=8)
+        return ax
+
+
+def simulate_skating(
+    d0_m: float,
+    theta0_rad: float,
+    omega_radps: float,
+    phi_rad: float = math.pi / 2,
+    *,
+    duration_s: float = 30.0,
+    config: RollerWalkerConfig | None = None,
+    motor: MotorParameters | None = None,
+    mu_t: float = MU_T_VINYL,
+    warm_start: bool = True,
+    warm_speed_mps: float | None = None,
+    settle_s: float | None = None,
+    substeps: int = 5,
+    negative_power: NegativePower = "count",
+) -> SimResult:
+    """Simulate straight skating and measure speed, powers and specific resistances.
+
+    Parameters
+    ----------
+    d0_m, theta0_rad, omega_radps, phi_rad
+        Skating trajectory parameters (:class:`~locopower.sim.trajectory.SkatingTrajectory`).
+    duration_s
+        Simulated time [s] (warm-up included).
+    config, motor
+        Robot and motor models (defaults: spec values).
+    mu_t
+        Rolling-resistance coefficient of the wheels.
+    warm_start, warm_speed_mps
+        Start moving at ``warm_speed_mps`` (default: capped no-slip estimate) or from rest.
+    settle_s
+        Time excluded before averaging [s] (default: 2 periods, at least 2 s).
+    substeps
+        MuJoCo steps per control/rolling-resistance update and per sample (1 = every step).
+    negative_power
+        Regenerated electrical power: ``"count"`` or ``"clip"``.
+
+    Returns
+    -------
+    SimResult
+    """
+    cfg = config or RollerWalkerConfig()
+    motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
+    if not (isinstance(substeps, int) and substeps >= 1):
+        raise ConfigError(f"substeps={substeps!r} must be an integer >= 1.")
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise ConfigError(f"duration_s={duration_s!r} must be a finite number of seconds > 0.")
+    traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
+    m = load_model(cfg)
+    d = mujoco.MjData(m)
+    ix = ModelIndex.from_model(m)
+    dt = m.opt.timestep
+    n_blocks = max(1, round(duration_s / (dt * substeps)))
+    block_s = dt * substeps
+    # piecewise-linear joint angle and rate targets through the trajectory's values at block
+    # boundaries: each servo target integrates its slope, so it moves continuously
+    t_knots = np.arange(n_blocks + 1) * block_s
+    q_knots, qd_knots = joint_targets(traj, cfg, t_knots)
+    ctrl = np.zeros((n_blocks, m.nu))
+    ctrl[:, ix.pos_actuator] = np.diff(q_knots, axis=0) / block_s
+    ctrl[:, ix.vel_actuator] = np.diff(qd_knots, axis=0) / block_s
+    q0, qd0 = joint_targets(traj, cfg, np.zeros(1))
+    if warm_speed_mps is None:
+        warm_speed_mps = min(traj.quasi_static_speed_mps, WARM_SPEED_CAP_MPS)
+    set_initial_state(m, d, ix, cfg, q0[0], qd0[0], warm_speed_mps if warm_start else 0.0)
+
+    # preallocated sample buffers: everything a metric needs is a sensor, so one copy per block
+    n = n_blocks
+    t_rec = np.empty(n)
+    root_q = np.empty((n, 7))
+    root_v = np.empty((n, 6))
+    sens = np.empty((n, m.nsensordata))
+    tau_roll = np.empty((n, 4))
+    load_z = ix.load_sensor_adr + 2
+    wheel_w = ix.wheel_speed_adr
+    wheel_dof = ix.wheel_dof
+    coef = mu_t * cfg.wheel_radius_m
+    inv_smooth = 1.0 / OMEGA_SMOOTH_RADPS
+    step = mujoco.mj_step
+    tanh, maximum = np.tanh, np.maximum
+    qvel, qpos, sdata, qfrc, dctrl = d.qvel, d.qpos, d.sensordata, d.qfrc_applied, d.ctrl
+    wall0 = time.perf_counter()
+    for i in range(n):
+        dctrl[:] = ctrl[i]
+        # rolling resistance from the last sample of load and wheel speed, held for the block
+        tau = -tanh(sdata[wheel_w] * inv_smooth) * coef * maximum(sdata[load_z], 0.0)
+        qfrc[wheel_dof] = tau
+        step(m, d, substeps)
+        t_rec[i] = d.time
+        root_q[i] = qpos[:7]
+        root_v[i] = qvel[:6]
+        sens[i] = sdata
+        tau_roll[i] = tau
+    wall_s = time.perf_counter() - wall0
+    return _assemble(
+        traj,
+        cfg,
+        motor,
+        t_rec,
+        root_q,
+        root_v,
+        sens,
+        tau_roll,
+        ix,
+        negative_power=negative_power,
+        settle_s=settle_s,
+        wall_s=wall_s,
+        duration_s=duration_s,
+        substeps=substeps,
+        total_mass_kg=float(np.sum(m.body_mass)),
+    )
+
+
+def _yaw(quat: NDArray[np.float64]) -> NDArray[np.float64]:
+    w, x, y, z = quat.T
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def _assemble(
+    traj,
+    cfg,
+    motor,
+    t,
+    root_q,
+    root_v,
+    sens,
+    tau_roll,
+    ix,
+    *,
+    negative_power,
+    settle_s,
+    wall_s,
+    duration_s,
+    substeps,
+    total_mass_kg,
+) -> SimResult:
+    period = traj.period_s
+    if settle_s is None:
+        settle_s = max(2.0 * period, 2.0)
+    r = cfg.wheel_radius_m
+
+    def per_wheel(adr: NDArray[np.int_]) -> NDArray[np.float64]:
+        return np.stack([sens[:, a : a + 3] for a in adr], axis=1)  # (n, 4, 3)
+
+    force = per_wheel(ix.load_sensor_adr)  # force of the floor on each tyre, world frame
+    hub_v = per_wheel(ix.hub_velocity_adr)
+    axle = per_wheel(ix.axle_adr)
+    wheel_w = sens[:, ix.wheel_speed_adr]
+    act_f = sens[:, ix.joint_torque_adr]
+    act_v = sens[:, ix.joint_speed_adr]
+    loads = force[..., 2]
+    # contact-point velocity: hub velocity plus the spin's r * w * (z x a)
+    z_x_a = np.stack([-axle[..., 1], axle[..., 0], np.zeros_like(loads)], axis=-1)
+    v_contact = hub_v + r * wheel_w[..., None] * z_x_a
+    p_slip_wheel = -(force[..., :2] * v_contact[..., :2]).sum(axis=-1)  # (n, 4)
+    p_normal = -(force[..., 2] * v_contact[..., 2]).sum(axis=-1)
+    slip = np.einsum("nwk,nwk->nw", hub_v, axle)
+    roll_dir = z_x_a / np.linalg.norm(z_x_a, axis=-1, keepdims=True)
+    v_roll = -np.einsum("nwk,nwk->nw", hub_v, roll_dir)
+    p_roll = np.abs(tau_roll * wheel_w).sum(axis=1)
+    p_slip = p_slip_wheel.sum(axis=1)
+    p_wh = p_roll + p_slip
+    p_j = positive_joint_power_w(act_f, act_v)
+    gears = motor.joint_gears()
+    p_e_joint = electrical_power_w(act_f, act_v, gears, motor, negative="count")
+    p_e_count = p_e_joint.sum(axis=1)
+    p_e_clip = np.maximum(p_e_joint, 0.0).sum(axis=1)
+    p_e = p_e_clip if negative_power == "clip" else p_e_count
+    series = {
+        "x_m": root_q[:, 0],
+        "y_m": root_q[:, 1],
+        "z_m": root_q[:, 2],
+        "yaw_rad": _yaw(root_q[:, 3:7]),
+        "vx_mps": root_v[:, 0],
+        "vy_mps": root_v[:, 1],
+        "joint_torque_nm": act_f,
+        "joint_speed_radps": act_v,
+        "wheel_load_n": loads,
+        "wheel_speed_radps": wheel_w,
+        "rolling_torque_nm": tau_roll,
+        "slip_speed_mps": slip,
+        "rolling_speed_mps": v_roll,
+        "power_wh_w": p_wh,
+        "power_j_w": p_j,
+        "power_e_w": p_e,
+        "power_contact_normal_w": p_normal,
+    }
+    win = steady_window(t, root_q[:, 0], period, settle_s=settle_s)
+    sel = (t > win.start_s) & (t <= win.end_s)
+    if win.n_periods >= 1:
+        x_a, x_b = np.interp([win.start_s, win.end_s], t, root_q[:, 0])
+        speed = float((x_b - x_a) / (win.end_s - win.start_s))
+    else:
+        speed = math.nan
+    powers = {
+        "wh": float(p_wh[sel].mean()) if sel.any() else math.nan,
+        "j": float(p_j[sel].mean()) if sel.any() else math.nan,
+        "e": float(p_e[sel].mean()) if sel.any() else math.nan,
+    }
+    eps = specific_resistances(powers, total_mass_kg, speed)
+    sim_time = float(t[-1])
+    metrics: dict[str, Any] = {
+        "speed_mps": speed,
+        "power_wh_w": powers["wh"],
+        "power_j_w": powers["j"],
+        "power_e_w": powers["e"],
+        **eps,
+        "steady_state": bool(win.steady and speed > 0),
+        "power_e_count_w": float(p_e_count[sel].mean()),
+        "power_e_clip_w": float(p_e_clip[sel].mean()),
+        "power_roll_w": float(p_roll[sel].mean()),
+        "power_slip_w": float(p_slip[sel].mean()),
+        "power_contact_normal_w": float(p_normal[sel].mean()),
+        "power_j_net_w": float((act_f[sel] * act_v[sel]).sum(axis=1).mean()),
+        "speed_drift_mps": win.drift_mps,
+        "lateral_drift_m": float(root_q[-1, 1] - root_q[0, 1]),
+        "yaw_drift_rad": float(_yaw(root_q[-1:, 3:7])[0] - _yaw(root_q[:1, 3:7])[0]),
+        "min_body_height_m": float(root_q[:, 2].min()),
+        "quasi_static_speed_mps": traj.quasi_static_speed_mps,
+        "window_start_s": win.start_s,
+        "window_periods": win.n_periods,
+        "duration_s": duration_s,
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_s,
+        "real_time_factor": sim_time / wall_s if wall_s > 0 else math.inf,
+        "substeps": substeps,
+        "mass_kg": total_mass_kg,
+        "negative_power": negative_power,
+    }
+    params = {
+        "d0_m": traj.d0_m,
+        "theta0_rad": traj.theta0_rad,
+        "omega_radps": traj.omega_radps,
+        "phi_rad": traj.phi_rad,
+    }
+    return SimResult(params=params, t_s=t, series=series, window=win, metrics=metrics)
