@@ -98,6 +98,7 @@ def run_skating_point(
     seed: int = 0,
     negative_power: NegativePower = "count",
     extrapolate: bool = False,
+    warm_start: bool = True,
 ) -> dict[str, float | bool]:
     """Simulate straight skating once and return its metrics.
 
@@ -116,6 +117,8 @@ def run_skating_point(
         also returned as ``power_e_count_w`` / ``power_e_clip_w``).
     extrapolate
         Allow parameters outside :data:`SKATING_BOUNDS`.
+    warm_start
+        Start near the steady state (default) or from rest (then give a long ``duration_s``).
 
     Returns
     -------
@@ -146,6 +149,7 @@ def run_skating_point(
         p["phi_rad"],
         duration_s=float(duration_s),
         negative_power=negative_power,
+        warm_start=warm_start,
     )
     out: dict[str, float | bool] = {k: result.metrics[k] for k in METRIC_KEYS}
     for k, v in result.metrics.items():

@@ -228,7 +228,8 @@ def simulate_skating(
     warm_start, warm_speed_mps
         Start moving at ``warm_speed_mps`` (default: capped no-slip estimate) or from rest.
     settle_s
-        Time excluded before averaging [s] (default: 2 periods, at least 2 s).
+        Time excluded before averaging [s] (default: 2 periods, at least 2 s, at most 40 % of
+        the run).
     substeps
         MuJoCo steps per control/rolling-resistance update and per sample (1 = every step).
     negative_power
@@ -310,6 +311,10 @@ def simulate_skating(
     )
 
 
+def _mean(x: NDArray[np.float64], sel: NDArray[np.bool_]) -> float:
+    return float(x[sel].mean()) if sel.any() else math.nan
+
+
 def _yaw(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     w, x, y, z = quat.T
     return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
@@ -335,7 +340,7 @@ def _assemble(
 ) -> SimResult:
     period = traj.period_s
     if settle_s is None:
-        settle_s = max(2.0 * period, 2.0)
+        settle_s = min(max(2.0 * period, 2.0), 0.4 * float(t[-1]))
     r = cfg.wheel_radius_m
 
     def per_wheel(adr: NDArray[np.int_]) -> NDArray[np.float64]:
@@ -392,9 +397,9 @@ def _assemble(
     else:
         speed = math.nan
     powers = {
-        "wh": float(p_wh[sel].mean()) if sel.any() else math.nan,
-        "j": float(p_j[sel].mean()) if sel.any() else math.nan,
-        "e": float(p_e[sel].mean()) if sel.any() else math.nan,
+        "wh": _mean(p_wh, sel),
+        "j": _mean(p_j, sel),
+        "e": _mean(p_e, sel),
     }
     eps = specific_resistances(powers, total_mass_kg, speed)
     sim_time = float(t[-1])
@@ -405,12 +410,12 @@ def _assemble(
         "power_e_w": powers["e"],
         **eps,
         "steady_state": bool(win.steady and speed > 0),
-        "power_e_count_w": float(p_e_count[sel].mean()),
-        "power_e_clip_w": float(p_e_clip[sel].mean()),
-        "power_roll_w": float(p_roll[sel].mean()),
-        "power_slip_w": float(p_slip[sel].mean()),
-        "power_contact_normal_w": float(p_normal[sel].mean()),
-        "power_j_net_w": float((act_f[sel] * act_v[sel]).sum(axis=1).mean()),
+        "power_e_count_w": _mean(p_e_count, sel),
+        "power_e_clip_w": _mean(p_e_clip, sel),
+        "power_roll_w": _mean(p_roll, sel),
+        "power_slip_w": _mean(p_slip, sel),
+        "power_contact_normal_w": _mean(p_normal, sel),
+        "power_j_net_w": _mean((act_f * act_v).sum(axis=1), sel),
         "speed_drift_mps": win.drift_mps,
         "lateral_drift_m": float(root_q[-1, 1] - root_q[0, 1]),
         "yaw_drift_rad": float(_yaw(root_q[-1:, 3:7])[0] - _yaw(root_q[:1, 3:7])[0]),

@@ -1,0 +1,178 @@
+"""``locopower simulate``: one MuJoCo run of the Roller-Walker, metrics and time series."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.sim.api import (
+    METRIC_KEYS,
+    SKATING_BOUNDS,
+    SKATING_DEFAULTS,
+    default_duration_s,
+    resolve_skating_point,
+)
+
+
+def _bounds(name: str) -> str:
+    lo, hi = SKATING_BOUNDS[name]
+    return f"default {SKATING_DEFAULTS[name]:.4g}, range [{lo:.4g}, {hi:.4g}]"
+
+
+@click.command(
+    "simulate",
+    help=(
+        "Simulate the Roller-Walker skating straight on a vinyl floor (MuJoCo, 1 ms steps) "
+        "and print its steady speed [m/s], the wheel-contact, joint-mechanical and electrical "
+        "powers [W] and the specific resistances eps_wh, eps_j, eps_e (P / (m g V), "
+        "dimensionless), plus whether a steady state was reached. The run starts near the "
+        "steady state (body moving, wheels spinning) and averages the last half of its whole "
+        "gait periods. With --out DIR it writes timeseries.csv and timeseries.parquet (body "
+        "velocity, joint torques and speeds, wheel loads, slip and rolling speeds, powers), "
+        "velocity.png (velocity versus time) and metrics.json."
+    ),
+)
+@click.option(
+    "--d0-m", type=float, default=None, help=f"Reach amplitude d0 [m] ({_bounds('d0_m')})."
+)
+@click.option(
+    "--theta0-rad",
+    type=float,
+    default=None,
+    help=f"Steering amplitude theta0 [rad] ({_bounds('theta0_rad')}).",
+)
+@click.option(
+    "--omega-radps",
+    type=float,
+    default=None,
+    help=f"Oscillation frequency omega [rad/s] ({_bounds('omega_radps')}).",
+)
+@click.option(
+    "--phi-rad",
+    type=float,
+    default=None,
+    help=f"Phase between reach and steering [rad] ({_bounds('phi_rad')}).",
+)
+@click.option(
+    "--duration-s",
+    type=float,
+    default=None,
+    help="Simulated time [s] (default: 10 gait periods, at least 20 s).",
+)
+@click.option(
+    "--negative-power",
+    type=click.Choice(["count", "clip"]),
+    default="count",
+    show_default=True,
+    help="Regenerated electrical power: count it (recovered) or clip it to zero (burnt).",
+)
+@click.option(
+    "--from-rest",
+    is_flag=True,
+    help="Start at rest instead of near the steady state (study 1: velocity from rest).",
+)
+@click.option("--extrapolate", is_flag=True, help="Allow parameters outside their ranges.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Folder for time series (CSV, Parquet), velocity plot (PNG) and metrics (JSON).",
+)
+@json_option
+def command(
+    d0_m: float | None,
+    theta0_rad: float | None,
+    omega_radps: float | None,
+    phi_rad: float | None,
+    duration_s: float | None,
+    negative_power: str,
+    from_rest: bool,
+    extrapolate: bool,
+    out_dir: str | None,
+    as_json: bool,
+) -> None:
+    from locopower.jsonio import to_json
+    from locopower.sim.skating import simulate_skating
+
+    given = {
+        "d0_m": d0_m,
+        "theta0_rad": theta0_rad,
+        "omega_radps": omega_radps,
+        "phi_rad": phi_rad,
+    }
+    p = resolve_skating_point(
+        {k: v for k, v in given.items() if v is not None}, extrapolate=extrapolate
+    )
+    if duration_s is None:
+        duration_s = default_duration_s(p["omega_radps"])
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        from locopower.errors import ConfigError
+
+        raise ConfigError(f"--duration-s={duration_s:g} must be a number of seconds > 0.")
+    res = simulate_skating(
+        p["d0_m"],
+        p["theta0_rad"],
+        p["omega_radps"],
+        p["phi_rad"],
+        duration_s=duration_s,
+        negative_power=negative_power,  # type: ignore[arg-type]
+        warm_start=not from_rest,
+    )
+    metrics = {k: res.metrics[k] for k in METRIC_KEYS}
+    extras = {
+        k: res.metrics[k]
+        for k in (
+            "power_roll_w",
+            "power_slip_w",
+            "quasi_static_speed_mps",
+            "lateral_drift_m",
+            "duration_s",
+            "wall_time_s",
+            "real_time_factor",
+        )
+    }
+    doc = {
+        "params": p,
+        "metrics": metrics,
+        "extras": extras,
+        "negative_power": negative_power,
+        "start": "rest" if from_rest else "warm",
+    }
+    if out_dir is not None:
+        out = ensure_out_dir(out_dir)
+        df = res.to_dataframe()
+        df.to_csv(out / "timeseries.csv", index=False)
+        df.to_parquet(out / "timeseries.parquet", index=False)
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        ax = res.plot()
+        ax.figure.savefig(out / "velocity.png", dpi=120, bbox_inches="tight")
+        plt.close(ax.figure)
+        (out / "metrics.json").write_text(to_json(doc) + "\n")
+        doc["files"] = [
+            str(out / n)
+            for n in ("timeseries.csv", "timeseries.parquet", "velocity.png", "metrics.json")
+        ]
+    if as_json:
+        emit_json(doc)
+        return
+    click.echo(
+        "Roller-Walker skating: "
+        + ", ".join(f"{k}={v:.4g}" for k, v in p.items())
+        + f", {duration_s:g} s simulated, negative electrical power: {negative_power}"
+    )
+    echo_table([metrics], list(METRIC_KEYS))
+    if not metrics["steady_state"]:
+        click.echo(
+            "warning: no steady state (speed still drifting or the robot does not propel "
+            "itself); do not use these averages as steady-state values.",
+            err=True,
+        )
+    if out_dir is not None:
+        click.echo(f"wrote {', '.join(doc['files'])}")
