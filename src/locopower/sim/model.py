@@ -193,11 +193,16 @@ def _leg_hip_position(cfg: RollerWalkerConfig, leg: str) -> list[float]:
     return [x, LEG_SIDE[leg] * cfg.hip_y_m, 0.0]
 
 
+def default_mjcf() -> str:
+    """Text of ``assets/roller_walker.xml`` (the model with the :class:`RollerWalkerConfig`
+    defaults)."""
+    return resources.files("locopower.sim").joinpath("assets/roller_walker.xml").read_text()
+
+
 def build_spec(cfg: RollerWalkerConfig | None = None) -> mujoco.MjSpec:
     """MjSpec of the Roller-Walker with every configurable value patched from ``cfg``."""
     cfg = cfg or RollerWalkerConfig()
-    xml = resources.files("locopower.sim").joinpath("assets/roller_walker.xml").read_text()
-    spec = mujoco.MjSpec.from_string(xml)
+    spec = mujoco.MjSpec.from_string(default_mjcf())
     spec.option.timestep = cfg.timestep_s
     spec.body("torso").pos = [0.0, 0.0, cfg.ride_height_m]
     torso = spec.geom("torso")

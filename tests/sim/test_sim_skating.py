@@ -1,0 +1,106 @@
+"""Whole-robot skating checks: direction, no propulsion without steering, symmetry, scaling,
+energy balance, substep invariance, and the quasi-static speed oracle v ~ d0 omega / theta0."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from locopower.sim.contact import MU_T_VINYL
+from locopower.sim.skating import simulate_skating
+
+PI = math.pi
+
+
+@pytest.fixture(scope="module")
+def base():
+    return simulate_skating(0.05, 0.15, PI, PI / 2, duration_s=14.0)
+
+
+def test_skates_forward_near_the_quasi_static_speed(base):
+    mt = base.metrics
+    v_qs = 0.05 * PI / 0.15
+    assert mt["speed_mps"] > 0.5
+    assert mt["speed_mps"] == pytest.approx(v_qs, rel=0.05)
+    assert mt["steady_state"] is True
+
+
+def test_straight_run_does_not_drift_sideways(base):
+    mt = base.metrics
+    distance = base.series["x_m"][-1] - base.series["x_m"][0]
+    assert abs(mt["lateral_drift_m"]) < 1e-6 * distance
+    assert abs(mt["yaw_drift_rad"]) < 1e-6
+    assert np.abs(base.series["vy_mps"]).max() < 1e-6
+
+
+def test_wheel_specific_resistance_close_to_mu_t(base):
+    # almost pure rolling: epsilon_wh is the rolling resistance plus a little sideways slip
+    assert base.metrics["eps_wh"] == pytest.approx(MU_T_VINYL, rel=0.08)
+    assert base.metrics["eps_wh"] >= base.metrics["power_roll_w"] / (
+        base.metrics["mass_kg"] * 9.80665 * base.metrics["speed_mps"]
+    )
+
+
+def test_energy_balance_joint_work_equals_contact_dissipation(base):
+    """Conservation: in a periodic steady state the net actuator power is dissipated at the
+    contacts (rolling resistance, friction of slip, the soft normal contact)."""
+    mt = base.metrics
+    dissipated = mt["power_wh_w"] + mt["power_contact_normal_w"]
+    assert mt["power_j_net_w"] == pytest.approx(dissipated, rel=0.02)
+    # P_j counts only positive joint power, P_e adds copper and loss-resistor heat
+    assert mt["power_j_w"] >= mt["power_j_net_w"]
+    assert mt["power_e_w"] > mt["power_j_w"]
+    assert mt["power_e_clip_w"] >= mt["power_e_count_w"]
+
+
+def test_no_propulsion_without_steering():
+    mt = simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=8.0, warm_start=False).metrics
+    assert abs(mt["speed_mps"]) < 0.01
+    assert math.isnan(mt["eps_wh"]) and mt["steady_state"] is False
+
+
+def test_speed_scales_with_omega(base):
+    fast = simulate_skating(0.05, 0.15, 2 * PI, PI / 2, duration_s=7.0).metrics
+    assert fast["speed_mps"] / base.metrics["speed_mps"] == pytest.approx(2.0, rel=0.03)
+    # Coulomb contact forces do not depend on speed: the wheel-level epsilon does not either
+    assert fast["eps_wh"] == pytest.approx(base.metrics["eps_wh"], rel=0.05)
+
+
+def test_substeps_do_not_change_the_metrics(base):
+    """Updating servo targets and rolling torque every 5 steps (the default) gives the same
+    metrics as updating them every 1 ms step."""
+    ref = simulate_skating(0.05, 0.15, PI, PI / 2, duration_s=14.0, substeps=1).metrics
+    for key in ("speed_mps", "power_wh_w", "power_j_w", "power_e_w"):
+        assert base.metrics[key] == pytest.approx(ref[key], rel=0.005), key
+
+
+def test_warm_start_and_start_from_rest_agree():
+    warm = simulate_skating(0.05, 0.3, PI, PI / 2, duration_s=16.0).metrics
+    rest = simulate_skating(0.05, 0.3, PI, PI / 2, duration_s=16.0, warm_start=False).metrics
+    assert rest["speed_mps"] == pytest.approx(warm["speed_mps"], rel=0.01)
+    assert rest["eps_e"] == pytest.approx(warm["eps_e"], rel=0.02)
+
+
+def test_result_dataframe_and_plot(base):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    df = base.to_dataframe()
+    assert len(df) == base.t_s.size
+    for col in (
+        "t_s",
+        "vx_mps",
+        "joint_torque_nm_hip_FL",
+        "wheel_load_n_HR",
+        "slip_speed_mps_FL",
+        "rolling_speed_mps_FR",
+        "power_e_w",
+    ):
+        assert col in df.columns
+    # the four wheels carry the robot's weight on average
+    loads = base.series["wheel_load_n"].mean(axis=0).sum()
+    assert loads == pytest.approx(37.6 * 9.80665, rel=0.01)
+    ax = base.plot()
+    assert ax.get_xlabel() == "time [s]"
