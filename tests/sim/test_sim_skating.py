@@ -104,3 +104,15 @@ def test_result_dataframe_and_plot(base):
     assert loads == pytest.approx(37.6 * 9.80665, rel=0.01)
     ax = base.plot()
     assert ax.get_xlabel() == "time [s]"
+
+
+def test_warm_start_search_keeps_the_no_slip_speed_when_sustainable(base):
+    assert base.metrics["warm_start_probes"] == 1
+    assert base.metrics["start_speed_mps"] == pytest.approx(base.metrics["speed_mps"], rel=0.01)
+
+
+def test_warm_start_search_finds_no_propulsion_without_steering():
+    mt = simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=6.0).metrics
+    assert mt["start_speed_mps"] == 0.0
+    assert mt["warm_start_probes"] == 2
+    assert abs(mt["speed_mps"]) < 0.01

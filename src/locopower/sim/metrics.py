@@ -59,7 +59,7 @@ def steady_window(
     *,
     settle_s: float = 0.0,
     min_periods: int = 4,
-    tol_rel: float = 0.03,
+    tol_rel: float = 0.02,
     tol_abs: float = 0.003,
 ) -> SteadyWindow:
     """Choose the averaging window and decide whether the run reached a steady speed.

@@ -2,11 +2,14 @@
 
 How a run goes (:func:`simulate_skating`):
 
-1. **Warm start** (default): the robot starts in the trajectory's posture at ``t = 0``, joints
-   moving at the trajectory's rates, the body moving forward at ``warm_speed_mps`` (default the
-   quasi-static no-slip speed ``d0 omega / theta0``, capped at 1.5 m/s) and each wheel spinning
-   at ``v / r``. From rest the robot needs tens of seconds to reach its steady speed; starting
-   near it shortens the transient to a few periods. ``warm_start=False`` starts from rest.
+1. **Warm start** (default ``warm_start="search"``): the robot starts in the trajectory's
+   posture at ``t = 0``, joints moving at the trajectory's rates, the body moving forward at a
+   starting speed and each wheel spinning at ``v / r``. The starting speed is found by
+   :func:`find_steady_speed`: the no-slip speed ``d0 omega / theta0`` (capped at 4 m/s) if the
+   robot sustains it (one 3-period probe, the usual case for theta0 >~ 0.12 rad), otherwise a
+   bisection on the per-period speed change between rest and that estimate. From rest the robot
+   may need tens of seconds (up to minutes near the propulsion threshold) to reach its steady
+   speed. ``warm_start=True`` starts at a given speed, ``False`` from rest.
 2. **Integration**: 1 ms MuJoCo steps in blocks of ``substeps`` (``mj_step(m, d, nstep=k)``);
    the joint targets (inverse kinematics of ``d(t), theta(t)``, PD with velocity feed-forward)
    and the rolling-resistance torques (from the wheel loads) are updated once per block and held
@@ -49,7 +52,7 @@ from locopower.sim.motor import MotorParameters, NegativePower, electrical_power
 from locopower.sim.trajectory import SkatingTrajectory
 
 #: Cap on the warm-start speed [m/s] (the no-slip estimate diverges as theta0 -> 0).
-WARM_SPEED_CAP_MPS = 1.5
+WARM_SPEED_CAP_MPS = 4.0
 
 
 def joint_targets(
@@ -197,6 +200,125 @@ class SimResult:
         return ax
 
 
+class _Runner:
+    """One compiled model plus the servo-target table of a trajectory; integrates runs."""
+
+    def __init__(
+        self, traj: SkatingTrajectory, cfg: RollerWalkerConfig, mu_t: float, substeps: int
+    ) -> None:
+        self.traj, self.cfg, self.substeps = traj, cfg, substeps
+        self.m = load_model(cfg)
+        self.d = mujoco.MjData(self.m)
+        self.ix = ModelIndex.from_model(self.m)
+        self.block_s = self.m.opt.timestep * substeps
+        self.coef = mu_t * cfg.wheel_radius_m
+        self.ctrl = np.zeros((0, self.m.nu))
+        q0, qd0 = joint_targets(traj, cfg, np.zeros(1))
+        self.q0, self.qd0 = q0[0], qd0[0]
+
+    def _extend_ctrl(self, n_blocks: int) -> None:
+        # piecewise-linear joint angle and rate targets through the trajectory's values at
+        # block boundaries: each servo target integrates its slope, so it moves continuously
+        if self.ctrl.shape[0] >= n_blocks:
+            return
+        t_knots = np.arange(n_blocks + 1) * self.block_s
+        q_knots, qd_knots = joint_targets(self.traj, self.cfg, t_knots)
+        ctrl = np.zeros((n_blocks, self.m.nu))
+        ctrl[:, self.ix.pos_actuator] = np.diff(q_knots, axis=0) / self.block_s
+        ctrl[:, self.ix.vel_actuator] = np.diff(qd_knots, axis=0) / self.block_s
+        self.ctrl = ctrl
+
+    def run(self, speed_mps: float, n_blocks: int) -> dict[str, NDArray[np.float64]]:
+        """Start at ``speed_mps`` and integrate ``n_blocks`` blocks; one sample per block."""
+        self._extend_ctrl(n_blocks)
+        m, d, ix = self.m, self.d, self.ix
+        set_initial_state(m, d, ix, self.cfg, self.q0, self.qd0, speed_mps)
+        n = n_blocks
+        # preallocated buffers: everything a metric needs is a sensor, so one copy per block
+        t_rec = np.empty(n)
+        root_q = np.empty((n, 7))
+        root_v = np.empty((n, 6))
+        sens = np.empty((n, m.nsensordata))
+        tau_roll = np.empty((n, 4))
+        load_z = ix.load_sensor_adr + 2
+        wheel_w = ix.wheel_speed_adr
+        wheel_dof = ix.wheel_dof
+        coef, substeps, ctrl = self.coef, self.substeps, self.ctrl
+        inv_smooth = 1.0 / OMEGA_SMOOTH_RADPS
+        step = mujoco.mj_step
+        tanh, maximum = np.tanh, np.maximum
+        qvel, qpos, sdata, qfrc, dctrl = d.qvel, d.qpos, d.sensordata, d.qfrc_applied, d.ctrl
+        for i in range(n):
+            dctrl[:] = ctrl[i]
+            # rolling resistance (contact.rolling_resistance_torque_nm, inlined for speed) from
+            # the last sample of wheel load and speed, held for the block
+            tau = -tanh(sdata[wheel_w] * inv_smooth) * coef * maximum(sdata[load_z], 0.0)
+            qfrc[wheel_dof] = tau
+            step(m, d, substeps)
+            t_rec[i] = d.time
+            root_q[i] = qpos[:7]
+            root_v[i] = qvel[:6]
+            sens[i] = sdata
+            tau_roll[i] = tau
+        return {"t": t_rec, "root_q": root_q, "root_v": root_v, "sens": sens, "tau": tau_roll}
+
+    def speed_drift(self, speed_mps: float, n_periods: int) -> tuple[float, float]:
+        """Start at ``speed_mps``; return (last-period mean speed, its change over the last
+        period) [m/s] after ``n_periods`` periods (the first absorbs the start transient)."""
+        period = self.traj.period_s
+        n = max(2, round(n_periods * period / self.block_s))
+        out = self.run(speed_mps, n)
+        t, x = out["t"], out["root_q"][:, 0]
+        ends = t[-1] - period * np.array([2.0, 1.0, 0.0])
+        xb = np.interp(ends, t, x)
+        v = np.diff(xb) / period
+        return float(v[1]), float(v[1] - v[0])
+
+
+def find_steady_speed(
+    runner: _Runner,
+    *,
+    cap_mps: float,
+    probe_periods: int = 3,
+    max_probes: int = 10,
+    tol_rel: float = 0.003,
+    tol_abs: float = 0.002,
+) -> tuple[float, int]:
+    """Estimate the steady forward speed by bisection on the per-period speed change.
+
+    Each probe starts the robot at a trial speed and measures how its period-mean speed
+    changes over the last of ``probe_periods`` periods. The first trial is the no-slip estimate
+    ``d0 omega / theta0`` (capped at ``cap_mps``); if the robot keeps it, that is the answer.
+    If it slows down, the bracket ``(0, estimate)`` is bisected keeping "speeds up" below and
+    "slows down" above, which converges on a stable equilibrium speed (where the gait's mean
+    thrust balances the resistance). Returns (speed [m/s], number of probes).
+    """
+    v_hi = min(runner.traj.quasi_static_speed_mps, cap_mps)
+    if not (v_hi > 0):
+        return 0.0, 0
+    v_end, dv = runner.speed_drift(v_hi, probe_periods)
+    probes = 1
+    if dv >= -max(tol_rel * abs(v_end), tol_abs):
+        return max(v_end, 0.0), probes
+    lo, hi = 0.0, v_hi
+    v_lo_end, dv_lo = runner.speed_drift(0.0, probe_periods)
+    probes += 1
+    if dv_lo <= 0 and v_lo_end <= tol_abs:
+        return 0.0, probes  # no propulsion: even from rest it does not speed up
+    lo = max(lo, v_lo_end)
+    while probes < max_probes and hi - lo > max(tol_rel * hi, tol_abs):
+        mid = 0.5 * (lo + hi)
+        v_end, dv = runner.speed_drift(mid, probe_periods)
+        probes += 1
+        if abs(dv) <= max(tol_rel * abs(v_end), tol_abs):
+            return v_end, probes
+        if dv > 0:
+            lo = max(mid, min(v_end, hi))
+        else:
+            hi = min(mid, max(v_end, lo)) if v_end > lo else mid
+    return 0.5 * (lo + hi), probes
+
+
 def simulate_skating(
     d0_m: float,
     theta0_rad: float,
@@ -207,7 +329,7 @@ def simulate_skating(
     config: RollerWalkerConfig | None = None,
     motor: MotorParameters | None = None,
     mu_t: float = MU_T_VINYL,
-    warm_start: bool = True,
+    warm_start: bool | str = "search",
     warm_speed_mps: float | None = None,
     settle_s: float | None = None,
     substeps: int = 5,
@@ -220,13 +342,18 @@ def simulate_skating(
     d0_m, theta0_rad, omega_radps, phi_rad
         Skating trajectory parameters (:class:`~locopower.sim.trajectory.SkatingTrajectory`).
     duration_s
-        Simulated time [s] (warm-up included).
+        Simulated time of the measured run [s] (its settling time included; the probes of the
+        warm-start search come on top and are counted in ``sim_time_s``).
     config, motor
         Robot and motor models (defaults: spec values).
     mu_t
         Rolling-resistance coefficient of the wheels.
-    warm_start, warm_speed_mps
-        Start moving at ``warm_speed_mps`` (default: capped no-slip estimate) or from rest.
+    warm_start
+        ``"search"`` (default): start at the speed found by :func:`find_steady_speed`;
+        ``True``: start at ``warm_speed_mps`` (default the no-slip estimate, capped);
+        ``False``: start from rest.
+    warm_speed_mps
+        Starting speed for ``warm_start=True`` [m/s].
     settle_s
         Time excluded before averaging [s] (default: 2 periods, at least 2 s, at most 40 % of
         the run).
@@ -245,70 +372,47 @@ def simulate_skating(
         raise ConfigError(f"substeps={substeps!r} must be an integer >= 1.")
     if not (math.isfinite(duration_s) and duration_s > 0):
         raise ConfigError(f"duration_s={duration_s!r} must be a finite number of seconds > 0.")
+    if warm_start not in (True, False, "search"):
+        raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
     traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
-    m = load_model(cfg)
-    d = mujoco.MjData(m)
-    ix = ModelIndex.from_model(m)
-    dt = m.opt.timestep
-    n_blocks = max(1, round(duration_s / (dt * substeps)))
-    block_s = dt * substeps
-    # piecewise-linear joint angle and rate targets through the trajectory's values at block
-    # boundaries: each servo target integrates its slope, so it moves continuously
-    t_knots = np.arange(n_blocks + 1) * block_s
-    q_knots, qd_knots = joint_targets(traj, cfg, t_knots)
-    ctrl = np.zeros((n_blocks, m.nu))
-    ctrl[:, ix.pos_actuator] = np.diff(q_knots, axis=0) / block_s
-    ctrl[:, ix.vel_actuator] = np.diff(qd_knots, axis=0) / block_s
-    q0, qd0 = joint_targets(traj, cfg, np.zeros(1))
-    if warm_speed_mps is None:
-        warm_speed_mps = min(traj.quasi_static_speed_mps, WARM_SPEED_CAP_MPS)
-    set_initial_state(m, d, ix, cfg, q0[0], qd0[0], warm_speed_mps if warm_start else 0.0)
-
-    # preallocated sample buffers: everything a metric needs is a sensor, so one copy per block
-    n = n_blocks
-    t_rec = np.empty(n)
-    root_q = np.empty((n, 7))
-    root_v = np.empty((n, 6))
-    sens = np.empty((n, m.nsensordata))
-    tau_roll = np.empty((n, 4))
-    load_z = ix.load_sensor_adr + 2
-    wheel_w = ix.wheel_speed_adr
-    wheel_dof = ix.wheel_dof
-    coef = mu_t * cfg.wheel_radius_m
-    inv_smooth = 1.0 / OMEGA_SMOOTH_RADPS
-    step = mujoco.mj_step
-    tanh, maximum = np.tanh, np.maximum
-    qvel, qpos, sdata, qfrc, dctrl = d.qvel, d.qpos, d.sensordata, d.qfrc_applied, d.ctrl
+    runner = _Runner(traj, cfg, mu_t, substeps)
     wall0 = time.perf_counter()
-    for i in range(n):
-        dctrl[:] = ctrl[i]
-        # rolling resistance from the last sample of load and wheel speed, held for the block
-        tau = -tanh(sdata[wheel_w] * inv_smooth) * coef * maximum(sdata[load_z], 0.0)
-        qfrc[wheel_dof] = tau
-        step(m, d, substeps)
-        t_rec[i] = d.time
-        root_q[i] = qpos[:7]
-        root_v[i] = qvel[:6]
-        sens[i] = sdata
-        tau_roll[i] = tau
+    probes = 0
+    probe_time = 0.0
+    if warm_start == "search":
+        v0, probes = find_steady_speed(runner, cap_mps=WARM_SPEED_CAP_MPS)
+        probe_time = probes * max(2, round(3 * traj.period_s / runner.block_s)) * runner.block_s
+    elif warm_start:
+        v0 = warm_speed_mps
+        if v0 is None:
+            v0 = min(traj.quasi_static_speed_mps, WARM_SPEED_CAP_MPS)
+    else:
+        v0 = 0.0
+    n_blocks = max(1, round(duration_s / runner.block_s))
+    out = runner.run(float(v0), n_blocks)
     wall_s = time.perf_counter() - wall0
-    return _assemble(
+    res = _assemble(
         traj,
         cfg,
         motor,
-        t_rec,
-        root_q,
-        root_v,
-        sens,
-        tau_roll,
-        ix,
+        out["t"],
+        out["root_q"],
+        out["root_v"],
+        out["sens"],
+        out["tau"],
+        runner.ix,
         negative_power=negative_power,
         settle_s=settle_s,
         wall_s=wall_s,
         duration_s=duration_s,
         substeps=substeps,
-        total_mass_kg=float(np.sum(m.body_mass)),
+        total_mass_kg=float(np.sum(runner.m.body_mass)),
     )
+    res.metrics["start_speed_mps"] = float(v0)
+    res.metrics["warm_start_probes"] = probes
+    res.metrics["sim_time_s"] += probe_time
+    res.metrics["real_time_factor"] = res.metrics["sim_time_s"] / wall_s
+    return res
 
 
 def _mean(x: NDArray[np.float64], sel: NDArray[np.bool_]) -> float:
