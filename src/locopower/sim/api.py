@@ -108,7 +108,8 @@ def run_skating_point(
         Any subset of ``d0_m`` [m], ``theta0_rad`` [rad], ``omega_radps`` [rad/s], ``phi_rad``
         [rad]; missing keys take :data:`SKATING_DEFAULTS`.
     duration_s
-        Simulated time [s], warm-up included (default :func:`default_duration_s`).
+        Simulated time of the measured run [s], settling included (default
+        :func:`default_duration_s`).
     seed
         Recorded only: the simulation is deterministic (no random input), so equal arguments
         give equal results on the same machine.
@@ -118,7 +119,9 @@ def run_skating_point(
     extrapolate
         Allow parameters outside :data:`SKATING_BOUNDS`.
     warm_start
-        Start near the steady state (default) or from rest (then give a long ``duration_s``).
+        Start near the steady state found by
+        :func:`locopower.sim.skating.find_steady_speed` (default; its probes add to
+        ``sim_time_s``) or from rest (then give a long ``duration_s``).
 
     Returns
     -------
@@ -149,7 +152,7 @@ def run_skating_point(
         p["phi_rad"],
         duration_s=float(duration_s),
         negative_power=negative_power,
-        warm_start=warm_start,
+        warm_start="search" if warm_start else False,
     )
     out: dict[str, float | bool] = {k: result.metrics[k] for k in METRIC_KEYS}
     for k, v in result.metrics.items():

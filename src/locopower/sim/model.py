@@ -296,6 +296,9 @@ class ModelIndex:
     hub_velocity_adr: np.ndarray
     axle_adr: np.ndarray
     wheel_speed_adr: np.ndarray
+    hub_position_adr: np.ndarray
+    com_adr: int
+    wheel_lock_eq: np.ndarray
     joint_torque_adr: np.ndarray
     joint_speed_adr: np.ndarray
     torso_body: int
@@ -334,6 +337,9 @@ class ModelIndex:
             hub_velocity_adr=np.array([sadr(f"hubvel_{leg}") for leg in LEGS]),
             axle_adr=np.array([sadr(f"axle_{leg}") for leg in LEGS]),
             wheel_speed_adr=np.array([sadr(f"wheelvel_{leg}") for leg in LEGS]),
+            hub_position_adr=np.array([sadr(f"hubpos_{leg}") for leg in LEGS]),
+            com_adr=sadr("com"),
+            wheel_lock_eq=np.array([m.equality(f"lock_{leg}").id for leg in LEGS]),
             joint_torque_adr=np.array([sadr(f"tau_{n}") for n in names]),
             joint_speed_adr=np.array([sadr(f"qd_{n}") for n in names]),
             torso_body=int(m.body("torso").id),

@@ -96,27 +96,35 @@ def set_initial_state(
     q0: NDArray[np.float64],
     qd0: NDArray[np.float64],
     speed_mps: float,
+    *,
+    spin_wheels: bool = True,
+    root_xy: NDArray[np.float64] | None = None,
+    root_vxy: NDArray[np.float64] | None = None,
 ) -> None:
     """Put the robot in posture ``q0`` (rates ``qd0``), wheels on the floor, moving at ``speed``.
 
-    The body is level at the ride height, every wheel spins at ``speed / r`` in the direction
-    that rolls it forward, and the ankles are level (belt constraint satisfied).
+    The body is level at the ride height (horizontal offset ``root_xy``), moving forward at
+    ``speed`` (plus ``root_vxy``); with ``spin_wheels`` every wheel spins at ``speed / r`` in
+    the direction that rolls it forward; the ankles are level (belt constraint satisfied).
     """
     mujoco.mj_resetData(m, d)
-    d.qpos[ix.root_qpos : ix.root_qpos + 3] = [0.0, 0.0, cfg.ride_height_m]
+    xy = np.zeros(2) if root_xy is None else np.asarray(root_xy, dtype=float)
+    vxy = np.zeros(2) if root_vxy is None else np.asarray(root_vxy, dtype=float)
+    d.qpos[ix.root_qpos : ix.root_qpos + 3] = [xy[0], xy[1], cfg.ride_height_m]
     d.qpos[ix.root_qpos + 3 : ix.root_qpos + 7] = [1.0, 0.0, 0.0, 0.0]
     d.qpos[ix.joint_qpos] = q0
     d.qvel[ix.joint_dof] = qd0
     hip, knee = q0[1::3], q0[2::3]
     d.qpos[ix.ankle_qpos] = -(hip + knee)
     d.qvel[ix.ankle_dof] = -(qd0[1::3] + qd0[2::3])
-    d.qvel[ix.root_dof] = speed_mps
+    d.qvel[ix.root_dof] = speed_mps + vxy[0]
+    d.qvel[ix.root_dof + 1] = vxy[1]
     mujoco.mj_forward(m, d)
     axle = d.xaxis[ix.wheel_joint]  # (4, 3) world axle directions a
     # spin w moves the contact point at r * w * (z x a); rolling without slip needs
     # v * x + r * w * (z x a) = 0, and (z x a)_x = -a_y
     t_x = -axle[:, 1]
-    ok = np.abs(t_x) > 0.3
+    ok = (np.abs(t_x) > 0.3) & spin_wheels
     d.qvel[ix.wheel_dof] = np.where(
         ok, -speed_mps / (cfg.wheel_radius_m * np.where(ok, t_x, 1.0)), 0.0
     )
@@ -132,7 +140,8 @@ class SimResult:
     Attributes
     ----------
     params
-        Gait parameters ``d0_m, theta0_rad, omega_radps, phi_rad``.
+        Gait parameters (skating: ``d0_m, theta0_rad, omega_radps, phi_rad``; crawl:
+        ``speed_mps``).
     t_s
         Sample times [s], shape (n,).
     series
@@ -147,6 +156,8 @@ class SimResult:
         plus extras (``power_roll_w, power_slip_w, power_contact_normal_w, power_j_net_w,
         lateral_drift_m, yaw_drift_rad, quasi_static_speed_mps, duration_s, sim_time_s,
         wall_time_s, real_time_factor``).
+    info
+        ``period_s`` (gait period [s]) and ``title`` (for plots).
     """
 
     params: dict[str, float]
@@ -181,7 +192,7 @@ class SimResult:
         ax.plot(self.t_s, self.series["vx_mps"], lw=0.6, color="0.6", label="body $v_x$")
         cyc = self.window.cycle_speeds_mps
         if cyc.size:
-            period = 2 * math.pi / self.params["omega_radps"]
+            period = self.info["period_s"]
             t_end = self.t_s[-1]
             t_mid = t_end - period * (np.arange(cyc.size, 0, -1) - 0.5)
             ax.plot(t_mid, cyc, "o-", ms=3, color="C0", label="mean per period")
@@ -191,30 +202,50 @@ class SimResult:
         ax.axhline(self.metrics["speed_mps"], color="C2", lw=1)
         ax.set_xlabel("time [s]")
         ax.set_ylabel("forward velocity [m/s]")
-        p = self.params
-        ax.set_title(
-            f"d0={p['d0_m']:.3g} m, theta0={p['theta0_rad']:.3g} rad, "
-            f"omega={p['omega_radps']:.3g} rad/s, phi={p['phi_rad']:.3g} rad"
-        )
+        ax.set_title(self.info.get("title", ""), fontsize=9)
         ax.legend(loc="lower right", fontsize=8)
         return ax
 
 
 class _Runner:
-    """One compiled model plus the servo-target table of a trajectory; integrates runs."""
+    """One compiled model plus the servo-target table of a gait; integrates runs.
+
+    Parameters
+    ----------
+    targets
+        ``targets(t) -> (q, qd)``: joint targets and rates at times ``t`` (shape (n, 12)).
+    period_s
+        Gait period [s].
+    cfg, mu_t, substeps
+        Robot configuration, rolling-resistance coefficient, steps per update.
+    lock_wheels
+        Lock every wheel hinge (wheels used as soles).
+    """
 
     def __init__(
-        self, traj: SkatingTrajectory, cfg: RollerWalkerConfig, mu_t: float, substeps: int
+        self,
+        targets,
+        period_s: float,
+        cfg: RollerWalkerConfig,
+        mu_t: float,
+        substeps: int,
+        *,
+        lock_wheels: bool = False,
     ) -> None:
-        self.traj, self.cfg, self.substeps = traj, cfg, substeps
+        self.targets, self.period_s, self.cfg, self.substeps = targets, period_s, cfg, substeps
         self.m = load_model(cfg)
-        self.d = mujoco.MjData(self.m)
         self.ix = ModelIndex.from_model(self.m)
+        self.lock_wheels = lock_wheels
+        if lock_wheels:
+            self.m.eq_active0[self.ix.wheel_lock_eq] = 1
+        self.d = mujoco.MjData(self.m)
         self.block_s = self.m.opt.timestep * substeps
         self.coef = mu_t * cfg.wheel_radius_m
         self.ctrl = np.zeros((0, self.m.nu))
-        q0, qd0 = joint_targets(traj, cfg, np.zeros(1))
+        q0, qd0 = targets(np.zeros(1))
         self.q0, self.qd0 = q0[0], qd0[0]
+        self.root_xy0 = np.zeros(2)
+        self.root_vxy0 = np.zeros(2)
 
     def _extend_ctrl(self, n_blocks: int) -> None:
         # piecewise-linear joint angle and rate targets through the trajectory's values at
@@ -222,7 +253,7 @@ class _Runner:
         if self.ctrl.shape[0] >= n_blocks:
             return
         t_knots = np.arange(n_blocks + 1) * self.block_s
-        q_knots, qd_knots = joint_targets(self.traj, self.cfg, t_knots)
+        q_knots, qd_knots = self.targets(t_knots)
         ctrl = np.zeros((n_blocks, self.m.nu))
         ctrl[:, self.ix.pos_actuator] = np.diff(q_knots, axis=0) / self.block_s
         ctrl[:, self.ix.vel_actuator] = np.diff(qd_knots, axis=0) / self.block_s
@@ -232,7 +263,18 @@ class _Runner:
         """Start at ``speed_mps`` and integrate ``n_blocks`` blocks; one sample per block."""
         self._extend_ctrl(n_blocks)
         m, d, ix = self.m, self.d, self.ix
-        set_initial_state(m, d, ix, self.cfg, self.q0, self.qd0, speed_mps)
+        set_initial_state(
+            m,
+            d,
+            ix,
+            self.cfg,
+            self.q0,
+            self.qd0,
+            speed_mps,
+            spin_wheels=not self.lock_wheels,
+            root_xy=self.root_xy0,
+            root_vxy=self.root_vxy0,
+        )
         n = n_blocks
         # preallocated buffers: everything a metric needs is a sensor, so one copy per block
         t_rec = np.empty(n)
@@ -265,7 +307,7 @@ class _Runner:
     def speed_drift(self, speed_mps: float, n_periods: int) -> tuple[float, float]:
         """Start at ``speed_mps``; return (last-period mean speed, its change over the last
         period) [m/s] after ``n_periods`` periods (the first absorbs the start transient)."""
-        period = self.traj.period_s
+        period = self.period_s
         n = max(2, round(n_periods * period / self.block_s))
         out = self.run(speed_mps, n)
         t, x = out["t"], out["root_q"][:, 0]
@@ -277,6 +319,7 @@ class _Runner:
 
 def find_steady_speed(
     runner: _Runner,
+    quasi_static_speed_mps: float,
     *,
     cap_mps: float,
     probe_periods: int = 3,
@@ -293,7 +336,7 @@ def find_steady_speed(
     "slows down" above, which converges on a stable equilibrium speed (where the gait's mean
     thrust balances the resistance). Returns (speed [m/s], number of probes).
     """
-    v_hi = min(runner.traj.quasi_static_speed_mps, cap_mps)
+    v_hi = min(quasi_static_speed_mps, cap_mps)
     if not (v_hi > 0):
         return 0.0, 0
     v_end, dv = runner.speed_drift(v_hi, probe_periods)
@@ -375,12 +418,14 @@ def simulate_skating(
     if warm_start not in (True, False, "search"):
         raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
     traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
-    runner = _Runner(traj, cfg, mu_t, substeps)
+    runner = _Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, mu_t, substeps)
     wall0 = time.perf_counter()
     probes = 0
     probe_time = 0.0
     if warm_start == "search":
-        v0, probes = find_steady_speed(runner, cap_mps=WARM_SPEED_CAP_MPS)
+        v0, probes = find_steady_speed(
+            runner, traj.quasi_static_speed_mps, cap_mps=WARM_SPEED_CAP_MPS
+        )
         probe_time = probes * max(2, round(3 * traj.period_s / runner.block_s)) * runner.block_s
     elif warm_start:
         v0 = warm_speed_mps
@@ -391,8 +436,16 @@ def simulate_skating(
     n_blocks = max(1, round(duration_s / runner.block_s))
     out = runner.run(float(v0), n_blocks)
     wall_s = time.perf_counter() - wall0
-    res = _assemble(
-        traj,
+    params = {
+        "d0_m": traj.d0_m,
+        "theta0_rad": traj.theta0_rad,
+        "omega_radps": traj.omega_radps,
+        "phi_rad": traj.phi_rad,
+    }
+    res = assemble_result(
+        params,
+        traj.period_s,
+        traj.quasi_static_speed_mps,
         cfg,
         motor,
         out["t"],
@@ -424,8 +477,10 @@ def _yaw(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
-def _assemble(
-    traj,
+def assemble_result(
+    params: dict[str, float],
+    period_s: float,
+    reference_speed_mps: float,
     cfg,
     motor,
     t,
@@ -442,7 +497,9 @@ def _assemble(
     substeps,
     total_mass_kg,
 ) -> SimResult:
-    period = traj.period_s
+    """Series, averaging window and metrics of one run from its per-block samples (internal to
+    :mod:`locopower.sim`; ``reference_speed_mps`` is reported as ``quasi_static_speed_mps``)."""
+    period = period_s
     if settle_s is None:
         settle_s = min(max(2.0 * period, 2.0), 0.4 * float(t[-1]))
     r = cfg.wheel_radius_m
@@ -524,7 +581,7 @@ def _assemble(
         "lateral_drift_m": float(root_q[-1, 1] - root_q[0, 1]),
         "yaw_drift_rad": float(_yaw(root_q[-1:, 3:7])[0] - _yaw(root_q[:1, 3:7])[0]),
         "min_body_height_m": float(root_q[:, 2].min()),
-        "quasi_static_speed_mps": traj.quasi_static_speed_mps,
+        "quasi_static_speed_mps": reference_speed_mps,
         "window_start_s": win.start_s,
         "window_periods": win.n_periods,
         "duration_s": duration_s,
@@ -535,10 +592,12 @@ def _assemble(
         "mass_kg": total_mass_kg,
         "negative_power": negative_power,
     }
-    params = {
-        "d0_m": traj.d0_m,
-        "theta0_rad": traj.theta0_rad,
-        "omega_radps": traj.omega_radps,
-        "phi_rad": traj.phi_rad,
-    }
-    return SimResult(params=params, t_s=t, series=series, window=win, metrics=metrics)
+    title = ", ".join(f"{k}={v:.3g}" for k, v in params.items())
+    return SimResult(
+        params=dict(params),
+        t_s=t,
+        series=series,
+        window=win,
+        metrics=metrics,
+        info={"period_s": period, "title": title},
+    )

@@ -143,6 +143,11 @@
     <tendon name="level_FR" tendon1="level_FR" polycoef="0 0 0 0 0" solref="0.004 1"/>
     <tendon name="level_HL" tendon1="level_HL" polycoef="0 0 0 0 0" solref="0.004 1"/>
     <tendon name="level_HR" tendon1="level_HR" polycoef="0 0 0 0 0" solref="0.004 1"/>
+    <!-- wheel locks (used as soles by the crawl gait): off while skating -->
+    <joint name="lock_FL" joint1="wheel_FL" polycoef="0 0 0 0 0" active="false"/>
+    <joint name="lock_FR" joint1="wheel_FR" polycoef="0 0 0 0 0" active="false"/>
+    <joint name="lock_HL" joint1="wheel_HL" polycoef="0 0 0 0 0" active="false"/>
+    <joint name="lock_HR" joint1="wheel_HR" polycoef="0 0 0 0 0" active="false"/>
   </equality>
   <actuator>
     <!-- joint servo: a position target and a rate target, each integrated from its control so
@@ -214,5 +219,10 @@
     <jointvel name="qd_yaw_HR" joint="yaw_HR"/>
     <jointvel name="qd_hip_HR" joint="hip_HR"/>
     <jointvel name="qd_knee_HR" joint="knee_HR"/>
+    <framepos name="hubpos_FL" objtype="site" objname="hub_FL"/>
+    <framepos name="hubpos_FR" objtype="site" objname="hub_FR"/>
+    <framepos name="hubpos_HL" objtype="site" objname="hub_HL"/>
+    <framepos name="hubpos_HR" objtype="site" objname="hub_HR"/>
+    <subtreecom name="com" body="torso"/>
   </sensor>
 </mujoco>
