@@ -31,8 +31,24 @@ def _bounds(name: str) -> str:
         "steady state (body moving, wheels spinning) and averages the last half of its whole "
         "gait periods. With --out DIR it writes timeseries.csv and timeseries.parquet (body "
         "velocity, joint torques and speeds, wheel loads, slip and rolling speeds, powers), "
-        "velocity.png (velocity versus time) and metrics.json."
+        "velocity.png (velocity versus time) and metrics.json. With --gait crawl it walks "
+        "statically stable at --speed-mps (wheels locked as soles, duty factor 0.75, step "
+        "0.18 m, height 0.05 m) and also reports the measured stability margin and whether "
+        "it fell."
     ),
+)
+@click.option(
+    "--gait",
+    type=click.Choice(["skate", "crawl"]),
+    default="skate",
+    show_default=True,
+    help="skate: roller-skating propulsion; crawl: statically stable walk, wheels as soles.",
+)
+@click.option(
+    "--speed-mps",
+    type=float,
+    default=None,
+    help="Crawl only: commanded speed [m/s] (range [0.01, 0.12]; default 0.06).",
 )
 @click.option(
     "--d0-m", type=float, default=None, help=f"Reach amplitude d0 [m] ({_bounds('d0_m')})."
@@ -83,6 +99,8 @@ def _bounds(name: str) -> str:
 )
 @json_option
 def command(
+    gait: str,
+    speed_mps: float | None,
     d0_m: float | None,
     theta0_rad: float | None,
     omega_radps: float | None,
@@ -94,9 +112,23 @@ def command(
     out_dir: str | None,
     as_json: bool,
 ) -> None:
-    from locopower.jsonio import to_json
     from locopower.sim.skating import simulate_skating
 
+    if gait == "crawl":
+        _crawl(
+            speed_mps,
+            duration_s,
+            negative_power,
+            extrapolate,
+            out_dir,
+            as_json,
+            skate_options=(d0_m, theta0_rad, omega_radps, phi_rad, from_rest),
+        )
+        return
+    if speed_mps is not None:
+        from locopower.errors import ConfigError
+
+        raise ConfigError("--speed-mps applies to --gait crawl only; skating speed is an output.")
     given = {
         "d0_m": d0_m,
         "theta0_rad": theta0_rad,
@@ -119,7 +151,7 @@ def command(
         p["phi_rad"],
         duration_s=duration_s,
         negative_power=negative_power,  # type: ignore[arg-type]
-        warm_start=not from_rest,
+        warm_start=False if from_rest else "search",
     )
     metrics = {k: res.metrics[k] for k in METRIC_KEYS}
     extras = {
@@ -135,12 +167,80 @@ def command(
         )
     }
     doc = {
+        "gait": "skate",
         "params": p,
         "metrics": metrics,
         "extras": extras,
         "negative_power": negative_power,
         "start": "rest" if from_rest else "warm",
     }
+    _report(
+        res,
+        doc,
+        out_dir,
+        as_json,
+        f"{duration_s:g} s simulated, negative electrical power: {negative_power}",
+        list(METRIC_KEYS),
+    )
+
+
+def _crawl(speed_mps, duration_s, negative_power, extrapolate, out_dir, as_json, skate_options):
+    from locopower.errors import ConfigError
+    from locopower.sim.api import CRAWL_BOUNDS, CRAWL_EXTRA_KEYS
+    from locopower.sim.crawl_sim import simulate_crawl
+
+    if any(v is not None for v in skate_options[:4]) or skate_options[4]:
+        raise ConfigError(
+            "--d0-m/--theta0-rad/--omega-radps/--phi-rad/--from-rest apply to --gait skate only."
+        )
+    v = 0.06 if speed_mps is None else speed_mps
+    lo, hi = CRAWL_BOUNDS["speed_mps"]
+    if not (math.isfinite(v) and v > 0):
+        raise ConfigError(f"--speed-mps={v:g} must be a speed > 0 m/s.")
+    if not extrapolate and not (lo <= v <= hi):
+        from locopower.errors import OutOfValidityRangeError
+
+        raise OutOfValidityRangeError(
+            f"--speed-mps={v:g} m/s is outside the crawl's validity range [{lo:g}, {hi:g}] m/s; "
+            "choose a speed inside it or pass --extrapolate."
+        )
+    res = simulate_crawl(v, duration_s=duration_s, negative_power=negative_power)  # type: ignore[arg-type]
+    keys = list(METRIC_KEYS) + list(CRAWL_EXTRA_KEYS)
+    metrics = {k: res.metrics[k] for k in keys}
+    extras = {
+        k: res.metrics[k]
+        for k in (
+            "commanded_speed_mps",
+            "margin_lost",
+            "planned_margin_min_m",
+            "stability_margin_mean_m",
+            "period_s",
+            "duration_s",
+            "wall_time_s",
+            "real_time_factor",
+        )
+    }
+    doc = {
+        "gait": "crawl",
+        "params": {"speed_mps": v},
+        "metrics": metrics,
+        "extras": extras,
+        "negative_power": negative_power,
+    }
+    _report(
+        res,
+        doc,
+        out_dir,
+        as_json,
+        f"period {res.metrics['period_s']:.3g} s, {res.metrics['duration_s']:g} s simulated",
+        keys,
+    )
+
+
+def _report(res, doc, out_dir, as_json, what, keys) -> None:
+    from locopower.jsonio import to_json
+
+    metrics, p = doc["metrics"], doc["params"]
     if out_dir is not None:
         out = ensure_out_dir(out_dir)
         df = res.to_dataframe()
@@ -163,15 +263,21 @@ def command(
         emit_json(doc)
         return
     click.echo(
-        "Roller-Walker skating: "
+        f"Roller-Walker {doc['gait']}: "
         + ", ".join(f"{k}={v:.4g}" for k, v in p.items())
-        + f", {duration_s:g} s simulated, negative electrical power: {negative_power}"
+        + f", {what}"
     )
-    echo_table([metrics], list(METRIC_KEYS))
-    if not metrics["steady_state"]:
+    echo_table([metrics], keys)
+    if metrics.get("fell") or doc.get("extras", {}).get("margin_lost"):
         click.echo(
-            "warning: no steady state (speed still drifting or the robot does not propel "
-            "itself); do not use these averages as steady-state values.",
+            "warning: the gait fell or lost its static stability margin; its averages are "
+            "not reported (NaN).",
+            err=True,
+        )
+    elif not metrics["steady_state"]:
+        click.echo(
+            "warning: no steady state (speed still drifting, too few periods, or the robot "
+            "does not propel itself); do not use these averages as steady-state values.",
             err=True,
         )
     if out_dir is not None:

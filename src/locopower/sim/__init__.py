@@ -1,19 +1,31 @@
 """MuJoCo simulation of the Roller-Walker leg-wheel quadruped (spec: roller-walker.md).
 
-Single runs: :func:`locopower.sim.api.run_skating_point` (plain dict of metrics, picklable, for
-studies) or :func:`locopower.sim.skating.simulate_skating` (full :class:`SimResult` with time
-series). Submodules: ``model`` (geometry, MJCF loading), ``trajectory`` (skating d(t), theta(t)),
+Single runs: :func:`locopower.sim.api.run_skating_point` and :func:`run_crawl_point` (plain
+dicts of metrics, picklable, for studies), or :func:`locopower.sim.skating.simulate_skating`
+and :func:`locopower.sim.crawl_sim.simulate_crawl` (a full ``SimResult`` with time series).
+
+Submodules: ``model`` (geometry, MJCF loading), ``trajectory`` (skating d(t), theta(t)),
 ``kinematics`` (leg IK), ``contact`` (rolling resistance, wheel loads), ``motor`` (DC motor
-model), ``metrics`` (powers, epsilons, steady state), ``skating`` (one run).
+model), ``metrics`` (powers, epsilons, steady state), ``skating`` (one skating run), ``crawl``
+(crawl gait, support polygon), ``crawl_sim`` (one crawl run).
 
 Importing this package does not import MuJoCo; the submodules do.
 """
 
 from locopower.sim.api import (
+    CRAWL_BOUNDS,
     METRIC_KEYS,
     SKATING_BOUNDS,
     SKATING_DEFAULTS,
+    run_crawl_point,
     run_skating_point,
 )
 
-__all__ = ["METRIC_KEYS", "SKATING_BOUNDS", "SKATING_DEFAULTS", "run_skating_point"]
+__all__ = [
+    "CRAWL_BOUNDS",
+    "METRIC_KEYS",
+    "SKATING_BOUNDS",
+    "SKATING_DEFAULTS",
+    "run_crawl_point",
+    "run_skating_point",
+]

@@ -161,3 +161,69 @@ def run_skating_point(
     out.update(p)
     out["seed"] = int(seed)
     return out
+
+
+#: Validity range of the crawl's commanded speed [m/s] (spec study 5).
+CRAWL_BOUNDS: dict[str, tuple[float, float]] = {"speed_mps": (0.01, 0.12)}
+#: Keys a crawl run returns beyond :data:`METRIC_KEYS`.
+CRAWL_EXTRA_KEYS: tuple[str, ...] = ("stability_margin_min_m", "fell")
+
+
+def run_crawl_point(
+    point: Mapping[str, float],
+    *,
+    duration_s: float | None = None,
+    seed: int = 0,
+    negative_power: NegativePower = "count",
+    extrapolate: bool = False,
+) -> dict[str, float | bool]:
+    """Simulate the statically stable crawl (wheels as soles) once and return its metrics.
+
+    Parameters
+    ----------
+    point
+        ``{"speed_mps": v}``: commanded speed [m/s] within :data:`CRAWL_BOUNDS`.
+    duration_s
+        Simulated time [s] (default 4 gait periods, the first one excluded from averaging).
+    seed
+        Recorded only (the simulation is deterministic).
+    negative_power, extrapolate
+        As in :func:`run_skating_point`.
+
+    Returns
+    -------
+    dict
+        :data:`METRIC_KEYS`, ``stability_margin_min_m`` (measured, [m]) and ``fell``, plus
+        extras (``commanded_speed_mps``, ``margin_lost``, ``planned_margin_min_m``,
+        ``period_s``, ...). A gait that fell or lost its margin has NaN speed/powers/epsilons.
+    """
+    from locopower.sim.crawl_sim import simulate_crawl
+
+    unknown = set(point) - {"speed_mps"}
+    if unknown or "speed_mps" not in point:
+        raise ConfigError(
+            f"crawl point {dict(point)!r} must be exactly {{'speed_mps': v}} with v in m/s."
+        )
+    try:
+        v = float(point["speed_mps"])
+    except (TypeError, ValueError):
+        raise ConfigError(f"speed_mps={point['speed_mps']!r} is not a number.") from None
+    lo, hi = CRAWL_BOUNDS["speed_mps"]
+    if not (math.isfinite(v) and v > 0):
+        raise ConfigError(f"speed_mps={v!r} must be a finite speed > 0 m/s.")
+    if not extrapolate and not (lo <= v <= hi):
+        raise OutOfValidityRangeError(
+            f"speed_mps={v:g} m/s is outside the crawl's validity range [{lo:g}, {hi:g}] m/s; "
+            "choose a speed inside it, or pass extrapolate=True (--extrapolate)."
+        )
+    if negative_power not in NEGATIVE_POWER_CHOICES:
+        raise ConfigError(
+            f"negative_power={negative_power!r} must be one of {NEGATIVE_POWER_CHOICES}."
+        )
+    res = simulate_crawl(v, duration_s=duration_s, negative_power=negative_power)
+    out: dict[str, float | bool] = {k: res.metrics[k] for k in METRIC_KEYS + CRAWL_EXTRA_KEYS}
+    for k, val in res.metrics.items():
+        if k not in out and isinstance(val, bool | int | float):
+            out[k] = val
+    out["seed"] = int(seed)
+    return out

@@ -496,6 +496,7 @@ def assemble_result(
     duration_s,
     substeps,
     total_mass_kg,
+    min_periods: int = 4,
 ) -> SimResult:
     """Series, averaging window and metrics of one run from its per-block samples (internal to
     :mod:`locopower.sim`; ``reference_speed_mps`` is reported as ``quasi_static_speed_mps``)."""
@@ -550,7 +551,7 @@ def assemble_result(
         "power_e_w": p_e,
         "power_contact_normal_w": p_normal,
     }
-    win = steady_window(t, root_q[:, 0], period, settle_s=settle_s)
+    win = steady_window(t, root_q[:, 0], period, settle_s=settle_s, min_periods=min_periods)
     sel = (t > win.start_s) & (t <= win.end_s)
     if win.n_periods >= 1:
         x_a, x_b = np.interp([win.start_s, win.end_s], t, root_q[:, 0])

@@ -1,0 +1,160 @@
+"""One MuJoCo run of the crawl gait (:mod:`locopower.sim.crawl`): speed, powers, epsilons and the
+measured static stability margin.
+
+The wheels are locked (equalities ``lock_<leg>``) so they act as soles. The robot starts in the
+gait's posture at ``t = 0`` moving at the commanded speed; the first period is excluded, and the
+last half of the remaining whole periods (at least 2) is averaged with the same steady-state
+rule as skating. Along the run the
+margin is measured from the simulated state: the whole robot's centre of mass (``com`` sensor)
+against the convex hull of the planned stance feet at their simulated positions.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.sim.crawl import MARGIN_TOLERANCE_M, CrawlGait, support_margin_m
+from locopower.sim.model import RollerWalkerConfig
+from locopower.sim.motor import MotorParameters, NegativePower
+from locopower.sim.skating import SimResult, _Runner, assemble_result
+
+#: The body counts as fallen below this drop from the ride height [m] or beyond this tilt [rad].
+FALL_DROP_M = 0.05
+FALL_TILT_RAD = 0.3
+
+
+def default_crawl_duration_s(speed_mps: float) -> float:
+    """Default simulated time [s]: 4 gait periods (1 settling + 3 averaged)."""
+    return 4.0 * CrawlGait(speed_mps).period_s
+
+
+def simulate_crawl(
+    speed_mps: float,
+    *,
+    duration_s: float | None = None,
+    config: RollerWalkerConfig | None = None,
+    motor: MotorParameters | None = None,
+    gait: CrawlGait | None = None,
+    substeps: int = 5,
+    negative_power: NegativePower = "count",
+) -> SimResult:
+    """Simulate the crawl at a commanded speed.
+
+    Parameters
+    ----------
+    speed_mps
+        Commanded body speed [m/s] (sets the period ``S / (beta v)``).
+    duration_s
+        Simulated time [s] (default :func:`default_crawl_duration_s`).
+    config, motor
+        Robot and motor models.
+    gait
+        Gait settings (default ``CrawlGait(speed_mps)``: duty 0.75, stroke 0.18 m, height
+        0.05 m); its speed must equal ``speed_mps``.
+    substeps, negative_power
+        As in :func:`locopower.sim.skating.simulate_skating` (locked wheels have no rolling
+        resistance: the wheel-level power is the friction work of foot slip).
+
+    Returns
+    -------
+    SimResult
+        Metrics as for skating plus ``commanded_speed_mps``, ``stability_margin_min_m``
+        (measured over the averaging window), ``planned_margin_min_m``, ``fell`` and
+        ``margin_lost``. A run that fell or lost its margin has NaN speed, powers and
+        epsilons and ``steady_state`` False: it is never averaged.
+    """
+    cfg = config or RollerWalkerConfig()
+    motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
+    gait = gait or CrawlGait(speed_mps)
+    if not math.isclose(gait.speed_mps, speed_mps):
+        raise ConfigError(f"gait.speed_mps={gait.speed_mps} differs from speed_mps={speed_mps}.")
+    period = gait.period_s
+    if duration_s is None:
+        duration_s = 4.0 * period
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise ConfigError(f"duration_s={duration_s!r} must be a finite number of seconds > 0.")
+    runner = _Runner(
+        lambda t: gait.joint_targets(t, cfg), period, cfg, 0.0, substeps, lock_wheels=True
+    )
+    h = 1e-4
+    _, _, body = gait.plan(np.array([0.0, h]), cfg)
+    runner.root_xy0 = body[0]
+    runner.root_vxy0 = (body[1] - body[0]) / h - np.array([speed_mps, 0.0])
+    wall0 = time.perf_counter()
+    n_blocks = max(1, round(duration_s / runner.block_s))
+    out = runner.run(speed_mps, n_blocks)
+    wall_s = time.perf_counter() - wall0
+    res = assemble_result(
+        {"speed_mps": float(speed_mps)},
+        period,
+        float(speed_mps),
+        cfg,
+        motor,
+        out["t"],
+        out["root_q"],
+        out["root_v"],
+        out["sens"],
+        out["tau"],
+        runner.ix,
+        negative_power=negative_power,
+        settle_s=min(period, 0.4 * duration_s),
+        wall_s=wall_s,
+        duration_s=duration_s,
+        substeps=substeps,
+        total_mass_kg=float(np.sum(runner.m.body_mass)),
+        min_periods=2,
+    )
+    _add_stability(res, gait, cfg, out, runner)
+    return res
+
+
+def _add_stability(res: SimResult, gait: CrawlGait, cfg, out, runner) -> None:
+    ix = runner.ix
+    t = out["t"]
+    sens = out["sens"]
+    _, stance, _ = gait.plan(t, cfg)
+    hubs = np.stack([sens[:, a : a + 2] for a in ix.hub_position_adr], axis=1)  # (n, 4, 2)
+    com = sens[:, ix.com_adr : ix.com_adr + 2]
+    margin = np.array(
+        [support_margin_m(hubs[k, stance[k]], com[k]) for k in range(t.size)], dtype=float
+    )
+    res.series["stability_margin_m"] = margin
+    quat = out["root_q"][:, 3:7]
+    w, x, y, z = quat.T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+    fell = bool(
+        out["root_q"][:, 2].min() < cfg.ride_height_m - FALL_DROP_M
+        or np.abs(roll).max() > FALL_TILT_RAD
+        or np.abs(pitch).max() > FALL_TILT_RAD
+    )
+    win = res.window
+    sel = (t > win.start_s) & (t <= win.end_s)
+    margin_min = float(margin[sel].min()) if sel.any() else math.nan
+    planned = gait.planned_margins(t[sel], cfg) if sel.any() else np.array([math.nan])
+    lost = not (margin_min >= -MARGIN_TOLERANCE_M)
+    mt = res.metrics
+    v_cmd = gait.speed_mps
+    mt.update(
+        {
+            "commanded_speed_mps": v_cmd,
+            "speed_error_rel": (mt["speed_mps"] - v_cmd) / v_cmd,
+            "stability_margin_min_m": margin_min,
+            "stability_margin_mean_m": float(margin[sel].mean()) if sel.any() else math.nan,
+            "planned_margin_min_m": float(planned.min()),
+            "fell": fell,
+            "margin_lost": bool(lost),
+            "max_tilt_rad": float(max(np.abs(roll).max(), np.abs(pitch).max())),
+            "period_s": gait.period_s,
+        }
+    )
+    if fell or lost:
+        for k in ("speed_mps", "power_wh_w", "power_j_w", "power_e_w", "eps_wh", "eps_j", "eps_e"):
+            mt[k] = math.nan
+        mt["steady_state"] = False
+    mt.pop("quasi_static_speed_mps", None)
+    res.info["title"] = f"crawl at {v_cmd:.3g} m/s (period {gait.period_s:.3g} s)"
