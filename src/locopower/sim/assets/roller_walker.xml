@@ -144,10 +144,10 @@
     <tendon name="level_HL" tendon1="level_HL" polycoef="0 0 0 0 0" solref="0.004 1"/>
     <tendon name="level_HR" tendon1="level_HR" polycoef="0 0 0 0 0" solref="0.004 1"/>
     <!-- wheel locks (used as soles by the crawl gait): off while skating -->
-    <joint name="lock_FL" joint1="wheel_FL" polycoef="0 0 0 0 0" active="false"/>
-    <joint name="lock_FR" joint1="wheel_FR" polycoef="0 0 0 0 0" active="false"/>
-    <joint name="lock_HL" joint1="wheel_HL" polycoef="0 0 0 0 0" active="false"/>
-    <joint name="lock_HR" joint1="wheel_HR" polycoef="0 0 0 0 0" active="false"/>
+    <joint name="lock_FL" joint1="wheel_FL" polycoef="0 0 0 0 0" active="false" solref="0.004 1"/>
+    <joint name="lock_FR" joint1="wheel_FR" polycoef="0 0 0 0 0" active="false" solref="0.004 1"/>
+    <joint name="lock_HL" joint1="wheel_HL" polycoef="0 0 0 0 0" active="false" solref="0.004 1"/>
+    <joint name="lock_HR" joint1="wheel_HR" polycoef="0 0 0 0 0" active="false" solref="0.004 1"/>
   </equality>
   <actuator>
     <!-- joint servo: a position target and a rate target, each integrated from its control so
