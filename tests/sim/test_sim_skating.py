@@ -116,3 +116,23 @@ def test_warm_start_search_finds_no_propulsion_without_steering():
     assert mt["start_speed_mps"] == 0.0
     assert mt["warm_start_probes"] == 2
     assert abs(mt["speed_mps"]) < 0.01
+
+
+@pytest.mark.slow
+def test_from_rest_reaches_the_warm_start_speed_slow():
+    """Study 1: from rest the robot accelerates to the same steady speed the warm start finds."""
+    rest = simulate_skating(0.05, 0.15, PI, PI / 2, duration_s=60.0, warm_start=False)
+    warm = simulate_skating(0.05, 0.15, PI, PI / 2, duration_s=20.0)
+    assert rest.window.cycle_speeds_mps[0] < 0.9 * warm.metrics["speed_mps"]
+    assert rest.metrics["steady_state"] is True
+    assert rest.metrics["speed_mps"] == pytest.approx(warm.metrics["speed_mps"], rel=0.005)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("omega", [PI / 2, 1.5 * PI, 3 * PI])
+def test_mechanical_epsilons_do_not_depend_on_omega_slow(omega, base):
+    """Study 3 expectation for Coulomb contact: eps_wh independent of omega, speed ~ omega."""
+    mt = simulate_skating(0.05, 0.15, omega, PI / 2, duration_s=max(20.0, 20 * PI / omega)).metrics
+    assert mt["steady_state"] is True
+    assert mt["speed_mps"] / base.metrics["speed_mps"] == pytest.approx(omega / PI, rel=0.03)
+    assert mt["eps_wh"] == pytest.approx(base.metrics["eps_wh"], rel=0.05)

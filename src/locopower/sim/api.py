@@ -21,13 +21,14 @@ SKATING_DEFAULTS: dict[str, float] = {
 }
 
 #: Validity range of each parameter (inclusive): d0 within the hardware's 0.08 m workspace,
-#: theta0 within the +-0.4 rad steering range, omega up to 4 pi rad/s (2 Hz; the servo and the
-#: contact model are not validated beyond), phi one full turn. ``d0 = 0`` or ``theta0 = 0``
+#: theta0 within the +-0.4 rad steering range, omega from 0.5 rad/s (slower gaits need minutes
+#: of simulated time per point) up to 4 pi rad/s (2 Hz; the servo and the contact model are not
+#: validated beyond), phi one full turn. ``d0 = 0`` or ``theta0 = 0``
 #: run (the robot does not propel itself: speed ~0, epsilons NaN, steady_state False).
 SKATING_BOUNDS: dict[str, tuple[float, float]] = {
     "d0_m": (0.0, 0.08),
     "theta0_rad": (0.0, 0.4),
-    "omega_radps": (1e-3, 4 * math.pi),
+    "omega_radps": (0.5, 4 * math.pi),
     "phi_rad": (-math.pi, math.pi),
 }
 
