@@ -4,12 +4,18 @@ Three power levels (spec section 4), each time-averaged over the same whole numb
 periods:
 
 * ``P_wh``: mechanical power dissipated at the wheel-floor contacts, the rolling resistance
-  ``sum |tau_wh omega_wh|`` plus the friction work of sliding ``-sum f_t . v_t`` (the sideways
-  slip along the axles, ``F_n V_n``; any slip along the rolling direction is included too);
+  ``sum |tau_wh omega_wh|`` plus the friction work of sliding ``-sum F_xy . v_c`` with ``F`` the
+  floor's force on each tyre (contact sensor) and ``v_c`` the tyre's contact-point velocity
+  (hub velocity plus the spin's ``r omega (z x a)``): the sideways slip along the axles,
+  ``F_n V_n``, and any slip along the rolling direction;
 * ``P_j = sum_joints max(tau_j omega_j, 0)``: joint mechanical power, negative power not
   recovered;
 * ``P_e = sum_joints V_a i_a``: electrical power of the DC motor model
   (:mod:`locopower.sim.motor`), negative power counted or clipped.
+
+The joint torque ``tau_j`` is the servo's actuator torque (sensor ``tau_<joint>``, MuJoCo's
+``jointactuatorfrc``), which includes the torque that accelerates the reflected rotor inertia
+(joint armature); ``omega_j`` is the joint speed.
 
 ``epsilon = P / (m g V)`` via :func:`locopower.energetics.specific_resistance`.
 """

@@ -10,10 +10,14 @@ How a run goes (:func:`simulate_skating`):
    bisection on the per-period speed change between rest and that estimate. From rest the robot
    may need tens of seconds (up to minutes near the propulsion threshold) to reach its steady
    speed. ``warm_start=True`` starts at a given speed, ``False`` from rest.
-2. **Integration**: 1 ms MuJoCo steps in blocks of ``substeps`` (``mj_step(m, d, nstep=k)``);
-   the joint targets (inverse kinematics of ``d(t), theta(t)``, PD with velocity feed-forward)
-   and the rolling-resistance torques (from the wheel loads) are updated once per block and held
-   within it. Every block end is one sample of the time series.
+2. **Integration**: 1 ms MuJoCo steps in blocks of ``substeps`` (``mj_step(m, d, nstep=k)``,
+   default 5). The joint servos (PD with rate feed-forward on the inverse kinematics of
+   ``d(t), theta(t)``) get new target slopes once per block; their targets are actuator
+   activations that integrate those slopes, so they move continuously (piecewise-linear through
+   the trajectory). The rolling-resistance torques (from the last sampled wheel loads and
+   speeds) are held over the block. Every block end is one sample of the time series; all
+   sampled quantities are sensors evaluated in the same MuJoCo stage. A test shows that
+   ``substeps=5`` gives the metrics of ``substeps=1`` within 0.5 %.
 3. **Averaging**: the last half of the whole gait periods after ``settle_s``
    (:func:`locopower.sim.metrics.steady_window`); the speed is the body's forward displacement
    over that window divided by its length, the powers are sample means over it.
