@@ -6,7 +6,8 @@ and :func:`locopower.sim.crawl_sim.simulate_crawl` (a full ``SimResult`` with ti
 
 Submodules: ``model`` (geometry, MJCF loading), ``trajectory`` (skating d(t), theta(t)),
 ``kinematics`` (leg IK), ``contact`` (rolling resistance, wheel loads), ``motor`` (DC motor
-model), ``metrics`` (powers, epsilons, steady state), ``skating`` (one skating run), ``crawl``
+model), ``metrics`` (powers, epsilons, steady state), ``runner`` (integration loop), ``result``
+(SimResult), ``skating`` (one skating run), ``crawl``
 (crawl gait, support polygon), ``crawl_sim`` (one crawl run).
 
 Importing this package does not import MuJoCo; the submodules do.
