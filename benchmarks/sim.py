@@ -4,6 +4,7 @@ Reports, best of ``--repeats`` runs (the CPU may be shared: the best run is the 
 * the ``mj_step`` bound: steps/s while skating with negligible Python work (one core);
 * real-time factor of a whole ``simulate_skating`` run (sim time / wall time) for several
   ``substeps`` (control and rolling-resistance update interval) and both friction cones;
+* the same per CPU second of this process (robust to other processes sharing the cores);
 * the projected wall time of study 2's (d0, theta0) map (6 x 15 points, default duration).
 
 Run: ``python benchmarks/sim.py [--repeats 5] [--duration-s 20]``.
@@ -14,6 +15,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import time
 
 from locopower.sim.api import default_duration_s
 from locopower.sim.model import RollerWalkerConfig
@@ -51,6 +53,15 @@ def main() -> None:
             "real_time_factor"
         ]
         for _ in range(args.repeats)
+    )
+    cpu_rtf = 0.0
+    for _ in range(args.repeats):
+        c0 = time.process_time()
+        r = simulate_skating(0.05, 0.15, math.pi, duration_s=args.duration_s)
+        cpu_rtf = max(cpu_rtf, r.metrics["sim_time_s"] / (time.process_time() - c0))
+    print(
+        f"default run: {rtf:.1f}x real time per wall second, {cpu_rtf:.1f}x per CPU second "
+        "(the per-core figure when the CPU is shared)"
     )
     per_point = default_duration_s(math.pi) / rtf
     print(
