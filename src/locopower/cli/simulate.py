@@ -75,7 +75,7 @@ def _bounds(name: str) -> str:
     "--duration-s",
     type=float,
     default=None,
-    help="Simulated time [s] (default: 10 gait periods, at least 20 s).",
+    help="Simulated time [s] (default: skate 10 gait periods, at least 20 s; crawl 4 periods).",
 )
 @click.option(
     "--negative-power",
