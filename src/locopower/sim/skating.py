@@ -1,0 +1,236 @@
+"""One skating run of the Roller-Walker in MuJoCo: time series, steady speed, powers, epsilons.
+
+How a run goes (:func:`simulate_skating`):
+
+1. **Warm start** (default ``warm_start="search"``): the robot starts in the trajectory's
+   posture at ``t = 0``, joints moving at the trajectory's rates, the body moving forward at a
+   starting speed and each wheel spinning at ``v / r``. The starting speed is found by
+   :func:`find_steady_speed`: the no-slip speed ``d0 omega / theta0`` (capped at 4 m/s) if the
+   robot sustains it (one 3-period probe, the usual case for theta0 >~ 0.12 rad), otherwise a
+   bisection on the per-period speed change between rest and that estimate. From rest the robot
+   may need tens of seconds (up to minutes near the propulsion threshold) to reach its steady
+   speed. ``warm_start=True`` starts at a given speed, ``False`` from rest.
+2. **Integration**: 1 ms MuJoCo steps in blocks of ``substeps`` (``mj_step(m, d, nstep=k)``,
+   default 5). The joint servos (PD with rate feed-forward on the inverse kinematics of
+   ``d(t), theta(t)``) get new target slopes once per block; their targets are actuator
+   activations that integrate those slopes, so they move continuously (piecewise-linear through
+   the trajectory). The rolling-resistance torques (from the last sampled wheel loads and
+   speeds) are held over the block. Every block end is one sample of the time series; all
+   sampled quantities are sensors evaluated in the same MuJoCo stage. A test shows that
+   ``substeps=5`` gives the metrics of ``substeps=1`` within 0.5 %.
+3. **Averaging**: the last half of the whole gait periods after ``settle_s``
+   (:func:`locopower.sim.metrics.steady_window`); the speed is the body's forward displacement
+   over that window divided by its length, the powers are sample means over it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from locopower.errors import ConfigError
+from locopower.sim.contact import MU_T_VINYL
+from locopower.sim.kinematics import leg_ik
+from locopower.sim.model import LEG_FRONT, LEG_JOINTS, LEG_SIDE, LEGS, RollerWalkerConfig
+from locopower.sim.motor import MotorParameters, NegativePower
+from locopower.sim.result import SimResult, assemble_result
+from locopower.sim.runner import Runner, set_initial_state
+from locopower.sim.trajectory import SkatingTrajectory
+
+__all__ = [
+    "SimResult",
+    "find_steady_speed",
+    "joint_targets",
+    "set_initial_state",
+    "simulate_skating",
+]
+
+#: Cap on the warm-start speed [m/s] (the no-slip estimate diverges as theta0 -> 0).
+WARM_SPEED_CAP_MPS = 4.0
+
+
+def joint_targets(
+    traj: SkatingTrajectory, cfg: RollerWalkerConfig, t_s: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Joint angle targets and rates of the 12 actuated joints at times ``t_s``.
+
+    Returns
+    -------
+    q, qd
+        Shape (n, 12), order ``LEGS`` x ``LEG_JOINTS`` [rad], [rad/s]. Rates are the exact
+        chain rule of the analytic IK, evaluated by central differences of 1e-5 s.
+    """
+    t = np.asarray(t_s, dtype=float)
+    h = 1e-5
+    q = np.empty((t.size, 12))
+    qd = np.empty((t.size, 12))
+    lengths = {
+        "coxa_m": cfg.coxa_length_m,
+        "thigh_m": cfg.thigh_length_m,
+        "shank_m": cfg.shank_length_m,
+    }
+    for i, leg in enumerate(LEGS):
+        front = LEG_FRONT[leg]
+        out = []
+        for tt in (t, t + h, t - h):
+            d, _ = traj.reach(tt, front)
+            th, _ = traj.steering(tt, front)
+            out.append(leg_ik(d, cfg.foot_drop_m, th, side=LEG_SIDE[leg], **lengths))
+        for k in range(len(LEG_JOINTS)):
+            q[:, 3 * i + k] = out[0][k]
+            qd[:, 3 * i + k] = (out[1][k] - out[2][k]) / (2 * h)
+    return q, qd
+
+
+def find_steady_speed(
+    runner: Runner,
+    quasi_static_speed_mps: float,
+    *,
+    cap_mps: float,
+    probe_periods: int = 3,
+    max_probes: int = 10,
+    tol_rel: float = 0.003,
+    tol_abs: float = 0.002,
+) -> tuple[float, int]:
+    """Estimate the steady forward speed by bisection on the per-period speed change.
+
+    Each probe starts the robot at a trial speed and measures how its period-mean speed
+    changes over the last of ``probe_periods`` periods. The first trial is the no-slip estimate
+    ``d0 omega / theta0`` (capped at ``cap_mps``); if the robot keeps it, that is the answer.
+    If it slows down, the bracket ``(0, estimate)`` is bisected keeping "speeds up" below and
+    "slows down" above, which converges on a stable equilibrium speed (where the gait's mean
+    thrust balances the resistance). Returns (speed [m/s], number of probes).
+    """
+    v_hi = min(quasi_static_speed_mps, cap_mps)
+    if not (v_hi > 0):
+        return 0.0, 0
+    v_end, dv = runner.speed_drift(v_hi, probe_periods)
+    probes = 1
+    if dv >= -max(tol_rel * abs(v_end), tol_abs):
+        return max(v_end, 0.0), probes
+    lo, hi = 0.0, v_hi
+    v_lo_end, dv_lo = runner.speed_drift(0.0, probe_periods)
+    probes += 1
+    if dv_lo <= 0 and v_lo_end <= tol_abs:
+        return 0.0, probes  # no propulsion: even from rest it does not speed up
+    lo = max(lo, v_lo_end)
+    while probes < max_probes and hi - lo > max(tol_rel * hi, tol_abs):
+        mid = 0.5 * (lo + hi)
+        v_end, dv = runner.speed_drift(mid, probe_periods)
+        probes += 1
+        if abs(dv) <= max(tol_rel * abs(v_end), tol_abs):
+            return v_end, probes
+        if dv > 0:
+            lo = max(mid, min(v_end, hi))
+        else:
+            hi = min(mid, max(v_end, lo)) if v_end > lo else mid
+    return 0.5 * (lo + hi), probes
+
+
+def simulate_skating(
+    d0_m: float,
+    theta0_rad: float,
+    omega_radps: float,
+    phi_rad: float = math.pi / 2,
+    *,
+    duration_s: float = 30.0,
+    config: RollerWalkerConfig | None = None,
+    motor: MotorParameters | None = None,
+    mu_t: float = MU_T_VINYL,
+    warm_start: bool | str = "search",
+    warm_speed_mps: float | None = None,
+    settle_s: float | None = None,
+    substeps: int = 5,
+    negative_power: NegativePower = "count",
+) -> SimResult:
+    """Simulate straight skating and measure speed, powers and specific resistances.
+
+    Parameters
+    ----------
+    d0_m, theta0_rad, omega_radps, phi_rad
+        Skating trajectory parameters (:class:`~locopower.sim.trajectory.SkatingTrajectory`).
+    duration_s
+        Simulated time of the measured run [s] (its settling time included; the probes of the
+        warm-start search come on top and are counted in ``sim_time_s``).
+    config, motor
+        Robot and motor models (defaults: spec values).
+    mu_t
+        Rolling-resistance coefficient of the wheels.
+    warm_start
+        ``"search"`` (default): start at the speed found by :func:`find_steady_speed`;
+        ``True``: start at ``warm_speed_mps`` (default the no-slip estimate, capped);
+        ``False``: start from rest.
+    warm_speed_mps
+        Starting speed for ``warm_start=True`` [m/s].
+    settle_s
+        Time excluded before averaging [s] (default: 2 periods, at least 2 s, at most 40 % of
+        the run).
+    substeps
+        MuJoCo steps per control/rolling-resistance update and per sample (1 = every step).
+    negative_power
+        Regenerated electrical power: ``"count"`` or ``"clip"``.
+
+    Returns
+    -------
+    SimResult
+    """
+    cfg = config or RollerWalkerConfig()
+    motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
+    if not (isinstance(substeps, int) and substeps >= 1):
+        raise ConfigError(f"substeps={substeps!r} must be an integer >= 1.")
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise ConfigError(f"duration_s={duration_s!r} must be a finite number of seconds > 0.")
+    if warm_start not in (True, False, "search"):
+        raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
+    traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
+    runner = Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, mu_t, substeps)
+    wall0 = time.perf_counter()
+    probes = 0
+    probe_time = 0.0
+    if warm_start == "search":
+        v0, probes = find_steady_speed(
+            runner, traj.quasi_static_speed_mps, cap_mps=WARM_SPEED_CAP_MPS
+        )
+        probe_time = probes * max(2, round(3 * traj.period_s / runner.block_s)) * runner.block_s
+    elif warm_start:
+        v0 = warm_speed_mps
+        if v0 is None:
+            v0 = min(traj.quasi_static_speed_mps, WARM_SPEED_CAP_MPS)
+    else:
+        v0 = 0.0
+    n_blocks = max(1, round(duration_s / runner.block_s))
+    out = runner.run(float(v0), n_blocks)
+    wall_s = time.perf_counter() - wall0
+    params = {
+        "d0_m": traj.d0_m,
+        "theta0_rad": traj.theta0_rad,
+        "omega_radps": traj.omega_radps,
+        "phi_rad": traj.phi_rad,
+    }
+    res = assemble_result(
+        params,
+        traj.period_s,
+        traj.quasi_static_speed_mps,
+        cfg,
+        motor,
+        out["t"],
+        out["root_q"],
+        out["root_v"],
+        out["sens"],
+        out["tau"],
+        runner.ix,
+        negative_power=negative_power,
+        settle_s=settle_s,
+        wall_s=wall_s,
+        duration_s=duration_s,
+        substeps=substeps,
+        total_mass_kg=float(np.sum(runner.m.body_mass)),
+    )
+    res.metrics["start_speed_mps"] = float(v0)
+    res.metrics["warm_start_probes"] = probes
+    res.metrics["sim_time_s"] += probe_time
+    res.metrics["real_time_factor"] = res.metrics["sim_time_s"] / wall_s
+    return res
