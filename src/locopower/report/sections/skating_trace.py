@@ -43,10 +43,11 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         res.to_dataframe(),
     )
     warm = run_skating_point(p, seed=settings.seed)
-    rest = res.metrics() if hasattr(res, "metrics") else {}
-    rows = [{"start": "warm start near steady state (used by the maps)", **warm}]
-    if rest:
-        rows.insert(0, {"start": f"from rest, averaged after settling ({duration:g} s)", **rest})
+    rest = res.metrics
+    rows = [
+        {"start": f"from rest, averaged over the last periods ({duration:g} s)", **rest},
+        {"start": "warm start near steady state (used by the maps)", **warm},
+    ]
     w.table(pd.DataFrame(rows), "steady_metrics", "Speed, powers and specific resistances")
     w.text(
         "The robot accelerates from rest to a steady skating speed; the hardware needed about "
