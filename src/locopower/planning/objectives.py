@@ -4,6 +4,11 @@ Every objective has a *primary* edge cost (minimised) and a *tie-break* cost tha
 paths of equal primary cost (compared lexicographically, see :mod:`locopower.planning.sbmpo`).
 Tie-break rules are named (``tie_break_name``) so that reports can state them.
 
+Optional planner hook: ``goal_distance_scale(goal, position_dims) -> float | None``. When it
+returns a number ``s``, the heuristic equals ``s`` times the goal-ball distance
+``max(|p - c| - radius, 0)`` and the planner reuses the distance it computes anyway (an
+energy objective with ``h = e_min_j_per_m * distance`` can offer ``e_min_j_per_m``).
+
 Edge functions have the signature ``fn(edges (b, k+1, n), controls (b, m), durations (b,)) ->
 (b,)``; the scalar :class:`~locopower.planning.interfaces.Objective` methods wrap them.
 """
@@ -177,6 +182,11 @@ class DistanceObjective(BatchedObjective):
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
 
+    def goal_distance_scale(self, goal: GoalRegion, position_dims: tuple[int, ...]):
+        """The heuristic is ``1.0 x`` the planner's goal distance for ball goals (or ``None``)."""
+        ball = goal.box_tolerance is None and goal.radius is not None
+        return 1.0 if ball and tuple(position_dims) == self.position_dims else None
+
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Straight-line gap [m] to the goal region ``(b,)``."""
         return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states))
@@ -233,6 +243,13 @@ class TimeObjective(BatchedObjective):
     def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
+
+    def goal_distance_scale(self, goal: GoalRegion, position_dims: tuple[int, ...]):
+        """``1 / max_speed_mps`` for ball goals without the speed-aware bound, else ``None``."""
+        ball = goal.box_tolerance is None and goal.radius is not None
+        if ball and self.speed_dim is None and tuple(position_dims) == self.position_dims:
+            return 1.0 / self.max_speed_mps
+        return None
 
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Lower bound on the time to go ``(b,)`` [s]."""

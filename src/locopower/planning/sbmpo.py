@@ -17,6 +17,8 @@ Search rules (see ``shared/spec/sbmpo.md``):
   inconsistent (though admissible) heuristic, and cell merging itself (a cheaper state may
   arrive in a cell after it was expanded from a worse state; it is dropped). The returned cost
   is always the true cost of the returned, executable path; it is never below the optimum.
+- **Weighted A\\*** (``heuristic_weight = w > 1``, off by default): ``f = g + w h``, cost at most
+  ``w`` times the lattice optimum for a consistent heuristic; fewer expansions.
 - **Costs** compare lexicographically: primary cost ``g`` (relative tolerance
   ``cost_rel_tolerance``), then the objective's tie-break cost. When the first goal vertex is
   popped with cost ``g*``, the planner returns, among the goal vertices generated so far with
@@ -61,6 +63,10 @@ class PlannerConfig:
         Wall-time limit [s] (``inf``: none).
     cost_rel_tolerance
         Relative tolerance under which two primary costs count as equal (tie-break decides).
+    heuristic_weight
+        ``w >= 1`` in ``f = g + w h`` (weighted A*). ``1`` (default): optimal search. ``w > 1``
+        trades optimality for speed: the cost is at most ``w`` times the lattice optimum (for a
+        consistent heuristic without cell merging); report it with the results.
     """
 
     grid_resolution: tuple[float, ...]
@@ -68,6 +74,7 @@ class PlannerConfig:
     max_generations: int = 10_000
     max_time_s: float = math.inf
     cost_rel_tolerance: float = 1e-9
+    heuristic_weight: float = 1.0
 
     def __post_init__(self) -> None:
         res = tuple(float(r) for r in self.grid_resolution)
@@ -83,6 +90,11 @@ class PlannerConfig:
                 raise ConfigError(f"{name}={v!r} must be an integer >= 1.")
         if not (self.max_time_s > 0):
             raise ConfigError(f"max_time_s={self.max_time_s!r} must be > 0 (inf: no limit).")
+        if not (1.0 <= self.heuristic_weight < math.inf):
+            raise ConfigError(
+                f"heuristic_weight={self.heuristic_weight!r} must be finite and >= 1 "
+                "(1 = optimal A*)."
+            )
         if not (0 <= self.cost_rel_tolerance < 1e-3):
             raise ConfigError(
                 f"cost_rel_tolerance={self.cost_rel_tolerance!r} must be in [0, 1e-3)."
@@ -182,6 +194,10 @@ class SBMPOPlanner:
         states_valid = None if getattr(model, "always_valid", False) else model.states_valid
         positions_free = world.positions_free
         goal_distance = _goal_distance_fn(goal, model.position_dims)
+        scale_fn = getattr(problem.objective, "goal_distance_scale", None)
+        h_scale = scale_fn(goal, tuple(model.position_dims)) if scale_fn is not None else None
+        if h_scale is not None and not (goal.box_tolerance is None and goal.radius is not None):
+            h_scale = None  # the hook is defined for ball goals only
         trusted = isinstance(sampler, ExplicitSampler)
         gdims = _index(tuple(i for i, r in enumerate(cfg.grid_resolution) if r > 0))
         inv_res = 1.0 / np.asarray([r for r in cfg.grid_resolution if r > 0])
@@ -194,6 +210,14 @@ class SBMPOPlanner:
             return np.ascontiguousarray(k).view(key_dtype).ravel().tolist()
 
         start = problem.start.copy()
+        w_h = float(cfg.heuristic_weight)
+        if w_h != 1.0:
+            h_scale = None if h_scale is None else h_scale * w_h
+            base_heuristics = heuristics
+
+            def heuristics(states, goal_):
+                return w_h * base_heuristics(states, goal_)
+
         h0 = float(heuristics(start[None], goal)[0])
         d0 = float(goal_distance(start[None])[0])
         key0 = cell_keys(start[None])[0]
@@ -268,8 +292,14 @@ class SBMPOPlanner:
             g_l = (g0 + c_arr).tolist()
             c_l = c_arr.tolist()
             tb_l = (rec[2] + tie_costs(edges, u, d)).tolist()
-            h_l = heuristics(child, goal).tolist()
-            gd_l = goal_distance(child).tolist()
+            gd = goal_distance(child)
+            gd_l = gd.tolist()
+            if h_scale is None:
+                h_l = heuristics(child, goal).tolist()
+            elif h_scale == 1.0:
+                h_l = gd_l
+            else:
+                h_l = (h_scale * gd).tolist()
             cdepth = depth + 1
             for j in ok_l:
                 key = keys_l[j]

@@ -195,25 +195,36 @@ class PlanarWorld:
         px = p[:, 0]
         py = p[:, 1]
         r = self.body_radius_m
-        free = np.isfinite(px)
-        free &= np.isfinite(py)
+        # NaN fails every comparison below, so it is only tested where nothing else would.
+        free = None
         if self.bounds_m is not None:
             x0, x1, y0, y1 = self.bounds_m
-            free &= px >= x0 + r
+            free = px >= x0 + r
             free &= px <= x1 - r
             free &= py >= y0 + r
             free &= py <= y1 - r
         if self._cx.size == 1:
             dx = px - self._cx[0]
             dy = py - self._cy[0]
-            free &= dx * dx + dy * dy >= self._cr2[0]
+            dx *= dx
+            dy *= dy
+            dx += dy
+            if free is None:
+                free = dx >= self._cr2[0]
+            else:
+                free &= dx >= self._cr2[0]
         elif self._cx.size:
             dx = px[:, None] - self._cx
             dy = py[:, None] - self._cy
             dx *= dx
             dy *= dy
             dx += dy
-            free &= (dx >= self._cr2).all(axis=1)
+            if free is None:
+                free = (dx >= self._cr2).all(axis=1)
+            else:
+                free &= (dx >= self._cr2).all(axis=1)
+        if free is None:
+            free = np.isfinite(px) & np.isfinite(py)
         for poly in self.polygons:
             free &= ~poly.contains_or_near(p, r)
         if self.occupancy is not None:

@@ -10,6 +10,7 @@ Dijkstra's optimum exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -49,3 +50,30 @@ def test_wall_with_gap_forces_detour(lattice, dijkstra):
     assert result.status is PlannerStatus.FOUND
     assert result.cost == pytest.approx(dijkstra(blocked, (0, 0), (6, 0)))
     assert result.cost > 6.0 + 1e-9  # longer than the straight line through the wall
+
+
+def test_weighted_astar_is_bounded_suboptimal(lattice, dijkstra):
+    rng = np.random.default_rng(11)
+    blocked = rng.random((15, 15)) < 0.25
+    blocked[0, 0] = blocked[14, 14] = False
+    problem, config = lattice(blocked, (0, 0), (14, 14))
+    exact = plan(problem, config)
+    weighted = plan(problem, dataclasses.replace(config, heuristic_weight=2.0))
+    optimum = dijkstra(blocked, (0, 0), (14, 14))
+    assert exact.cost == pytest.approx(optimum)
+    assert optimum - 1e-9 <= weighted.cost <= 2.0 * optimum
+    assert weighted.expansions <= exact.expansions
+
+
+def test_goal_distance_hook_matches_heuristic():
+    from locopower.planning import GoalRegion
+    from locopower.planning.objectives import DistanceObjective, TimeObjective
+
+    goal = GoalRegion(center=(1.0, 2.0, 0.0), radius=0.4)
+    states = np.random.default_rng(0).uniform(-5, 5, (50, 3))
+    gap = np.maximum(np.hypot(states[:, 0] - 1.0, states[:, 1] - 2.0) - 0.4, 0.0)
+    for obj in (DistanceObjective(), TimeObjective(max_speed_mps=2.0)):
+        scale = obj.goal_distance_scale(goal, (0, 1))
+        assert np.allclose(obj.heuristics(states, goal), scale * gap)
+    car = TimeObjective(max_speed_mps=5.0, speed_dim=3, max_accel_mps2=2.5)
+    assert car.goal_distance_scale(goal, (0, 1)) is None
