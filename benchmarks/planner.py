@@ -4,19 +4,24 @@ Usage::
 
     python benchmarks/planner.py                # all cases, 5 runs each
     python benchmarks/planner.py --cases B,D --repeats 11
+    python benchmarks/planner.py --weights 1,1.2     # exact A* and weighted A* (w = 1.2)
 
 Each case is a named entry of ``CASES`` (a builder returning ``(Problem, PlannerConfig)`` and
 the C++ reference figures of shared/benchmarks/planner-problems.md). Other modules add cases
 with ``CASES.append(Case(...))`` (e.g. problem E, the XRL hexapod field).
 
-Timings are wall-clock plan times of this Python implementation; on a shared machine they are
-noisy, so the median and the best of ``--repeats`` runs are printed.
+Timings are wall-clock plan times of this Python implementation (and the process CPU time of
+the best run); on a shared machine they are noisy, so the median and the best of ``--repeats``
+runs are printed. ``w`` is the heuristic weight: 1 is optimal A*, ``w > 1`` weighted A* (cost at
+most ``w`` times the lattice optimum).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -59,47 +64,55 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
-def run(cases: list[Case], repeats: int) -> list[dict]:
-    """Plan each case ``repeats`` times; returns one row of figures per case."""
+def run(cases: list[Case], repeats: int, weights=(1.0,)) -> list[dict]:
+    """Plan each case ``repeats`` times per heuristic weight; one row of figures per run set."""
     rows = []
     for case in cases:
-        problem, config = case.build()
-        times = []
-        for _ in range(repeats):
-            result = plan(problem, config)
-            times.append(result.plan_time_s * 1e3)
-        rows.append(
-            {
-                "case": case.name,
-                "status": result.status.value,
-                "cost": result.cost,
-                "edges": result.n_edges,
-                "expansions": result.expansions,
-                "vertices": result.vertices,
-                "median_ms": statistics.median(times),
-                "best_ms": min(times),
-                "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
-                "ref": case,
-            }
-        )
+        problem, base_config = case.build()
+        for w in weights:
+            config = dataclasses.replace(base_config, heuristic_weight=float(w))
+            times, cpus = [], []
+            for _ in range(repeats):
+                c0 = time.process_time()
+                result = plan(problem, config)
+                cpus.append(time.process_time() - c0)
+                times.append(result.plan_time_s * 1e3)
+            rows.append(
+                {
+                    "case": case.name,
+                    "w": float(w),
+                    "status": result.status.value,
+                    "cost": result.cost,
+                    "edges": result.n_edges,
+                    "expansions": result.expansions,
+                    "vertices": result.vertices,
+                    "median_ms": statistics.median(times),
+                    "best_ms": min(times),
+                    "cpu_ms": 1e3 * min(cpus),
+                    "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
+                    "ref": case,
+                }
+            )
     return rows
 
 
 def print_table(rows: list[dict]) -> None:
+    """Print the rows with the C++ reference figures beside them."""
     head = (
-        f"{'case':9s} {'status':16s} {'cost':>7s} {'C++':>6s} {'edges':>5s} {'expans.':>8s} "
-        f"{'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} {'C++ ms':>6s} "
-        f"{'us/exp':>6s}"
+        f"{'case':9s} {'w':>4s} {'status':15s} {'cost':>7s} {'C++':>6s} {'edges':>5s} "
+        f"{'expans.':>8s} {'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} "
+        f"{'cpu ms':>7s} {'C++ ms':>6s} {'us/exp':>6s}"
     )
     print(head)
     print("-" * len(head))
     for r in rows:
         ref = r["ref"]
         print(
-            f"{r['case']:9s} {r['status']:16s} {r['cost']:7.3f} {_fmt(ref.ref_cost, '6.2f')} "
-            f"{r['edges']:5d} {r['expansions']:8d} {_fmt(ref.ref_expansions, '6d')} "
-            f"{r['vertices']:8d} {r['median_ms']:9.1f} {r['best_ms']:8.1f} "
-            f"{_fmt(ref.ref_time_ms, '6.1f')} {r['us_per_exp']:6.1f}"
+            f"{r['case']:9s} {r['w']:4.2g} {r['status']:15s} {r['cost']:7.3f} "
+            f"{_fmt(ref.ref_cost, '6.2f')} {r['edges']:5d} {r['expansions']:8d} "
+            f"{_fmt(ref.ref_expansions, '6d')} {r['vertices']:8d} {r['median_ms']:9.1f} "
+            f"{r['best_ms']:8.1f} {r['cpu_ms']:7.1f} {_fmt(ref.ref_time_ms, '6.1f')} "
+            f"{r['us_per_exp']:6.1f}"
         )
 
 
@@ -107,10 +120,14 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--cases", default="", help="comma-separated case names (default all)")
     parser.add_argument("--repeats", type=int, default=5, help="runs per case (median, best)")
+    parser.add_argument(
+        "--weights", default="1,1.2", help="heuristic weights to run (1 = optimal A*)"
+    )
     args = parser.parse_args(argv)
+    weights = [float(w) for w in args.weights.split(",") if w.strip()]
     wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
     cases = [c for c in CASES if not wanted or c.name in wanted or c.name.split()[0] in wanted]
-    print_table(run(cases, max(1, args.repeats)))
+    print_table(run(cases, max(1, args.repeats), weights))
 
 
 if __name__ == "__main__":

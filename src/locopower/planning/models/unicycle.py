@@ -49,7 +49,7 @@ class Unicycle:
             )
 
     def _body_frame(self, controls: FloatArray, durations_s: FloatArray):
-        """Edge offsets in the start's body frame ``(b, k+1, 3)``: ``(dx, dy, dyaw)``."""
+        """Body-frame offsets ``(dx, dy, dyaw)``: ``(flat (b(k+1), 3), shape, dyaw min, max)``."""
         cache = self.__dict__.setdefault("_cache", {})
         key = (id(controls), id(durations_s))
         hit = cache.get(key)
@@ -67,7 +67,8 @@ class Unicycle:
         vt = v * t
         dx = np.where(small, vt, vt * np.sin(dyaw) / safe)
         dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
-        out = np.stack([dx, dy, dyaw], axis=-1)
+        body = np.stack([dx, dy, dyaw], axis=-1)
+        out = (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()))
         if len(cache) > 256:  # state-dependent samplers make new arrays: keep the cache small
             cache.clear()
         # Keep references to the arrays so their ids cannot be reused while cached.
@@ -82,18 +83,19 @@ class Unicycle:
         The arc offsets in the body frame depend only on the controls and durations; they are
         cached per (controls, durations) array pair and rotated into the world frame.
         """
-        body = self._body_frame(controls, durations_s)
+        flat, shape, dmin, dmax = self._body_frame(controls, durations_s)
         yaw0 = float(state[2])
         c0, s0 = math.cos(yaw0), math.sin(yaw0)
         # Rotate (dx, dy) by yaw0 and shift; dyaw passes through: one matmul for all rows.
         rot = np.array([[c0, s0, 0.0], [-s0, c0, 0.0], [0.0, 0.0, 1.0]])
-        out = np.matmul(body, rot)
+        out = flat @ rot
         out += state
-        yaw = body[:, :, 2] + (yaw0 + math.pi)  # contiguous, then one strided write
-        np.remainder(yaw, 2.0 * math.pi, out=yaw)
-        yaw -= math.pi
-        out[:, :, 2] = yaw
-        return out
+        if not (-math.pi <= yaw0 + dmin and yaw0 + dmax < math.pi):  # wrap only when needed
+            yaw = out[:, 2]
+            yaw += math.pi
+            np.remainder(yaw, 2.0 * math.pi, out=yaw)
+            yaw -= math.pi
+        return out.reshape(shape)
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
         """Edge ``(k+1, 3)`` from ``state`` (3,) under ``control`` (2,) for ``duration_s`` [s]."""
