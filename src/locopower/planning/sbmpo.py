@@ -277,10 +277,11 @@ class SBMPOPlanner:
             if b == 0:
                 continue
             edges = prop(state, u, d)
-            inner = edges[:, 1:]
-            ok = positions_free(inner[:, :, pos].reshape(-1, len(model.position_dims)))
+            # Check every row (row 0, the valid parent, included: that keeps the arrays views).
+            flat = edges.reshape(-1, n)
+            ok = positions_free(flat[:, pos])
             if states_valid is not None:
-                ok &= states_valid(inner.reshape(-1, n))
+                ok &= states_valid(flat)
             ok_l = flatnonzero(ok.reshape(b, -1).all(axis=1)).tolist()
             if not ok_l:
                 continue

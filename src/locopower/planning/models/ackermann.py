@@ -62,6 +62,26 @@ class AckermannCar:
                 f"max_lateral_accel_mps2={self.max_lateral_accel_mps2!r} must be > 0 (or inf)."
             )
 
+    def _time_grid(self, controls: FloatArray, durations_s: FloatArray, k: int):
+        """State-independent pieces of the sub-step grid, cached per (controls, durations, k)."""
+        cache = self.__dict__.setdefault("_cache", {})
+        key = (id(controls), id(durations_s), k)
+        hit = cache.get(key)
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        u = np.asarray(controls, dtype=float)
+        dur = np.asarray(durations_s, dtype=float)
+        acc = u[:, 0:1]
+        rate = u[:, 1:2]
+        h = dur[:, None] / k  # (b, 1)
+        t = h * np.arange(k + 1)  # node times (b, k+1)
+        tm = t[:, :-1] + 0.5 * h  # sub-step midpoints (b, k)
+        grid = (h, acc * t, acc * tm, rate * t, rate * tm)
+        if len(cache) > 256:
+            cache.clear()
+        cache[key] = (controls, durations_s, grid)
+        return grid
+
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:
@@ -69,44 +89,45 @@ class AckermannCar:
         controls = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
         x0, y0, yaw0, v0, d0 = (float(s) for s in state)
-        acc = controls[:, 0:1]
-        rate = controls[:, 1:2]
-        tmax = float(np.max(dur))
-        vmax = float(np.max(np.abs(v0) + np.abs(acc[:, 0]) * dur))
+        tmax = float(dur.max())
+        vmax = abs(v0) + float(np.abs(controls[:, 0]).max()) * tmax
         k = max(
             substep_count(vmax * tmax, self.check_spacing_m),
             math.ceil(tmax / self.max_substep_s - 1e-12),
         )
-        h = dur[:, None] / k  # (b, 1)
-        j = np.arange(k + 1)
-        t = h * j  # node times (b, k+1)
-        tm = t[:, :-1] + 0.5 * h  # midpoints (b, k)
-        v = v0 + acc * t
-        vm = v0 + acc * tm
-        g = v * np.tan(d0 + rate * t) / self.wheelbase_m  # yaw rate at nodes
-        gm = vm * np.tan(d0 + rate * tm) / self.wheelbase_m
+        h, at, atm, rt, rtm = self._time_grid(controls, durations_s, k)
+        inv_l = 1.0 / self.wheelbase_m
+        v = at + v0
+        vm = atm + v0
+        steer = rt + d0
+        g = v * np.tan(steer) * inv_l  # yaw rate at the nodes
+        gm = vm * np.tan(rtm + d0) * inv_l  # and at the sub-step midpoints
+        b = controls.shape[0]
+        h6 = h / 6.0
         # RK4 on yaw' = g(t) (Simpson per sub-step), cumulated over sub-steps.
-        yaw = np.empty_like(t)
+        yaw = np.empty((b, k + 1))
         yaw[:, 0] = yaw0
-        np.cumsum(h / 6.0 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1, out=yaw[:, 1:])
+        np.cumsum(h6 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1, out=yaw[:, 1:])
         yaw[:, 1:] += yaw0
+        # The four RK4 stage headings of every sub-step, evaluated with one complex exp.
+        stages = np.empty((4, b, k))
         yj = yaw[:, :-1]
-        y2 = yj + 0.5 * h * g[:, :-1]  # stage 2 yaw
-        y3 = yj + 0.5 * h * gm  # stage 3 yaw
-        y4 = yj + h * gm  # stage 4 yaw
-        vj, vn = v[:, :-1], v[:, 1:]
-        dx = h / 6.0 * (vj * np.cos(yj) + 2.0 * vm * (np.cos(y2) + np.cos(y3)) + vn * np.cos(y4))
-        dy = h / 6.0 * (vj * np.sin(yj) + 2.0 * vm * (np.sin(y2) + np.sin(y3)) + vn * np.sin(y4))
-        out = np.empty((controls.shape[0], k + 1, 5))
+        stages[0] = yj
+        stages[1] = yj + 0.5 * h * g[:, :-1]
+        stages[2] = yj + 0.5 * h * gm
+        stages[3] = yj + h * gm
+        z = np.exp(1j * stages)
+        dz = v[:, :-1] * z[0] + 2.0 * vm * (z[1] + z[2]) + v[:, 1:] * z[3]
+        dz *= h6
+        pos = np.cumsum(dz, axis=1)
+        out = np.empty((b, k + 1, 5))
         out[:, 0, 0] = x0
         out[:, 0, 1] = y0
-        np.cumsum(dx, axis=1, out=out[:, 1:, 0])
-        np.cumsum(dy, axis=1, out=out[:, 1:, 1])
-        out[:, 1:, 0] += x0
-        out[:, 1:, 1] += y0
+        out[:, 1:, 0] = pos.real + x0
+        out[:, 1:, 1] = pos.imag + y0
         out[:, :, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi
         out[:, :, 3] = v
-        out[:, :, 4] = d0 + rate * t
+        out[:, :, 4] = steer
         return out
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
