@@ -270,14 +270,16 @@ def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:
     """Bang-bang minimum time for broadcastable arrays (no argument checking)."""
     dx = x1 - x0
     base = 0.5 * (v0 * v0 + v1 * v1)
+    # Round-off allowances (relative), so that at least one family is always feasible.
+    tol_s = 1e-12 * (1.0 + base + a * np.abs(dx))
     tol = 1e-9 * (1.0 + np.abs(v0) + np.abs(v1))
     s_up = base + a * dx
     vs_up = np.sqrt(np.maximum(s_up, 0.0))
-    ok_up = (s_up >= -tol) & (vs_up >= v0 - tol) & (vs_up >= v1 - tol)
+    ok_up = (s_up >= -tol_s) & (vs_up >= v0 - tol) & (vs_up >= v1 - tol)
     t_up = np.where(ok_up, (2.0 * vs_up - v0 - v1) / a, np.inf)
     s_dn = base - a * dx
     vs_dn = -np.sqrt(np.maximum(s_dn, 0.0))
-    ok_dn = (s_dn >= -tol) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
+    ok_dn = (s_dn >= -tol_s) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
     t_dn = np.where(ok_dn, (v0 + v1 - 2.0 * vs_dn) / a, np.inf)
     return np.maximum(np.minimum(t_up, t_dn), 0.0)
 
