@@ -229,7 +229,6 @@ class SBMPOPlanner:
         heap = [(h0, h0, 0, 0)]
         counter = 0
         goal_list = [0] if d0 <= 0.0 else []
-        best, best_d = 0, d0
         expansions = 0
         max_depth = 0
         pruned_by_generation = False
@@ -329,11 +328,8 @@ class SBMPOPlanner:
                                gd_l[j] <= 0.0, counter]  # fmt: skip
                 hj = h_l[j]
                 push(heap, (gj + hj, hj, counter, w))
-                gdj = gd_l[j]
-                if gdj <= 0.0:
+                if gd_l[j] <= 0.0:
                     goal_list.append(w)
-                if gdj < best_d or (gdj == best_d and gj < V[best][1]):
-                    best, best_d = w, gdj
             if cdepth > max_depth:
                 max_depth = cdepth
 
@@ -347,7 +343,11 @@ class SBMPOPlanner:
             end = found
             message = f"goal reached after {expansions} expansions"
         else:
-            end = best
+            # The vertex closest to the goal (ties: lower cost), from the final vertex states.
+            dist = goal_distance(np.array([r[0] for r in V]).reshape(len(V), n))
+            g_all = np.array([r[1] for r in V])
+            end = int(np.lexsort((g_all, dist))[0])
+            best_d = float(dist[end])
             message = {
                 PlannerStatus.ITERATION_LIMIT: f"max_expansions={max_exp} reached",
                 PlannerStatus.TIME_LIMIT: f"max_time_s={max_time:g} reached",

@@ -101,3 +101,10 @@ def test_bad_config_values_raise_config_error():
         PlannerConfig(grid_resolution=(-0.1, 0.1))
     with pytest.raises(ConfigError, match="max_time_s"):
         PlannerConfig(grid_resolution=(0.1,), max_time_s=0.0)
+
+
+def test_start_inside_goal_is_found_with_empty_path():
+    problem, config = problem_b()
+    result = plan(problem.with_start([3.1, 3.0, 0.0]), config)
+    assert result.status is PlannerStatus.FOUND and result.n_edges == 0
+    assert result.cost == 0.0 and result.expansions == 0 and result.goal_reached
