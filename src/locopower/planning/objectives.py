@@ -38,8 +38,8 @@ def polyline_length_fn(position_dims: tuple[int, ...]) -> EdgeFn:
 
 
 def duration_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
-    """Edge cost: the edge's duration [s]."""
-    return np.asarray(durations_s, dtype=float).copy()
+    """Edge cost: the edge's duration [s] (the durations array itself; do not modify it)."""
+    return np.asarray(durations_s, dtype=float)
 
 
 def zero_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:

@@ -180,6 +180,8 @@ class FilteredSampler:
     """Keep only the controls of ``base`` for which ``keep(state, controls, durations)`` holds.
 
     E.g. a power-limit filter: ``keep`` returns ``power_w(controls) <= limit_w`` (``(b,)`` bool).
+    Filtered arrays are memoised per (base arrays, mask): while the mask does not change the
+    same array objects are returned, which keeps the models' per-control-set caches effective.
     """
 
     def __init__(
@@ -189,9 +191,20 @@ class FilteredSampler:
     ) -> None:
         self.base = base
         self.keep = keep
+        self._memo: dict = {}
 
     def samples(self, state: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The base sampler's controls and durations where ``keep`` is true."""
         u, d = self.base.samples(state)
         mask = np.asarray(self.keep(state, u, d), dtype=bool)
-        return u[mask], d[mask]
+        key = (id(u), id(d), mask.tobytes())
+        hit = self._memo.get(key)
+        if hit is not None and hit[0] is u and hit[1] is d:
+            return hit[2], hit[3]
+        uf, df = u[mask], d[mask]
+        uf.setflags(write=False)
+        df.setflags(write=False)
+        if len(self._memo) > 256:
+            self._memo.clear()
+        self._memo[key] = (u, d, uf, df)
+        return uf, df

@@ -60,6 +60,8 @@ def test_filtered_and_state_dependent_samplers():
     limited = FilteredSampler(base, lambda state, u, d: u[:, 0] <= 0.5)
     u, d = limited.samples(np.zeros(3))
     assert u.tolist() == [[0.5, 0.0]] and d.tolist() == [0.5]
+    u2, _ = limited.samples(np.ones(3))
+    assert u2 is u  # same mask -> the same (read-only) arrays, so model caches stay warm
     sd = StateDependentSampler(lambda s: (np.array([[s[0], 0.0]]), np.array([1.0])))
     assert sd.samples(np.array([0.7, 0, 0]))[0].tolist() == [[0.7, 0.0]]
 

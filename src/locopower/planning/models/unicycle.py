@@ -117,5 +117,17 @@ class Unicycle:
     def edge_lengths_m(
         self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:
-        """Exact path length ``|v| * T`` [m] of each edge (``(b,)``); usable as a distance cost."""
-        return np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)
+        """Exact path length ``|v| * T`` [m] of each edge (``(b,)``); usable as a distance cost.
+
+        Cached per (controls, durations) array pair, like the arc offsets.
+        """
+        cache = self.__dict__.setdefault("_length_cache", {})
+        hit = cache.get((id(controls), id(durations_s)))
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        lengths = np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)
+        lengths.setflags(write=False)
+        if len(cache) > 256:
+            cache.clear()
+        cache[(id(controls), id(durations_s))] = (controls, durations_s, lengths)
+        return lengths
