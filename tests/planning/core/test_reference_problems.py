@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -71,3 +73,22 @@ def test_problem_c_car_respects_limits():
     assert (v**2 * np.abs(np.tan(steer))).max() <= 10 + 1e-6
     assert _clearance(dense[:, :2], problem.world.circles, 0.5) >= 0.0
     _check_executable(problem, result, atol=1e-6)
+
+
+@pytest.mark.parametrize("weight", [1.2, 1.5, 3.0])
+def test_weighted_searches_respect_the_bounds_too(weight):
+    for build, bound in ((lambda: problem_a(0.25), PROBLEM_A_LOWER_BOUND_M),
+                         (problem_d, PROBLEM_D_OPTIMUM_S)):  # fmt: skip
+        problem, config = build()
+        result = plan(problem, dataclasses.replace(config, heuristic_weight=weight))
+        assert result.status is PlannerStatus.FOUND
+        assert result.cost >= bound
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("resolution", [0.10, 0.15, 0.20, 0.25])
+def test_problem_a_all_resolutions_respect_lower_bound(resolution):
+    problem, config = problem_a(resolution)
+    result = plan(problem, config)
+    assert result.status is PlannerStatus.FOUND
+    assert PROBLEM_A_LOWER_BOUND_M <= result.cost < 15.1
