@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, LocopowerError
 from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
@@ -181,7 +181,14 @@ class SBMPOPlanner:
         if status is not None:
             ok_start = problem.start.shape == (n,) and status is not PlannerStatus.INVALID_START
             return fail(status, msg, problem.start if ok_start else None)
-        return self._search(problem, t0)
+        try:
+            return self._search(problem, t0)
+        except LocopowerError as exc:  # e.g. a model refusing a control or state mid-search
+            return fail(
+                PlannerStatus.INVALID_PARAMETERS,
+                f"the search stopped on an input error: {exc}",
+                problem.start,
+            )
 
     # The search loop is deliberately one function with local bindings: it is the hot path.
     def _search(self, problem: Problem, t0: float) -> PlanResult:

@@ -93,6 +93,15 @@ def test_invalid_parameters_are_returned_not_raised():
     r = plan(dataclasses.replace(problem, sampler=StateDependentSampler(sampler)), config)
     assert r.status is PlannerStatus.INVALID_PARAMETERS and r.n_edges >= 1
 
+    # A model or sampler raising a LocopowerError mid-search gives a status, not an exception.
+    def refusing(state):
+        if state[0] > -4.0:
+            raise ConfigError(f"control refused at x={state[0]:.2f}")
+        return np.array([[1.0, 0.0]]), np.array([0.5])
+
+    r = plan(dataclasses.replace(problem, sampler=StateDependentSampler(refusing)), config)
+    assert r.status is PlannerStatus.INVALID_PARAMETERS and "control refused" in r.message
+
 
 def test_bad_config_values_raise_config_error():
     with pytest.raises(ConfigError, match="max_expansions"):
