@@ -177,7 +177,10 @@ class SBMPOPlanner:
                 "grid_resolution must grid at least one dimension (r > 0), or every child "
                 "lands in its parent's cell.",
             )
-        status, msg = problem.validate()
+        try:
+            status, msg = problem.validate()
+        except LocopowerError as exc:
+            return fail(PlannerStatus.INVALID_PARAMETERS, f"problem check failed: {exc}")
         if status is not None:
             ok_start = problem.start.shape == (n,) and status is not PlannerStatus.INVALID_START
             return fail(status, msg, problem.start if ok_start else None)
