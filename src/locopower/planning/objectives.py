@@ -4,6 +4,11 @@ Every objective has a *primary* edge cost (minimised) and a *tie-break* cost tha
 paths of equal primary cost (compared lexicographically, see :mod:`locopower.planning.sbmpo`).
 Tie-break rules are named (``tie_break_name``) so that reports can state them.
 
+Optional planner hook: ``goal_distance_scale(goal, position_dims) -> float | None``. When it
+returns a number ``s``, the heuristic equals ``s`` times the goal-ball distance
+``max(|p - c| - radius, 0)`` and the planner reuses the distance it computes anyway (an
+energy objective with ``h = e_min_j_per_m * distance`` can offer ``e_min_j_per_m``).
+
 Edge functions have the signature ``fn(edges (b, k+1, n), controls (b, m), durations (b,)) ->
 (b,)``; the scalar :class:`~locopower.planning.interfaces.Objective` methods wrap them.
 """
@@ -33,8 +38,8 @@ def polyline_length_fn(position_dims: tuple[int, ...]) -> EdgeFn:
 
 
 def duration_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
-    """Edge cost: the edge's duration [s]."""
-    return np.asarray(durations_s, dtype=float).copy()
+    """Edge cost: the edge's duration [s] (the durations array itself; do not modify it)."""
+    return np.asarray(durations_s, dtype=float)
 
 
 def zero_fn(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
@@ -177,6 +182,11 @@ class DistanceObjective(BatchedObjective):
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
 
+    def goal_distance_scale(self, goal: GoalRegion, position_dims: tuple[int, ...]):
+        """The heuristic is ``1.0 x`` the planner's goal distance for ball goals (or ``None``)."""
+        ball = goal.box_tolerance is None and goal.radius is not None
+        return 1.0 if ball and tuple(position_dims) == self.position_dims else None
+
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Straight-line gap [m] to the goal region ``(b,)``."""
         return _gap_fn(self, goal, self.position_dims)(np.atleast_2d(states))
@@ -234,6 +244,13 @@ class TimeObjective(BatchedObjective):
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
 
+    def goal_distance_scale(self, goal: GoalRegion, position_dims: tuple[int, ...]):
+        """``1 / max_speed_mps`` for ball goals without the speed-aware bound, else ``None``."""
+        ball = goal.box_tolerance is None and goal.radius is not None
+        if ball and self.speed_dim is None and tuple(position_dims) == self.position_dims:
+            return 1.0 / self.max_speed_mps
+        return None
+
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Lower bound on the time to go ``(b,)`` [s]."""
         states = np.atleast_2d(states)
@@ -253,14 +270,16 @@ def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:
     """Bang-bang minimum time for broadcastable arrays (no argument checking)."""
     dx = x1 - x0
     base = 0.5 * (v0 * v0 + v1 * v1)
+    # Round-off allowances (relative), so that at least one family is always feasible.
+    tol_s = 1e-12 * (1.0 + base + a * np.abs(dx))
     tol = 1e-9 * (1.0 + np.abs(v0) + np.abs(v1))
     s_up = base + a * dx
     vs_up = np.sqrt(np.maximum(s_up, 0.0))
-    ok_up = (s_up >= -tol) & (vs_up >= v0 - tol) & (vs_up >= v1 - tol)
+    ok_up = (s_up >= -tol_s) & (vs_up >= v0 - tol) & (vs_up >= v1 - tol)
     t_up = np.where(ok_up, (2.0 * vs_up - v0 - v1) / a, np.inf)
     s_dn = base - a * dx
     vs_dn = -np.sqrt(np.maximum(s_dn, 0.0))
-    ok_dn = (s_dn >= -tol) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
+    ok_dn = (s_dn >= -tol_s) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
     t_dn = np.where(ok_dn, (v0 + v1 - 2.0 * vs_dn) / a, np.inf)
     return np.maximum(np.minimum(t_up, t_dn), 0.0)
 

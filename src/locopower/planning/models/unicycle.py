@@ -49,7 +49,7 @@ class Unicycle:
             )
 
     def _body_frame(self, controls: FloatArray, durations_s: FloatArray):
-        """Edge offsets in the start's body frame: ``(dx, dy, dyaw)``, each ``(b, k+1)``."""
+        """Body-frame offsets ``(dx, dy, dyaw)``: ``(flat (b(k+1), 3), shape, dyaw min, max)``."""
         cache = self.__dict__.setdefault("_cache", {})
         key = (id(controls), id(durations_s))
         hit = cache.get(key)
@@ -67,7 +67,8 @@ class Unicycle:
         vt = v * t
         dx = np.where(small, vt, vt * np.sin(dyaw) / safe)
         dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
-        out = (dx, dy, dyaw)
+        body = np.stack([dx, dy, dyaw], axis=-1)
+        out = (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()))
         if len(cache) > 256:  # state-dependent samplers make new arrays: keep the cache small
             cache.clear()
         # Keep references to the arrays so their ids cannot be reused while cached.
@@ -82,17 +83,19 @@ class Unicycle:
         The arc offsets in the body frame depend only on the controls and durations; they are
         cached per (controls, durations) array pair and rotated into the world frame.
         """
-        dx, dy, dyaw = self._body_frame(controls, durations_s)
-        x0, y0, yaw0 = float(state[0]), float(state[1]), float(state[2])
+        flat, shape, dmin, dmax = self._body_frame(controls, durations_s)
+        yaw0 = float(state[2])
         c0, s0 = math.cos(yaw0), math.sin(yaw0)
-        out = np.empty((*dx.shape, 3))
-        out[:, :, 0] = x0 + c0 * dx - s0 * dy
-        out[:, :, 1] = y0 + s0 * dx + c0 * dy
-        yaw = out[:, :, 2]
-        np.add(dyaw, yaw0 + math.pi, out=yaw)
-        np.remainder(yaw, 2.0 * math.pi, out=yaw)
-        yaw -= math.pi
-        return out
+        # Rotate (dx, dy) by yaw0 and shift; dyaw passes through: one matmul for all rows.
+        rot = np.array([[c0, s0, 0.0], [-s0, c0, 0.0], [0.0, 0.0, 1.0]])
+        out = flat @ rot
+        out += state
+        if not (-math.pi <= yaw0 + dmin and yaw0 + dmax < math.pi):  # wrap only when needed
+            yaw = out[:, 2]
+            yaw += math.pi
+            np.remainder(yaw, 2.0 * math.pi, out=yaw)
+            yaw -= math.pi
+        return out.reshape(shape)
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
         """Edge ``(k+1, 3)`` from ``state`` (3,) under ``control`` (2,) for ``duration_s`` [s]."""
@@ -114,5 +117,17 @@ class Unicycle:
     def edge_lengths_m(
         self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:
-        """Exact path length ``|v| * T`` [m] of each edge (``(b,)``); usable as a distance cost."""
-        return np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)
+        """Exact path length ``|v| * T`` [m] of each edge (``(b,)``); usable as a distance cost.
+
+        Cached per (controls, durations) array pair, like the arc offsets.
+        """
+        cache = self.__dict__.setdefault("_length_cache", {})
+        hit = cache.get((id(controls), id(durations_s)))
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        lengths = np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)
+        lengths.setflags(write=False)
+        if len(cache) > 256:
+            cache.clear()
+        cache[(id(controls), id(durations_s))] = (controls, durations_s, lengths)
+        return lengths
