@@ -1,0 +1,196 @@
+"""Append-only CSV store of sweep rows: written row by row as points finish, read back to resume.
+
+Each row is one line (error messages are flattened to one line), written with one ``write`` and
+flushed, so a sweep killed at any moment leaves at most one partial last line; :class:`ResultStore`
+drops it on open. Rows are keyed by ``(point_id, settings_hash)``; a later row for the same key
+replaces an earlier one. If a new row brings columns the file lacks, the file is rewritten with
+the union of columns (atomically, through a temporary file).
+
+Only the process that runs the sweep writes the file (workers return rows to it); two sweeps must
+not share one file at the same time.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from locopower.errors import DataError
+
+#: Columns kept as text when a file is read back (everything else is parsed as bool or number).
+TEXT_COLUMNS = frozenset(
+    {"point_id", "settings_hash", "status", "function", "locopower_version", "error"}
+)
+#: Columns read back as integers.
+INT_COLUMNS = frozenset({"seed"})
+
+Key = tuple[str, str]
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "True" if value else "False"
+    if isinstance(value, float):
+        return repr(value)  # shortest text that reads back to the same float
+    if hasattr(value, "item"):  # numpy scalar
+        return _cell(value.item())
+    return " | ".join(str(value).splitlines())
+
+
+def _parse(column: str, text: str) -> Any:
+    if text == "":
+        return None
+    if column in TEXT_COLUMNS:
+        return text
+    if column in INT_COLUMNS:
+        return int(text)
+    if text in ("True", "False"):
+        return text == "True"
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _key(row: Mapping[str, Any]) -> Key:
+    return (str(row["point_id"]), str(row["settings_hash"]))
+
+
+class ResultStore:
+    """Rows of one results file (or of memory only, with ``path=None``).
+
+    Parameters
+    ----------
+    path
+        CSV file to read and append to; created (with its folder) on the first row.
+    """
+
+    def __init__(self, path: str | Path | None = None) -> None:
+        self.path = None if path is None else Path(path)
+        self.columns: list[str] = []
+        self._rows: dict[Key, dict[str, Any]] = {}
+        self._file: io.TextIOWrapper | None = None
+        if self.path is not None and self.path.exists():
+            self._load()
+
+    # -- reading -----------------------------------------------------------------------------
+    def _load(self) -> None:
+        assert self.path is not None
+        text = self.path.read_text(encoding="utf-8")
+        if text and not text.endswith("\n"):
+            # A sweep was killed while writing its last row: drop the partial line for good.
+            text = text[: text.rfind("\n") + 1]
+            self.path.write_text(text, encoding="utf-8")
+        reader = csv.reader(io.StringIO(text))
+        header = next(reader, None)
+        if header is None:
+            return
+        missing = {"point_id", "settings_hash", "status"} - set(header)
+        if missing:
+            raise DataError(
+                f"{self.path} is not a locopower sweep file (no {sorted(missing)} columns); "
+                "choose another output folder or delete the file."
+            )
+        self.columns = header
+        for lineno, cells in enumerate(reader, start=2):
+            if len(cells) != len(header):
+                raise DataError(
+                    f"{self.path}, line {lineno}: {len(cells)} fields, expected {len(header)}; "
+                    "the file was edited or corrupted: repair or delete that line."
+                )
+            row = {c: _parse(c, t) for c, t in zip(header, cells, strict=True)}
+            self._rows[_key(row)] = row
+
+    def get(self, point_id: str, settings_hash: str) -> dict[str, Any] | None:
+        """The stored row for a point under given settings, or ``None``."""
+        return self._rows.get((point_id, settings_hash))
+
+    def rows(self) -> list[dict[str, Any]]:
+        """All rows, in file order (the latest row of each key)."""
+        return list(self._rows.values())
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    # -- writing -----------------------------------------------------------------------------
+    def append(self, row: Mapping[str, Any]) -> None:
+        """Store ``row`` (it must have ``point_id``, ``settings_hash``, ``status``) and write it."""
+        row = dict(row)
+        key = _key(row)
+        replaced = key in self._rows
+        self._rows.pop(key, None)
+        self._rows[key] = row
+        if self.path is None:
+            self.columns += [c for c in row if c not in self.columns]
+            return
+        if replaced or not set(row) <= set(self.columns):
+            self.columns += [c for c in row if c not in self.columns]
+            self._rewrite()
+            return
+        self._write_line(row)
+
+    def discard(self, predicate: Callable[[Mapping[str, Any]], bool]) -> int:
+        """Remove the rows for which ``predicate(row)`` is true (rewriting the file); return how
+        many were removed."""
+        drop = [k for k, r in self._rows.items() if predicate(r)]
+        for k in drop:
+            del self._rows[k]
+        if drop and self.path is not None:
+            self._rewrite()
+        return len(drop)
+
+    def _line(self, row: Mapping[str, Any]) -> str:
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow([_cell(row.get(c)) for c in self.columns])
+        return buf.getvalue()
+
+    def _write_line(self, row: Mapping[str, Any]) -> None:
+        if self._file is None:
+            assert self.path is not None
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            new = not self.path.exists() or self.path.stat().st_size == 0
+            self._file = self.path.open("a", encoding="utf-8", newline="")
+            if new:
+                self._file.write(self._line({c: c for c in self.columns}))
+        self._file.write(self._line(row))
+        self._file.flush()
+
+    def _rewrite(self) -> None:
+        assert self.path is not None
+        self.close()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with tmp.open("w", encoding="utf-8", newline="") as f:
+            f.write(self._line({c: c for c in self.columns}))
+            for row in self._rows.values():
+                f.write(self._line(row))
+        os.replace(tmp, self.path)
+
+    def extend(self, rows: Iterable[Mapping[str, Any]]) -> None:
+        """Append several rows."""
+        for row in rows:
+            self.append(row)
+
+    def close(self) -> None:
+        """Close the file handle (the store stays usable; the next write reopens it)."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self) -> ResultStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def is_finite_number(value: Any) -> bool:
+    """True for a real, finite number (not a bool, not None, not NaN/inf)."""
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
