@@ -5,9 +5,9 @@ parameter and all starting deterministically:
 
 ``"grid"``
     A coarse grid (``grid_points`` per parameter), then repeated zooms: a new grid of the same
-    size on the box of one old grid spacing around the best point, until the spacing falls below
-    ``xtol`` of each range. Every level runs in parallel on the executor; robust to noise and to
-    failed points.
+    size on the box of +- one old grid spacing (at most half the grid's extent) around the best
+    point so far, until the spacing falls below ``xtol`` of each range. Every level runs in
+    parallel on the executor; robust to noise and to failed points. The default.
 ``"nelder-mead"``
     The coarse grid, then :func:`scipy.optimize.minimize` (Nelder-Mead with bounds) from its best
     point with an initial simplex of half a grid spacing. The refinement is sequential.
@@ -268,7 +268,10 @@ def _run_grid(obj: _Objective) -> tuple[bool, str]:
         spacing = (hi - lo) / (n - 1)
         if np.all(spacing <= cfg.xtol):
             return True, f"zoom converged after {level} refinements (spacing <= xtol)"
-        lo, hi = np.maximum(best - spacing, 0.0), np.minimum(best + spacing, 1.0)
+        # half-width of the new box: one old spacing (at most half the new grid's extent), so
+        # the spacing at least halves per level for any grid_points >= 3
+        half = spacing * min(1.0, (n - 1) / 4)
+        lo, hi = np.maximum(best - half, 0.0), np.minimum(best + half, 1.0)
         level += 1
         try:
             obj(_grid(n, k, lo, hi), f"zoom {level}")

@@ -194,7 +194,8 @@ def plot_metric_line(df: pd.DataFrame, x: str, metric: str, *, ax=None, **plot_k
         _, ax = plt.subplots(figsize=(5.0, 3.5), layout="constrained")
     ok = df[df["status"] == "ok"] if "status" in df.columns else df
     ok = ok.sort_values(x)
-    ax.plot(ok[x].astype(float), ok[metric].astype(float), marker="o", label=metric, **plot_kwargs)
+    plot_kwargs = {"marker": "o", "label": metric, **plot_kwargs}
+    ax.plot(ok[x].astype(float), ok[metric].astype(float), **plot_kwargs)
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(metric))
     return ax
