@@ -177,3 +177,24 @@ def test_metric_named_like_a_parameter_is_prefixed():
     row = res.rows[0]
     assert row["speed_mps"] == 0.1 and row["measured_speed_mps"] == pytest.approx(0.09)
     assert "measured_speed_mps" in res.metrics
+
+
+def test_echoes_of_parameters_and_bookkeeping_are_merged():
+    def echoing(point, *, duration_s=None, seed=0):
+        return {
+            **point,  # echo of the parameters: dropped
+            "seed": seed,  # echo: dropped
+            "duration_s": 20.0,  # the function's own default duration: fills the row
+            "wall_time_s": 123.0,  # the sweep measures its own
+            "status": "weird",  # bookkeeping name: kept aside
+            "eps_e": 0.5,
+        }
+
+    res = run_sweep([{"d0_m": 0.05}], echoing, workers=1, seed=4)
+    row = res.rows[0]
+    assert row["d0_m"] == 0.05 and "measured_d0_m" not in row
+    assert row["seed"] == 4 and "measured_seed" not in row
+    assert row["duration_s"] == 20.0 and row["wall_time_s"] < 123.0
+    assert row["status"] == "ok" and row["measured_status"] == "weird"
+    assert list(row)[-6:] == list(res.to_dataframe().columns[-6:])
+    assert res.metrics == ("measured_status", "eps_e")

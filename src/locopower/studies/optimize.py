@@ -254,7 +254,8 @@ def _coarse_grid(obj: _Objective) -> np.ndarray:
         raise LocopowerError(
             f"every point of the coarse grid failed or gave no finite {obj.cfg.metric}"
             + (" in steady state" if obj.cfg.require_steady else "")
-            + "; check the bounds, lengthen duration_s, or allow unsteady points."
+            + "; check the bounds, lengthen duration_s, or allow unsteady points "
+            "(require_steady=False, --allow-unsteady)."
         )
     return obj.best_u
 

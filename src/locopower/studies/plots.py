@@ -122,24 +122,36 @@ def plot_heatmap(
     require_steady: bool = True,
     cmap: str = "viridis",
     colorbar: bool = True,
+    log: bool | None = None,
 ):
     """Heat map of ``metric`` over the (``x``, ``y``) parameter grid; returns the axes.
 
     Cells are centred on the grid values (uneven spacing allowed); missing, failed or non-finite
     points are left blank. With ``mark_optimum`` the minimum (as :func:`optimum_row`) is marked
-    by a white star whose ``gid`` is ``"optimum"``.
+    by a white star whose ``gid`` is ``"optimum"`` and its value and position are added to the
+    title. ``log`` selects a logarithmic colour scale; ``None`` (default) chooses it when the
+    finite values are all positive and span more than a factor of 10.
     """
     import matplotlib.pyplot as plt
 
     xs, ys, z = heatmap_grid(df, x, y, metric)
     if ax is None:
         _, ax = plt.subplots(figsize=(5.0, 4.0), layout="constrained")
-    mesh = ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_invalid(z), cmap=cmap)
+    finite = z[np.isfinite(z)]
+    if log is None:
+        log = bool(finite.size) and finite.min() > 0 and finite.max() > 10 * finite.min()
+    norm = None
+    if log:
+        from matplotlib.colors import LogNorm
+
+        norm = LogNorm(vmin=finite.min(), vmax=finite.max())
+    mesh = ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_invalid(z), cmap=cmap, norm=norm)
     if colorbar:
         ax.figure.colorbar(mesh, ax=ax, label=_label(metric))
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(y))
-    ax.set_title(_label(metric).split(" [")[0])
+    title = _label(metric).split(" [")[0]
+    ax.set_title(title)
     if mark_optimum:
         best = optimum_row(df, metric, require_steady=require_steady)
         if best is not None:
@@ -152,10 +164,12 @@ def plot_heatmap(
                 markeredgecolor="black",
                 linestyle="none",
                 gid="optimum",
-                label=f"min {float(best[metric]):.4g} at {x}={float(best[x]):.4g}, "
-                f"{y}={float(best[y]):.4g}",
             )
-            ax.legend(loc="upper right", fontsize="x-small", framealpha=0.8)
+            ax.set_title(
+                f"{title}\nmin {float(best[metric]):.4g} at {x.split('_')[0]}="
+                f"{float(best[x]):.4g}, {y.split('_')[0]}={float(best[y]):.4g}",
+                fontsize="medium",
+            )
     return ax
 
 
@@ -239,7 +253,9 @@ def plot_sweep_lines(df: pd.DataFrame, x: str, *, axes=None):
     return axes
 
 
-def save_sweep_figures(result: SweepResult, out_dir: Path, *, prefix: str = "sweep") -> list[Path]:
+def save_sweep_figures(
+    result: SweepResult, out_dir: Path, *, prefix: str = "sweep", require_steady: bool = True
+) -> list[Path]:
     """Write the figures a sweep supports, each as PNG with its data as CSV beside it.
 
     2-D sweeps: ``{prefix}_heatmaps.png`` (the specific resistances present) and
@@ -258,7 +274,7 @@ def save_sweep_figures(result: SweepResult, out_dir: Path, *, prefix: str = "swe
         ][:3]
         if not metrics:
             return written
-        axes = plot_heatmaps(df, dims[0], dims[1], metrics)
+        axes = plot_heatmaps(df, dims[0], dims[1], metrics, require_steady=require_steady)
         name = f"{prefix}_heatmaps"
         cols = [*dims, *metrics, *(c for c in ("steady_state", "status") if c in df.columns)]
     elif len(dims) == 1:

@@ -96,10 +96,35 @@ def _run_point(
     return out
 
 
-def _metric_column(key: str, param_names: Sequence[str]) -> str:
-    # A metric named like a parameter (crawl: commanded vs measured speed_mps) or a bookkeeping
-    # column is kept under a prefixed name rather than overwriting it.
-    return f"measured_{key}" if key in param_names or key in RESERVED else key
+def _merge_metrics(
+    row: dict[str, Any], metrics: Mapping[str, Any], param_names: Sequence[str]
+) -> None:
+    """Add the point function's outputs to ``row`` without overwriting what the sweep knows.
+
+    - an echo of a parameter or of the seed (same value) is dropped; a different value is kept
+      as ``measured_<key>`` (crawl: commanded ``speed_mps`` versus the measured one);
+    - ``duration_s`` fills the row's duration when the sweep left it to the function;
+    - ``wall_time_s`` is dropped: the sweep measures its own (model building included);
+    - other bookkeeping names are kept as ``measured_<key>``.
+    """
+    for key, value in metrics.items():
+        k = str(key)
+        v = value.item() if isinstance(value, np.generic) else value
+        if k in param_names or k == "seed":
+            same = is_finite_number(v) and canonical_value(v) == canonical_value(row[k])
+            if not same:
+                row[f"measured_{k}"] = v
+        elif k == "duration_s":
+            if row["duration_s"] is None:
+                row["duration_s"] = v
+            elif not (is_finite_number(v) and math.isclose(v, row["duration_s"], rel_tol=1e-9)):
+                row["measured_duration_s"] = v
+        elif k == "wall_time_s":
+            continue
+        elif k in RESERVED:
+            row[f"measured_{k}"] = v
+        else:
+            row[k] = v
 
 
 @dataclass(frozen=True)
@@ -187,9 +212,6 @@ class PointRunner:
             "status": out["status"],
         }
         row.update(p)
-        for k, v in out["metrics"].items():
-            col = _metric_column(str(k), self.param_names)
-            row[col] = v.item() if isinstance(v, np.generic) else v
         row.update(
             seed=self.seed,
             duration_s=self.duration_s,
@@ -198,6 +220,9 @@ class PointRunner:
             function=self.function,
             error=out["error"],
         )
+        _merge_metrics(row, out["metrics"], self.param_names)
+        tail = {c: row.pop(c) for c in TAIL_COLUMNS}
+        row.update(tail)  # metrics before the bookkeeping columns, as in to_dataframe()
         return row
 
     def run(
@@ -453,7 +478,8 @@ class SweepResult:
             why = " and steady_state true" if require_steady else ""
             raise LocopowerError(
                 f"no row of the sweep has status ok, a finite {metric}{why}; check the errors in "
-                "the table, lengthen duration_s, or pass require_steady=False."
+                "the table, lengthen duration_s, or allow unsteady rows (require_steady=False, "
+                "--allow-unsteady)."
             )
         return dict(min(cands, key=lambda r: r[metric]))
 
@@ -485,11 +511,15 @@ class SweepResult:
         (x,) = self._dims(1)
         return plots.plot_sweep_lines(self.to_dataframe(), x, axes=axes)
 
-    def save_figures(self, out_dir: str | Path, *, prefix: str = "sweep") -> list[Path]:
+    def save_figures(
+        self, out_dir: str | Path, *, prefix: str = "sweep", require_steady: bool = True
+    ) -> list[Path]:
         """Write the sweep's figures (PNG) with their data (CSV) beside; return the paths."""
         from locopower.studies import plots
 
-        return plots.save_sweep_figures(self, Path(out_dir), prefix=prefix)
+        return plots.save_sweep_figures(
+            self, Path(out_dir), prefix=prefix, require_steady=require_steady
+        )
 
     def _dims(self, n: int) -> tuple[str, ...]:
         dims = self.varying

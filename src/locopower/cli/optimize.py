@@ -1,0 +1,204 @@
+"""``locopower optimize``: gait parameters minimising a specific resistance of the simulation."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from locopower.cli._common import emit_json, ensure_out_dir, json_option
+from locopower.studies.optimize import METHODS
+from locopower.studies.presets import SKATING_PARAMS
+
+#: Free parameters (and their bounds) when none is given: the study-2 map's ranges.
+DEFAULT_FREE = {"d0_m": "0.03:0.08", "theta0_rad": "0.05:0.4"}
+_SPEC = "'low:high' to optimise it within bounds, or a number to hold it fixed"
+
+
+@click.command(
+    "optimize",
+    help=(
+        "Find the skating gait parameters that minimise a specific resistance (eps_wh, eps_j or "
+        f"eps_e, dimensionless) of the Roller-Walker simulation. Give each parameter as {_SPEC}; "
+        "by default d0 is free in 0.03:0.08 m and theta0 in 0.05:0.4 rad (the study-2 map) and "
+        "omega, phi keep the simulate defaults (pi rad/s, pi/2 rad). Methods: grid (coarse grid "
+        "then zooming grids, parallel; default), nelder-mead (coarse grid then bounded "
+        "Nelder-Mead), differential-evolution (seeded). Only runs that reached steady state "
+        "count unless --allow-unsteady. Prints the optimum, its metrics and how many runs it "
+        "took; with --out DIR writes evaluations.csv (every run; re-running resumes from it), "
+        "optimum.json and history.png with history.csv."
+    ),
+)
+@click.option(
+    "--metric",
+    type=click.Choice(["eps_wh", "eps_j", "eps_e"]),
+    default="eps_e",
+    show_default=True,
+    help="Specific resistance to minimise: wheel contacts, joint mechanical or electrical.",
+)
+@click.option("--d0-m", default=None, help=f"Reach amplitude d0 [m]: {_SPEC}.")
+@click.option("--theta0-rad", default=None, help=f"Steering amplitude theta0 [rad]: {_SPEC}.")
+@click.option("--omega-radps", default=None, help=f"Frequency omega [rad/s]: {_SPEC}.")
+@click.option("--phi-rad", default=None, help=f"Phase phi [rad]: {_SPEC}.")
+@click.option(
+    "--method", type=click.Choice(METHODS), default="grid", show_default=True, help="Search method."
+)
+@click.option(
+    "--grid-points",
+    type=int,
+    default=5,
+    show_default=True,
+    help="Points per free parameter in the coarse grid (and each zoom).",
+)
+@click.option(
+    "--max-evals", type=int, default=150, show_default=True, help="Budget of simulation runs."
+)
+@click.option(
+    "--xtol",
+    type=float,
+    default=0.01,
+    show_default=True,
+    help="Stop when the search scale is below this fraction of each parameter's range.",
+)
+@click.option(
+    "--duration-s",
+    type=float,
+    default=None,
+    help="Simulated time per run [s] (default: the simulation's, 10 gait periods, >= 20 s).",
+)
+@click.option(
+    "--negative-power",
+    type=click.Choice(["count", "clip"]),
+    default="count",
+    show_default=True,
+    help="Regenerated electrical power in eps_e: count it (recovered) or clip it to zero.",
+)
+@click.option(
+    "--allow-unsteady", is_flag=True, help="Let runs that did not reach steady state count."
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed (runs and DE).")
+@click.option(
+    "--workers",
+    type=int,
+    default=None,
+    help="Local worker processes (default: the number of CPUs; 1 runs in this process).",
+)
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler address.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Folder for evaluations.csv (resumable), optimum.json, history.png and history.csv.",
+)
+@json_option
+def command(
+    metric: str,
+    d0_m: str | None,
+    theta0_rad: str | None,
+    omega_radps: str | None,
+    phi_rad: str | None,
+    method: str,
+    grid_points: int,
+    max_evals: int,
+    xtol: float,
+    duration_s: float | None,
+    negative_power: str,
+    allow_unsteady: bool,
+    seed: int,
+    workers: int | None,
+    scheduler: str | None,
+    out_dir: str | None,
+    as_json: bool,
+) -> None:
+    from locopower.errors import ConfigError
+    from locopower.jsonio import to_json
+    from locopower.studies.grid import parse_bounds, parse_values
+    from locopower.studies.optimize import OptimizeConfig, optimize
+    from locopower.studies.presets import (
+        UNITS,
+        parameter_bounds,
+        parameter_defaults,
+        point_function,
+    )
+
+    given = {"d0_m": d0_m, "theta0_rad": theta0_rad, "omega_radps": omega_radps, "phi_rad": phi_rad}
+    if all(v is None for v in given.values()):
+        given.update(DEFAULT_FREE)
+    elif all(given[n] is None or ":" not in given[n] for n in SKATING_PARAMS):
+        # only fixed values given: the default free parameters stay free unless fixed
+        given.update({k: v for k, v in DEFAULT_FREE.items() if given[k] is None})
+    valid = parameter_bounds("skating")
+    defaults = parameter_defaults("skating")
+    bounds: dict[str, tuple[float, float]] = {}
+    fixed: dict[str, float] = {}
+    for n in SKATING_PARAMS:
+        opt = n.replace("_", "-")
+        text = given[n]
+        if text is None:
+            fixed[n] = defaults[n]
+            continue
+        if ":" in text:
+            lo, hi = parse_bounds(text, opt)
+            vlo, vhi = valid[n]
+            if lo < vlo or hi > vhi:
+                raise ConfigError(
+                    f"--{opt} {text}: bounds must lie within the simulation's range "
+                    f"[{vlo:g}, {vhi:g}] {UNITS[n]}."
+                )
+            bounds[n] = (lo, hi)
+        else:
+            values = parse_values(text, opt)
+            if len(values) != 1:
+                raise ConfigError(f"--{opt} {text!r}: give 'low:high' or one number, not a list.")
+            fixed[n] = values[0]
+    cfg = OptimizeConfig(
+        bounds,
+        metric=metric,
+        fixed=fixed,
+        method=method,
+        grid_points=grid_points,
+        max_evals=max_evals,
+        xtol=xtol,
+        require_steady=not allow_unsteady,
+    )
+    out = ensure_out_dir(out_dir) if out_dir else None
+    res = optimize(
+        point_function("skating", negative_power=negative_power),
+        cfg,
+        out_path=None if out is None else out / "evaluations.csv",
+        workers=workers,
+        scheduler=scheduler,
+        duration_s=duration_s,
+        seed=seed,
+        settings={"gait": "skating"},
+        progress=not as_json and sys.stderr.isatty(),
+    )
+    doc = res.to_dict()
+    if out is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        (out / "optimum.json").write_text(to_json(doc) + "\n", encoding="utf-8")
+        ax = res.plot()
+        ax.figure.savefig(out / "history.png", dpi=120)
+        plt.close(ax.figure)
+        res.to_dataframe().to_csv(out / "history.csv", index=False)
+    if as_json:
+        emit_json(doc)
+        return
+    at = ", ".join(f"{n}={v:.4g} {UNITS[n]}" for n, v in res.best_point.items())
+    click.echo(f"minimum {metric} = {res.best_value:.4g} at {at}")
+    m = doc["best_metrics"]
+    click.echo(
+        "metrics: "
+        + ", ".join(f"{k}={m[k]:.4g}" for k in ("speed_mps", "eps_wh", "eps_j", "eps_e") if k in m)
+        + f", steady_state={m.get('steady_state')}"
+    )
+    state = "converged" if res.converged else "not converged"
+    click.echo(f"{res.n_evals} runs, {state}: {res.message}")
+    if out is not None:
+        for name in ("evaluations.csv", "optimum.json", "history.png", "history.csv"):
+            click.echo(f"wrote {out / name}")

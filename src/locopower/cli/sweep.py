@@ -1,0 +1,232 @@
+"""``locopower sweep``: run the Roller-Walker simulation over a grid of gait parameters."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.studies.presets import SKATING_PARAMS, STUDIES
+
+_SPEC = "a number, a list 'a,b,c' or a range 'start:stop:count' (inclusive)"
+_STUDY_HELP = "; ".join(f"{name}: {p.description}" for name, p in STUDIES.items())
+
+
+def _summary(result, gait: str, require_steady: bool) -> dict:
+    """Optimum of each specific resistance (steady, ok rows), or the reason there is none."""
+    from locopower.errors import LocopowerError
+    from locopower.studies.sweep import EPS_METRICS
+
+    out: dict = {}
+    for m in EPS_METRICS:
+        if m not in result.metrics:
+            continue
+        try:
+            best = result.optimum(m, require_steady=require_steady)
+        except LocopowerError as exc:
+            out[m] = {"error": str(exc)}
+            continue
+        out[m] = {"value": best[m], **{n: best[n] for n in result.param_names}}
+        if m == "eps_wh" and gait == "skating":
+            from locopower.sim.contact import MU_T_VINYL
+
+            out[m]["eps_wh_over_mu_t"] = best[m] / MU_T_VINYL
+    return out
+
+
+@click.command(
+    "sweep",
+    help=(
+        "Run the Roller-Walker simulation at every combination of the given gait parameters "
+        f"(each {_SPEC}) and write a tidy results table, one row per run: point_id, status, the "
+        "parameters d0_m, theta0_rad, omega_radps, phi_rad (crawl: speed_mps), the metrics of "
+        "`simulate` (speed_mps [m/s], power_wh_w, power_j_w, power_e_w [W], eps_wh, eps_j, "
+        "eps_e [-], steady_state), seed, duration_s, wall_time_s, version and error. Rows are "
+        "appended to OUT/results.csv as runs finish; re-running the same command skips finished "
+        "points (so an interrupted sweep resumes). A point that fails is recorded as failed. "
+        "Figures: heat maps of eps_wh, eps_j, eps_e with the optimum marked for 2-D sweeps, "
+        "speed, power and eps versus the parameter for 1-D sweeps (PNG, with CSV data beside), "
+        "and OUT/summary.json with the optima. Parameters not given take the simulate defaults "
+        "or the --study preset's values."
+    ),
+)
+@click.option("--study", type=click.Choice(sorted(STUDIES)), default=None, help=_STUDY_HELP)
+@click.option(
+    "--gait",
+    type=click.Choice(["skating", "crawl"]),
+    default=None,
+    help="Gait to simulate (default skating; crawl needs --speed-mps or --study crawl).",
+)
+@click.option("--d0-m", default=None, help=f"Reach amplitude d0 [m]: {_SPEC}.")
+@click.option("--theta0-rad", default=None, help=f"Steering amplitude theta0 [rad]: {_SPEC}.")
+@click.option("--omega-radps", default=None, help=f"Oscillation frequency omega [rad/s]: {_SPEC}.")
+@click.option(
+    "--phi-rad", default=None, help=f"Phase phi between reach and steering [rad]: {_SPEC}."
+)
+@click.option("--speed-mps", default=None, help=f"Crawl gait: commanded speed [m/s]: {_SPEC}.")
+@click.option(
+    "--duration-s",
+    type=float,
+    default=None,
+    help="Simulated time per run [s] (default: the simulation's, 10 gait periods, >= 20 s).",
+)
+@click.option(
+    "--negative-power",
+    type=click.Choice(["count", "clip"]),
+    default="count",
+    show_default=True,
+    help="Regenerated electrical power in power_e_w: count it (recovered) or clip it to zero.",
+)
+@click.option("--extrapolate", is_flag=True, help="Allow parameters outside their valid ranges.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed passed to every run.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default="locopower-sweep",
+    show_default=True,
+    help="Folder for results.csv (resumable), figures, their CSV data and summary.json.",
+)
+@click.option(
+    "--workers",
+    type=int,
+    default=None,
+    help="Local worker processes (default: the number of CPUs; 1 runs in this process).",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of local processes.",
+)
+@click.option("--retry-failed", is_flag=True, help="Re-run points recorded as failed.")
+@click.option(
+    "--allow-unsteady",
+    is_flag=True,
+    help="Let runs that did not reach steady state be optima (default: steady runs only).",
+)
+@click.option("--no-plots", is_flag=True, help="Do not draw figures.")
+@json_option
+def command(
+    study: str | None,
+    gait: str | None,
+    d0_m: str | None,
+    theta0_rad: str | None,
+    omega_radps: str | None,
+    phi_rad: str | None,
+    speed_mps: str | None,
+    duration_s: float | None,
+    negative_power: str,
+    extrapolate: bool,
+    seed: int,
+    out_dir: str,
+    workers: int | None,
+    scheduler: str | None,
+    retry_failed: bool,
+    allow_unsteady: bool,
+    no_plots: bool,
+    as_json: bool,
+) -> None:
+    from locopower.errors import ConfigError
+    from locopower.studies.grid import ParameterGrid, check_bounds
+    from locopower.studies.presets import (
+        CRAWL_PARAMS,
+        UNITS,
+        parameter_bounds,
+        parameter_defaults,
+        point_function,
+        study_preset,
+    )
+    from locopower.studies.sweep import run_sweep
+
+    preset = study_preset(study) if study else None
+    gait = gait or (preset.gait if preset else ("crawl" if speed_mps else "skating"))
+    if preset and preset.gait != gait:
+        raise ConfigError(f"--study {study} is a {preset.gait} study; it cannot run --gait {gait}.")
+    given = {
+        "d0_m": d0_m,
+        "theta0_rad": theta0_rad,
+        "omega_radps": omega_radps,
+        "phi_rad": phi_rad,
+        "speed_mps": speed_mps,
+    }
+    names = SKATING_PARAMS if gait == "skating" else CRAWL_PARAMS
+    wrong = [k for k, v in given.items() if v is not None and k not in names]
+    if wrong:
+        opts = ", ".join("--" + k.replace("_", "-") for k in wrong)
+        raise ConfigError(f"{opts} does not apply to the {gait} gait; leave it out.")
+    fn = point_function(gait, negative_power=negative_power, extrapolate=extrapolate)
+    defaults = parameter_defaults(gait)
+    specs: dict[str, str] = {}
+    for n in names:
+        if given[n] is not None:
+            specs[n] = given[n]
+        elif preset and n in preset.specs:
+            specs[n] = preset.specs[n]
+        elif n in defaults:
+            specs[n] = repr(defaults[n])
+        else:
+            raise ConfigError(f"--{n.replace('_', '-')} is required for the {gait} gait.")
+    grid = ParameterGrid.from_specs(specs)
+    if not extrapolate:
+        check_bounds(grid, parameter_bounds(gait), units=UNITS)
+    out = ensure_out_dir(out_dir)
+    result = run_sweep(
+        grid,
+        fn,
+        out / "results.csv",
+        workers=workers,
+        scheduler=scheduler,
+        duration_s=duration_s,
+        seed=seed,
+        settings={"gait": gait},
+        retry_failed=retry_failed,
+        progress=not as_json and sys.stderr.isatty(),
+    )
+    figures: list[Path] = []
+    if not no_plots:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        figures = result.save_figures(
+            out, prefix=study or "sweep", require_steady=not allow_unsteady
+        )
+    summary = {
+        "study": study,
+        "gait": gait,
+        "grid": {k: list(v) for k, v in grid.axes.items()},
+        "n_points": len(result.rows),
+        "n_run": result.n_run,
+        "n_reused": result.n_reused,
+        "n_failed": result.n_failed,
+        "settings_hash": result.settings_hash,
+        "results_csv": str(out / "results.csv"),
+        "figures": [str(p) for p in figures],
+        "optimum": _summary(result, gait, not allow_unsteady),
+    }
+    from locopower.jsonio import to_json
+
+    (out / "summary.json").write_text(to_json(summary) + "\n", encoding="utf-8")
+    if as_json:
+        emit_json(result.records())
+        return
+    cols = [*grid.names, *(c for c in ("speed_mps", "measured_speed_mps") if c in result.metrics)]
+    cols += [c for c in ("eps_wh", "eps_j", "eps_e", "steady_state") if c in result.metrics]
+    echo_table(result.records(), [*cols, "status"])
+    click.echo(
+        f"\n{len(result.rows)} points: {result.n_run} run now, {result.n_reused} reused from "
+        f"{out / 'results.csv'}, {result.n_failed} failed."
+    )
+    for m, best in summary["optimum"].items():
+        if "error" in best:
+            click.echo(f"optimum {m}: none ({best['error']})")
+            continue
+        at = ", ".join(f"{n}={best[n]:.4g}" for n in result.varying) or "the single point"
+        extra = (
+            f" (eps_wh/mu_t = {best['eps_wh_over_mu_t']:.3g})" if "eps_wh_over_mu_t" in best else ""
+        )
+        click.echo(f"optimum {m} = {best['value']:.4g} at {at}{extra}")
+    for p in [*figures, out / "summary.json"]:
+        click.echo(f"wrote {p}")

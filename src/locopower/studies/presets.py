@@ -1,0 +1,178 @@
+"""The Roller-Walker studies of the spec (roller-walker.md section 6) as sweep presets.
+
+Each preset gives value specs (see :func:`locopower.studies.grid.parse_values`) for the swept and
+the fixed parameters; parameters it leaves out take the simulation's defaults
+(:data:`locopower.sim.api.SKATING_DEFAULTS`: d0 = 0.05 m, theta0 = 0.15 rad, omega = pi rad/s,
+phi = pi/2 rad). Ranges the spec leaves open are chosen here and documented.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from locopower.errors import ConfigError
+
+#: Skating parameters, in the column order of sweep tables.
+SKATING_PARAMS = ("d0_m", "theta0_rad", "omega_radps", "phi_rad")
+#: Crawl-gait parameter.
+CRAWL_PARAMS = ("speed_mps",)
+#: Units of the parameters, for messages.
+UNITS = {"d0_m": "m", "theta0_rad": "rad", "omega_radps": "rad/s", "phi_rad": "rad",
+         "speed_mps": "m/s"}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class StudyPreset:
+    """A named sweep of the spec.
+
+    Parameters
+    ----------
+    name
+        Preset name (``--study NAME``).
+    gait
+        ``"skating"`` or ``"crawl"``.
+    specs
+        Parameter -> value spec; omitted skating parameters take the simulation defaults.
+    description
+        One line for ``--help`` and reports.
+    """
+
+    name: str
+    gait: str
+    specs: Mapping[str, str]
+    description: str
+
+    def __post_init__(self) -> None:
+        if self.gait not in ("skating", "crawl"):
+            raise ConfigError(f"preset {self.name!r}: gait {self.gait!r} is not skating or crawl.")
+        allowed = SKATING_PARAMS if self.gait == "skating" else CRAWL_PARAMS
+        bad = sorted(set(self.specs) - set(allowed))
+        if bad:
+            raise ConfigError(f"preset {self.name!r}: unknown parameters {bad}.")
+
+
+_PI = repr(math.pi)
+_HALF_PI = repr(math.pi / 2)
+
+#: The presets, by name.
+STUDIES: dict[str, StudyPreset] = {
+    p.name: p
+    for p in (
+        StudyPreset(
+            "map",
+            "skating",
+            {
+                "d0_m": "0.03:0.08:6",
+                "theta0_rad": "0.05:0.4:15",
+                "omega_radps": _PI,
+                "phi_rad": _HALF_PI,
+            },
+            "study 2: (d0, theta0) map, d0 0.03-0.08 m x theta0 0.05-0.4 rad, omega pi, phi pi/2",
+        ),
+        StudyPreset(
+            "omega",
+            "skating",
+            {"d0_m": "0.05", "theta0_rad": "0.15", "omega_radps": "1:10:10", "phi_rad": _HALF_PI},
+            "study 3: omega 1-10 rad/s at d0 0.05 m, theta0 0.15 rad (range chosen here)",
+        ),
+        StudyPreset(
+            "d0",
+            "skating",
+            {
+                "d0_m": "0.01:0.08:8",
+                "theta0_rad": "0.15",
+                "omega_radps": "3.14",
+                "phi_rad": _HALF_PI,
+            },
+            "study 4: d0 0.01-0.08 m at theta0 0.15 rad, omega 3.14 rad/s",
+        ),
+        StudyPreset(
+            "theta0",
+            "skating",
+            {
+                "d0_m": "0.08",
+                "theta0_rad": "0.025:0.4:16",
+                "omega_radps": "3.14",
+                "phi_rad": _HALF_PI,
+            },
+            "study 4: theta0 0.025-0.4 rad at d0 0.08 m, omega 3.14 rad/s",
+        ),
+        StudyPreset(
+            "crawl",
+            "crawl",
+            {"speed_mps": "0.01:0.12:12"},
+            "study 5: crawl gait at speeds 0.01-0.12 m/s",
+        ),
+    )
+}
+
+
+def study_preset(name: str) -> StudyPreset:
+    """The preset called ``name``; :class:`ConfigError` listing the choices otherwise."""
+    try:
+        return STUDIES[name]
+    except KeyError:
+        raise ConfigError(
+            f"--study {name!r} is not a known study; choose one of {sorted(STUDIES)}."
+        ) from None
+
+
+def point_function(
+    gait: str = "skating", *, negative_power: str = "count", extrapolate: bool = False
+):
+    """The simulation's point function for ``gait``, with options bound (picklable).
+
+    Parameters
+    ----------
+    gait
+        ``"skating"`` (:func:`locopower.sim.api.run_skating_point`) or ``"crawl"``
+        (``run_crawl_point``, if this build's simulation provides it).
+    negative_power
+        Skating: regenerated electrical power counted (``"count"``) or clipped (``"clip"``).
+    extrapolate
+        Allow parameters outside the simulation's validity range.
+
+    Raises
+    ------
+    ConfigError
+        For an unknown gait, or the crawl gait when the simulation does not provide it.
+    """
+    import functools
+
+    from locopower.sim import api
+
+    if gait == "skating":
+        if negative_power == "count" and not extrapolate:
+            return api.run_skating_point
+        return functools.partial(
+            api.run_skating_point, negative_power=negative_power, extrapolate=extrapolate
+        )
+    if gait == "crawl":
+        fn = getattr(api, "run_crawl_point", None)
+        if fn is None:
+            raise ConfigError(
+                "--gait crawl: this build's simulation has no crawl gait yet "
+                "(locopower.sim.api.run_crawl_point is missing); use --gait skating."
+            )
+        return functools.partial(fn, extrapolate=True) if extrapolate else fn
+    raise ConfigError(f"--gait {gait!r} is not one of 'skating', 'crawl'.")
+
+
+def parameter_bounds(gait: str = "skating") -> dict[str, tuple[float, float]]:
+    """Validity range of each parameter of ``gait`` (from the simulation), by name."""
+    from locopower.sim import api
+
+    if gait == "skating":
+        return dict(api.SKATING_BOUNDS)
+    return dict(getattr(api, "CRAWL_BOUNDS", {}))
+
+
+def parameter_defaults(gait: str = "skating") -> dict[str, float]:
+    """Default value of each parameter of ``gait`` (from the simulation), by name."""
+    from locopower.sim import api
+
+    if gait == "skating":
+        return dict(api.SKATING_DEFAULTS)
+    return dict(getattr(api, "CRAWL_DEFAULTS", {}))
