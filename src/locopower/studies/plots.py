@@ -200,7 +200,10 @@ def plot_heatmaps(
 
 
 def plot_metric_line(df: pd.DataFrame, x: str, metric: str, *, ax=None, **plot_kwargs: Any):
-    """``metric`` versus parameter ``x`` (ok rows, sorted by ``x``); returns the axes."""
+    """``metric`` versus parameter ``x`` (ok rows, sorted by ``x``); returns the axes.
+
+    Runs that did not reach steady state (``steady_state`` false) get open markers.
+    """
     import matplotlib.pyplot as plt
 
     _require(df, [x, metric])
@@ -209,7 +212,20 @@ def plot_metric_line(df: pd.DataFrame, x: str, metric: str, *, ax=None, **plot_k
     ok = df[df["status"] == "ok"] if "status" in df.columns else df
     ok = ok.sort_values(x)
     plot_kwargs = {"marker": "o", "label": metric, **plot_kwargs}
-    ax.plot(ok[x].astype(float), ok[metric].astype(float), **plot_kwargs)
+    (line,) = ax.plot(ok[x].astype(float), ok[metric].astype(float), **plot_kwargs)
+    if "steady_state" in ok.columns:  # open markers: runs that did not reach steady state
+        unsteady = ok[~ok["steady_state"].fillna(False).astype(bool)]
+        if len(unsteady):
+            ax.plot(
+                unsteady[x].astype(float),
+                unsteady[metric].astype(float),
+                linestyle="none",
+                marker=line.get_marker(),
+                color=line.get_color(),
+                markerfacecolor="white",
+                markeredgecolor=line.get_color(),
+                gid="unsteady",
+            )
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(metric))
     return ax
@@ -219,7 +235,8 @@ def plot_sweep_lines(df: pd.DataFrame, x: str, *, axes=None):
     """Speed, powers and specific resistances versus the swept parameter ``x``.
 
     One panel per group of :data:`LINE_PANELS` present in the table (groups with no column are
-    skipped); returns the array of axes.
+    skipped); the specific-resistance panel is logarithmic when its values span more than a
+    factor of 10. Returns the array of axes.
     """
     import matplotlib.pyplot as plt
 
@@ -247,6 +264,11 @@ def plot_sweep_lines(df: pd.DataFrame, x: str, *, axes=None):
             plot_metric_line(df, x, c, ax=ax, label=_label(c).split(" [")[0])
         ax.set_ylabel(lab)
         ax.set_xlabel("")
+        vals = df.loc[df["status"] == "ok", cols].astype(float).to_numpy() if cols else None
+        vals = vals[np.isfinite(vals)] if vals is not None else np.array([])
+        if lab.startswith("specific") and vals.size and vals.min() > 0:
+            if vals.max() > 10 * vals.min():
+                ax.set_yscale("log")
         if len(cols) > 1:
             ax.legend(fontsize="small")
     axes[-1].set_xlabel(_label(x))
