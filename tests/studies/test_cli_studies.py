@@ -114,3 +114,20 @@ def test_optimize_user_errors(capsys):
     assert "within the simulation's range" in capsys.readouterr().err
     assert main(["optimize", "--theta0-rad", "0.1,0.2"]) == 2
     assert "not a list" in capsys.readouterr().err
+
+
+def test_sweep_on_a_dask_scheduler_matches_local(tmp_path, capsys):
+    distributed = pytest.importorskip("distributed")
+    args = ["sweep", "--d0-m", "0.05", "--theta0-rad", "0.1,0.2", "--duration-s", "2", "--json"]
+    assert main([*args, "--workers", "1", "--out", str(tmp_path / "local")]) == 0
+    local = _json(capsys)
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None
+    ) as cluster:
+        addr = cluster.scheduler_address
+        assert main([*args, "--scheduler", addr, "--out", str(tmp_path / "dask")]) == 0
+    remote = _json(capsys)
+    drop = {"wall_time_s", "real_time_factor"}
+    assert [{k: v for k, v in r.items() if k not in drop} for r in remote] == [
+        {k: v for k, v in r.items() if k not in drop} for r in local
+    ]

@@ -83,3 +83,13 @@ def test_save_figures_writes_png_and_csv(map_result, tmp_path):
     assert len(data) == len(D0) * len(TH)
     assert {"d0_m", "theta0_rad", "eps_wh", "eps_j", "eps_e"} <= set(data.columns)
     assert (tmp_path / "map_heatmaps.png").stat().st_size > 10_000
+
+
+def test_unsteady_runs_get_open_markers():
+    res = run_sweep(
+        ParameterGrid({"d0_m": (0.05,), "theta0_rad": (0.2, 0.3, 0.39)}), toy.toy_point, workers=1
+    )
+    ax = res.plot(metric="eps_e")
+    (open_pts,) = [ln for ln in ax.lines if ln.get_gid() == "unsteady"]
+    assert list(open_pts.get_xdata()) == [0.39]  # toy: steady only below theta0 = 0.38
+    plt.close("all")
