@@ -19,14 +19,15 @@ _SPEC = "'low:high' to optimise it within bounds, or a number to hold it fixed"
     "optimize",
     help=(
         "Find the skating gait parameters that minimise a specific resistance (eps_wh, eps_j or "
-        f"eps_e, dimensionless) of the Roller-Walker simulation. Give each parameter as {_SPEC}; "
-        "by default d0 is free in 0.03:0.08 m and theta0 in 0.05:0.4 rad (the study-2 map) and "
-        "omega, phi keep the simulate defaults (pi rad/s, pi/2 rad). Methods: grid (coarse grid "
-        "then zooming grids, parallel; default), nelder-mead (coarse grid then bounded "
-        "Nelder-Mead), differential-evolution (seeded). Only runs that reached steady state "
-        "count unless --allow-unsteady. Prints the optimum, its metrics and how many runs it "
-        "took; with --out DIR writes evaluations.csv (every run; re-running resumes from it), "
-        "optimum.json and history.png with history.csv."
+        f"eps_e, dimensionless) of the Roller-Walker simulation. Give each parameter as {_SPEC}. "
+        "If no parameter is given as low:high, d0 is free in 0.03:0.08 m and theta0 in "
+        "0.05:0.4 rad (the study-2 map); parameters neither given nor free keep the simulate "
+        "defaults (d0 0.05 m, theta0 0.15 rad, omega pi rad/s, phi pi/2 rad). Methods: grid "
+        "(coarse grid then zooming grids, parallel; default), nelder-mead (coarse grid then "
+        "bounded Nelder-Mead), differential-evolution (seeded). Only runs that reached steady "
+        "state count unless --allow-unsteady. Prints the optimum, its metrics and how many "
+        "runs it took; with --out DIR writes evaluations.csv (every run; re-running resumes "
+        "from it), optimum.json and history.png with history.csv."
     ),
 )
 @click.option(

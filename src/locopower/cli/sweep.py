@@ -11,7 +11,9 @@ from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_op
 from locopower.studies.presets import SKATING_PARAMS, STUDIES
 
 _SPEC = "a number, a list 'a,b,c' or a range 'start:stop:count' (inclusive)"
-_STUDY_HELP = "; ".join(f"{name}: {p.description}" for name, p in STUDIES.items())
+_EPILOG = "\b\nStudies (--study NAME; explicit options override a preset's values):\n" + "\n".join(
+    f"  {name:7s} {p.description}" for name, p in STUDIES.items()
+)
 
 
 def _summary(result, gait: str, require_steady: bool) -> dict:
@@ -51,8 +53,14 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
         "and OUT/summary.json with the optima. Parameters not given take the simulate defaults "
         "or the --study preset's values."
     ),
+    epilog=_EPILOG,
 )
-@click.option("--study", type=click.Choice(sorted(STUDIES)), default=None, help=_STUDY_HELP)
+@click.option(
+    "--study",
+    type=click.Choice(list(STUDIES)),
+    default=None,
+    help="Run a study of the spec with its parameter values (listed below).",
+)
 @click.option(
     "--gait",
     type=click.Choice(["skating", "crawl"]),
