@@ -60,6 +60,8 @@ def test_failing_points_are_recorded_not_fatal(tmp_path):
     assert bad["error"].startswith("ConfigError: theta0_rad=0.45")
     assert "eps_e" not in bad or bad["eps_e"] is None
     assert res.n_failed == 1
+    recs = res.records()  # failed rows have every column, metrics None
+    assert recs[1]["eps_e"] is None and recs[1]["status"] == "failed" and recs[0]["eps_e"] > 0
     # failed rows are kept on re-run unless asked to retry
     n = _calls()
     assert run_sweep(pts, toy.toy_point, out, workers=1).n_run == 0

@@ -6,8 +6,10 @@ The machinery is generic: it runs any picklable *point function*
 
 - :mod:`~locopower.studies.grid`: value specs (``"0.03:0.08:6"``), :class:`ParameterGrid`,
   point ids;
-- :mod:`~locopower.studies.sweep`: :func:`run_sweep` (resumable, one tidy row per point) and
-  :class:`SweepResult` (``to_dataframe``, ``optimum``, ``plot_heatmaps``, ``plot_lines``);
+- :mod:`~locopower.studies.sweep`: :func:`run_sweep` (resumable, one tidy row per point);
+- :mod:`~locopower.studies.results`: :class:`SweepResult` (``to_dataframe``, ``optimum``,
+  ``plot_heatmaps``, ``plot_lines``, ``save_figures``, ``from_csv``);
+- :mod:`~locopower.studies.store`: the append-only CSV results file;
 - :mod:`~locopower.studies.executors`: serial, local processes, any executor, Dask distributed;
 - :mod:`~locopower.studies.optimize`: :func:`optimize` (grid zoom, Nelder-Mead, differential
   evolution) and :class:`OptimizationResult`;

@@ -19,7 +19,7 @@ from locopower.errors import ConfigError
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-    from locopower.studies.sweep import SweepResult
+    from locopower.studies.results import SweepResult
 
 #: Axis labels of the known columns.
 LABELS: dict[str, str] = {
