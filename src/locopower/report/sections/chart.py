@@ -27,6 +27,10 @@ def own_points(root: Any) -> pd.DataFrame:
     """Rows for the chart from the skating map optima and the crawl sweep of this report."""
     rows = []
     optima = pd.read_csv(root / "skating_map" / "optima.csv")
+    if "value" in optima:
+        optima = optima.dropna(subset=["value"])
+    else:
+        optima = optima.iloc[0:0]
     for _, r in optima[optima["metric"].isin(list(_BASIS))].iterrows():
         rows.append(
             {

@@ -20,7 +20,7 @@ _SPEEDS = {
     "default": np.array([0.02, 0.04, 0.06, 0.09, 0.12]),
     "full": np.linspace(0.01, 0.12, 12),
 }
-_DURATION_S = {"fast": 10.0, "default": None, "full": None}
+_DURATION_S = {"fast": None, "default": None, "full": None}
 
 
 def params(settings: ReportSettings) -> dict[str, Any]:
@@ -29,6 +29,15 @@ def params(settings: ReportSettings) -> dict[str, Any]:
         "duration_s": _DURATION_S[settings.mode] or "simulation default",
         "gait": "duty factor 0.75, step 0.18 m, height 0.05 m",
     }
+
+
+def _skating_optima(w: SectionWriter) -> dict[str, float]:
+    """Skating optima of eps_e and eps_j from the map section (metrics without one are absent)."""
+    optima = pd.read_csv(w.root / "skating_map" / "optima.csv")
+    if "value" not in optima:
+        return {}
+    found = optima.dropna(subset=["value"]).set_index("metric")["value"]
+    return {m: float(found[m]) for m in ("eps_e", "eps_j") if m in found.index}
 
 
 def run(w: SectionWriter, settings: ReportSettings) -> None:
@@ -42,17 +51,16 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         gait="crawl",
         duration_s=_DURATION_S[settings.mode],
     )
-    df = result.to_dataframe().rename(columns={"speed_mps": "commanded_speed_mps"})
-    df["speed_mps"] = (
-        df["achieved_speed_mps"]
-        if "achieved_speed_mps" in df
-        else df.get("speed_mps_achieved", df["commanded_speed_mps"])
-    )
-    df["valid"] = df["valid"].fillna(False).astype(bool) if "valid" in df else True
-    optima = pd.read_csv(w.root / "skating_map" / "optima.csv").set_index("metric")
-    for m in ("eps_e", "eps_j"):
-        if m in optima.index and "value" in optima and np.isfinite(optima.loc[m, "value"]):
-            df[f"{m}_over_skating_optimum"] = df[m] / float(optima.loc[m, "value"])
+    # The sweep's parameter column speed_mps is the commanded speed; the run's achieved speed
+    # comes back as measured_speed_mps.
+    df = result.to_dataframe()
+    df["commanded_speed_mps"] = df["speed_mps"]
+    df["speed_mps"] = df["measured_speed_mps"]
+    df["valid"] = (df["status"] == "ok") & ~df["fell"].fillna(True).astype(bool)
+    df["valid"] &= ~df["margin_lost"].fillna(True).astype(bool)
+    skating = _skating_optima(w)
+    for m, value in skating.items():
+        df[f"{m}_over_skating_optimum"] = df[m] / value
     cols = [c for c in ("commanded_speed_mps", "speed_mps", "period_s", "eps_j", "eps_e",
                         "eps_e_over_skating_optimum", "eps_j_over_skating_optimum",
                         "stability_margin_min_m", "fell", "valid", "steady_state", "status")
@@ -63,9 +71,8 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
     ax.plot(valid["speed_mps"], valid["eps_e"], "o-", label="epsilon_e (electrical)")
     ax.plot(valid["speed_mps"], valid["eps_j"], "s--", label="epsilon_j (joint mechanical)")
-    if "eps_e" in optima.index:
-        ax.axhline(optima.loc["eps_e", "value"], color="k", lw=0.8, ls=":",
-                   label="skating optimum epsilon_e")  # fmt: skip
+    if "eps_e" in skating:
+        ax.axhline(skating["eps_e"], color="k", lw=0.8, ls=":", label="skating optimum epsilon_e")
     ax.set_xlabel("achieved speed [m/s]")
     ax.set_ylabel("specific resistance [-]")
     ax.set_yscale("log")

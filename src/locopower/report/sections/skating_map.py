@@ -21,7 +21,7 @@ _GRID = {
     "default": (np.linspace(0.03, 0.08, 4), np.linspace(0.05, 0.4, 8)),
     "full": (np.linspace(0.03, 0.08, 6), np.linspace(0.05, 0.4, 15)),
 }
-_DURATION_S = {"fast": 6.0, "default": None, "full": None}
+_DURATION_S: dict[str, float | None] = {"fast": None, "default": None, "full": None}
 METRICS = ("eps_wh", "eps_j", "eps_e")
 
 

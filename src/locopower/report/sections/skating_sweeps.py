@@ -15,7 +15,7 @@ KEY = "skating_sweeps"
 TITLE = "Roller-Walker: omega, d0 and theta0 sweeps (studies 3 and 4)"
 
 _N = {"fast": 2, "default": 5, "full": 10}
-_DURATION_S = {"fast": 6.0, "default": None, "full": None}
+_DURATION_S: dict[str, float | None] = {"fast": None, "default": None, "full": None}
 
 
 def _sweeps(mode: str) -> dict[str, dict[str, Any]]:
