@@ -16,7 +16,9 @@ from locopower.cli._common import emit_json, json_option
     type=click.Path(file_okay=False),
     help="Folder for index.html, the figures and their CSV data.",
 )
-@click.option("--full", is_flag=True, help="Full-resolution studies (tens of minutes).")
+@click.option(
+    "--full", is_flag=True, help="Grids twice as fine as the original studies (about 4x longer)."
+)
 @click.option("--fast", is_flag=True, help="Tiny grids and short runs (smoke test, ~1-2 min).")
 @click.option(
     "--section",
@@ -45,8 +47,8 @@ def command(
     Roller-Walker velocity trace, (d0, theta0) maps and one-parameter sweeps of the three specific
     resistances, the crawl gait and the Gabrielli-von Karman chart. Writes OUT/index.html with
     every figure's data as CSV beside it. Sections whose inputs did not change are reused from
-    OUT/.cache. The default run takes under 10 minutes on 2 cores (coarser grids, stated in the
-    report); --full runs the original resolution.
+    OUT/.cache. The default run uses the original studies' resolution and takes a few minutes on
+    2 cores; --full doubles the grid resolution; --fast is a quick smoke test.
     """
     from locopower.errors import ConfigError
     from locopower.report.builder import build_report

@@ -78,9 +78,10 @@ def render_index(
         )
         body.append("\n".join(parts))
     mode_note = {
-        "default": "Default mode: coarser grids and shorter runs than the original studies, so the "
-        "report builds in under 10 minutes on 2 cores. Run with --full for full resolution.",
-        "full": "Full mode: the studies at the original resolution.",
+        "default": "Default mode: the studies at the resolution of the original work (the 6 x 15 "
+        "(d0, theta0) map, 10-point sweeps, 12 crawl speeds); builds in a few minutes on 2 "
+        "cores. Run with --full for grids twice as fine.",
+        "full": "Full mode: grids twice as fine as the original studies in every direction.",
         "fast": "Fast test mode: tiny grids and very short runs; numbers are indicative only.",
     }[mode]
     return f"""<!doctype html>

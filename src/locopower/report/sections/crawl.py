@@ -17,8 +17,8 @@ DEPENDS = ("skating_map",)
 
 _SPEEDS = {
     "fast": np.array([0.06]),
-    "default": np.array([0.02, 0.04, 0.06, 0.09, 0.12]),
-    "full": np.linspace(0.01, 0.12, 12),
+    "default": np.linspace(0.01, 0.12, 12),
+    "full": np.linspace(0.01, 0.12, 23),
 }
 _DURATION_S = {"fast": None, "default": None, "full": None}
 

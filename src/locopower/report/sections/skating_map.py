@@ -15,11 +15,12 @@ from locopower.report.writer import SectionWriter
 KEY = "skating_map"
 TITLE = "Roller-Walker: (d0, theta0) maps of specific resistance (study 2)"
 
-#: (d0 values, theta0 values) per mode; full = the original 6 x 15 grid.
+#: (d0 values, theta0 values) per mode: default = the original 6 x 15 grid (about 2 minutes on
+#: 2 cores), full = a grid twice as fine in each direction.
 _GRID = {
     "fast": (np.linspace(0.04, 0.08, 2), np.linspace(0.1, 0.3, 2)),
-    "default": (np.linspace(0.03, 0.08, 4), np.linspace(0.05, 0.4, 8)),
-    "full": (np.linspace(0.03, 0.08, 6), np.linspace(0.05, 0.4, 15)),
+    "default": (np.linspace(0.03, 0.08, 6), np.linspace(0.05, 0.4, 15)),
+    "full": (np.linspace(0.03, 0.08, 11), np.linspace(0.05, 0.4, 29)),
 }
 _DURATION_S: dict[str, float | None] = {"fast": None, "default": None, "full": None}
 METRICS = ("eps_wh", "eps_j", "eps_e")
