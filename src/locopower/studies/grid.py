@@ -268,5 +268,5 @@ def check_bounds(
             u = units.get(name, "")
             raise ConfigError(
                 f"--{name.replace('_', '-')}: value {bad[0]:g} {u} is outside the simulation's "
-                f"range [{low:g}, {high:g}] {u}; choose values inside it."
+                f"range [{low:g}, {high:g}] {u}; choose values inside it, or pass --extrapolate."
             )

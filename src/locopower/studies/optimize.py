@@ -26,7 +26,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -35,6 +35,9 @@ from locopower.studies.executors import SubmitExecutor, open_executor
 from locopower.studies.grid import point_id
 from locopower.studies.store import ResultStore
 from locopower.studies.sweep import PointFunction, PointRunner, candidate_rows
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
 
 METHODS = ("grid", "nelder-mead", "differential-evolution")
 
@@ -152,7 +155,7 @@ class OptimizationResult:
         """Number of distinct points evaluated (including ones reused from the results file)."""
         return len(self.history)
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """The evaluation history as a pandas ``DataFrame``."""
         import pandas as pd
 

@@ -9,11 +9,14 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from locopower.errors import ConfigError, LocopowerError
 from locopower.studies.grid import canonical_value
 from locopower.studies.store import ResultStore, is_finite_number
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
 
 #: Columns before the parameters and after the metrics.
 HEAD_COLUMNS = ("point_id", "settings_hash", "status")
@@ -79,7 +82,7 @@ class SweepResult:
             n for n in self.param_names if len({canonical_value(r[n]) for r in self.rows}) > 1
         )
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """The tidy table (pandas ``DataFrame``), one row per point, columns in standard order."""
         import pandas as pd
 
