@@ -76,14 +76,24 @@ def test_sweep_user_errors_exit_2(tmp_path, capsys, args, needle):
     assert err.startswith("Error:") and needle in err and "Traceback" not in err
 
 
-def test_sweep_crawl_needs_the_crawl_simulation(tmp_path, capsys):
+def test_sweep_crawl_json(tmp_path, capsys):
     from locopower.sim import api
 
-    if hasattr(api, "run_crawl_point"):
-        pytest.skip("the crawl gait exists: see test_sweep_crawl_json")
-    code = main(["sweep", "--study", "crawl", "--out", str(tmp_path), "--duration-s", "1"])
-    assert code == 2
-    assert "no crawl gait" in capsys.readouterr().err
+    if not hasattr(api, "run_crawl_point"):
+        code = main(["sweep", "--study", "crawl", "--out", str(tmp_path), "--duration-s", "1"])
+        assert code == 2 and "no crawl gait" in capsys.readouterr().err
+        return
+    args = ["sweep", "--gait", "crawl", "--speed-mps", "0.1,0.12", "--duration-s", "3"]
+    assert main([*args, "--workers", "1", "--out", str(tmp_path), "--json"]) == 0
+    rows = _json(capsys)
+    assert [r["speed_mps"] for r in rows] == [0.1, 0.12]  # the commanded speed is the parameter
+    direct = api.run_crawl_point({"speed_mps": 0.12}, duration_s=3.0)
+    for k in METRIC_KEYS:  # measured speed kept apart from the commanded one
+        col = "measured_speed_mps" if k == "speed_mps" else k
+        assert k == "steady_state" or rows[1][col] == direct[k] or math.isnan(direct[k])
+    assert "d0_m" not in rows[0]
+    assert main([*args, "--d0-m", "0.05", "--out", str(tmp_path)]) == 2
+    assert "does not apply to the crawl gait" in capsys.readouterr().err
 
 
 def test_optimize_json(tmp_path, capsys):

@@ -240,7 +240,7 @@ def plot_sweep_lines(df: pd.DataFrame, x: str, *, axes=None):
     """
     import matplotlib.pyplot as plt
 
-    panels = [(lab, [c for c in cols if c in df.columns]) for lab, cols in LINE_PANELS]
+    panels = [(lab, [c for c in cols if c in df.columns and c != x]) for lab, cols in LINE_PANELS]
     panels = [(lab, cols) for lab, cols in panels if cols]
     if not panels:
         raise ConfigError(
@@ -305,7 +305,8 @@ def save_sweep_figures(
         except ConfigError:
             return written
         name = f"{prefix}_lines"
-        cols = [dims[0], *(c for _, cs in LINE_PANELS for c in cs if c in df.columns), "status"]
+        panel_cols = (c for _, cs in LINE_PANELS for c in cs if c in df.columns and c != dims[0])
+        cols = [dims[0], *panel_cols, *(c for c in ("steady_state", "status") if c in df.columns)]
     else:
         return written
     fig = axes[0].figure

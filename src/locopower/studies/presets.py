@@ -130,7 +130,7 @@ def point_function(
         ``"skating"`` (:func:`locopower.sim.api.run_skating_point`) or ``"crawl"``
         (``run_crawl_point``, if this build's simulation provides it).
     negative_power
-        Skating: regenerated electrical power counted (``"count"``) or clipped (``"clip"``).
+        Regenerated electrical power counted (``"count"``) or clipped (``"clip"``).
     extrapolate
         Allow parameters outside the simulation's validity range.
 
@@ -156,7 +156,9 @@ def point_function(
                 "--gait crawl: this build's simulation has no crawl gait yet "
                 "(locopower.sim.api.run_crawl_point is missing); use --gait skating."
             )
-        return functools.partial(fn, extrapolate=True) if extrapolate else fn
+        if negative_power == "count" and not extrapolate:
+            return fn
+        return functools.partial(fn, negative_power=negative_power, extrapolate=extrapolate)
     raise ConfigError(f"--gait {gait!r} is not one of 'skating', 'crawl'.")
 
 
