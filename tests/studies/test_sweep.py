@@ -200,3 +200,13 @@ def test_echoes_of_parameters_and_bookkeeping_are_merged():
     assert row["status"] == "ok" and row["measured_status"] == "weird"
     assert list(row)[-6:] == list(res.to_dataframe().columns[-6:])
     assert res.metrics == ("measured_status", "eps_e")
+
+
+def test_second_writer_on_the_same_file_is_refused(tmp_path):
+    out = tmp_path / "r.csv"
+    holder = ResultStore(out, exclusive=True)
+    with pytest.raises(ConfigError, match="being written by another sweep"):
+        run_sweep(GRID, toy.toy_point, out, workers=1)
+    holder.close()
+    assert run_sweep(GRID, toy.toy_point, out, workers=1).n_run == 12
+    ResultStore(out, exclusive=True).close()  # released after the sweep

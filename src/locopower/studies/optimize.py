@@ -380,7 +380,7 @@ def optimize(
     LocopowerError
         If no evaluated point has a finite metric (all failed, or none steady when required).
     """
-    store = ResultStore(out_path)
+    store = ResultStore(out_path, exclusive=True)
     runner = PointRunner(
         fn,
         duration_s=duration_s,

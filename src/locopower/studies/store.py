@@ -6,8 +6,10 @@ drops it on open. Rows are keyed by ``(point_id, settings_hash)``; a later row f
 replaces an earlier one. If a new row brings columns the file lacks, the file is rewritten with
 the union of columns (atomically, through a temporary file).
 
-Only the process that runs the sweep writes the file (workers return rows to it); two sweeps must
-not share one file at the same time.
+Only the process that runs the sweep writes the file (workers return rows to it). A store opened
+with ``exclusive=True`` holds an advisory lock (``flock`` on a hidden ``.<name>.lock`` file beside
+it, released when the store closes or the process dies), so a second sweep on the same file stops
+with a clear error instead of interleaving rows (POSIX only; no lock on Windows).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from locopower.errors import DataError
+from locopower.errors import ConfigError, DataError
 
 #: Columns kept as text when a file is read back (everything else is parsed as bool or number).
 TEXT_COLUMNS = frozenset(
@@ -70,15 +72,43 @@ class ResultStore:
     ----------
     path
         CSV file to read and append to; created (with its folder) on the first row.
+    exclusive
+        Lock the file against other writers until :meth:`close`.
+
+    Raises
+    ------
+    ConfigError
+        With ``exclusive``, if another process holds the lock.
     """
 
-    def __init__(self, path: str | Path | None = None) -> None:
+    def __init__(self, path: str | Path | None = None, *, exclusive: bool = False) -> None:
         self.path = None if path is None else Path(path)
         self.columns: list[str] = []
         self._rows: dict[Key, dict[str, Any]] = {}
         self._file: io.TextIOWrapper | None = None
+        self._lock: io.TextIOWrapper | None = None
+        if self.path is not None and exclusive:
+            self._acquire_lock()
         if self.path is not None and self.path.exists():
             self._load()
+
+    def _acquire_lock(self) -> None:
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - Windows
+            return
+        assert self.path is not None
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        lock = self.path.with_name(f".{self.path.name}.lock").open("a")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            lock.close()
+            raise ConfigError(
+                f"{self.path} is being written by another sweep (it holds the lock); wait for it "
+                "to finish or use another output folder (--out)."
+            ) from None
+        self._lock = lock
 
     # -- reading -----------------------------------------------------------------------------
     def _load(self) -> None:
@@ -164,7 +194,7 @@ class ResultStore:
 
     def _rewrite(self) -> None:
         assert self.path is not None
-        self.close()
+        self._close_file()
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(self.path.name + ".tmp")
         with tmp.open("w", encoding="utf-8", newline="") as f:
@@ -179,7 +209,14 @@ class ResultStore:
             self.append(row)
 
     def close(self) -> None:
-        """Close the file handle (the store stays usable; the next write reopens it)."""
+        """Close the file handle and release the lock (the store stays readable and writable,
+        unlocked; the next write reopens the file)."""
+        self._close_file()
+        if self._lock is not None:
+            self._lock.close()  # releases the flock
+            self._lock = None
+
+    def _close_file(self) -> None:
         if self._file is not None:
             self._file.close()
             self._file = None

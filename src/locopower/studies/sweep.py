@@ -352,7 +352,7 @@ def run_sweep(
         For an empty or inconsistent point list, a bad duration or seed, or bad executor options.
     """
     plan = _plan(points)
-    store = ResultStore(out_path)
+    store = ResultStore(out_path, exclusive=True)
     runner = PointRunner(
         fn,
         duration_s=duration_s,
