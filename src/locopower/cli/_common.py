@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -11,54 +10,17 @@ from typing import Any
 import click
 import numpy as np
 
-from locopower.errors import ConfigError
 from locopower.jsonio import to_json
+from locopower.studies.grid import parse_values
 
-
-def parse_values(text: str | Sequence[str], name: str) -> list[float]:
-    """Parse a list of numbers given as ``"a,b,c"``, ``"start:stop:count"`` or repeated options.
-
-    ``inf`` is accepted (e.g. a straight-line turn radius). ``start:stop:count`` is inclusive of
-    both ends, like ``numpy.linspace``.
-
-    Raises
-    ------
-    ConfigError
-        Naming the option and the text that could not be read.
-    """
-    parts: list[str] = []
-    for chunk in [text] if isinstance(text, str) else list(text):
-        parts.extend(p.strip() for p in str(chunk).split(",") if p.strip())
-    if not parts:
-        raise ConfigError(
-            f"--{name}: no value given; pass a number, a list 'a,b,c' or 'start:stop:count'."
-        )
-    values: list[float] = []
-    for p in parts:
-        if ":" in p:
-            bits = p.split(":")
-            try:
-                start, stop, count = float(bits[0]), float(bits[1]), int(bits[2])
-                if len(bits) != 3 or count < 1:
-                    raise ValueError
-            except (ValueError, IndexError):
-                raise ConfigError(
-                    f"--{name}: cannot read range {p!r}; expected 'start:stop:count' with an "
-                    "integer count >= 1, e.g. '0.03:0.08:6'."
-                ) from None
-            values.extend(np.linspace(start, stop, count).tolist())
-        else:
-            try:
-                v = float(p)
-            except ValueError:
-                raise ConfigError(
-                    f"--{name}: cannot read {p!r} as a number; expected e.g. '0.12', 'inf', "
-                    "'0.1,0.12' or '0.05:0.15:3'."
-                ) from None
-            if math.isnan(v):
-                raise ConfigError(f"--{name}: NaN is not a valid value.")
-            values.append(v)
-    return values
+__all__ = [
+    "echo_table",
+    "emit_json",
+    "ensure_out_dir",
+    "json_option",
+    "parse_values",
+    "to_json",
+]
 
 
 def emit_json(obj: Any) -> None:

@@ -39,10 +39,10 @@ def _bounds(name: str) -> str:
 )
 @click.option(
     "--gait",
-    type=click.Choice(["skate", "crawl"]),
-    default="skate",
+    type=click.Choice(["skating", "crawl"]),
+    default="skating",
     show_default=True,
-    help="skate: roller-skating propulsion; crawl: statically stable walk, wheels as soles.",
+    help="skating: roller-skating propulsion; crawl: statically stable walk, wheels as soles.",
 )
 @click.option(
     "--speed-mps",
@@ -75,7 +75,7 @@ def _bounds(name: str) -> str:
     "--duration-s",
     type=float,
     default=None,
-    help="Simulated time [s] (default: skate 10 gait periods, at least 20 s; crawl 4 periods).",
+    help="Simulated time [s] (default: skating 10 gait periods, at least 20 s; crawl 4 periods).",
 )
 @click.option(
     "--negative-power",
@@ -167,7 +167,7 @@ def command(
         )
     }
     doc = {
-        "gait": "skate",
+        "gait": "skating",
         "params": p,
         "metrics": metrics,
         "extras": extras,
@@ -191,7 +191,7 @@ def _crawl(speed_mps, duration_s, negative_power, extrapolate, out_dir, as_json,
 
     if any(v is not None for v in skate_options[:4]) or skate_options[4]:
         raise ConfigError(
-            "--d0-m/--theta0-rad/--omega-radps/--phi-rad/--from-rest apply to --gait skate only."
+            "--d0-m/--theta0-rad/--omega-radps/--phi-rad/--from-rest apply to --gait skating only."
         )
     v = 0.06 if speed_mps is None else speed_mps
     lo, hi = CRAWL_BOUNDS["speed_mps"]
