@@ -34,6 +34,14 @@ FORMATS = ("png", "svg", "pdf")
     "'locopower (simulated)', status to 'simulated'.",
 )
 @click.option(
+    "--from-report",
+    "report_dir",
+    type=click.Path(exists=True, file_okay=False, path_type=Path),
+    default=None,
+    help="Add this project's simulated skating optima and crawl points from a folder written by "
+    "`locopower reproduce` (its skating_map/ and crawl/ sections).",
+)
+@click.option(
     "--no-speed",
     type=click.Choice(["edge", "omit"]),
     default="edge",
@@ -59,6 +67,7 @@ FORMATS = ("png", "svg", "pdf")
 def command(
     add_files: tuple[Path, ...],
     own_files: tuple[Path, ...],
+    report_dir: Path | None,
     no_speed: str,
     no_literature: bool,
     formats: str,
@@ -69,7 +78,8 @@ def command(
 
     Shows the built-in literature table (points marked by power basis and by whether the
     number was stated or estimated), the limiting line ε = 3.9e-4 s/m x V (Gabrielli and von
-    Karman's 1.75e-4 per mph), this project's own simulated points (--own) and your robots
+    Karman's 1.75e-4 per mph), this project's own simulated points (--own FILE, or --from-report DIR
+    for the skating optima and crawl points of a `locopower reproduce` folder) and your robots
     (--add). Writes chart.png (and svg/pdf on request) and chart_data.csv, one row per input row
     with its placement: point, edge (no speed, mark on the right spine) or omitted.
     """
@@ -83,11 +93,10 @@ def command(
     bad = [f for f in fmts if f not in FORMATS]
     if bad or not fmts:
         raise ConfigError(f"--format {formats!r}: expected a comma list of {', '.join(FORMATS)}.")
-    own = None
-    if own_files:
-        own = pd.concat(
-            [load_robot_csv(p, default_status="simulated") for p in own_files], ignore_index=True
-        )
+    own_tables = [load_robot_csv(p, default_status="simulated") for p in own_files]
+    if report_dir is not None:
+        own_tables.append(_report_points(report_dir))
+    own = pd.concat(own_tables, ignore_index=True) if own_tables else None
     data = chart_data(
         own=own,
         user=list(add_files) or None,
@@ -123,6 +132,19 @@ def command(
         click.echo(doc["note"])
     for key, path in files.items():
         click.echo(f"wrote {key}: {path}")
+
+
+def _report_points(report_dir: Path):
+    from locopower.report.sections.chart import own_points
+
+    needed = [report_dir / "skating_map" / "optima.csv", report_dir / "crawl" / "crawl.csv"]
+    missing = [str(p) for p in needed if not p.is_file()]
+    if missing:
+        raise ConfigError(
+            f"--from-report {str(report_dir)!r} lacks {', '.join(missing)}; run `locopower "
+            f"reproduce --out {report_dir}` first (or pass --own FILE.csv)."
+        )
+    return own_points(report_dir)
 
 
 def _write(data, out: Path, fmts: list[str]) -> dict[str, str]:
