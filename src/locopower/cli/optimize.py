@@ -7,6 +7,12 @@ import sys
 import click
 
 from locopower.cli._common import emit_json, ensure_out_dir, json_option
+from locopower.cli._sim_options import (
+    duration_option,
+    negative_power_option,
+    scheduler_option,
+    workers_option,
+)
 from locopower.studies.optimize import METHODS
 from locopower.studies.presets import SKATING_PARAMS
 
@@ -61,30 +67,14 @@ _SPEC = "'low:high' to optimise it within bounds, or a number to hold it fixed"
     show_default=True,
     help="Stop when the search scale is below this fraction of each parameter's range.",
 )
-@click.option(
-    "--duration-s",
-    type=float,
-    default=None,
-    help="Simulated time per run [s] (default: the simulation's, 10 gait periods, >= 20 s).",
-)
-@click.option(
-    "--negative-power",
-    type=click.Choice(["count", "clip"]),
-    default="count",
-    show_default=True,
-    help="Regenerated electrical power in eps_e: count it (recovered) or clip it to zero.",
-)
+@duration_option
+@negative_power_option
 @click.option(
     "--allow-unsteady", is_flag=True, help="Let runs that did not reach steady state count."
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed (runs and DE).")
-@click.option(
-    "--workers",
-    type=int,
-    default=None,
-    help="Local worker processes (default: the number of CPUs; 1 runs in this process).",
-)
-@click.option("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler address.")
+@workers_option
+@scheduler_option
 @click.option(
     "--out",
     "out_dir",

@@ -8,6 +8,12 @@ from pathlib import Path
 import click
 
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._sim_options import (
+    duration_option,
+    negative_power_option,
+    scheduler_option,
+    workers_option,
+)
 from locopower.studies.presets import SKATING_PARAMS, STUDIES
 
 _SPEC = "a number, a list 'a,b,c' or a range 'start:stop:count' (inclusive)"
@@ -74,19 +80,8 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
     "--phi-rad", default=None, help=f"Phase phi between reach and steering [rad]: {_SPEC}."
 )
 @click.option("--speed-mps", default=None, help=f"Crawl gait: commanded speed [m/s]: {_SPEC}.")
-@click.option(
-    "--duration-s",
-    type=float,
-    default=None,
-    help="Simulated time per run [s] (default: the simulation's, 10 gait periods, >= 20 s).",
-)
-@click.option(
-    "--negative-power",
-    type=click.Choice(["count", "clip"]),
-    default="count",
-    show_default=True,
-    help="Regenerated electrical power in power_e_w: count it (recovered) or clip it to zero.",
-)
+@duration_option
+@negative_power_option
 @click.option("--extrapolate", is_flag=True, help="Allow parameters outside their valid ranges.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed passed to every run.")
 @click.option(
@@ -97,18 +92,8 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
     show_default=True,
     help="Folder for results.csv (resumable), figures, their CSV data and summary.json.",
 )
-@click.option(
-    "--workers",
-    type=int,
-    default=None,
-    help="Local worker processes (default: the number of CPUs; 1 runs in this process).",
-)
-@click.option(
-    "--scheduler",
-    default=None,
-    metavar="ADDRESS",
-    help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of local processes.",
-)
+@workers_option
+@scheduler_option
 @click.option("--retry-failed", is_flag=True, help="Re-run points recorded as failed.")
 @click.option(
     "--allow-unsteady",
