@@ -203,6 +203,10 @@ class SBMPOPlanner:
         edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
         states_valid = None if getattr(model, "always_valid", False) else model.states_valid
         positions_free = world.positions_free
+        clearance = getattr(world, "clearance_m", None)
+        reach = getattr(model, "reach_m", None)
+        use_clear = clearance is not None and reach is not None
+        reach_margin = 1.0 + 1e-9  # round-off allowance on the model's bound
         goal_distance = _goal_distance_fn(goal, model.position_dims)
         scale_fn = getattr(problem.objective, "goal_distance_scale", None)
         h_scale = scale_fn(goal, tuple(model.position_dims)) if scale_fn is not None else None
@@ -231,12 +235,23 @@ class SBMPOPlanner:
         h0 = float(heuristics(start[None], goal)[0])
         d0 = float(goal_distance(start[None])[0])
         key0 = cell_keys(start[None])[0]
+        # Scalar goal distance for 2-D ball goals: the same IEEE operations as the vectorised
+        # ``ball`` (two squares summed, sqrt, minus radius), so the values are bit-identical.
+        ball2 = None
+        if h_scale is not None and len(model.position_dims) == 2:
+            p0, p1 = model.position_dims
+            ball2 = (float(goal.center[p0]), float(goal.center[p1]), float(goal.radius))
         # One record per vertex (a list, for speed):
-        # [state, g, tie-break g, parent, (batch controls, batch durations, index), edge cost,
-        #  depth, closed, in goal, latest heap counter, cell key]
-        V: list[list] = [[start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0]]
-        grid = {key0: 0}
-        heap = [(h0, h0, 0, 0)]
+        # [state, g, tie-break g, parent index, (batch controls, batch durations, index),
+        #  edge cost, depth, closed, in goal, latest heap counter, cell key, gate, index]
+        # ``gate`` is ``g + tol`` while open and ``-inf`` once closed: a child costlier than the
+        # gate can never replace the vertex, which rejects most children with one comparison
+        # (the parent's own cell included: the parent is closed when its children arrive).
+        start_rec = [start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0, 0.0, 0]
+        start_rec[11] = rtol
+        V: list[list] = [start_rec]
+        grid = {key0: start_rec}
+        heap = [(h0, h0, 0, start_rec)]  # counters are unique: records are never compared
         counter = 0
         goal_list = [0] if d0 <= 0.0 else []
         expansions = 0
@@ -246,32 +261,35 @@ class SBMPOPlanner:
         status = PlannerStatus.NO_PATH
         pop, push = heapq.heappop, heapq.heappush
         perf = time.perf_counter
-        flatnonzero = np.flatnonzero
+        check_time = math.isfinite(max_time)
         grid_get = grid.get
         append = V.append
+        sqrt = math.sqrt
+        neg_inf = -math.inf
 
         while heap:
             if expansions >= max_exp:
                 status = PlannerStatus.ITERATION_LIMIT
                 break
-            if perf() - t0 > max_time:
+            if check_time and perf() - t0 > max_time:
                 status = PlannerStatus.TIME_LIMIT
                 break
-            _, _, cnt, vid = pop(heap)
-            rec = V[vid]
+            _, _, cnt, rec = pop(heap)
             if rec[7] or rec[9] != cnt:
                 continue  # stale entry
             if rec[8]:
-                found = vid
+                found = rec[12]
                 status = PlannerStatus.FOUND
                 break
             rec[7] = True
+            rec[11] = neg_inf
             expansions += 1
             depth = rec[6]
             if depth >= max_gen:
                 pruned_by_generation = True
                 continue
             state = rec[0]
+            vid = rec[12]
             u, d = sampler.samples(state)
             if not trusted:
                 u = np.asarray(u, dtype=float)
@@ -286,62 +304,107 @@ class SBMPOPlanner:
             if b == 0:
                 continue
             edges = prop(state, u, d)
-            # Check every row (row 0, the valid parent, included: that keeps the arrays views).
+            # Check every row (row 0, the valid parent, included: that keeps the arrays views),
+            # unless no state of any edge can reach an obstacle (world clearance > model reach).
             flat = edges.reshape(-1, n)
-            ok = positions_free(flat[:, pos])
-            if states_valid is not None:
-                ok &= states_valid(flat)
-            ok_l = flatnonzero(ok.reshape(b, -1).all(axis=1)).tolist()
-            if not ok_l:
-                continue
-            child = edges[:, -1].copy()
-            keys_l = cell_keys(child)
-            pkey = rec[10]
-            g0 = rec[1]
-            c_arr = edge_costs(edges, u, d)
-            g_l = (g0 + c_arr).tolist()
-            c_l = c_arr.tolist()
-            tb_l = (rec[2] + tie_costs(edges, u, d)).tolist()
-            gd = goal_distance(child)
-            gd_l = gd.tolist()
-            if h_scale is None:
-                h_l = heuristics(child, goal).tolist()
-            elif h_scale == 1.0:
-                h_l = gd_l
+            if use_clear and clearance(state[pos]) > reach_margin * reach(state, u, d):
+                ok = None if states_valid is None else states_valid(flat)
             else:
-                h_l = (h_scale * gd).tolist()
+                ok = positions_free(flat[:, pos])
+                if states_valid is not None:
+                    ok &= states_valid(flat)
+            c_arr = edge_costs(edges, u, d)
+            tb_arr = tie_costs(edges, u, d)
+            jmap = None  # child row -> control index, when invalid edges were dropped
+            if ok is not None:
+                ok = ok.reshape(b, -1).all(axis=1)
+                if not ok.all():
+                    idx = ok.nonzero()[0]
+                    if not idx.size:
+                        continue
+                    jmap = idx.tolist()
+            if jmap is None:
+                child = edges[:, -1].copy()
+            else:
+                child = edges[idx, -1]  # a copy (fancy index)
+                c_arr = np.asarray(c_arr)[idx]
+                tb_arr = np.asarray(tb_arr)[idx]
+            keys_l = cell_keys(child)
+            g_l = (rec[1] + c_arr).tolist()
+            c_l = c_arr.tolist()
+            tb_l = (rec[2] + tb_arr).tolist()
             cdepth = depth + 1
-            for j in ok_l:
-                key = keys_l[j]
-                if key == pkey:
-                    continue  # child stays in its parent's cell
-                gj = g_l[j]
-                w = grid_get(key)
-                if w is None:
-                    w = len(V)
-                    grid[key] = w
+            if cdepth > max_depth:
+                max_depth = cdepth
+            # Pass 1: merge into the grid. Goal distance and heuristic are pure functions of
+            # the child state, so they are evaluated afterwards for the surviving children only.
+            kept = []
+            for i, key in enumerate(keys_l):
+                gj = g_l[i]
+                r = grid_get(key)
+                if r is None:
                     counter += 1
-                    append(
-                        [child[j], gj, tb_l[j], vid, (u, d, j), c_l[j], cdepth, False,
-                         gd_l[j] <= 0.0, counter, key]
-                    )  # fmt: skip
+                    r = [child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
+                         c_l[i], cdepth, False, False, counter, key,
+                         gj + rtol * (gj if gj > 1.0 else 1.0), len(V)]  # fmt: skip
+                    grid[key] = r
+                    append(r)
+                elif gj > r[11]:
+                    continue  # closed (the parent's own cell included), or not cheaper
                 else:
-                    r = V[w]
                     if r[7]:
                         continue  # closed: never reopened
                     gw = r[1]
                     tol = rtol * (gw if gw > 1.0 else 1.0)
-                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[j] < r[2])):
+                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[i] < r[2])):
                         continue
                     counter += 1
-                    r[0:10] = [child[j], gj, tb_l[j], vid, (u, d, j), c_l[j], cdepth, False,
-                               gd_l[j] <= 0.0, counter]  # fmt: skip
-                hj = h_l[j]
-                push(heap, (gj + hj, hj, counter, w))
-                if gd_l[j] <= 0.0:
-                    goal_list.append(w)
-            if cdepth > max_depth:
-                max_depth = cdepth
+                    r[0:12] = [child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
+                               c_l[i], cdepth, False, False, counter, key,
+                               gj + rtol * (gj if gj > 1.0 else 1.0)]  # fmt: skip
+                kept.append(i)
+                kept.append(r)
+                kept.append(counter)
+            if not kept:
+                continue
+            # Pass 2: heap entries, in the same order (and with the same counters) as before.
+            if ball2 is not None:
+                gx, gy, gr = ball2
+                rows = child.tolist()
+                for q in range(0, len(kept), 3):
+                    i = kept[q]
+                    row = rows[i]
+                    r = kept[q + 1]
+                    dx = row[p0] - gx
+                    dy = row[p1] - gy
+                    gd = sqrt(dx * dx + dy * dy) - gr
+                    if gd <= 0.0:
+                        gd = 0.0
+                        r[8] = True
+                        goal_list.append(r[12])
+                    else:
+                        r[8] = False
+                    hj = gd if h_scale == 1.0 else h_scale * gd
+                    push(heap, (g_l[i] + hj, hj, kept[q + 2], r))
+            else:
+                sel = child[kept[0::3]]
+                gd = goal_distance(sel)
+                gd_l = gd.tolist()
+                if h_scale is None:
+                    h_l = heuristics(sel, goal).tolist()
+                elif h_scale == 1.0:
+                    h_l = gd_l
+                else:
+                    h_l = (h_scale * gd).tolist()
+                for q in range(0, len(kept), 3):
+                    r = kept[q + 1]
+                    hj = h_l[q // 3]
+                    push(heap, (g_l[kept[q]] + hj, hj, kept[q + 2], r))
+                    if gd_l[q // 3] <= 0.0:
+                        r[8] = True
+                        goal_list.append(r[12])
+                    else:
+                        r[8] = False
 
         if status is PlannerStatus.NO_PATH and pruned_by_generation:
             status = PlannerStatus.GENERATION_LIMIT

@@ -172,6 +172,21 @@ class PlanarWorld:
         object.__setattr__(self, "_cx", c[:, 0].copy())
         object.__setattr__(self, "_cy", c[:, 1].copy())
         object.__setattr__(self, "_cr2", (c[:, 2] + self.body_radius_m) ** 2)
+        # Clearance bound: circles and polygon bounding circles (x, y, inflated radius) as
+        # Python floats, and a round-off allowance scaled by the world's coordinates.
+        r = self.body_radius_m
+        discs = [(cx, cy, cr + r) for cx, cy, cr in self.circles]
+        scale = max([abs(v) for d in discs for v in d] + [1.0])
+        for poly in self.polygons:
+            v = np.asarray(poly.vertices)
+            mid = 0.5 * (v.min(axis=0) + v.max(axis=0))
+            rad = float(np.sqrt(((v - mid) ** 2).sum(axis=1)).max())
+            discs.append((float(mid[0]), float(mid[1]), rad + r))
+            scale = max(scale, float(np.abs(v).max()))
+        if self.bounds_m is not None:
+            scale = max(scale, *(abs(b) for b in self.bounds_m))
+        object.__setattr__(self, "_discs", tuple(discs))
+        object.__setattr__(self, "_clear_tol", 1e-9 * (1.0 + scale + r))
         if self.occupancy is not None:
             object.__setattr__(
                 self, "_blocked", self.occupancy.blocked_for_body(self.body_radius_m)
@@ -231,6 +246,34 @@ class PlanarWorld:
             free &= self._grid_free(px, py)
         return free
 
+    def clearance_m(self, position: FloatArray) -> float:
+        """A lower bound [m] on how far the body centre may move from ``position`` (2,) and stay
+        free: every position closer than the returned distance passes :meth:`positions_free`.
+
+        Circles and bounds are measured exactly, polygons through their bounding circles (a
+        lower bound); a small round-off allowance is subtracted. ``-inf`` with an occupancy
+        image (no bound offered). Used by the planner to skip the collision check of all edges
+        of an expansion when none can reach an obstacle; a planning shortcut, not a distance
+        query.
+        """
+        if self.occupancy is not None:
+            return -math.inf
+        x = float(position[0])
+        y = float(position[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return -math.inf
+        c = math.inf
+        if self.bounds_m is not None:
+            x0, x1, y0, y1 = self.bounds_m
+            r = self.body_radius_m
+            c = min(x - x0, x1 - x, y - y0, y1 - y) - r
+        hypot = math.hypot
+        for cx, cy, cr in self._discs:
+            d = hypot(x - cx, y - cy) - cr
+            if d < c:
+                c = d
+        return c - self._clear_tol * (1.0 + abs(x) + abs(y))
+
     def _grid_free(self, px: FloatArray, py: FloatArray) -> NDArray[np.bool_]:
         occ = self.occupancy
         assert occ is not None and self._blocked is not None
@@ -288,6 +331,11 @@ class FreeSpace:
         """All finite positions ``(k, d)`` are free."""
         p = np.asarray(positions, dtype=float)
         return np.isfinite(p).all(axis=1) if p.ndim == 2 else np.isfinite(p)
+
+    def clearance_m(self, position: FloatArray) -> float:
+        """``inf`` at a finite position (nothing to hit), else ``-inf``; see
+        :meth:`PlanarWorld.clearance_m`."""
+        return math.inf if bool(np.isfinite(position).all()) else -math.inf
 
     def plot(self, ax=None):
         """Nothing to draw; returns the axes."""

@@ -9,7 +9,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.interfaces import FloatArray
-from locopower.planning.models.unicycle import substep_count
+from locopower.planning.models.unicycle import speed_reach_m, substep_count
 
 
 @dataclass(frozen=True)
@@ -129,6 +129,12 @@ class AckermannCar:
         out[:, :, 3] = v
         out[:, :, 4] = steer
         return out
+
+    def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
+        """Upper bound [m] on the distance from ``state``'s position to any state of the edges
+        of :meth:`propagate_batch`: ``(|v0| + max|a| T) T`` (each RK4 sub-step moves at most
+        ``h max|v|``, since its four stage directions are unit vectors)."""
+        return speed_reach_m(self, float(state[3]), controls, durations_s, 0)
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
         """Edge ``(k+1, 5)`` from ``state`` (5,) under ``control`` (2,) for ``duration_s`` [s]."""

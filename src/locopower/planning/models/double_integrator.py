@@ -9,7 +9,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.interfaces import FloatArray
-from locopower.planning.models.unicycle import substep_count
+from locopower.planning.models.unicycle import speed_reach_m, substep_count
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,11 @@ class DoubleIntegrator:
         out[:, :, 0] = x0 + v0 * t + 0.5 * a[:, None] * t * t
         out[:, :, 1] = v0 + a[:, None] * t
         return out
+
+    def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
+        """Upper bound [m] on ``|x - x0|`` over the edges of :meth:`propagate_batch`:
+        ``(|v0| + max|a| T) T``."""
+        return speed_reach_m(self, float(state[1]), controls, durations_s, 0)
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
         """Edge ``(k+1, 2)`` from ``state`` (2,) under ``control`` (1,) for ``duration_s`` [s]."""

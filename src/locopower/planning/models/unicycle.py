@@ -21,6 +21,27 @@ def substep_count(path_length_m: float, check_spacing_m: float, min_substeps: in
     return max(min_substeps, math.ceil(path_length_m / check_spacing_m - 1e-12))
 
 
+def speed_reach_m(
+    owner, speed0: float, controls: FloatArray, durations_s: FloatArray, accel_col: int = 0
+) -> float:
+    """``max_j (|speed0| + |a_j| T_j) T_j`` bounded by ``(|speed0| + max|a| max T) max T`` [m].
+
+    The largest distance a body starting at speed ``speed0`` [m/s] can travel under any of the
+    accelerations ``controls[:, accel_col]`` during its duration; ``max|a|`` and ``max T`` are
+    cached on ``owner`` per (controls, durations) array pair.
+    """
+    cache = owner.__dict__.setdefault("_reach_cache", {})
+    key = (id(controls), id(durations_s))
+    hit = cache.get(key)
+    if hit is None or hit[0] is not controls or hit[1] is not durations_s:
+        a = float(np.max(np.abs(np.asarray(controls, dtype=float)[:, accel_col])))
+        t = float(np.max(np.asarray(durations_s, dtype=float)))
+        if len(cache) > 256:
+            cache.clear()
+        hit = cache[key] = (controls, durations_s, a, t)
+    return (abs(speed0) + hit[2] * hit[3]) * hit[3]
+
+
 @dataclass(frozen=True)
 class Unicycle:
     """State ``(x_m, y_m, yaw_rad)``; controls ``(speed_mps, yaw_rate_radps)``.
@@ -68,7 +89,8 @@ class Unicycle:
         dx = np.where(small, vt, vt * np.sin(dyaw) / safe)
         dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
         body = np.stack([dx, dy, dyaw], axis=-1)
-        out = (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()))
+        reach = float(np.max(np.abs(v[:, 0]) * dur))  # arc length bounds the displacement
+        out = (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()), reach)
         if len(cache) > 256:  # state-dependent samplers make new arrays: keep the cache small
             cache.clear()
         # Keep references to the arrays so their ids cannot be reused while cached.
@@ -83,7 +105,7 @@ class Unicycle:
         The arc offsets in the body frame depend only on the controls and durations; they are
         cached per (controls, durations) array pair and rotated into the world frame.
         """
-        flat, shape, dmin, dmax = self._body_frame(controls, durations_s)
+        flat, shape, dmin, dmax, _ = self._body_frame(controls, durations_s)
         yaw0 = float(state[2])
         c0, s0 = math.cos(yaw0), math.sin(yaw0)
         # Rotate (dx, dy) by yaw0 and shift; dyaw passes through: one matmul for all rows.
@@ -96,6 +118,11 @@ class Unicycle:
             np.remainder(yaw, 2.0 * math.pi, out=yaw)
             yaw -= math.pi
         return out.reshape(shape)
+
+    def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
+        """Upper bound [m] on the distance from ``state``'s position to any state of the edges
+        of ``propagate_batch(state, controls, durations_s)``: ``max |v| T`` (cached)."""
+        return self._body_frame(controls, durations_s)[4]
 
     def propagate(self, state: FloatArray, control: FloatArray, duration_s: float) -> FloatArray:
         """Edge ``(k+1, 3)`` from ``state`` (3,) under ``control`` (2,) for ``duration_s`` [s]."""

@@ -267,6 +267,20 @@ class XrlSystemModel:
         out[..., 2] = wrap_angle(th)
         return out
 
+    def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
+        """Upper bound [m] on the distance from ``state``'s position to any state of the edges
+        of :meth:`propagate_batch`: the longest arc ``max v T`` (cached per array pair)."""
+        cache = self.__dict__.setdefault("_reach_cache", {})
+        key = (id(controls), id(durations_s))
+        hit = cache.get(key)
+        if hit is None or hit[0] is not controls or hit[1] is not durations_s:
+            v = self.motion_and_power(np.asarray(controls, dtype=float))[0]
+            T = np.asarray(durations_s, dtype=float).reshape(-1)
+            if len(cache) > 256:
+                cache.clear()
+            hit = cache[key] = (controls, durations_s, float(np.max(np.abs(v) * T)))
+        return hit[2]
+
     def states_valid(self, states: FloatArray) -> NDArray[np.bool_]:
         """Every finite state is valid for the XRL (no speed or steering states), shape (k,)."""
         s = np.atleast_2d(np.asarray(states, dtype=float))
