@@ -251,6 +251,35 @@ class TimeObjective(BatchedObjective):
             return 1.0 / self.max_speed_mps
         return None
 
+    def scalar_heuristic_fn(self, goal: GoalRegion):
+        """Planner hook: a scalar twin of :meth:`heuristics` for one state (a list of floats),
+        bit-identical to it (same operations, see :mod:`locopower.planning.fastpaths`); offered
+        for the speed-aware bound to a ball goal on two position dimensions, else ``None``."""
+        if self.speed_dim is None or goal.box_tolerance is not None or goal.radius is None:
+            return None
+        if len(self.position_dims) != 2:
+            return None
+        i, j = self.position_dims
+        ci, cj, r = float(goal.center[i]), float(goal.center[j]), float(goal.radius)
+        vmax, a, k = self.max_speed_mps, self.max_accel_mps2, self.speed_dim
+        sqrt = math.sqrt
+        vmax2 = vmax * vmax
+        two_a = 2.0 * a
+
+        def h(s: list) -> float:
+            di = s[i] - ci
+            dj = s[j] - cj
+            gap = sqrt(di * di + dj * dj) - r
+            gap = 0.0 if gap < 0.0 else gap
+            v0 = abs(s[k])
+            v0 = vmax if v0 > vmax else v0
+            d_acc = (vmax2 - v0 * v0) / two_a
+            if gap <= d_acc:
+                return (sqrt(v0 * v0 + two_a * gap) - v0) / a
+            return (vmax - v0) / a + (gap - d_acc) / vmax
+
+        return h
+
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Lower bound on the time to go ``(b,)`` [s]."""
         states = np.atleast_2d(states)
@@ -282,6 +311,55 @@ def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:
     ok_dn = (s_dn >= -tol_s) & (vs_dn <= v0 + tol) & (vs_dn <= v1 + tol)
     t_dn = np.where(ok_dn, (v0 + v1 - 2.0 * vs_dn) / a, np.inf)
     return np.maximum(np.minimum(t_up, t_dn), 0.0)
+
+
+def _min_time_scalar(x0: float, v0: float, x1: float, v1: float, a: float) -> float:
+    """Scalar twin of :func:`_min_time` (the same operations in the same order)."""
+    dx = x1 - x0
+    base = 0.5 * (v0 * v0 + v1 * v1)
+    tol_s = 1e-12 * (1.0 + base + a * abs(dx))
+    tol = 1e-9 * (1.0 + abs(v0) + abs(v1))
+    s_up = base + a * dx
+    vs_up = math.sqrt(0.0 if s_up < 0.0 else s_up)
+    t = math.inf
+    if s_up >= -tol_s and vs_up >= v0 - tol and vs_up >= v1 - tol:
+        t = (2.0 * vs_up - v0 - v1) / a
+    s_dn = base - a * dx
+    vs_dn = -math.sqrt(0.0 if s_dn < 0.0 else s_dn)
+    if s_dn >= -tol_s and vs_dn <= v0 + tol and vs_dn <= v1 + tol:
+        t_dn = (v0 + v1 - 2.0 * vs_dn) / a
+        if t_dn < t:
+            t = t_dn
+    return t if t > 0.0 else 0.0
+
+
+def min_time_to_box_scalar(
+    x0: float, v0: float, x_range: tuple[float, float], v_range: tuple[float, float], a: float
+) -> float:
+    """Scalar twin of :func:`min_time_to_box` for one state (bit-identical values)."""
+    xl, xh = x_range
+    vl, vh = v_range
+    if xl <= x0 <= xh and vl <= v0 <= vh:
+        return 0.0
+    two_a = 2.0 * a
+    vv0 = v0 * v0
+    best = math.inf
+    cands = [(xl, vl), (xl, vh), (xh, vl), (xh, vh)]
+    for ve, s in ((vl, 1.0), (vh, 1.0), (vl, -1.0), (vh, -1.0)):
+        cands.append((x0 + s * (ve * ve - vv0) / two_a, ve))
+    sqs = []
+    for xe, s in ((xl, 1.0), (xh, 1.0), (xl, -1.0), (xh, -1.0)):
+        q = vv0 + two_a * s * (xe - x0)
+        sqs.append((xe, math.sqrt(0.0 if q < 0.0 else q)))
+    cands += sqs
+    cands += [(xe, -sq) for xe, sq in sqs]
+    for xc, vc in cands:
+        xc = xl if xc < xl else (xh if xc > xh else xc)
+        vc = vl if vc < vl else (vh if vc > vh else vc)
+        t = _min_time_scalar(x0, v0, xc, vc, a)
+        if t < best:
+            best = t
+    return best
 
 
 def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:
@@ -367,6 +445,28 @@ class DoubleIntegratorTimeObjective(BatchedObjective):
     def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
+
+    def scalar_heuristic_fn(self, goal: GoalRegion):
+        """Planner hook: a scalar twin of :meth:`heuristics` for one state (a list of floats),
+        bit-identical to it; offered when both tolerances are finite, else ``None``."""
+        a = self.max_accel_mps2
+        xg = goal.center[self.position_dim]
+        vg = goal.center[self.velocity_dim]
+        tol = goal.box_tolerance or tuple(math.inf for _ in goal.center)
+        dx = tol[self.position_dim]
+        dv = tol[self.velocity_dim]
+        if goal.radius is not None:
+            dx = min(dx, goal.radius)
+        if not (math.isfinite(dx) and math.isfinite(dv)):
+            return None
+        xr = (float(xg - dx), float(xg + dx))
+        vr = (float(vg - dv), float(vg + dv))
+        i, j = self.position_dim, self.velocity_dim
+
+        def h(s: list) -> float:
+            return min_time_to_box_scalar(s[i], s[j], xr, vr, a)
+
+        return h
 
     def heuristics(self, states: FloatArray, goal: GoalRegion) -> FloatArray:
         """Admissible time to go ``(b,)`` [s] to the goal box."""

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError, LocopowerError
+from locopower.planning.fastpaths import goal_distance_fn, index_of, scalar_goal_distance_fn
 from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
@@ -198,7 +199,7 @@ class SBMPOPlanner:
         cfg = self.config
         model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
         n, m = problem.n_states, problem.n_controls
-        pos = _index(model.position_dims)
+        pos = index_of(model.position_dims)
         prop = _batch_propagate(model)
         edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
         states_valid = None if getattr(model, "always_valid", False) else model.states_valid
@@ -207,13 +208,13 @@ class SBMPOPlanner:
         reach = getattr(model, "reach_m", None)
         use_clear = clearance is not None and reach is not None
         reach_margin = 1.0 + 1e-9  # round-off allowance on the model's bound
-        goal_distance = _goal_distance_fn(goal, model.position_dims)
+        goal_distance = goal_distance_fn(goal, model.position_dims)
         scale_fn = getattr(problem.objective, "goal_distance_scale", None)
         h_scale = scale_fn(goal, tuple(model.position_dims)) if scale_fn is not None else None
         if h_scale is not None and not (goal.box_tolerance is None and goal.radius is not None):
             h_scale = None  # the hook is defined for ball goals only
         trusted = isinstance(sampler, ExplicitSampler)
-        gdims = _index(tuple(i for i, r in enumerate(cfg.grid_resolution) if r > 0))
+        gdims = index_of(tuple(i for i, r in enumerate(cfg.grid_resolution) if r > 0))
         inv_res = 1.0 / np.asarray([r for r in cfg.grid_resolution if r > 0])
         key_dtype = np.dtype((np.void, 8 * inv_res.size))
         rtol = cfg.cost_rel_tolerance
@@ -235,12 +236,20 @@ class SBMPOPlanner:
         h0 = float(heuristics(start[None], goal)[0])
         d0 = float(goal_distance(start[None])[0])
         key0 = cell_keys(start[None])[0]
-        # Scalar goal distance for 2-D ball goals: the same IEEE operations as the vectorised
-        # ``ball`` (two squares summed, sqrt, minus radius), so the values are bit-identical.
-        ball2 = None
-        if h_scale is not None and len(model.position_dims) == 2:
-            p0, p1 = model.position_dims
-            ball2 = (float(goal.center[p0]), float(goal.center[p1]), float(goal.radius))
+        # Scalar twins (bit-identical, see fastpaths) of the goal distance and heuristic, for
+        # the few surviving children of an expansion.
+        gd_scalar = scalar_goal_distance_fn(goal, tuple(model.position_dims))
+        h_scalar = None
+        hook = getattr(problem.objective, "scalar_heuristic_fn", None)
+        if h_scale is None and hook is not None:
+            h_scalar = hook(goal)
+            if h_scalar is not None and w_h != 1.0:
+                base_scalar = h_scalar
+
+                def h_scalar(s):
+                    return w_h * base_scalar(s)
+
+        scalar_pass = gd_scalar is not None and (h_scale is not None or h_scalar is not None)
         # One record per vertex (a list, for speed):
         # [state, g, tie-break g, parent index, (batch controls, batch durations, index),
         #  edge cost, depth, closed, in goal, latest heap counter, cell key, gate, index]
@@ -264,7 +273,6 @@ class SBMPOPlanner:
         check_time = math.isfinite(max_time)
         grid_get = grid.get
         append = V.append
-        sqrt = math.sqrt
         neg_inf = -math.inf
 
         while heap:
@@ -368,24 +376,25 @@ class SBMPOPlanner:
             if not kept:
                 continue
             # Pass 2: heap entries, in the same order (and with the same counters) as before.
-            if ball2 is not None:
-                gx, gy, gr = ball2
+            if scalar_pass:
                 rows = child.tolist()
                 for q in range(0, len(kept), 3):
                     i = kept[q]
                     row = rows[i]
                     r = kept[q + 1]
-                    dx = row[p0] - gx
-                    dy = row[p1] - gy
-                    gd = sqrt(dx * dx + dy * dy) - gr
+                    gd = gd_scalar(row)
+                    if h_scale is None:
+                        hj = h_scalar(row)
+                    elif h_scale == 1.0:
+                        hj = gd
+                    else:
+                        hj = h_scale * gd
+                    push(heap, (g_l[i] + hj, hj, kept[q + 2], r))
                     if gd <= 0.0:
-                        gd = 0.0
                         r[8] = True
                         goal_list.append(r[12])
                     else:
                         r[8] = False
-                    hj = gd if h_scale == 1.0 else h_scale * gd
-                    push(heap, (g_l[i] + hj, hj, kept[q + 2], r))
             else:
                 sel = child[kept[0::3]]
                 gd = goal_distance(sel)
@@ -471,42 +480,6 @@ class SBMPOPlanner:
             tie_break_name=getattr(problem.objective, "tie_break_name", ""),
             edges=tuple(dense),
         )
-
-
-def _index(dims: tuple[int, ...]):
-    """A slice for contiguous dimensions (cheap views), else the index list."""
-    if dims and list(dims) == list(range(dims[0], dims[-1] + 1)):
-        return slice(dims[0], dims[-1] + 1)
-    return list(dims)
-
-
-def _goal_distance_fn(goal, position_dims: tuple[int, ...]):
-    """``states (b, n) -> (b,)`` distance to the goal; a fast path for ball-only goals."""
-    if goal.box_tolerance is None and goal.radius is not None:
-        sl = _index(position_dims)
-        c = np.asarray(goal.center)[list(position_dims)]
-        r = goal.radius
-
-        def ball(states):
-            dd = states[:, sl] - c
-            return np.maximum(np.sqrt((dd * dd).sum(axis=1)) - r, 0.0)
-
-        return ball
-    if goal.radius is None and not goal.angle_dims:
-        tol = np.asarray(goal.box_tolerance)
-        dims = np.flatnonzero(np.isfinite(tol))
-        c = np.asarray(goal.center)[dims]
-        t = tol[dims]
-
-        def box(states):
-            e = np.abs(states[:, dims] - c)
-            e -= t
-            np.maximum(e, 0.0, out=e)
-            e *= e
-            return np.sqrt(e.sum(axis=1))
-
-        return box
-    return lambda states: goal.distance(states, position_dims)
 
 
 def plan(problem: Problem, config: PlannerConfig) -> PlanResult:

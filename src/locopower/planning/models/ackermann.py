@@ -82,15 +82,23 @@ class AckermannCar:
         cache[key] = (controls, durations_s, grid)
         return grid
 
-    def propagate_batch(
-        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
-    ) -> FloatArray:
-        """Edges ``(b, k+1, 5)`` for controls ``(b, 2)`` and durations ``(b,)`` [s]."""
-        controls = np.asarray(controls, dtype=float)
+    def _relative(self, controls: FloatArray, durations_s: FloatArray, v0: float, d0: float):
+        """Everything of an edge batch that depends on the initial speed and steering only.
+
+        Speed and steering are linear in time, so the yaw-rate samples, the cumulated yaw
+        increments and the RK4 stage offsets are functions of ``(v0, d0)`` and the controls;
+        on a planning lattice these repeat, so they are cached per
+        ``(controls, durations, v0, d0)`` (the arithmetic is the same either way).
+        """
+        cache = self.__dict__.setdefault("_rel_cache", {})
+        key = (id(controls), id(durations_s), v0, d0)
+        hit = cache.get(key)
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        u = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
-        x0, y0, yaw0, v0, d0 = (float(s) for s in state)
         tmax = float(dur.max())
-        vmax = abs(v0) + float(np.abs(controls[:, 0]).max()) * tmax
+        vmax = abs(v0) + float(np.abs(u[:, 0]).max()) * tmax
         k = max(
             substep_count(vmax * tmax, self.check_spacing_m),
             math.ceil(tmax / self.max_substep_s - 1e-12),
@@ -102,32 +110,47 @@ class AckermannCar:
         steer = rt + d0
         g = v * np.tan(steer) * inv_l  # yaw rate at the nodes
         gm = vm * np.tan(rtm + d0) * inv_l  # and at the sub-step midpoints
-        b = controls.shape[0]
+        b = u.shape[0]
         h6 = h / 6.0
-        # RK4 on yaw' = g(t) (Simpson per sub-step), cumulated over sub-steps.
+        # RK4 on yaw' = g(t) (Simpson per sub-step), cumulated over sub-steps (relative yaw).
+        dyaw = np.cumsum(h6 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1)
+        # Offsets of the four RK4 stage headings from the sub-step's initial heading.
+        offsets = np.zeros((4, b, k))
+        offsets[1] = 0.5 * h * g[:, :-1]
+        offsets[2] = 0.5 * h * gm
+        offsets[3] = h * gm
+        template = np.empty((b, k + 1, 5))
+        template[:, :, 3] = v
+        template[:, :, 4] = steer
+        rel = (k, dyaw, offsets, v[:, :-1], 2.0 * vm, v[:, 1:], h6, template)
+        if len(cache) > 4096:
+            cache.clear()
+        cache[key] = (controls, durations_s, rel)
+        return rel
+
+    def propagate_batch(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Edges ``(b, k+1, 5)`` for controls ``(b, 2)`` and durations ``(b,)`` [s]."""
+        x0, y0, yaw0, v0, d0 = np.asarray(state, dtype=float).tolist()
+        k, dyaw, offsets, v_a, vm2, v_b, h6, template = self._relative(
+            controls, durations_s, v0, d0
+        )
+        b = dyaw.shape[0]
         yaw = np.empty((b, k + 1))
         yaw[:, 0] = yaw0
-        np.cumsum(h6 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1, out=yaw[:, 1:])
-        yaw[:, 1:] += yaw0
+        np.add(dyaw, yaw0, out=yaw[:, 1:])
         # The four RK4 stage headings of every sub-step, evaluated with one complex exp.
-        stages = np.empty((4, b, k))
-        yj = yaw[:, :-1]
-        stages[0] = yj
-        stages[1] = yj + 0.5 * h * g[:, :-1]
-        stages[2] = yj + 0.5 * h * gm
-        stages[3] = yj + h * gm
-        z = np.exp(1j * stages)
-        dz = v[:, :-1] * z[0] + 2.0 * vm * (z[1] + z[2]) + v[:, 1:] * z[3]
+        z = np.exp(1j * (offsets + yaw[:, :-1]))
+        dz = v_a * z[0] + vm2 * (z[1] + z[2]) + v_b * z[3]
         dz *= h6
         pos = np.cumsum(dz, axis=1)
-        out = np.empty((b, k + 1, 5))
+        out = template.copy()
         out[:, 0, 0] = x0
         out[:, 0, 1] = y0
         out[:, 1:, 0] = pos.real + x0
         out[:, 1:, 1] = pos.imag + y0
         out[:, :, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi
-        out[:, :, 3] = v
-        out[:, :, 4] = steer
         return out
 
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
