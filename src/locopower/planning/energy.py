@@ -354,6 +354,13 @@ class _XrlObjective:
         s = np.atleast_2d(np.asarray(states, dtype=float))
         return self._rate() * goal_distances_m(s, goal, self.model.position_dims)
 
+    def goal_distance_scale(self, goal: GoalRegion, position_dims: tuple[int, ...]):
+        """Planner hook: for ball goals the heuristic is the lower-bound rate times the goal
+        distance ``max(|p - c| - radius, 0)`` the planner computes anyway; else ``None``."""
+        ball = goal.box_tolerance is None and goal.radius is not None
+        same = tuple(position_dims) == tuple(self.model.position_dims)
+        return self._rate() if ball and same else None
+
     def heuristic(self, state: FloatArray, goal: GoalRegion) -> float:
         """Admissible cost to go from ``state`` (3,): goal distance [m] x a lower-bound rate."""
         return float(self.heuristics(np.asarray(state, dtype=float)[None, :], goal)[0])

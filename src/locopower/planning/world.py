@@ -186,6 +186,15 @@ class PlanarWorld:
         if self.bounds_m is not None:
             scale = max(scale, *(abs(b) for b in self.bounds_m))
         object.__setattr__(self, "_discs", tuple(discs))
+        # Squared bounding-circle radii of the polygons, with a margin (a pre-filter only).
+        object.__setattr__(
+            self,
+            "_poly_bounds",
+            tuple(
+                (cx, cy, ((cr + 1e-6 * (1.0 + cr)) ** 2))
+                for cx, cy, cr in discs[len(self.circles) :]
+            ),
+        )
         object.__setattr__(self, "_clear_tol", 1e-9 * (1.0 + scale + r))
         if self.occupancy is not None:
             object.__setattr__(
@@ -240,8 +249,21 @@ class PlanarWorld:
                 free &= (dx >= self._cr2).all(axis=1)
         if free is None:
             free = np.isfinite(px) & np.isfinite(py)
-        for poly in self.polygons:
-            free &= ~poly.contains_or_near(p, r)
+        if self.polygons:
+            if free is None:
+                free = np.isfinite(px) & np.isfinite(py)
+            # Only positions inside a polygon's (inflated) bounding circle can touch it.
+            for (mx, my, mr2), poly in zip(self._poly_bounds, self.polygons, strict=True):
+                dx = px - mx
+                dy = py - my
+                dx *= dx
+                dy *= dy
+                dx += dy
+                near = (dx <= mr2).nonzero()[0]
+                if near.size == px.size:
+                    free &= ~poly.contains_or_near(p, r)
+                elif near.size:
+                    free[near] &= ~poly.contains_or_near(p[near], r)
         if self.occupancy is not None:
             free &= self._grid_free(px, py)
         return free

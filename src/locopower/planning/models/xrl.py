@@ -244,6 +244,29 @@ class XrlSystemModel:
             One common ``k`` (the largest any control needs), so every edge is sampled at least
             as finely as :meth:`propagate` would. Yaw is wrapped to ``[-pi, pi)``.
         """
+        x0, y0, th0 = np.asarray(state, dtype=float)[:3].tolist()
+        wt, straight, r, neg_r, dist, shape = self._batch_pieces(controls, durations_s)
+        th = th0 + wt
+        dx_arc = r * (np.sin(th) - math.sin(th0))
+        dy_arc = neg_r * (np.cos(th) - math.cos(th0))
+        out = np.empty(shape)
+        if straight is None:  # no straight control: np.where would pick the arcs everywhere
+            out[..., 0] = x0 + dx_arc
+            out[..., 1] = y0 + dy_arc
+        else:
+            out[..., 0] = x0 + np.where(straight, dist * math.cos(th0), dx_arc)
+            out[..., 1] = y0 + np.where(straight, dist * math.sin(th0), dy_arc)
+        out[..., 2] = wrap_angle(th)
+        return out
+
+    def _batch_pieces(self, controls: FloatArray, durations_s: FloatArray):
+        """State-independent parts of :meth:`propagate_batch` (validated; cached per pair of
+        read-only arrays, as the planner's samplers hand out)."""
+        cache = self.__dict__.setdefault("_batch_cache", {})
+        key = (id(controls), id(durations_s))
+        hit = cache.get(key)
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
         u = np.asarray(controls, dtype=float)
         T = np.asarray(durations_s, dtype=float).reshape(-1)
         v, omega, _ = self.motion_and_power(u)
@@ -253,19 +276,25 @@ class XrlSystemModel:
             )
         k = max(1, math.ceil(float(np.max(v * T)) / self.sample_spacing_m - 1e-9))
         t = T[:, None] * np.linspace(0.0, 1.0, k + 1)[None, :]  # (b, k+1)
-        x0, y0, th0 = (float(s) for s in np.asarray(state, dtype=float)[:3])
-        th = th0 + omega[:, None] * t
         straight = np.abs(omega) < _YAW_EPS
         safe = np.where(straight, 1.0, omega)
         r = (v / safe)[:, None]
-        dx_arc = r * (np.sin(th) - math.sin(th0))
-        dy_arc = -r * (np.cos(th) - math.cos(th0))
-        dist = v[:, None] * t
-        out = np.empty((u.shape[0], k + 1, 3))
-        out[..., 0] = x0 + np.where(straight[:, None], dist * math.cos(th0), dx_arc)
-        out[..., 1] = y0 + np.where(straight[:, None], dist * math.sin(th0), dy_arc)
-        out[..., 2] = wrap_angle(th)
-        return out
+        pieces = (
+            omega[:, None] * t,
+            straight[:, None] if straight.any() else None,
+            r,
+            -r,
+            v[:, None] * t,
+            (u.shape[0], k + 1, 3),
+        )
+        cacheable = not (
+            isinstance(controls, np.ndarray) and controls.flags.writeable
+        ) and not (isinstance(durations_s, np.ndarray) and durations_s.flags.writeable)
+        if cacheable:
+            if len(cache) > 256:
+                cache.clear()
+            cache[key] = (controls, durations_s, pieces)
+        return pieces
 
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
         """Upper bound [m] on the distance from ``state``'s position to any state of the edges
