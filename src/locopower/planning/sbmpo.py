@@ -207,6 +207,8 @@ class SBMPOPlanner:
         clearance = getattr(world, "clearance_m", None)
         reach = getattr(model, "reach_m", None)
         use_clear = clearance is not None and reach is not None
+        local_check = getattr(world, "local_check", None)
+        use_local = local_check is not None and reach is not None
         reach_margin = 1.0 + 1e-9  # round-off allowance on the model's bound
         goal_distance = goal_distance_fn(goal, model.position_dims)
         scale_fn = getattr(problem.objective, "goal_distance_scale", None)
@@ -315,7 +317,15 @@ class SBMPOPlanner:
             # Check every row (row 0, the valid parent, included: that keeps the arrays views),
             # unless no state of any edge can reach an obstacle (world clearance > model reach).
             flat = edges.reshape(-1, n)
-            if use_clear and clearance(state[pos]) > reach_margin * reach(state, u, d):
+            if use_local:
+                check = local_check(state[pos], reach_margin * reach(state, u, d))
+                if check is None:
+                    ok = None if states_valid is None else states_valid(flat)
+                else:
+                    ok = check(flat[:, pos])
+                    if states_valid is not None:
+                        ok &= states_valid(flat)
+            elif use_clear and clearance(state[pos]) > reach_margin * reach(state, u, d):
                 ok = None if states_valid is None else states_valid(flat)
             else:
                 ok = positions_free(flat[:, pos])

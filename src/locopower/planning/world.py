@@ -216,57 +216,104 @@ class PlanarWorld:
         p = np.asarray(positions, dtype=float)
         if p.ndim != 2 or p.shape[1] != 2:
             raise ConfigError(f"positions must have shape (k, 2); got {p.shape}.")
+        return self._free(p, self.bounds_m is not None, None, range(len(self.polygons)))
+
+    def _free(self, p: FloatArray, use_bounds: bool, circles, polygons) -> NDArray[np.bool_]:
+        """:meth:`positions_free` against the bounds (if ``use_bounds``), the circles of index
+        list ``circles`` (``None``: all) and the polygons of index list ``polygons``."""
         px = p[:, 0]
         py = p[:, 1]
         r = self.body_radius_m
         # NaN fails every comparison below, so it is only tested where nothing else would.
         free = None
-        if self.bounds_m is not None:
+        if use_bounds:
             x0, x1, y0, y1 = self.bounds_m
             free = px >= x0 + r
             free &= px <= x1 - r
             free &= py >= y0 + r
             free &= py <= y1 - r
-        if self._cx.size == 1:
-            dx = px - self._cx[0]
-            dy = py - self._cy[0]
-            dx *= dx
-            dy *= dy
-            dx += dy
-            if free is None:
-                free = dx >= self._cr2[0]
-            else:
-                free &= dx >= self._cr2[0]
-        elif self._cx.size:
-            dx = px[:, None] - self._cx
-            dy = py[:, None] - self._cy
-            dx *= dx
-            dy *= dy
-            dx += dy
-            if free is None:
-                free = (dx >= self._cr2).all(axis=1)
-            else:
-                free &= (dx >= self._cr2).all(axis=1)
-        if free is None:
-            free = np.isfinite(px) & np.isfinite(py)
-        if self.polygons:
-            if free is None:
-                free = np.isfinite(px) & np.isfinite(py)
-            # Only positions inside a polygon's (inflated) bounding circle can touch it.
-            for (mx, my, mr2), poly in zip(self._poly_bounds, self.polygons, strict=True):
-                dx = px - mx
-                dy = py - my
+        if circles is None and self._cx.size > 1:
+            cx, cy, cr2 = self._cx, self._cy, self._cr2
+        elif circles is None or len(circles) <= 2:
+            cx = None
+            for k in range(self._cx.size) if circles is None else circles:
+                dx = px - self._cx[k]
+                dy = py - self._cy[k]
                 dx *= dx
                 dy *= dy
                 dx += dy
-                near = (dx <= mr2).nonzero()[0]
-                if near.size == px.size:
-                    free &= ~poly.contains_or_near(p, r)
-                elif near.size:
-                    free[near] &= ~poly.contains_or_near(p[near], r)
+                if free is None:
+                    free = dx >= self._cr2[k]
+                else:
+                    free &= dx >= self._cr2[k]
+        else:
+            cx, cy, cr2 = self._cx[circles], self._cy[circles], self._cr2[circles]
+        if cx is not None:
+            dx = px[:, None] - cx
+            dy = py[:, None] - cy
+            dx *= dx
+            dy *= dy
+            dx += dy
+            if free is None:
+                free = (dx >= cr2).all(axis=1)
+            else:
+                free &= (dx >= cr2).all(axis=1)
+        if free is None:
+            free = np.isfinite(px) & np.isfinite(py)
+        # Only positions inside a polygon's (inflated) bounding circle can touch it.
+        for k in polygons:
+            mx, my, mr2 = self._poly_bounds[k]
+            poly = self.polygons[k]
+            dx = px - mx
+            dy = py - my
+            dx *= dx
+            dy *= dy
+            dx += dy
+            near = (dx <= mr2).nonzero()[0]
+            if near.size == px.size:
+                free &= ~poly.contains_or_near(p, r)
+            elif near.size:
+                free[near] &= ~poly.contains_or_near(p[near], r)
         if self.occupancy is not None:
             free &= self._grid_free(px, py)
         return free
+
+    def local_check(self, position: FloatArray, reach_m: float):
+        """Planner hook: the collision check for positions within ``reach_m`` of ``position``.
+
+        Returns ``None`` when every such position is free (see :meth:`clearance_m`), else a
+        function ``positions (k, 2) -> (k,) bool`` equal to :meth:`positions_free` for those
+        positions but testing only the bounds and obstacles that lie within reach (the others
+        cannot be touched, so dropping them changes no result).
+        """
+        x = float(position[0])
+        y = float(position[1])
+        if self.occupancy is not None or not (math.isfinite(x) and math.isfinite(y)):
+            return self.positions_free
+        lim = reach_m + self._clear_tol * (1.0 + abs(x) + abs(y))
+        use_bounds = False
+        if self.bounds_m is not None:
+            x0, x1, y0, y1 = self.bounds_m
+            use_bounds = min(x - x0, x1 - x, y - y0, y1 - y) - self.body_radius_m <= lim
+        hypot = math.hypot
+        nc = len(self.circles)
+        discs = self._discs
+        circles = [
+            k for k in range(nc) if hypot(x - discs[k][0], y - discs[k][1]) - discs[k][2] <= lim
+        ]
+        polys = [
+            k
+            for k in range(len(self.polygons))
+            if hypot(x - discs[nc + k][0], y - discs[nc + k][1]) - discs[nc + k][2] <= lim
+        ]
+        if not (use_bounds or circles or polys):
+            return None
+        free = self._free
+
+        def check(positions: FloatArray) -> NDArray[np.bool_]:
+            return free(positions, use_bounds, circles, polys)
+
+        return check
 
     def clearance_m(self, position: FloatArray) -> float:
         """A lower bound [m] on how far the body centre may move from ``position`` (2,) and stay

@@ -184,3 +184,47 @@ def test_shortcuts_leave_the_search_unchanged(builder):
     assert fast.cost == slow.cost and fast.tie_break_cost == slow.tie_break_cost
     assert np.array_equal(fast.states, slow.states)
     assert np.array_equal(fast.controls, slow.controls)
+
+
+def test_local_check_equals_positions_free_within_reach():
+    world = _world()
+    n_local = 0
+    for centre in RNG.uniform((-5, -4), (5, 4), size=(300, 2)):
+        reach = float(RNG.uniform(0.05, 1.5))
+        check = world.local_check(centre, reach)
+        ang = RNG.uniform(0, 2 * np.pi, 40)
+        rad = reach * np.sqrt(RNG.uniform(0, 1, 40))
+        q = centre + np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
+        full = world.positions_free(q)
+        if check is None:
+            assert full.all()
+        else:
+            n_local += check is not world.positions_free
+            assert np.array_equal(check(q), full)
+    assert n_local > 50
+
+
+def test_polygon_prefilter_matches_brute_force():
+    world = _world()
+    p = RNG.uniform((-5, -4), (5, 4), size=(3000, 2))
+    brute = world.positions_free(p[:0].reshape(0, 2))  # empty input is fine
+    assert brute.shape == (0,)
+    no_poly = dataclasses.replace(world, polygons=())
+    brute = no_poly.positions_free(p)
+    for poly in world.polygons:
+        brute &= ~poly.contains_or_near(p, world.body_radius_m)
+    assert np.array_equal(world.positions_free(p), brute)
+
+
+def test_xrl_batch_pieces_cached_only_for_read_only_arrays():
+    model = XrlSystemModel()
+    u = control_grid(model.robot, [0.5, 1.1], [0.0, 0.3])
+    d = 1.0 / model.speed_mps(u)
+    s = np.array([1.0, -2.0, 0.4])
+    first = model.propagate_batch(s, u, d)  # writeable arrays: not cached
+    d *= 2.0  # mutate in place: a stale cache would ignore this
+    second = model.propagate_batch(s, u, d)
+    assert not np.array_equal(first, second)
+    for j in range(len(u)):  # each edge equals the scalar closed form
+        ref = model.propagate(s, u[j], d[j])
+        assert np.allclose(second[j, -1], ref[-1], atol=1e-12)

@@ -287,9 +287,9 @@ class XrlSystemModel:
             v[:, None] * t,
             (u.shape[0], k + 1, 3),
         )
-        cacheable = not (
-            isinstance(controls, np.ndarray) and controls.flags.writeable
-        ) and not (isinstance(durations_s, np.ndarray) and durations_s.flags.writeable)
+        cacheable = not (isinstance(controls, np.ndarray) and controls.flags.writeable) and not (
+            isinstance(durations_s, np.ndarray) and durations_s.flags.writeable
+        )
         if cacheable:
             if len(cache) > 256:
                 cache.clear()
