@@ -29,10 +29,12 @@ EdgeFn = Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
 def polyline_length_fn(position_dims: tuple[int, ...]) -> EdgeFn:
     """Edge cost: length [m] of the polyline through the edge's states on ``position_dims``."""
     dims = list(position_dims)
+    sl = slice(dims[0], dims[-1] + 1) if dims == list(range(dims[0], dims[-1] + 1)) else dims
 
     def length(edges: FloatArray, controls: FloatArray, durations_s: FloatArray) -> FloatArray:
-        d = np.diff(edges[:, :, dims], axis=1)
-        return np.sqrt((d * d).sum(axis=2)).sum(axis=1)
+        d = edges[:, 1:, sl] - edges[:, :-1, sl]  # np.diff along the edge, without copies
+        d *= d
+        return np.sqrt(d.sum(axis=2)).sum(axis=1)
 
     return length
 
@@ -313,26 +315,6 @@ def _min_time(x0, v0, x1, v1, a: float) -> FloatArray:
     return np.maximum(np.minimum(t_up, t_dn), 0.0)
 
 
-def _min_time_scalar(x0: float, v0: float, x1: float, v1: float, a: float) -> float:
-    """Scalar twin of :func:`_min_time` (the same operations in the same order)."""
-    dx = x1 - x0
-    base = 0.5 * (v0 * v0 + v1 * v1)
-    tol_s = 1e-12 * (1.0 + base + a * abs(dx))
-    tol = 1e-9 * (1.0 + abs(v0) + abs(v1))
-    s_up = base + a * dx
-    vs_up = math.sqrt(0.0 if s_up < 0.0 else s_up)
-    t = math.inf
-    if s_up >= -tol_s and vs_up >= v0 - tol and vs_up >= v1 - tol:
-        t = (2.0 * vs_up - v0 - v1) / a
-    s_dn = base - a * dx
-    vs_dn = -math.sqrt(0.0 if s_dn < 0.0 else s_dn)
-    if s_dn >= -tol_s and vs_dn <= v0 + tol and vs_dn <= v1 + tol:
-        t_dn = (v0 + v1 - 2.0 * vs_dn) / a
-        if t_dn < t:
-            t = t_dn
-    return t if t > 0.0 else 0.0
-
-
 def min_time_to_box_scalar(
     x0: float, v0: float, x_range: tuple[float, float], v_range: tuple[float, float], a: float
 ) -> float:
@@ -353,13 +335,31 @@ def min_time_to_box_scalar(
         sqs.append((xe, math.sqrt(0.0 if q < 0.0 else q)))
     cands += sqs
     cands += [(xe, -sq) for xe, sq in sqs]
+    # :func:`_min_time` per candidate, inlined (the planner's hot loop for problem D).
+    one_av0 = 1.0 + abs(v0)
+    sqrt = math.sqrt
     for xc, vc in cands:
-        xc = xl if xc < xl else (xh if xc > xh else xc)
-        vc = vl if vc < vl else (vh if vc > vh else vc)
-        t = _min_time_scalar(x0, v0, xc, vc, a)
+        x1 = xl if xc < xl else (xh if xc > xh else xc)
+        v1 = vl if vc < vl else (vh if vc > vh else vc)
+        dx = x1 - x0
+        base = 0.5 * (vv0 + v1 * v1)
+        tol_s = -(1e-12 * (1.0 + base + a * abs(dx)))
+        tol = 1e-9 * (one_av0 + abs(v1))
+        adx = a * dx
+        s_up = base + adx
+        vs_up = sqrt(0.0 if s_up < 0.0 else s_up)
+        t = math.inf
+        if s_up >= tol_s and vs_up >= v0 - tol and vs_up >= v1 - tol:
+            t = (2.0 * vs_up - v0 - v1) / a
+        s_dn = base - adx
+        vs_dn = -sqrt(0.0 if s_dn < 0.0 else s_dn)
+        if s_dn >= tol_s and vs_dn <= v0 + tol and vs_dn <= v1 + tol:
+            t_dn = (v0 + v1 - 2.0 * vs_dn) / a
+            if t_dn < t:
+                t = t_dn
         if t < best:
             best = t
-    return best
+    return best if best > 0.0 else 0.0
 
 
 def min_time_double_integrator(x0, v0, x1, v1, max_accel_mps2: float) -> FloatArray:

@@ -203,7 +203,13 @@ class SBMPOPlanner:
         prop = _batch_propagate(model)
         edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
         states_valid = None if getattr(model, "always_valid", False) else model.states_valid
+        # The model's cached form of the same check on the rows of propagate_batch, if any.
+        edge_valid = None if states_valid is None else getattr(model, "edge_states_valid", None)
         positions_free = world.positions_free
+
+        def model_valid(flat, state, u, d):
+            return states_valid(flat) if edge_valid is None else edge_valid(state, u, d)
+
         clearance = getattr(world, "clearance_m", None)
         reach = getattr(model, "reach_m", None)
         use_clear = clearance is not None and reach is not None
@@ -320,17 +326,17 @@ class SBMPOPlanner:
             if use_local:
                 check = local_check(state[pos], reach_margin * reach(state, u, d))
                 if check is None:
-                    ok = None if states_valid is None else states_valid(flat)
+                    ok = None if states_valid is None else model_valid(flat, state, u, d)
                 else:
                     ok = check(flat[:, pos])
                     if states_valid is not None:
-                        ok &= states_valid(flat)
+                        ok &= model_valid(flat, state, u, d)
             elif use_clear and clearance(state[pos]) > reach_margin * reach(state, u, d):
-                ok = None if states_valid is None else states_valid(flat)
+                ok = None if states_valid is None else model_valid(flat, state, u, d)
             else:
                 ok = positions_free(flat[:, pos])
                 if states_valid is not None:
-                    ok &= states_valid(flat)
+                    ok &= model_valid(flat, state, u, d)
             c_arr = edge_costs(edges, u, d)
             tb_arr = tie_costs(edges, u, d)
             jmap = None  # child row -> control index, when invalid edges were dropped

@@ -122,7 +122,9 @@ class AckermannCar:
         template = np.empty((b, k + 1, 5))
         template[:, :, 3] = v
         template[:, :, 4] = steer
-        rel = (k, dyaw, offsets, v[:, :-1], 2.0 * vm, v[:, 1:], h6, template)
+        valid = self.states_valid(template.reshape(-1, 5))  # reads v and steer only
+        valid.setflags(write=False)
+        rel = (k, dyaw, offsets, v[:, :-1], 2.0 * vm, v[:, 1:], h6, template, valid)
         if len(cache) > 4096:
             cache.clear()
         cache[key] = (controls, durations_s, rel)
@@ -133,7 +135,7 @@ class AckermannCar:
     ) -> FloatArray:
         """Edges ``(b, k+1, 5)`` for controls ``(b, 2)`` and durations ``(b,)`` [s]."""
         x0, y0, yaw0, v0, d0 = np.asarray(state, dtype=float).tolist()
-        k, dyaw, offsets, v_a, vm2, v_b, h6, template = self._relative(
+        k, dyaw, offsets, v_a, vm2, v_b, h6, template, _ = self._relative(
             controls, durations_s, v0, d0
         )
         b = dyaw.shape[0]
@@ -152,6 +154,15 @@ class AckermannCar:
         out[:, 1:, 1] = pos.imag + y0
         out[:, :, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi
         return out
+
+    def edge_states_valid(
+        self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> np.ndarray:
+        """Planner hook: :meth:`states_valid` of every row of ``propagate_batch(state,
+        controls, durations_s)``, flattened to ``(b (k+1),)`` (read-only). Speed and steering
+        depend only on ``(v0, steer0)`` and the controls, so this is cached with the edges."""
+        v0, d0 = float(state[3]), float(state[4])
+        return self._relative(controls, durations_s, v0, d0)[8]
 
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
         """Upper bound [m] on the distance from ``state``'s position to any state of the edges
