@@ -14,6 +14,23 @@ Optional, batched extensions (used by the planner when present, for speed):
 
 Without them the planner loops over the scalar methods (and pads edges of unequal length by
 repeating their final state).
+
+Optional shortcut hooks (pure speed-ups: each must give exactly what the plain call would, so
+the search is unchanged; the bundled models, worlds and objectives implement them):
+
+- ``SystemModel.reach_m(state, controls, durations) -> float``: an upper bound [m] on the
+  distance between ``state``'s position and any state of ``propagate_batch(state, ...)``.
+- ``World.local_check(position, reach_m) -> None | fn``: ``None`` when every position within
+  ``reach_m`` is free, else ``fn(positions (k, d)) -> (k,)`` equal to ``positions_free`` for
+  such positions (testing only nearby obstacles). ``World.clearance_m(position) -> float``: a
+  distance within which every position is free (used when ``local_check`` is absent).
+- ``SystemModel.edge_states_valid(state, controls, durations) -> (b (k+1),)``: the model's
+  ``states_valid`` of the flattened rows of ``propagate_batch`` (e.g. cached).
+- ``Objective.goal_distance_scale(goal, position_dims) -> float | None``: the heuristic is that
+  multiple of the ball-goal distance ``max(|p - c| - radius, 0)``.
+- ``Objective.scalar_heuristic_fn(goal) -> fn | None``: ``fn(state as list of floats) ->
+  float`` returning bit-identical values to ``heuristics`` (see
+  :mod:`locopower.planning.fastpaths`).
 """
 
 from __future__ import annotations

@@ -27,6 +27,14 @@ Search rules (see ``shared/spec/sbmpo.md``):
   ``max_generations``: vertices at that depth are not expanded; if the queue then empties the
   status is ``GENERATION_LIMIT`` (else ``NO_PATH``). Without a goal, the path to the generated
   vertex closest to the goal region is returned (ties: lower cost).
+- **Speed** (no effect on results; see the optional hooks in
+  :mod:`locopower.planning.interfaces`). The ``b`` children of an expansion are propagated,
+  checked and costed as arrays. The collision check is skipped when no edge state can reach an
+  obstacle (model ``reach_m`` vs. world clearance) and otherwise tests only the obstacles
+  within reach. A vertex carries a *gate* (``g + tol`` while open, ``-inf`` once closed), so a
+  child that cannot improve its cell is rejected with one comparison (the parent's own cell
+  included). Goal distances and heuristics are computed afterwards for the surviving children
+  only, with bit-identical scalar twins where offered (:mod:`locopower.planning.fastpaths`).
 """
 
 from __future__ import annotations
