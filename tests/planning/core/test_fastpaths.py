@@ -228,3 +228,19 @@ def test_xrl_batch_pieces_cached_only_for_read_only_arrays():
     for j in range(len(u)):  # each edge equals the scalar closed form
         ref = model.propagate(s, u[j], d[j])
         assert np.allclose(second[j, -1], ref[-1], atol=1e-12)
+
+
+def test_double_integrator_cached_edges_equal_closed_form():
+    model = DoubleIntegrator(check_spacing_m=0.05)
+    a = np.linspace(-1.0, 1.0, 7)[:, None]
+    a.setflags(write=False)
+    for dur in (np.full(7, 0.25), np.linspace(0.1, 0.7, 7)):
+        dur.setflags(write=False)
+        for s in RNG.uniform((-10, -3), (10, 3), size=(30, 2)):
+            edges = model.propagate_batch(s, a, dur)
+            k = edges.shape[1] - 1
+            reach = float(np.max((abs(s[1]) + np.abs(a[:, 0]) * dur) * dur))
+            assert k == max(1, math.ceil(reach / 0.05 - 1e-12))
+            t = dur[:, None] * (np.arange(k + 1) / k)
+            assert np.array_equal(edges[:, :, 0], s[0] + s[1] * t + 0.5 * a * t * t)
+            assert np.array_equal(edges[:, :, 1], s[1] + a * t)

@@ -44,16 +44,51 @@ class DoubleIntegrator:
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:
         """Edges ``(b, k+1, 2)`` for accelerations ``(b, 1)`` and durations ``(b,)`` [s]."""
-        a = np.asarray(controls, dtype=float)[:, 0]
-        durations_s = np.asarray(durations_s, dtype=float)
-        x0, v0 = float(state[0]), float(state[1])
-        reach = float(np.max((abs(v0) + np.abs(a) * durations_s) * durations_s))
+        x0, v0 = np.asarray(state, dtype=float)[:2].tolist()
+        base = self._base(controls, durations_s)
+        abs_a_t, dur, a_max, t_common = base[:4]
+        if t_common is None:
+            reach = float(np.max((abs(v0) + abs_a_t) * dur))
+        else:  # equal durations: the maximum is at the largest |a| (rounding is monotone)
+            reach = (abs(v0) + a_max * t_common) * t_common
         k = substep_count(reach, self.check_spacing_m)
-        t = durations_s[:, None] * (np.arange(k + 1) / k)
-        out = np.empty((a.shape[0], k + 1, 2))
-        out[:, :, 0] = x0 + v0 * t + 0.5 * a[:, None] * t * t
-        out[:, :, 1] = v0 + a[:, None] * t
+        t, half_a_t2, a_t = self._grid(base, k)
+        out = np.empty((dur.shape[0], k + 1, 2))
+        out[:, :, 0] = x0 + v0 * t + half_a_t2
+        out[:, :, 1] = v0 + a_t
         return out
+
+    def _base(self, controls: FloatArray, durations_s: FloatArray):
+        """Per (controls, durations) pair (cached for read-only arrays): ``|a| T``, ``T``,
+        ``max |a| T`` (``|a| T`` of the largest ``|a|``), the common duration or ``None``."""
+        cache = self.__dict__.setdefault("_base_cache", {})
+        key = (id(controls), id(durations_s))
+        hit = cache.get(key)
+        if hit is not None and hit[0] is controls and hit[1] is durations_s:
+            return hit[2]
+        a = np.asarray(controls, dtype=float)[:, 0]
+        dur = np.asarray(durations_s, dtype=float)
+        common = float(dur[0]) if dur.size and (dur == dur[0]).all() else None
+        base = (np.abs(a) * dur, dur, float(np.abs(a).max()) if a.size else 0.0, common, a, {})
+        writeable = any(
+            isinstance(x, np.ndarray) and x.flags.writeable for x in (controls, durations_s)
+        )
+        if not writeable:
+            if len(cache) > 256:
+                cache.clear()
+            cache[key] = (controls, durations_s, base)
+        return base
+
+    @staticmethod
+    def _grid(base, k: int):
+        """Node times ``t (b, k+1)``, ``0.5 a t^2`` and ``a t`` for ``k`` sub-steps (cached)."""
+        grids = base[5]
+        hit = grids.get(k)
+        if hit is None:
+            dur, a = base[1], base[4]
+            t = dur[:, None] * (np.arange(k + 1) / k)
+            hit = grids[k] = (t, 0.5 * a[:, None] * t * t, a[:, None] * t)
+        return hit
 
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
         """Upper bound [m] on ``|x - x0|`` over the edges of :meth:`propagate_batch`:
