@@ -39,6 +39,7 @@ Search rules (see ``shared/spec/sbmpo.md``):
 
 from __future__ import annotations
 
+import gc
 import heapq
 import math
 import time
@@ -193,6 +194,11 @@ class SBMPOPlanner:
         if status is not None:
             ok_start = problem.start.shape == (n,) and status is not PlannerStatus.INVALID_START
             return fail(status, msg, problem.start if ok_start else None)
+        # The search allocates many small containers and creates no reference cycles, so the
+        # cyclic garbage collector would only rescan the growing vertex table (about 6 % of the
+        # time on large searches); it is paused for the search and restored afterwards.
+        gc_was_enabled = gc.isenabled()
+        gc.disable()
         try:
             return self._search(problem, t0)
         except LocopowerError as exc:  # e.g. a model refusing a control or state mid-search
@@ -201,6 +207,9 @@ class SBMPOPlanner:
                 f"the search stopped on an input error: {exc}",
                 problem.start,
             )
+        finally:
+            if gc_was_enabled:
+                gc.enable()
 
     # The search loop is deliberately one function with local bindings: it is the hot path.
     def _search(self, problem: Problem, t0: float) -> PlanResult:
@@ -236,9 +245,15 @@ class SBMPOPlanner:
         rtol = cfg.cost_rel_tolerance
         max_exp, max_gen, max_time = cfg.max_expansions, cfg.max_generations, cfg.max_time_s
 
+        all_gridded = inv_res.size == n
+        floor = np.floor
+        int64 = np.int64
+
         def cell_keys(states):
-            k = np.floor(states[:, gdims] * inv_res).astype(np.int64)
-            return np.ascontiguousarray(k).view(key_dtype).ravel().tolist()
+            # One bytes key per row: the C-ordered (b, g) int64 block viewed as b keys.
+            k = states * inv_res if all_gridded else states[:, gdims] * inv_res
+            floor(k, out=k)
+            return k.astype(int64, order="C").view(key_dtype).ravel().tolist()
 
         start = problem.start.copy()
         w_h = float(cfg.heuristic_weight)

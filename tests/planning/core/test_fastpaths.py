@@ -244,3 +244,19 @@ def test_double_integrator_cached_edges_equal_closed_form():
             t = dur[:, None] * (np.arange(k + 1) / k)
             assert np.array_equal(edges[:, :, 0], s[0] + s[1] * t + 0.5 * a * t * t)
             assert np.array_equal(edges[:, :, 1], s[1] + a * t)
+
+
+def test_planner_restores_the_garbage_collector_state():
+    import gc
+
+    problem, config = problem_d()
+    config = dataclasses.replace(config, max_expansions=50)
+    assert gc.isenabled()
+    plan(problem, config)
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        plan(problem, config)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
