@@ -27,10 +27,19 @@ Search rules (see ``shared/spec/sbmpo.md``):
   ``max_generations``: vertices at that depth are not expanded; if the queue then empties the
   status is ``GENERATION_LIMIT`` (else ``NO_PATH``). Without a goal, the path to the generated
   vertex closest to the goal region is returned (ties: lower cost).
+- **Speed** (no effect on results; see the optional hooks in
+  :mod:`locopower.planning.interfaces`). The ``b`` children of an expansion are propagated,
+  checked and costed as arrays. The collision check is skipped when no edge state can reach an
+  obstacle (model ``reach_m`` vs. world clearance) and otherwise tests only the obstacles
+  within reach. A vertex carries a *gate* (``g + tol`` while open, ``-inf`` once closed), so a
+  child that cannot improve its cell is rejected with one comparison (the parent's own cell
+  included). Goal distances and heuristics are computed afterwards for the surviving children
+  only, with bit-identical scalar twins where offered (:mod:`locopower.planning.fastpaths`).
 """
 
 from __future__ import annotations
 
+import gc
 import heapq
 import math
 import time
@@ -39,6 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError, LocopowerError
+from locopower.planning.fastpaths import goal_distance_fn, index_of, scalar_goal_distance_fn
 from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
@@ -184,6 +194,11 @@ class SBMPOPlanner:
         if status is not None:
             ok_start = problem.start.shape == (n,) and status is not PlannerStatus.INVALID_START
             return fail(status, msg, problem.start if ok_start else None)
+        # The search allocates many small containers and creates no reference cycles, so the
+        # cyclic garbage collector would only rescan the growing vertex table (about 6 % of the
+        # time on large searches); it is paused for the search and restored afterwards.
+        gc_was_enabled = gc.isenabled()
+        gc.disable()
         try:
             return self._search(problem, t0)
         except LocopowerError as exc:  # e.g. a model refusing a control or state mid-search
@@ -192,32 +207,53 @@ class SBMPOPlanner:
                 f"the search stopped on an input error: {exc}",
                 problem.start,
             )
+        finally:
+            if gc_was_enabled:
+                gc.enable()
 
     # The search loop is deliberately one function with local bindings: it is the hot path.
     def _search(self, problem: Problem, t0: float) -> PlanResult:
         cfg = self.config
         model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
         n, m = problem.n_states, problem.n_controls
-        pos = _index(model.position_dims)
+        pos = index_of(model.position_dims)
         prop = _batch_propagate(model)
         edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
         states_valid = None if getattr(model, "always_valid", False) else model.states_valid
+        # The model's cached form of the same check on the rows of propagate_batch, if any.
+        edge_valid = None if states_valid is None else getattr(model, "edge_states_valid", None)
         positions_free = world.positions_free
-        goal_distance = _goal_distance_fn(goal, model.position_dims)
+
+        def model_valid(flat, state, u, d):
+            return states_valid(flat) if edge_valid is None else edge_valid(state, u, d)
+
+        clearance = getattr(world, "clearance_m", None)
+        reach = getattr(model, "reach_m", None)
+        use_clear = clearance is not None and reach is not None
+        local_check = getattr(world, "local_check", None)
+        use_local = local_check is not None and reach is not None
+        reach_margin = 1.0 + 1e-9  # round-off allowance on the model's bound
+        goal_distance = goal_distance_fn(goal, model.position_dims)
         scale_fn = getattr(problem.objective, "goal_distance_scale", None)
         h_scale = scale_fn(goal, tuple(model.position_dims)) if scale_fn is not None else None
         if h_scale is not None and not (goal.box_tolerance is None and goal.radius is not None):
             h_scale = None  # the hook is defined for ball goals only
         trusted = isinstance(sampler, ExplicitSampler)
-        gdims = _index(tuple(i for i, r in enumerate(cfg.grid_resolution) if r > 0))
+        gdims = index_of(tuple(i for i, r in enumerate(cfg.grid_resolution) if r > 0))
         inv_res = 1.0 / np.asarray([r for r in cfg.grid_resolution if r > 0])
         key_dtype = np.dtype((np.void, 8 * inv_res.size))
         rtol = cfg.cost_rel_tolerance
         max_exp, max_gen, max_time = cfg.max_expansions, cfg.max_generations, cfg.max_time_s
 
+        all_gridded = inv_res.size == n
+        floor = np.floor
+        int64 = np.int64
+
         def cell_keys(states):
-            k = np.floor(states[:, gdims] * inv_res).astype(np.int64)
-            return np.ascontiguousarray(k).view(key_dtype).ravel().tolist()
+            # One bytes key per row: the C-ordered (b, g) int64 block viewed as b keys.
+            k = states * inv_res if all_gridded else states[:, gdims] * inv_res
+            floor(k, out=k)
+            return k.astype(int64, order="C").view(key_dtype).ravel().tolist()
 
         start = problem.start.copy()
         w_h = float(cfg.heuristic_weight)
@@ -231,12 +267,31 @@ class SBMPOPlanner:
         h0 = float(heuristics(start[None], goal)[0])
         d0 = float(goal_distance(start[None])[0])
         key0 = cell_keys(start[None])[0]
+        # Scalar twins (bit-identical, see fastpaths) of the goal distance and heuristic, for
+        # the few surviving children of an expansion.
+        gd_scalar = scalar_goal_distance_fn(goal, tuple(model.position_dims))
+        h_scalar = None
+        hook = getattr(problem.objective, "scalar_heuristic_fn", None)
+        if h_scale is None and hook is not None:
+            h_scalar = hook(goal)
+            if h_scalar is not None and w_h != 1.0:
+                base_scalar = h_scalar
+
+                def h_scalar(s):
+                    return w_h * base_scalar(s)
+
+        scalar_pass = gd_scalar is not None and (h_scale is not None or h_scalar is not None)
         # One record per vertex (a list, for speed):
-        # [state, g, tie-break g, parent, (batch controls, batch durations, index), edge cost,
-        #  depth, closed, in goal, latest heap counter, cell key]
-        V: list[list] = [[start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0]]
-        grid = {key0: 0}
-        heap = [(h0, h0, 0, 0)]
+        # [state, g, tie-break g, parent index, (batch controls, batch durations, index),
+        #  edge cost, depth, closed, in goal, latest heap counter, cell key, gate, index]
+        # ``gate`` is ``g + tol`` while open and ``-inf`` once closed: a child costlier than the
+        # gate can never replace the vertex, which rejects most children with one comparison
+        # (the parent's own cell included: the parent is closed when its children arrive).
+        start_rec = [start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0, 0.0, 0]
+        start_rec[11] = rtol
+        V: list[list] = [start_rec]
+        grid = {key0: start_rec}
+        heap = [(h0, h0, 0, start_rec)]  # counters are unique: records are never compared
         counter = 0
         goal_list = [0] if d0 <= 0.0 else []
         expansions = 0
@@ -246,32 +301,34 @@ class SBMPOPlanner:
         status = PlannerStatus.NO_PATH
         pop, push = heapq.heappop, heapq.heappush
         perf = time.perf_counter
-        flatnonzero = np.flatnonzero
+        check_time = math.isfinite(max_time)
         grid_get = grid.get
         append = V.append
+        neg_inf = -math.inf
 
         while heap:
             if expansions >= max_exp:
                 status = PlannerStatus.ITERATION_LIMIT
                 break
-            if perf() - t0 > max_time:
+            if check_time and perf() - t0 > max_time:
                 status = PlannerStatus.TIME_LIMIT
                 break
-            _, _, cnt, vid = pop(heap)
-            rec = V[vid]
+            _, _, cnt, rec = pop(heap)
             if rec[7] or rec[9] != cnt:
                 continue  # stale entry
             if rec[8]:
-                found = vid
+                found = rec[12]
                 status = PlannerStatus.FOUND
                 break
             rec[7] = True
+            rec[11] = neg_inf
             expansions += 1
             depth = rec[6]
             if depth >= max_gen:
                 pruned_by_generation = True
                 continue
             state = rec[0]
+            vid = rec[12]
             u, d = sampler.samples(state)
             if not trusted:
                 u = np.asarray(u, dtype=float)
@@ -286,62 +343,116 @@ class SBMPOPlanner:
             if b == 0:
                 continue
             edges = prop(state, u, d)
-            # Check every row (row 0, the valid parent, included: that keeps the arrays views).
+            # Check every row (row 0, the valid parent, included: that keeps the arrays views),
+            # unless no state of any edge can reach an obstacle (world clearance > model reach).
             flat = edges.reshape(-1, n)
-            ok = positions_free(flat[:, pos])
-            if states_valid is not None:
-                ok &= states_valid(flat)
-            ok_l = flatnonzero(ok.reshape(b, -1).all(axis=1)).tolist()
-            if not ok_l:
-                continue
-            child = edges[:, -1].copy()
-            keys_l = cell_keys(child)
-            pkey = rec[10]
-            g0 = rec[1]
-            c_arr = edge_costs(edges, u, d)
-            g_l = (g0 + c_arr).tolist()
-            c_l = c_arr.tolist()
-            tb_l = (rec[2] + tie_costs(edges, u, d)).tolist()
-            gd = goal_distance(child)
-            gd_l = gd.tolist()
-            if h_scale is None:
-                h_l = heuristics(child, goal).tolist()
-            elif h_scale == 1.0:
-                h_l = gd_l
-            else:
-                h_l = (h_scale * gd).tolist()
-            cdepth = depth + 1
-            for j in ok_l:
-                key = keys_l[j]
-                if key == pkey:
-                    continue  # child stays in its parent's cell
-                gj = g_l[j]
-                w = grid_get(key)
-                if w is None:
-                    w = len(V)
-                    grid[key] = w
-                    counter += 1
-                    append(
-                        [child[j], gj, tb_l[j], vid, (u, d, j), c_l[j], cdepth, False,
-                         gd_l[j] <= 0.0, counter, key]
-                    )  # fmt: skip
+            if use_local:
+                check = local_check(state[pos], reach_margin * reach(state, u, d))
+                if check is None:
+                    ok = None if states_valid is None else model_valid(flat, state, u, d)
                 else:
-                    r = V[w]
+                    ok = check(flat[:, pos])
+                    if states_valid is not None:
+                        ok &= model_valid(flat, state, u, d)
+            elif use_clear and clearance(state[pos]) > reach_margin * reach(state, u, d):
+                ok = None if states_valid is None else model_valid(flat, state, u, d)
+            else:
+                ok = positions_free(flat[:, pos])
+                if states_valid is not None:
+                    ok &= model_valid(flat, state, u, d)
+            c_arr = edge_costs(edges, u, d)
+            tb_arr = tie_costs(edges, u, d)
+            jmap = None  # child row -> control index, when invalid edges were dropped
+            if ok is not None:
+                ok = ok.reshape(b, -1).all(axis=1)
+                if not ok.all():
+                    idx = ok.nonzero()[0]
+                    if not idx.size:
+                        continue
+                    jmap = idx.tolist()
+            if jmap is None:
+                child = edges[:, -1].copy()
+            else:
+                child = edges[idx, -1]  # a copy (fancy index)
+                c_arr = np.asarray(c_arr)[idx]
+                tb_arr = np.asarray(tb_arr)[idx]
+            keys_l = cell_keys(child)
+            g_l = (rec[1] + c_arr).tolist()
+            c_l = c_arr.tolist()
+            tb_l = (rec[2] + tb_arr).tolist()
+            cdepth = depth + 1
+            if cdepth > max_depth:
+                max_depth = cdepth
+            # Pass 1: merge into the grid. Goal distance and heuristic are pure functions of
+            # the child state, so they are evaluated afterwards for the surviving children only.
+            kept = []
+            for i, key in enumerate(keys_l):
+                gj = g_l[i]
+                r = grid_get(key)
+                if r is None:
+                    counter += 1
+                    r = [child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
+                         c_l[i], cdepth, False, False, counter, key,
+                         gj + rtol * (gj if gj > 1.0 else 1.0), len(V)]  # fmt: skip
+                    grid[key] = r
+                    append(r)
+                elif gj > r[11]:
+                    continue  # closed (the parent's own cell included), or not cheaper
+                else:
                     if r[7]:
                         continue  # closed: never reopened
                     gw = r[1]
                     tol = rtol * (gw if gw > 1.0 else 1.0)
-                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[j] < r[2])):
+                    if not (gj < gw - tol or (gj <= gw + tol and tb_l[i] < r[2])):
                         continue
                     counter += 1
-                    r[0:10] = [child[j], gj, tb_l[j], vid, (u, d, j), c_l[j], cdepth, False,
-                               gd_l[j] <= 0.0, counter]  # fmt: skip
-                hj = h_l[j]
-                push(heap, (gj + hj, hj, counter, w))
-                if gd_l[j] <= 0.0:
-                    goal_list.append(w)
-            if cdepth > max_depth:
-                max_depth = cdepth
+                    r[0:12] = [child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
+                               c_l[i], cdepth, False, False, counter, key,
+                               gj + rtol * (gj if gj > 1.0 else 1.0)]  # fmt: skip
+                kept.append(i)
+                kept.append(r)
+                kept.append(counter)
+            if not kept:
+                continue
+            # Pass 2: heap entries, in the same order (and with the same counters) as before.
+            if scalar_pass:
+                rows = child.tolist()
+                for q in range(0, len(kept), 3):
+                    i = kept[q]
+                    row = rows[i]
+                    r = kept[q + 1]
+                    gd = gd_scalar(row)
+                    if h_scale is None:
+                        hj = h_scalar(row)
+                    elif h_scale == 1.0:
+                        hj = gd
+                    else:
+                        hj = h_scale * gd
+                    push(heap, (g_l[i] + hj, hj, kept[q + 2], r))
+                    if gd <= 0.0:
+                        r[8] = True
+                        goal_list.append(r[12])
+                    else:
+                        r[8] = False
+            else:
+                sel = child[kept[0::3]]
+                gd = goal_distance(sel)
+                gd_l = gd.tolist()
+                if h_scale is None:
+                    h_l = heuristics(sel, goal).tolist()
+                elif h_scale == 1.0:
+                    h_l = gd_l
+                else:
+                    h_l = (h_scale * gd).tolist()
+                for q in range(0, len(kept), 3):
+                    r = kept[q + 1]
+                    hj = h_l[q // 3]
+                    push(heap, (g_l[kept[q]] + hj, hj, kept[q + 2], r))
+                    if gd_l[q // 3] <= 0.0:
+                        r[8] = True
+                        goal_list.append(r[12])
+                    else:
+                        r[8] = False
 
         if status is PlannerStatus.NO_PATH and pruned_by_generation:
             status = PlannerStatus.GENERATION_LIMIT
@@ -408,42 +519,6 @@ class SBMPOPlanner:
             tie_break_name=getattr(problem.objective, "tie_break_name", ""),
             edges=tuple(dense),
         )
-
-
-def _index(dims: tuple[int, ...]):
-    """A slice for contiguous dimensions (cheap views), else the index list."""
-    if dims and list(dims) == list(range(dims[0], dims[-1] + 1)):
-        return slice(dims[0], dims[-1] + 1)
-    return list(dims)
-
-
-def _goal_distance_fn(goal, position_dims: tuple[int, ...]):
-    """``states (b, n) -> (b,)`` distance to the goal; a fast path for ball-only goals."""
-    if goal.box_tolerance is None and goal.radius is not None:
-        sl = _index(position_dims)
-        c = np.asarray(goal.center)[list(position_dims)]
-        r = goal.radius
-
-        def ball(states):
-            dd = states[:, sl] - c
-            return np.maximum(np.sqrt((dd * dd).sum(axis=1)) - r, 0.0)
-
-        return ball
-    if goal.radius is None and not goal.angle_dims:
-        tol = np.asarray(goal.box_tolerance)
-        dims = np.flatnonzero(np.isfinite(tol))
-        c = np.asarray(goal.center)[dims]
-        t = tol[dims]
-
-        def box(states):
-            e = np.abs(states[:, dims] - c)
-            e -= t
-            np.maximum(e, 0.0, out=e)
-            e *= e
-            return np.sqrt(e.sum(axis=1))
-
-        return box
-    return lambda states: goal.distance(states, position_dims)
 
 
 def plan(problem: Problem, config: PlannerConfig) -> PlanResult:
