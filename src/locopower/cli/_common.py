@@ -87,9 +87,21 @@ def echo_table(rows: Iterable[dict[str, Any]], columns: Sequence[str] | None = N
 
 
 def ensure_out_dir(path: str | Path) -> Path:
-    """Create and return an output folder."""
+    """Create and return an output folder.
+
+    Raises
+    ------
+    ConfigError
+        When the folder cannot be created (a file of that name exists, no permission, ...).
+    """
     p = Path(path)
-    p.mkdir(parents=True, exist_ok=True)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(
+            f"cannot create output folder {str(p)!r} ({exc.strerror or exc}); "
+            "pass a writable folder path (--out / --plots)."
+        ) from None
     return p
 
 

@@ -112,7 +112,13 @@ class XrlModel:
     def save(self, path: str | Path) -> Path:
         """Write the model as JSON; returns the path."""
         p = Path(path)
-        p.write_text(to_json(self.to_dict()) + "\n")
+        try:
+            p.write_text(to_json(self.to_dict()) + "\n")
+        except OSError as exc:
+            raise ConfigError(
+                f"cannot write model file {str(p)!r} ({exc.strerror or exc}); pass a path in an "
+                "existing, writable folder (CLI: --out)."
+            ) from None
         return p
 
     @classmethod

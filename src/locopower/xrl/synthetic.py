@@ -424,7 +424,13 @@ def write_synthetic_logs(
     if fmt not in ("csv", "parquet"):
         raise ConfigError(f"fmt={fmt!r} must be 'csv' or 'parquet'.")
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(
+            f"cannot create output folder {str(out)!r} ({exc.strerror or exc}); "
+            "pass a writable folder path (CLI: --out)."
+        ) from None
     truth = truth or SyntheticTruth()
     paths: dict[str, Any] = {}
     if kind == "summary":
