@@ -27,6 +27,26 @@ StraightMode = Literal["limit", "gentlest-arc"]
 STRAIGHT_MODES: tuple[str, ...] = ("limit", "gentlest-arc")
 
 
+def _check_domain(v: NDArray[np.float64], rho: NDArray[np.float64]) -> None:
+    """Refuse physically meaningless inputs, even when extrapolating.
+
+    Speeds must be finite and >= 0 m/s; turn radii > 0 m or ``inf`` (straight). The side of a
+    turn is given by the inner/outer split, never by a negative radius.
+    """
+    bad_v = v[~(np.isfinite(v) & (v >= 0))]
+    if bad_v.size:
+        raise ConfigError(
+            f"speed_mps={bad_v.flat[0]:g} m/s is not a forward speed; expected a finite value "
+            ">= 0 m/s (e.g. 0.12)."
+        )
+    bad_r = rho[~(rho > 0)]  # NaN, zero, negative and -inf
+    if bad_r.size:
+        raise ConfigError(
+            f"turn_radius_m={bad_r.flat[0]:g} m is not a turn radius; expected a value > 0 m, or "
+            "inf for straight motion (the turn side is the inner/outer split, not a sign)."
+        )
+
+
 @dataclass(frozen=True)
 class SidePowerModel:
     """``P(v, rho) = a(rho) v + b(rho)`` [W] for one side (three legs).
@@ -117,6 +137,7 @@ class PowerModel:
         v, rho = np.broadcast_arrays(
             np.asarray(speed_mps, dtype=float), np.asarray(turn_radius_m, dtype=float)
         )
+        _check_domain(v, rho)
         check_within("speed_mps", v, *self.speed_range_mps, "m/s", extrapolate)
         rho_eff = self._effective_radius(rho, extrapolate)
         return self.inner(v, rho_eff), self.outer(v, rho_eff)
