@@ -198,7 +198,14 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
                 f"scenario file {str(p)!r} does not exist; give a path to a YAML file or one of "
                 f"the built-in names: {', '.join(builtin_scenarios())}."
             )
-        text, source, base = p.read_text(), str(p), p.parent
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (UnicodeDecodeError, OSError) as exc:
+            raise ConfigError(
+                f"scenario file {str(p)!r} cannot be read as UTF-8 text ({exc}); give a YAML "
+                "scenario file (see `locopower scenarios` for templates)."
+            ) from None
+        source, base = str(p), p.parent
     else:
         entry = _builtin_path(str(name_or_path))
         if entry is None:
@@ -215,10 +222,21 @@ def scenario_from_yaml(text: str, *, source: str = "<text>", base_dir: Path | No
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"scenario {source}: not valid YAML: {exc}") from None
+        raise ConfigError(f"scenario {source}: not valid YAML: {_yaml_error_line(exc)}") from None
     if data is None:
         raise ConfigError(f"scenario {source}: the file is empty; see `locopower plan --help`.")
     return _build(data, source, base_dir or Path("."))
+
+
+def _yaml_error_line(exc: yaml.YAMLError) -> str:
+    """One line from a PyYAML error: what went wrong and where (1-based line and column)."""
+    problem = getattr(exc, "problem", None)
+    mark = getattr(exc, "problem_mark", None)
+    if problem is None:
+        return " ".join(str(exc).split())
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    context = getattr(exc, "context", None)
+    return f"{problem}{where}" + (f" ({context})" if context else "") + "; fix the syntax there."
 
 
 def scenario_from_dict(data: dict, *, source: str = "<dict>", base_dir: Path | None = None):
