@@ -289,10 +289,16 @@ def _read_file(path: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
     if not path.is_file():
         raise DataError(f"log file {str(path)!r} not found; pass a CSV or Parquet file.")
     suffix = path.suffix.lower()
-    try:
-        if suffix in (".parquet", ".pq"):
+    if suffix in (".parquet", ".pq"):
+        try:
             df = pd.read_parquet(path)
-            return df, dict(df.attrs)
+        except (OSError, ValueError) as exc:  # pyarrow's ArrowInvalid is a ValueError
+            raise DataError(
+                f"cannot read log {str(path)!r} as Parquet ({' '.join(str(exc).split())}); "
+                "pass a valid Parquet file or a CSV log."
+            ) from None
+        return df, dict(df.attrs)
+    try:
         meta = _header_meta(path)
         return pd.read_csv(path, comment="#", skipinitialspace=True), meta
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError) as exc:
