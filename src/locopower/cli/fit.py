@@ -50,7 +50,9 @@ from locopower.xrl.fitting import SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
     help="Raw logs: samples table (.csv or .parquet).",
 )
 @click.option("--resistance-ohm", type=float, help="Raw logs: motor resistance R [ohm].")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the split.")
+@click.option(
+    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the split."
+)
 @click.option(
     "--test-fraction",
     type=float,

@@ -58,7 +58,9 @@ from locopower.errors import ConfigError
     help="Standard error from batch means (deterministic) or a block bootstrap (seeded).",
 )
 @click.option("--batches", type=int, default=10, show_default=True, help="Batches (blocks).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Bootstrap seed.")
+@click.option(
+    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Bootstrap seed."
+)
 @click.option(
     "--tolerance",
     type=float,

@@ -28,7 +28,9 @@ from locopower.cli._common import emit_json, json_option
 @click.option(
     "--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
+@click.option(
+    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed."
+)
 @click.option("--noise-free", is_flag=True, help="No noise: the truth exactly.")
 @click.option(
     "--noise-scale",
