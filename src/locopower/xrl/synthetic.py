@@ -29,6 +29,7 @@ unstable there; a fit should exclude that region).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -305,6 +306,10 @@ def stance_share_nm(
     return max(ok)
 
 
+#: Most sample rows :func:`synthetic_raw` builds (about 0.5 GB in memory).
+MAX_RAW_ROWS = 10_000_000
+
+
 def synthetic_raw(
     truth: SyntheticTruth | None = None,
     design: ExperimentDesign | None = None,
@@ -325,10 +330,21 @@ def synthetic_raw(
         design or ExperimentDesign(),
         noise or NoiseSpec(),
     )
-    if not (sample_rate_hz > 0 and cycles >= 1):
-        raise ConfigError("sample_rate_hz must be > 0 and cycles >= 1.")
+    if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 0):
+        raise ConfigError(
+            f"sample_rate_hz={sample_rate_hz:g} Hz must be a finite rate > 0 Hz (e.g. 100)."
+        )
+    if not (isinstance(cycles, int | np.integer) and cycles >= 1):
+        raise ConfigError(f"cycles={cycles!r} must be a whole number of gait cycles >= 1.")
     rng = np.random.default_rng(seed)
     trials = _truth_targets(design_table(design, truth), truth, noise, rng)
+    n_rows = len(LEGS) * float(np.sum(np.ceil(cycles / trials["f_hz"] * sample_rate_hz)))
+    if n_rows > MAX_RAW_ROWS:
+        raise ConfigError(
+            f"sample_rate_hz={sample_rate_hz:g} Hz with cycles={cycles} would write {n_rows:.3g} "
+            f"sample rows, more than the limit of {MAX_RAW_ROWS:.0e} rows; lower the sample "
+            "rate (CLI: --sample-rate-hz), the cycles (--cycles) or the repeats (--repeats)."
+        )
     motor = truth.motor
     frames = []
     for _, tr in trials.iterrows():

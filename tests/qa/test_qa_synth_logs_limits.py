@@ -1,0 +1,20 @@
+"""`synth-logs --kind raw` refuses impossible sizes and bad rates up front, naming the values."""
+
+from __future__ import annotations
+
+import pytest
+
+
+@pytest.mark.parametrize(
+    ("opts", "needles"),
+    [
+        (["--sample-rate-hz", "1e7"], ["sample_rate_hz=1e+07", "1.18e+10 sample rows", "limit"]),
+        (["--cycles", "100000"], ["cycles=100000", "--cycles"]),
+        (["--sample-rate-hz", "nan"], ["sample_rate_hz=nan", "> 0 Hz"]),
+        (["--sample-rate-hz", "0"], ["sample_rate_hz=0"]),
+        (["--cycles", "0"], ["cycles=0", ">= 1"]),
+    ],
+)
+def test_raw_size_and_rate_checked(user_error, tmp_path, opts, needles):
+    user_error(["synth-logs", "--out", tmp_path, "--kind", "raw", *opts], *needles)
+    assert not list(tmp_path.iterdir())  # nothing half-written
