@@ -240,6 +240,12 @@ def load_summary(source: str | Path | pd.DataFrame) -> pd.DataFrame:
     return out
 
 
+#: Fewest samples per gait cycle :func:`summarise_raw` accepts: coarser logs alias the Buehler
+#: clock's fast and slow phases (5 Hz logs of 1.1 Hz gaits bias the fitted b(rho) by orders of
+#: magnitude; 10 Hz logs, about 9 per cycle, fit within noise).
+MIN_SAMPLES_PER_CYCLE = 8
+
+
 def _whole_cycle_mean(t: np.ndarray, y: np.ndarray, t0: float, t1: float) -> float:
     """Sample-and-hold time average of ``y`` over ``[t0, t1)`` (each sample holds to the next)."""
     keep = (t >= t0) & (t < t1)
@@ -335,6 +341,14 @@ def summarise_raw(
                     f"{sw}: trial {tid!r} leg {leg} has a gap in time_s from {t[gaps[0]]:.4g} s "
                     f"to {t[gaps[0] + 1]:.4g} s (median spacing {step:.3g} s); split the trial "
                     "at the gap or drop it."
+                )
+            if step > cycle_s / MIN_SAMPLES_PER_CYCLE:
+                raise DataError(
+                    f"{sw}: trial {tid!r} leg {leg} is sampled every {step:.3g} s, only "
+                    f"{cycle_s / step:.3g} samples per gait cycle ({cycle_s:.3g} s at "
+                    f"f_hz={trial['f_hz']:g}); whole-cycle power needs >= "
+                    f"{MIN_SAMPLES_PER_CYCLE} per cycle, so log at >= "
+                    f"{MIN_SAMPLES_PER_CYCLE / cycle_s:.3g} Hz."
                 )
             ends.append(t[-1] + step)
             series[leg] = d
