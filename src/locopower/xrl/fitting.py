@@ -101,6 +101,15 @@ def fit_kinematics(summary: pd.DataFrame) -> tuple[KinematicModel, CurveFit]:
     return model, fit
 
 
+def _check_inner_min_radius(radius_m: float | None) -> None:
+    """``inner_torque_min_radius_m`` must be ``None`` or a finite radius > 0 m."""
+    if radius_m is not None and not (np.isfinite(radius_m) and radius_m > 0):
+        raise ConfigError(
+            f"inner_torque_min_radius_m={radius_m:g} m must be a finite turn radius > 0 m "
+            "(XRL: 2.14); leave it out (CLI: omit --torque-inner-min-radius-m) to use every trial."
+        )
+
+
 def fit_torque(
     summary: pd.DataFrame,
     *,
@@ -112,6 +121,7 @@ def fit_torque(
     ``inner_min_radius_m`` leaves inner-side trials below that radius out of the fit (and out of
     the valid range), for robots whose inner side misbehaves in tight turns.
     """
+    _check_inner_min_radius(inner_min_radius_m)
     for col in ("torque_inner_nm", "torque_outer_nm"):
         if col not in summary:
             raise DataError(f"torque fit: the summary has no {col!r} column.")
@@ -332,6 +342,7 @@ class XrlFitter:
         """Fit on a summary table (file or DataFrame); returns ``self``."""
         if self.curve_form not in CURVE_FORMS:
             raise ConfigError(f"curve_form={self.curve_form!r} must be one of {CURVE_FORMS}.")
+        _check_inner_min_radius(self.inner_torque_min_radius_m)
         table = load_summary(summary)
         test = split_trials(
             table,
