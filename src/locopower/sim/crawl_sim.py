@@ -21,7 +21,7 @@ from locopower.sim.crawl import MARGIN_TOLERANCE_M, CrawlGait, support_margin_m
 from locopower.sim.model import RollerWalkerConfig
 from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.result import SimResult, assemble_result
-from locopower.sim.runner import Runner
+from locopower.sim.runner import Runner, check_duration_s
 
 #: The body counts as fallen below this drop from the ride height [m] or beyond this tilt [rad].
 FALL_DROP_M = 0.05
@@ -76,8 +76,7 @@ def simulate_crawl(
     period = gait.period_s
     if duration_s is None:
         duration_s = 4.0 * period
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise ConfigError(f"duration_s={duration_s!r} must be a finite number of seconds > 0.")
+    duration_s = check_duration_s(duration_s)
     runner = Runner(
         lambda t: gait.joint_targets(t, cfg), period, cfg, 0.0, substeps, lock_wheels=True
     )

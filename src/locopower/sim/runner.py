@@ -2,17 +2,45 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from locopower.errors import ConfigError, LocopowerError
 from locopower.sim.contact import OMEGA_SMOOTH_RADPS
 from locopower.sim.model import ModelIndex, RollerWalkerConfig, load_model
 
 #: ``targets(t) -> (q, qd)``: joint targets [rad] and rates [rad/s], shape (n, 12).
 TargetFunction = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]]
+
+
+class SimulationDivergedError(LocopowerError):
+    """MuJoCo's integration blew up (NaN/Inf/huge accelerations): the run's numbers are void.
+
+    MuJoCo resets the state and carries on after such a step, so the averages of a diverged run
+    would be silently wrong; :meth:`Runner.run` raises this instead.
+    """
+
+
+_BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
+
+#: Longest run one call simulates [s]: the per-block records take about 0.2 MB per simulated
+#: second, so an hour is about 0.7 GB; longer studies should be split into several runs.
+MAX_DURATION_S = 3600.0
+
+
+def check_duration_s(duration_s: float) -> float:
+    """Return ``duration_s`` [s] as a float if it is finite and in ``(0, MAX_DURATION_S]``."""
+    d = float(duration_s)
+    if not (math.isfinite(d) and 0 < d <= MAX_DURATION_S):
+        raise ConfigError(
+            f"duration_s={d:g} s must be a finite number of seconds in (0, {MAX_DURATION_S:g}] "
+            "(CLI: --duration-s); split longer studies into several runs."
+        )
+    return d
 
 
 def set_initial_state(
@@ -135,6 +163,33 @@ class Runner:
         root_v = np.empty((n, 6))
         sens = np.empty((n, m.nsensordata))
         tau_roll = np.empty((n, 4))
+        previous_handler = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(lambda msg: None)  # reported below as one error instead
+        try:
+            self._integrate(n, t_rec, root_q, root_v, sens, tau_roll)
+        finally:
+            mujoco.set_mju_user_warning(previous_handler)
+        bad = d.warning[_BADQACC]
+        if bad.number > 0:
+            raise SimulationDivergedError(
+                f"the MuJoCo simulation diverged (NaN/Inf or huge accelerations at DOF "
+                f"{bad.lastinfo}, {bad.number} time(s)), so its averages would be "
+                "meaningless; use gait parameters inside their validity ranges (drop "
+                "--extrapolate) or lower the frequency omega_radps."
+            )
+        return {"t": t_rec, "root_q": root_q, "root_v": root_v, "sens": sens, "tau": tau_roll}
+
+    def _integrate(
+        self,
+        n: int,
+        t_rec: NDArray[np.float64],
+        root_q: NDArray[np.float64],
+        root_v: NDArray[np.float64],
+        sens: NDArray[np.float64],
+        tau_roll: NDArray[np.float64],
+    ) -> None:
+        """Step ``n`` blocks from the current state, filling the record buffers in place."""
+        m, d, ix = self.m, self.d, self.ix
         load_z = ix.load_sensor_adr + 2
         wheel_w = ix.wheel_speed_adr
         wheel_dof = ix.wheel_dof
@@ -155,7 +210,6 @@ class Runner:
             root_v[i] = qvel[:6]
             sens[i] = sdata
             tau_roll[i] = tau
-        return {"t": t_rec, "root_q": root_q, "root_v": root_v, "sens": sens, "tau": tau_roll}
 
     def speed_drift(self, speed_mps: float, n_periods: int) -> tuple[float, float]:
         """Start at ``speed_mps``; return (last-period mean speed, its change over the last

@@ -37,7 +37,7 @@ from locopower.sim.kinematics import leg_ik
 from locopower.sim.model import LEG_FRONT, LEG_JOINTS, LEG_SIDE, LEGS, RollerWalkerConfig
 from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.result import SimResult, assemble_result
-from locopower.sim.runner import Runner, set_initial_state
+from locopower.sim.runner import Runner, check_duration_s, set_initial_state
 from locopower.sim.trajectory import SkatingTrajectory
 
 __all__ = [
@@ -181,8 +181,7 @@ def simulate_skating(
     motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
     if not (isinstance(substeps, int) and substeps >= 1):
         raise ConfigError(f"substeps={substeps!r} must be an integer >= 1.")
-    if not (math.isfinite(duration_s) and duration_s > 0):
-        raise ConfigError(f"duration_s={duration_s!r} must be a finite number of seconds > 0.")
+    duration_s = check_duration_s(duration_s)
     if warm_start not in (True, False, "search"):
         raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
     traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
