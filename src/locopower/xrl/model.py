@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, LocopowerError
 from locopower.jsonio import to_json
 from locopower.xrl.curves import ExpCurve
 from locopower.xrl.kinematics import PUBLISHED_KINEMATICS, KinematicModel
@@ -85,6 +85,25 @@ class XrlModel:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> XrlModel:
+        """Build a model from its JSON mapping; any malformed part raises :class:`ConfigError`."""
+        if not isinstance(d, dict):
+            raise ConfigError(
+                f"not a locopower XRL model (a JSON {type(d).__name__}, expected an object); "
+                "create one with `locopower fit ... --out model.json`."
+            )
+        try:
+            return cls._from_checked_dict(d)
+        except LocopowerError:
+            raise
+        except (TypeError, ValueError, AttributeError, IndexError) as exc:
+            raise ConfigError(
+                f"malformed model ({type(exc).__name__}: {exc}); every coefficient must be a "
+                "number and every range a [min, max] pair. Regenerate it with `locopower fit "
+                "... --out model.json`."
+            ) from None
+
+    @classmethod
+    def _from_checked_dict(cls, d: dict[str, Any]) -> XrlModel:
         if d.get("format") != FORMAT:
             raise ConfigError(
                 f"not a locopower XRL model (format={d.get('format')!r}, expected {FORMAT!r}); "
@@ -95,6 +114,8 @@ class XrlModel:
                 f"model format_version={d['format_version']} is newer than this locopower "
                 f"supports ({FORMAT_VERSION}); upgrade locopower."
             )
+        if d.get("torque") is not None:
+            TorqueModel.from_dict(d["torque"])  # validate now, not when first plotted
         try:
             return cls(
                 kinematics=KinematicModel.from_dict(d["kinematics"]),
@@ -128,10 +149,18 @@ class XrlModel:
         if not p.is_file():
             raise ConfigError(f"model file {str(p)!r} does not exist.")
         try:
-            d = json.loads(p.read_text())
+            d = json.loads(p.read_text(encoding="utf-8"))
         except json.JSONDecodeError as exc:
             raise ConfigError(f"model file {str(p)!r} is not valid JSON: {exc}.") from None
-        return cls.from_dict(d)
+        except UnicodeDecodeError:
+            raise ConfigError(
+                f"model file {str(p)!r} is not UTF-8 text (a binary file?); pass the JSON "
+                "written by `locopower fit --out model.json`."
+            ) from None
+        try:
+            return cls.from_dict(d)
+        except LocopowerError as exc:
+            raise type(exc)(f"model file {str(p)!r}: {exc}") from None
 
 
 def published_model(straight: StraightMode = "limit") -> XrlModel:
