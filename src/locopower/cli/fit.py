@@ -58,7 +58,7 @@ from locopower.xrl.fitting import SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
     type=float,
     default=0.2,
     show_default=True,
-    help="Share of trials held out for validation.",
+    help="Share of trials held out for validation, in [0, 1) (0: no validation).",
 )
 @click.option(
     "--split",

@@ -24,9 +24,21 @@ from locopower.cli._common import emit_json, json_option
 @click.option(
     "--out", "out_dir", type=click.Path(file_okay=False), required=True, help="Output folder."
 )
-@click.option("--kind", type=click.Choice(["summary", "raw"]), default="summary", show_default=True)
 @click.option(
-    "--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True
+    "--kind",
+    type=click.Choice(["summary", "raw"]),
+    default="summary",
+    show_default=True,
+    help="summary: one row per trial (fit --summary); raw: per-leg time series (fit --trials/"
+    "--samples).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["csv", "parquet"]),
+    default="csv",
+    show_default=True,
+    help="File format of the log tables (the truth is always JSON).",
 )
 @click.option(
     "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed."
@@ -51,7 +63,7 @@ from locopower.cli._common import emit_json, json_option
     type=float,
     default=100.0,
     show_default=True,
-    help="Raw logs: sampling rate [Hz].",
+    help="Raw logs: sampling rate [Hz] (fit needs >= 8 samples per gait cycle: >= 8.8 Hz).",
 )
 @click.option(
     "--cycles",
