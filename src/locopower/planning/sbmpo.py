@@ -369,7 +369,16 @@ class SBMPOPlanner:
                     "the control sampler returned malformed controls or non-positive durations"
                 ),
             }[status]
-            message += f"; returning the path to the vertex closest to the goal ({best_d:.4g})."
+            if best_d == 0.0:
+                message += (
+                    "; returning a path that ends inside the goal region, but the search stopped "
+                    "before confirming it is the best one (raise the limit to be sure)."
+                )
+            else:
+                message += (
+                    "; returning the path to the vertex closest to the goal, "
+                    f"{best_d:.4g} (m for positions) short of the goal region."
+                )
 
         # Path extraction. Each edge is re-propagated from its parent with the very batch it
         # came from, so the dense states are those checked and end exactly at the child state.
