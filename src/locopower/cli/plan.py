@@ -198,11 +198,18 @@ def _print_human(doc: dict, compare: bool) -> None:
             _print_battery("plan", doc["battery"])
     if "recharge" in doc:
         rc = doc["recharge"]
-        click.echo(
-            f"recharging ({rc['minimise']}): {rc['status']}, stations {rc['stations_visited']}, "
-            f"total {_num(rc['total_energy_j'])} J, {_num(rc['total_distance_m'])} m, "
-            f"driving {_num(rc['driving_time_s'])} s + charging {_num(rc['charging_time_s'])} s"
-        )
+        if rc["status"] == "infeasible":
+            click.echo(
+                f"recharging ({rc['minimise']}): infeasible: no chain of charging stations keeps "
+                "every leg within the battery's available energy; add stations or a larger battery."
+            )
+        else:
+            click.echo(
+                f"recharging ({rc['minimise']}): {rc['status']}, stations "
+                f"{rc['stations_visited']}, total {_num(rc['total_energy_j'])} J, "
+                f"{_num(rc['total_distance_m'])} m, driving {_num(rc['driving_time_s'])} s + "
+                f"charging {_num(rc['charging_time_s'])} s"
+            )
         if rc["legs"]:
             echo_table(rc["legs"])
     for f in doc.get("files", []):
@@ -217,11 +224,16 @@ def _print_battery(label: str, b: dict) -> None:
     if b["feasible"] is None:
         click.echo(f"battery ({label}): not checked (no path to the goal)")
         return
-    verdict = "feasible" if b["feasible"] else "NOT feasible"
+    if b["feasible"]:
+        state = (
+            f"{b['remaining_wh']:.4g} Wh left ({100 * b['remaining_charge_fraction']:.1f} % charge)"
+        )
+    else:  # a battery cannot go below empty: say how much is missing instead
+        short_j = -b["margin_j"]
+        state = f"short by {short_j:.4g} J ({short_j / 3600.0:.4g} Wh)"
     click.echo(
-        f"battery ({label}): {verdict}: draws {b['drawn_j']:.4g} J of {b['available_j']:.4g} J "
-        f"available; {b['remaining_wh']:.4g} Wh left ({100 * b['remaining_charge_fraction']:.1f} "
-        "% charge)"
+        f"battery ({label}): {'feasible' if b['feasible'] else 'NOT feasible'}: draws "
+        f"{b['drawn_j']:.4g} J of {b['available_j']:.4g} J available; {state}"
     )
     if b.get("max_range_m") is not None:
         click.echo(f"battery range: at most {b['max_range_m']:.4g} m at the cheapest gait")
