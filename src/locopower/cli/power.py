@@ -123,7 +123,8 @@ def command(model_file, speeds, radii, straight, pairs, extrapolate, plots_dir, 
     lo, hi = model.power.speed_range_mps
     r0, r1 = model.power.radius_range_m
     click.echo(
-        f"valid: speed {lo:.4g}-{hi:.4g} m/s, turn radius {r0:.4g}-{r1:.4g} m or inf"
+        # 6 digits: the bounds are checked exactly, so a rounded 1.198 would be refused
+        f"valid: speed {lo:.6g}-{hi:.6g} m/s, turn radius {r0:.6g}-{r1:.6g} m or inf"
         + (" (extrapolating)" if extrapolate else "")
     )
     note = straight_motion_note(model.power)
