@@ -16,3 +16,17 @@ def test_torque_inner_min_radius_must_be_positive_finite(user_error, radius):
         f"inner_torque_min_radius_m={radius}",
         "> 0 m",
     )
+
+
+def test_printed_torque_range_matches_the_model_file(run_cli, tmp_path):
+    import json
+    import re
+
+    out_file = tmp_path / "model.json"
+    code, out, _ = run_cli("fit", "--summary", SUMMARY, "--out", out_file)
+    assert code == 0
+    m = re.search(r"torque inner: .* valid ([\d.]+)-([\d.]+) m", out)
+    assert m, out
+    lo, hi = json.loads(out_file.read_text())["torque"]["inner_radius_range_m"]
+    assert float(m.group(1)) == pytest.approx(lo, rel=1e-5)
+    assert float(m.group(2)) == pytest.approx(hi, rel=1e-5)

@@ -176,7 +176,7 @@ def command(
             r0, r1 = getattr(report.torque, f"{side}_radius_range_m")
             click.echo(
                 f"torque {side}: {getattr(report.torque, side).format('rho')} [N m], "
-                f"valid {r0:.3g}-{r1:.3g} m"
+                f"valid {r0:.6g}-{r1:.6g} m"
             )
     rows = [
         {"model": k, **{s: ("-" if e is None else f"{e:.2f}") for s, e in v.items()}}
