@@ -30,3 +30,23 @@ def test_printed_torque_range_matches_the_model_file(run_cli, tmp_path):
     lo, hi = json.loads(out_file.read_text())["torque"]["inner_radius_range_m"]
     assert float(m.group(1)) == pytest.approx(lo, rel=1e-5)
     assert float(m.group(2)) == pytest.approx(hi, rel=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("opts", "needle"),
+    [
+        (["--split", "held-out-speeds", "--test-fraction", "0.5"], "does not apply"),
+        (["--holdout-frequencies-hz", "0.6"], "applies to --split held-out-speeds only"),
+        (["--split", "random", "--holdout-frequencies-hz", "0.6"], "got --split random"),
+    ],
+)
+def test_split_options_that_would_be_ignored_are_refused(user_error, opts, needle):
+    user_error(["fit", "--summary", SUMMARY, *opts], needle)
+
+
+def test_split_options_that_apply_still_work(run_cli):
+    code, out, _ = run_cli(
+        "fit", "--summary", SUMMARY, "--split", "held-out-speeds", "--holdout-frequencies-hz", "0.6"
+    )
+    assert code == 0
+    assert "7 held out, split=held-out-speeds" in out

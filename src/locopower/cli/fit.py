@@ -130,6 +130,7 @@ def command(
                 raise ConfigError(
                     f"raw logs need --trials, --samples and --resistance-ohm; {opt} is missing."
                 )
+    _refuse_unused_split_options(split)
     report = fit_xrl_models(
         summary_file,
         trials=trials_file,
@@ -191,3 +192,23 @@ def command(
         click.echo(f"note: {note}")
     for k, v in written.items():
         click.echo(f"wrote {k}: {v}")
+
+
+def _refuse_unused_split_options(split: str) -> None:
+    """--test-fraction and --holdout-frequencies-hz each apply to some --split methods only."""
+    ctx = click.get_current_context()
+    given = {
+        name
+        for name in ("test_fraction", "holdout_frequencies_hz")
+        if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+    }
+    if split == "held-out-speeds" and "test_fraction" in given:
+        raise ConfigError(
+            "--test-fraction does not apply to --split held-out-speeds (it holds out whole "
+            "frequencies); choose them with --holdout-frequencies-hz, or use --split stratified."
+        )
+    if split != "held-out-speeds" and "holdout_frequencies_hz" in given:
+        raise ConfigError(
+            f"--holdout-frequencies-hz applies to --split held-out-speeds only (got --split "
+            f"{split}); add --split held-out-speeds or drop the option."
+        )
