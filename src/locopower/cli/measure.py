@@ -114,6 +114,7 @@ def command(
         read_log,
     )
 
+    _refuse_unused_options(window, uncertainty)
     if demo and log is not None:
         raise ConfigError("give either LOG or --demo, not both.")
     if not demo and log is None:
@@ -149,6 +150,28 @@ def command(
         emit_json(summary)
         return
     _print(summary)
+
+
+def _refuse_unused_options(window: str | None, uncertainty: str) -> None:
+    """Options that would be silently ignored are errors (as in `fit`, `plan`, `simulate`)."""
+    ctx = click.get_current_context()
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+    if window:
+        for name in ("tolerance", "rolling_s"):
+            if given(name):
+                opt = "--" + name.replace("_", "-")
+                raise ConfigError(
+                    f"{opt} tunes the automatic steady-state window and does not apply with "
+                    f"--window {window}; drop one of the two."
+                )
+    if uncertainty == "batch-means" and given("seed"):
+        raise ConfigError(
+            "--seed applies to --uncertainty block-bootstrap only (batch means are "
+            "deterministic); add --uncertainty block-bootstrap or drop --seed."
+        )
 
 
 def _write(result, summary: dict, out: Path) -> dict[str, str]:
