@@ -18,3 +18,15 @@ import pytest
 def test_raw_size_and_rate_checked(user_error, tmp_path, opts, needles):
     user_error(["synth-logs", "--out", tmp_path, "--kind", "raw", *opts], *needles)
     assert not list(tmp_path.iterdir())  # nothing half-written
+
+
+@pytest.mark.parametrize(
+    ("opts", "needle"),
+    [
+        (["--sample-rate-hz", "50"], "--sample-rate-hz applies to --kind raw only"),
+        (["--cycles", "2"], "--cycles applies to --kind raw only"),
+        (["--noise-free", "--noise-scale", "2"], "no effect with --noise-free"),
+    ],
+)
+def test_options_that_would_be_ignored_are_refused(user_error, tmp_path, opts, needle):
+    user_error(["synth-logs", "--out", tmp_path, *opts], needle)

@@ -92,6 +92,20 @@ def command(
     from locopower.errors import ConfigError
     from locopower.xrl.synthetic import ExperimentDesign, NoiseSpec, write_synthetic_logs
 
+    ctx = click.get_current_context()
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+    if kind == "summary":
+        for name in ("sample_rate_hz", "cycles"):
+            if given(name):
+                raise ConfigError(
+                    f"--{name.replace('_', '-')} applies to --kind raw only (summary logs have one "
+                    "row per trial); add --kind raw or drop the option."
+                )
+    if noise_free and given("noise_scale"):
+        raise ConfigError("--noise-scale has no effect with --noise-free; drop one of the two.")
     if noise_scale < 0:
         raise ConfigError(f"--noise-scale={noise_scale:g} must be >= 0.")
     noise = NoiseSpec.none() if noise_free else NoiseSpec()
