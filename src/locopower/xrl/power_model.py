@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, OutOfValidityRangeError
 from locopower.xrl.curves import ExpCurve
 from locopower.xrl.kinematics import check_within
 
@@ -126,13 +126,22 @@ class PowerModel:
         return rho  # ExpCurve evaluates inf as its limit
 
     def side_powers_w(
-        self, speed_mps: ArrayLike, turn_radius_m: ArrayLike, *, extrapolate: bool = False
+        self,
+        speed_mps: ArrayLike,
+        turn_radius_m: ArrayLike,
+        *,
+        extrapolate: bool = False,
+        allow_negative: bool = False,
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Inner and outer power [W] at speed ``v`` [m/s] and turn radius ``rho`` [m].
 
         Inputs broadcast against each other; ``rho = inf`` means straight motion (see
         :attr:`straight`). Raises :class:`~locopower.errors.OutOfValidityRangeError` outside the
-        fitted ranges unless ``extrapolate`` is true.
+        fitted ranges unless ``extrapolate`` is true, and whenever the model predicts a
+        negative side power (the modelled power ``|tau w| + I^2 R`` cannot be negative: the
+        linear model has been extrapolated past where it is physical, typically to low speeds
+        where ``a v + b < 0``). ``allow_negative=True`` returns such values anyway (for
+        comparing predictions with data).
         """
         v, rho = np.broadcast_arrays(
             np.asarray(speed_mps, dtype=float), np.asarray(turn_radius_m, dtype=float)
@@ -140,7 +149,20 @@ class PowerModel:
         _check_domain(v, rho)
         check_within("speed_mps", v, *self.speed_range_mps, "m/s", extrapolate)
         rho_eff = self._effective_radius(rho, extrapolate)
-        return self.inner(v, rho_eff), self.outer(v, rho_eff)
+        p_i, p_o = self.inner(v, rho_eff), self.outer(v, rho_eff)
+        if not allow_negative:
+            for side, p in (("inner", p_i), ("outer", p_o)):
+                bad = np.flatnonzero(np.ravel(p) < 0)
+                if bad.size:
+                    k = bad[0]
+                    raise OutOfValidityRangeError(
+                        f"the power model predicts power_{side}_w={np.ravel(p)[k]:.4g} W < 0 at "
+                        f"speed_mps={np.ravel(v)[k]:g} m/s, turn_radius_m={np.ravel(rho)[k]:g} m; "
+                        "side power cannot be negative, so P = a v + b is extrapolated past "
+                        f"where it is physical. Stay within speeds {self.speed_range_mps[0]:g}-"
+                        f"{self.speed_range_mps[1]:g} m/s."
+                    )
+        return p_i, p_o
 
     def total_power_w(
         self, speed_mps: ArrayLike, turn_radius_m: ArrayLike, *, extrapolate: bool = False

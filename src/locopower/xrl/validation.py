@@ -104,7 +104,7 @@ def predict_trials(
         np.isfinite(rho), model.kinematics.turn_radius_m(g, extrapolate=True), np.nan
     )
     if "power_inner_w" in summary:
-        p_i, p_o = model.power.side_powers_w(v, rho, extrapolate=True)
+        p_i, p_o = model.power.side_powers_w(v, rho, extrapolate=True, allow_negative=True)
         out["pred_power_inner_w"], out["pred_power_outer_w"] = p_i, p_o
     if torque is not None and "torque_inner_nm" in summary:
         t_i, t_o = torque.side_torques_nm(rho, extrapolate=True)
