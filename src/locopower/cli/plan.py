@@ -85,6 +85,7 @@ def command(
     files: list[str] = []
     if compare:
         cmp = compare_scenario(scen, tie_break)
+        _refuse_invalid(scen.name, cmp.energy.summary(), cmp.distance.summary())
         doc.update(cmp.to_dict())
         if out is not None:
             files += _write_csv(cmp.energy.to_dataframe(), out / "path_energy.csv")
@@ -92,6 +93,7 @@ def command(
             files += _save_fig(cmp.plot(), out / "compare.png")
     else:
         outcome = plan_scenario(scen, cost, tie_break)
+        _refuse_invalid(scen.name, outcome.summary())
         doc.update(outcome.summary())
         if out is not None:
             files += _write_csv(outcome.to_dataframe(), out / "path.csv")
@@ -114,6 +116,21 @@ def command(
         emit_json(doc)
     else:
         _print_human(doc, compare)
+
+
+def _refuse_invalid(name: str, *summaries: dict) -> None:
+    """An ``invalid_*`` planner status is a bad input, not a result: exit 2 with its message.
+
+    (``no_path`` and the limits are results and keep exit status 0.)
+    """
+    from locopower.errors import ConfigError
+
+    for summ in summaries:
+        if str(summ["status"]).startswith("invalid"):
+            objective = f" ({summ['objective']})" if summ.get("objective") else ""
+            raise ConfigError(
+                f"scenario {name!r}: planner status {summ['status']}{objective}: {summ['message']}"
+            )
 
 
 def _load(name, model_file, straight, load_scenario):
