@@ -88,7 +88,7 @@ def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
 
 
 def build_world(w: Node, base_dir: Path, model_name: str):
-    from locopower.planning.world import FreeSpace, OccupancyGrid, PlanarWorld
+    from locopower.planning.world import FreeSpace, OccupancyGrid, PlanarWorld, Polygon
 
     if not w.data:
         w.finish()
@@ -118,12 +118,14 @@ def build_world(w: Node, base_dir: Path, model_name: str):
                 f"'world.polygons[{i}]' must be a list of >= 3 [x, y] vertices",
                 "write e.g. [[0, 0], [1, 0], [0, 1]]",
             )
-        polygons.append(
-            tuple(
-                tuple(check_numbers(v, f"world.polygons[{i}][{j}]", w.source, length=2))
-                for j, v in enumerate(poly)
-            )
+        vertices = tuple(
+            tuple(check_numbers(v, f"world.polygons[{i}][{j}]", w.source, length=2))
+            for j, v in enumerate(poly)
         )
+        try:
+            polygons.append(Polygon(vertices))
+        except ConfigError as exc:
+            raise w.error(f"'world.polygons[{i}]': {str(exc).rstrip('.')}") from None
     occupancy = None
     if w.has("occupancy"):
         o = w.node("occupancy")

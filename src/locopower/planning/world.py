@@ -19,6 +19,31 @@ from locopower.errors import ConfigError, DataError
 from locopower.planning.interfaces import FloatArray
 
 
+def _self_intersects(v: NDArray[np.float64]) -> bool:
+    """Whether two non-adjacent edges of the closed ring ``v (p, 2)`` cross or touch."""
+    a, b = v, np.roll(v, -1, axis=0)
+    p = len(v)
+
+    def orient(o, q, r):  # sign of the cross product (q - o) x (r - o), broadcast over pairs
+        return np.sign(
+            (q[..., 0] - o[..., 0]) * (r[..., 1] - o[..., 1])
+            - (q[..., 1] - o[..., 1]) * (r[..., 0] - o[..., 0])
+        )
+
+    a1, b1 = a[:, None, :], b[:, None, :]
+    a2, b2 = a[None, :, :], b[None, :, :]
+    d1, d2 = orient(a1, b1, a2), orient(a1, b1, b2)
+    d3, d4 = orient(a2, b2, a1), orient(a2, b2, b1)
+    cross = (d1 * d2 <= 0) & (d3 * d4 <= 0)
+    # collinear edges that do not overlap satisfy the test above spuriously: require overlap
+    lo1, hi1 = np.minimum(a1, b1), np.maximum(a1, b1)
+    lo2, hi2 = np.minimum(a2, b2), np.maximum(a2, b2)
+    boxes = np.all((lo1 <= hi2) & (lo2 <= hi1), axis=-1)
+    i, j = np.indices((p, p))
+    adjacent = (np.abs(i - j) <= 1) | (np.abs(i - j) == p - 1)
+    return bool(np.any(cross & boxes & ~adjacent))
+
+
 @dataclass(frozen=True)
 class Polygon:
     """A simple polygon (convex or not) given by its vertices ``(p, 2)`` [m] in order."""
@@ -30,6 +55,23 @@ class Polygon:
         if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3 or not np.isfinite(v).all():
             raise ConfigError(
                 f"Polygon needs >= 3 finite (x, y) vertices; got an array of shape {v.shape}."
+            )
+        pts = ", ".join(f"({a:g}, {b:g})" for a, b in v[:5]) + (", ..." if len(v) > 5 else "")
+        # a repeated vertex (e.g. the first one again to close the ring) is a zero-length edge,
+        # which disabled the body-radius margin of the whole polygon: drop it (same shape)
+        keep = np.any(v != np.roll(v, -1, axis=0), axis=1)
+        v = v[keep] if keep.any() else v[:1]
+        if v.shape[0] >= 3 and _self_intersects(v):
+            raise ConfigError(
+                f"Polygon [{pts}] crosses itself; list its corners in order around the outline "
+                "(or split it into several polygons)."
+            )
+        x, y = v[:, 0], v[:, 1]
+        area = 0.5 * abs(float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)))
+        if v.shape[0] < 3 or area == 0.0:
+            raise ConfigError(
+                f"Polygon [{pts}] has no area (fewer than 3 distinct vertices, or all on one "
+                "line); give the obstacle's corners in order."
             )
         object.__setattr__(self, "vertices", tuple((float(a), float(b)) for a, b in v))
 
