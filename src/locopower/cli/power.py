@@ -77,11 +77,11 @@ def command(model_file, speeds, radii, straight, pairs, extrapolate, plots_dir, 
         points = list(itertools.product(v, rho))
     pv = np.array([p[0] for p in points])
     pr = np.array([p[1] for p in points])
-    p_i, p_o = model.power.side_powers_w(pv, pr, extrapolate=extrapolate)
     if np.any(pv == 0):
         raise ConfigError(
             "--speed-mps=0: energy per metre is undefined at rest; pass speeds > 0 m/s."
         )
+    p_i, p_o = model.power.side_powers_w(pv, pr, extrapolate=extrapolate)
     rows = [
         {
             "speed_mps": float(a),
