@@ -50,13 +50,15 @@ from locopower.xrl.fitting import SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
     help="Raw logs: samples table (.csv or .parquet).",
 )
 @click.option("--resistance-ohm", type=float, help="Raw logs: motor resistance R [ohm].")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the split.")
+@click.option(
+    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the split."
+)
 @click.option(
     "--test-fraction",
     type=float,
     default=0.2,
     show_default=True,
-    help="Share of trials held out for validation.",
+    help="Share of trials held out for validation, in [0, 1) (0: no validation).",
 )
 @click.option(
     "--split",
@@ -128,6 +130,7 @@ def command(
                 raise ConfigError(
                     f"raw logs need --trials, --samples and --resistance-ohm; {opt} is missing."
                 )
+    _refuse_unused_split_options(split)
     report = fit_xrl_models(
         summary_file,
         trials=trials_file,
@@ -174,7 +177,7 @@ def command(
             r0, r1 = getattr(report.torque, f"{side}_radius_range_m")
             click.echo(
                 f"torque {side}: {getattr(report.torque, side).format('rho')} [N m], "
-                f"valid {r0:.3g}-{r1:.3g} m"
+                f"valid {r0:.6g}-{r1:.6g} m"
             )
     rows = [
         {"model": k, **{s: ("-" if e is None else f"{e:.2f}") for s, e in v.items()}}
@@ -189,3 +192,23 @@ def command(
         click.echo(f"note: {note}")
     for k, v in written.items():
         click.echo(f"wrote {k}: {v}")
+
+
+def _refuse_unused_split_options(split: str) -> None:
+    """--test-fraction and --holdout-frequencies-hz each apply to some --split methods only."""
+    ctx = click.get_current_context()
+    given = {
+        name
+        for name in ("test_fraction", "holdout_frequencies_hz")
+        if ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+    }
+    if split == "held-out-speeds" and "test_fraction" in given:
+        raise ConfigError(
+            "--test-fraction does not apply to --split held-out-speeds (it holds out whole "
+            "frequencies); choose them with --holdout-frequencies-hz, or use --split stratified."
+        )
+    if split != "held-out-speeds" and "holdout_frequencies_hz" in given:
+        raise ConfigError(
+            f"--holdout-frequencies-hz applies to --split held-out-speeds only (got --split "
+            f"{split}); add --split held-out-speeds or drop the option."
+        )

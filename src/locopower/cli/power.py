@@ -77,8 +77,10 @@ def command(model_file, speeds, radii, straight, pairs, extrapolate, plots_dir, 
         points = list(itertools.product(v, rho))
     pv = np.array([p[0] for p in points])
     pr = np.array([p[1] for p in points])
-    if np.any(pr <= 0) or np.any(pv <= 0):
-        raise ConfigError("speeds and turn radii must be > 0 (use 'inf' for straight).")
+    if np.any(pv == 0):
+        raise ConfigError(
+            "--speed-mps=0: energy per metre is undefined at rest; pass speeds > 0 m/s."
+        )
     p_i, p_o = model.power.side_powers_w(pv, pr, extrapolate=extrapolate)
     rows = [
         {
@@ -121,7 +123,8 @@ def command(model_file, speeds, radii, straight, pairs, extrapolate, plots_dir, 
     lo, hi = model.power.speed_range_mps
     r0, r1 = model.power.radius_range_m
     click.echo(
-        f"valid: speed {lo:.4g}-{hi:.4g} m/s, turn radius {r0:.4g}-{r1:.4g} m or inf"
+        # 6 digits: the bounds are checked exactly, so a rounded 1.198 would be refused
+        f"valid: speed {lo:.6g}-{hi:.6g} m/s, turn radius {r0:.6g}-{r1:.6g} m or inf"
         + (" (extrapolating)" if extrapolate else "")
     )
     note = straight_motion_note(model.power)

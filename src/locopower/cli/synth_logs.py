@@ -24,11 +24,25 @@ from locopower.cli._common import emit_json, json_option
 @click.option(
     "--out", "out_dir", type=click.Path(file_okay=False), required=True, help="Output folder."
 )
-@click.option("--kind", type=click.Choice(["summary", "raw"]), default="summary", show_default=True)
 @click.option(
-    "--format", "fmt", type=click.Choice(["csv", "parquet"]), default="csv", show_default=True
+    "--kind",
+    type=click.Choice(["summary", "raw"]),
+    default="summary",
+    show_default=True,
+    help="summary: one row per trial (fit --summary); raw: per-leg time series (fit --trials/"
+    "--samples).",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Noise seed.")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["csv", "parquet"]),
+    default="csv",
+    show_default=True,
+    help="File format of the log tables (the truth is always JSON).",
+)
+@click.option(
+    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed."
+)
 @click.option("--noise-free", is_flag=True, help="No noise: the truth exactly.")
 @click.option(
     "--noise-scale",
@@ -49,7 +63,7 @@ from locopower.cli._common import emit_json, json_option
     type=float,
     default=100.0,
     show_default=True,
-    help="Raw logs: sampling rate [Hz].",
+    help="Raw logs: sampling rate [Hz] (fit needs >= 8 samples per gait cycle: >= 8.8 Hz).",
 )
 @click.option(
     "--cycles",
@@ -78,6 +92,20 @@ def command(
     from locopower.errors import ConfigError
     from locopower.xrl.synthetic import ExperimentDesign, NoiseSpec, write_synthetic_logs
 
+    ctx = click.get_current_context()
+
+    def given(name: str) -> bool:
+        return ctx.get_parameter_source(name) is not click.core.ParameterSource.DEFAULT
+
+    if kind == "summary":
+        for name in ("sample_rate_hz", "cycles"):
+            if given(name):
+                raise ConfigError(
+                    f"--{name.replace('_', '-')} applies to --kind raw only (summary logs have one "
+                    "row per trial); add --kind raw or drop the option."
+                )
+    if noise_free and given("noise_scale"):
+        raise ConfigError("--noise-scale has no effect with --noise-free; drop one of the two.")
     if noise_scale < 0:
         raise ConfigError(f"--noise-scale={noise_scale:g} must be >= 0.")
     noise = NoiseSpec.none() if noise_free else NoiseSpec()
