@@ -29,7 +29,7 @@ def test_diverged_run_raises_in_the_library():
         simulate_skating(0.05, 0.15, 1e6, duration_s=0.5, warm_start=False)
 
 
-@pytest.mark.parametrize("gait", ["skate", "crawl"])
+@pytest.mark.parametrize("gait", ["skating", "crawl"])
 def test_duration_above_the_cap_is_refused(user_error, gait):
     user_error(
         ["simulate", "--gait", gait, "--duration-s", "1e9"],

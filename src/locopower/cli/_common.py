@@ -10,6 +10,7 @@ from typing import Any
 import click
 import numpy as np
 
+from locopower.errors import ConfigError
 from locopower.jsonio import to_json
 from locopower.studies.grid import parse_values
 
