@@ -427,10 +427,13 @@ def plot_outcomes(
                 pts = e[:, [i, j]]
                 segs.extend(np.stack([pts[:-1], pts[1:]], axis=1))
                 cols.extend([p] * (len(pts) - 1))
-            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=2.5, linestyles=ls)
+            lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4.0)
             lc.set_array(np.asarray(cols))
             ax.add_collection(lc)
-            ax.plot([], [], ls, color="0.3", label=lab)
+            # A thin black line in the path's own style on top tells the paths apart (a dashed
+            # LineCollection of many short segments draws as solid).
+            dense = np.vstack([np.asarray(e)[:, [i, j]] for e in r.edges])
+            ax.plot(dense[:, 0], dense[:, 1], ls, color="k", lw=0.9, label=lab)
         else:
             dense = np.vstack([np.asarray(e) for e in r.edges])
             ax.plot(dense[:, i], dense[:, j], ls, lw=1.8, label=lab)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib
+import importlib.util
 import inspect
 import json
 import platform
@@ -23,7 +24,9 @@ from locopower.report.writer import SectionWriter
 
 #: Section modules in report order. Each defines KEY, TITLE, ``params(settings) -> dict`` (what
 #: its output depends on), ``run(writer, settings) -> None`` and optionally ``DEPENDS`` (keys of
-#: earlier sections whose CSV outputs it reads; their cache keys enter its own).
+#: earlier sections whose CSV outputs it reads; their cache keys enter its own) and ``CODE``
+#: (the packages it runs: their source and data files enter its cache key, so a change in the
+#: simulation or the planner reruns the sections that use it).
 SECTION_MODULES: tuple[str, ...] = (
     "locopower.report.sections.xrl_models",
     "locopower.report.sections.xrl_planning",
@@ -50,8 +53,26 @@ def _provenance(command: str) -> dict[str, str]:
     }
 
 
+_CODE_SUFFIXES = (".py", ".xml", ".yaml", ".csv", ".json", ".parquet")
+
+
+def code_hash(packages: Sequence[str]) -> str:
+    """SHA-256 over the source and data files of ``packages`` (sorted, path and content)."""
+    h = hashlib.sha256()
+    for name in sorted(packages):
+        spec = importlib.util.find_spec(name)
+        roots = list(spec.submodule_search_locations or []) if spec else []
+        for root in roots:
+            for f in sorted(Path(root).rglob("*")):
+                if f.suffix in _CODE_SUFFIXES and "__pycache__" not in f.parts:
+                    h.update(f.relative_to(root).as_posix().encode())
+                    h.update(f.read_bytes())
+    return h.hexdigest()
+
+
 def _cache_key(module: ModuleType, settings: ReportSettings, upstream: dict[str, str]) -> str:
     payload = {
+        "code": code_hash(getattr(module, "CODE", ())),
         "params": module.params(settings),
         "depends": {k: upstream[k] for k in getattr(module, "DEPENDS", ())},
         "version": __version__,

@@ -21,8 +21,10 @@ def sweep(
     """Run (or resume) the sweep ``name`` over the Cartesian product of ``axes``.
 
     Rows go to ``<section>/<name>_runs.csv`` as they finish, so an interrupted report resumes
-    where it stopped. Returns the :class:`~locopower.studies.results.SweepResult`.
+    where it stopped; rows of an older simulation code (different source hash) are not reused.
+    Returns the :class:`~locopower.studies.results.SweepResult`.
     """
+    from locopower.report.builder import code_hash
     from locopower.studies.grid import ParameterGrid
     from locopower.studies.presets import point_function
     from locopower.studies.sweep import run_sweep
@@ -35,7 +37,7 @@ def sweep(
         workers=settings.workers,
         duration_s=duration_s,
         seed=settings.seed,
-        settings={"gait": gait},
+        settings={"gait": gait, "sim_code": code_hash(("locopower.sim",))},
         progress=True,
     )
     w.register_csv(w.dir / f"{name}_runs.csv")

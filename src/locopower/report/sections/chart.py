@@ -11,6 +11,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "chart"
 TITLE = "Comparison with other walking robots (Gabrielli-von Karman chart)"
+CODE = ("locopower.literature", "locopower.measurement")
 DEPENDS = ("skating_map", "crawl")
 
 _BASIS = {

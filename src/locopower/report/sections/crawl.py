@@ -13,6 +13,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "crawl"
 TITLE = "Roller-Walker: crawl gait versus skating (study 5)"
+CODE = ("locopower.sim", "locopower.studies")
 DEPENDS = ("skating_map",)
 
 _SPEEDS = {

@@ -14,6 +14,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "skating_map"
 TITLE = "Roller-Walker: (d0, theta0) maps of specific resistance (study 2)"
+CODE = ("locopower.sim", "locopower.studies")
 
 #: (d0 values, theta0 values) per mode: default = the original 6 x 15 grid (about 2 minutes on
 #: 2 cores), full = a grid twice as fine in each direction.

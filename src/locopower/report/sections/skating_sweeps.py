@@ -13,6 +13,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "skating_sweeps"
 TITLE = "Roller-Walker: omega, d0 and theta0 sweeps (studies 3 and 4)"
+CODE = ("locopower.sim", "locopower.studies")
 
 _N = {"fast": 2, "default": 10, "full": 20}
 _DURATION_S: dict[str, float | None] = {"fast": None, "default": None, "full": None}

@@ -11,6 +11,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "skating_trace"
 TITLE = "Roller-Walker: skating from rest (study 1)"
+CODE = ("locopower.sim",)
 
 _DURATION_S = {"fast": 8.0, "default": 60.0, "full": 90.0}
 

@@ -11,6 +11,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "xrl_models"
 TITLE = "XRL hexapod: kinematic, torque and power models"
+CODE = ("locopower.xrl",)
 
 _CAPTIONS = {
     "power_surface": "Power surface P_i + P_o over speed and turn radius.",

@@ -11,6 +11,7 @@ from locopower.report.writer import SectionWriter
 
 KEY = "xrl_planning"
 TITLE = "XRL hexapod: minimum-energy versus minimum-distance paths (SBMPO)"
+CODE = ("locopower.planning", "locopower.xrl")
 
 _SUMMARY_KEYS = ("status", "energy_j", "distance_m", "duration_s", "expansions", "vertices",
                  "plan_time_s")  # fmt: skip
