@@ -9,6 +9,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.interfaces import FloatArray
+from locopower.planning.memo import memo_per_arrays
 from locopower.planning.models.unicycle import speed_reach_m, substep_count
 
 
@@ -64,11 +65,12 @@ class AckermannCar:
 
     def _time_grid(self, controls: FloatArray, durations_s: FloatArray, k: int):
         """State-independent pieces of the sub-step grid, cached per (controls, durations, k)."""
-        cache = self.__dict__.setdefault("_cache", {})
-        key = (id(controls), id(durations_s), k)
-        hit = cache.get(key)
-        if hit is not None and hit[0] is controls and hit[1] is durations_s:
-            return hit[2]
+        return memo_per_arrays(
+            self, "_cache", controls, durations_s,
+            lambda: self._time_grid_uncached(controls, durations_s, k), extra=(k,),
+        )  # fmt: skip
+
+    def _time_grid_uncached(self, controls: FloatArray, durations_s: FloatArray, k: int):
         u = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
         acc = u[:, 0:1]
@@ -76,11 +78,7 @@ class AckermannCar:
         h = dur[:, None] / k  # (b, 1)
         t = h * np.arange(k + 1)  # node times (b, k+1)
         tm = t[:, :-1] + 0.5 * h  # sub-step midpoints (b, k)
-        grid = (h, acc * t, acc * tm, rate * t, rate * tm)
-        if len(cache) > 256:
-            cache.clear()
-        cache[key] = (controls, durations_s, grid)
-        return grid
+        return (h, acc * t, acc * tm, rate * t, rate * tm)
 
     def _relative(self, controls: FloatArray, durations_s: FloatArray, v0: float, d0: float):
         """Everything of an edge batch that depends on the initial speed and steering only.
@@ -90,11 +88,14 @@ class AckermannCar:
         on a planning lattice these repeat, so they are cached per
         ``(controls, durations, v0, d0)`` (the arithmetic is the same either way).
         """
-        cache = self.__dict__.setdefault("_rel_cache", {})
-        key = (id(controls), id(durations_s), v0, d0)
-        hit = cache.get(key)
-        if hit is not None and hit[0] is controls and hit[1] is durations_s:
-            return hit[2]
+        return memo_per_arrays(
+            self, "_rel_cache", controls, durations_s,
+            lambda: self._relative_uncached(controls, durations_s, v0, d0),
+            extra=(v0, d0), max_entries=4096,
+        )  # fmt: skip
+
+    def _relative_uncached(self, controls: FloatArray, durations_s: FloatArray, v0: float,
+                           d0: float):  # fmt: skip
         u = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
         tmax = float(dur.max())
@@ -125,9 +126,6 @@ class AckermannCar:
         valid = self.states_valid(template.reshape(-1, 5))  # reads v and steer only
         valid.setflags(write=False)
         rel = (k, dyaw, offsets, v[:, :-1], 2.0 * vm, v[:, 1:], h6, template, valid)
-        if len(cache) > 4096:
-            cache.clear()
-        cache[key] = (controls, durations_s, rel)
         return rel
 
     def propagate_batch(

@@ -9,6 +9,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.interfaces import FloatArray
+from locopower.planning.memo import memo_per_arrays
 from locopower.planning.models.unicycle import speed_reach_m, substep_count
 
 
@@ -61,23 +62,16 @@ class DoubleIntegrator:
     def _base(self, controls: FloatArray, durations_s: FloatArray):
         """Per (controls, durations) pair (cached for read-only arrays): ``|a| T``, ``T``,
         ``max |a| T`` (``|a| T`` of the largest ``|a|``), the common duration or ``None``."""
-        cache = self.__dict__.setdefault("_base_cache", {})
-        key = (id(controls), id(durations_s))
-        hit = cache.get(key)
-        if hit is not None and hit[0] is controls and hit[1] is durations_s:
-            return hit[2]
+        return memo_per_arrays(
+            self, "_base_cache", controls, durations_s,
+            lambda: self._base_uncached(controls, durations_s), read_only=True,
+        )  # fmt: skip
+
+    def _base_uncached(self, controls: FloatArray, durations_s: FloatArray):
         a = np.asarray(controls, dtype=float)[:, 0]
         dur = np.asarray(durations_s, dtype=float)
         common = float(dur[0]) if dur.size and (dur == dur[0]).all() else None
-        base = (np.abs(a) * dur, dur, float(np.abs(a).max()) if a.size else 0.0, common, a, {})
-        writeable = any(
-            isinstance(x, np.ndarray) and x.flags.writeable for x in (controls, durations_s)
-        )
-        if not writeable:
-            if len(cache) > 256:
-                cache.clear()
-            cache[key] = (controls, durations_s, base)
-        return base
+        return (np.abs(a) * dur, dur, float(np.abs(a).max()) if a.size else 0.0, common, a, {})
 
     @staticmethod
     def _grid(base, k: int):

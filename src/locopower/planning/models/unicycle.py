@@ -9,6 +9,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.interfaces import FloatArray
+from locopower.planning.memo import memo_per_arrays
 
 
 def wrap_angle(angle_rad: FloatArray | float) -> FloatArray:
@@ -30,16 +31,14 @@ def speed_reach_m(
     accelerations ``controls[:, accel_col]`` during its duration; ``max|a|`` and ``max T`` are
     cached on ``owner`` per (controls, durations) array pair.
     """
-    cache = owner.__dict__.setdefault("_reach_cache", {})
-    key = (id(controls), id(durations_s))
-    hit = cache.get(key)
-    if hit is None or hit[0] is not controls or hit[1] is not durations_s:
+
+    def extremes() -> tuple[float, float]:
         a = float(np.max(np.abs(np.asarray(controls, dtype=float)[:, accel_col])))
-        t = float(np.max(np.asarray(durations_s, dtype=float)))
-        if len(cache) > 256:
-            cache.clear()
-        hit = cache[key] = (controls, durations_s, a, t)
-    return (abs(speed0) + hit[2] * hit[3]) * hit[3]
+        return a, float(np.max(np.asarray(durations_s, dtype=float)))
+
+    a, t = memo_per_arrays(owner, "_reach_cache", controls, durations_s, extremes,
+                           extra=(accel_col,))  # fmt: skip
+    return (abs(speed0) + a * t) * t
 
 
 @dataclass(frozen=True)
@@ -71,11 +70,12 @@ class Unicycle:
 
     def _body_frame(self, controls: FloatArray, durations_s: FloatArray):
         """Body-frame offsets ``(dx, dy, dyaw)``: ``(flat (b(k+1), 3), shape, dyaw min, max)``."""
-        cache = self.__dict__.setdefault("_cache", {})
-        key = (id(controls), id(durations_s))
-        hit = cache.get(key)
-        if hit is not None and hit[0] is controls and hit[1] is durations_s:
-            return hit[2]
+        return memo_per_arrays(
+            self, "_cache", controls, durations_s,
+            lambda: self._body_frame_uncached(controls, durations_s),
+        )  # fmt: skip
+
+    def _body_frame_uncached(self, controls: FloatArray, durations_s: FloatArray):
         u = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
         v = u[:, 0:1]
@@ -90,12 +90,7 @@ class Unicycle:
         dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
         body = np.stack([dx, dy, dyaw], axis=-1)
         reach = float(np.max(np.abs(v[:, 0]) * dur))  # arc length bounds the displacement
-        out = (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()), reach)
-        if len(cache) > 256:  # state-dependent samplers make new arrays: keep the cache small
-            cache.clear()
-        # Keep references to the arrays so their ids cannot be reused while cached.
-        cache[key] = (controls, durations_s, out)
-        return out
+        return (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()), reach)
 
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
@@ -148,13 +143,10 @@ class Unicycle:
 
         Cached per (controls, durations) array pair, like the arc offsets.
         """
-        cache = self.__dict__.setdefault("_length_cache", {})
-        hit = cache.get((id(controls), id(durations_s)))
-        if hit is not None and hit[0] is controls and hit[1] is durations_s:
-            return hit[2]
-        lengths = np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)
-        lengths.setflags(write=False)
-        if len(cache) > 256:
-            cache.clear()
-        cache[(id(controls), id(durations_s))] = (controls, durations_s, lengths)
-        return lengths
+
+        def lengths() -> FloatArray:
+            out = np.abs(np.asarray(controls)[:, 0]) * np.asarray(durations_s)
+            out.setflags(write=False)
+            return out
+
+        return memo_per_arrays(self, "_length_cache", controls, durations_s, lengths)

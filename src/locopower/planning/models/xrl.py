@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from locopower.errors import ConfigError, OutOfValidityRangeError
 from locopower.planning.interfaces import FloatArray
+from locopower.planning.memo import memo_per_arrays
 from locopower.planning.samplers import ExplicitSampler
 from locopower.xrl.model import XrlModel, published_model
 
@@ -262,11 +263,12 @@ class XrlSystemModel:
     def _batch_pieces(self, controls: FloatArray, durations_s: FloatArray):
         """State-independent parts of :meth:`propagate_batch` (validated; cached per pair of
         read-only arrays, as the planner's samplers hand out)."""
-        cache = self.__dict__.setdefault("_batch_cache", {})
-        key = (id(controls), id(durations_s))
-        hit = cache.get(key)
-        if hit is not None and hit[0] is controls and hit[1] is durations_s:
-            return hit[2]
+        return memo_per_arrays(
+            self, "_batch_cache", controls, durations_s,
+            lambda: self._batch_pieces_uncached(controls, durations_s), read_only=True,
+        )  # fmt: skip
+
+    def _batch_pieces_uncached(self, controls: FloatArray, durations_s: FloatArray):
         u = np.asarray(controls, dtype=float)
         T = np.asarray(durations_s, dtype=float).reshape(-1)
         v, omega, _ = self.motion_and_power(u)
@@ -279,7 +281,7 @@ class XrlSystemModel:
         straight = np.abs(omega) < _YAW_EPS
         safe = np.where(straight, 1.0, omega)
         r = (v / safe)[:, None]
-        pieces = (
+        return (
             omega[:, None] * t,
             straight[:, None] if straight.any() else None,
             r,
@@ -287,28 +289,16 @@ class XrlSystemModel:
             v[:, None] * t,
             (u.shape[0], k + 1, 3),
         )
-        cacheable = not (isinstance(controls, np.ndarray) and controls.flags.writeable) and not (
-            isinstance(durations_s, np.ndarray) and durations_s.flags.writeable
-        )
-        if cacheable:
-            if len(cache) > 256:
-                cache.clear()
-            cache[key] = (controls, durations_s, pieces)
-        return pieces
 
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
         """Upper bound [m] on the distance from ``state``'s position to any state of the edges
         of :meth:`propagate_batch`: the longest arc ``max v T`` (cached per array pair)."""
-        cache = self.__dict__.setdefault("_reach_cache", {})
-        key = (id(controls), id(durations_s))
-        hit = cache.get(key)
-        if hit is None or hit[0] is not controls or hit[1] is not durations_s:
+
+        def longest_arc() -> float:
             v = self.motion_and_power(np.asarray(controls, dtype=float))[0]
-            T = np.asarray(durations_s, dtype=float).reshape(-1)
-            if len(cache) > 256:
-                cache.clear()
-            hit = cache[key] = (controls, durations_s, float(np.max(np.abs(v) * T)))
-        return hit[2]
+            return float(np.max(np.abs(v) * np.asarray(durations_s, dtype=float).reshape(-1)))
+
+        return memo_per_arrays(self, "_reach_cache", controls, durations_s, longest_arc)
 
     def states_valid(self, states: FloatArray) -> NDArray[np.bool_]:
         """Every finite state is valid for the XRL (no speed or steering states), shape (k,)."""

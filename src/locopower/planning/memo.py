@@ -1,0 +1,64 @@
+"""Per-control-set memoisation for models and objectives on the planner's hot path.
+
+Samplers hand out the same ``controls`` and ``durations_s`` array objects on every expansion, so
+anything that depends only on them (body-frame arc offsets, reach bounds, sub-step grids) is
+computed once per array pair. Entries are keyed on the arrays' identity and keep a reference to
+them, so a freed array's recycled ``id`` can never return a stale value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable
+from typing import Any, TypeVar
+
+import numpy as np
+
+T = TypeVar("T")
+
+
+def _writeable(x: Any) -> bool:
+    return isinstance(x, np.ndarray) and x.flags.writeable
+
+
+def memo_per_arrays(
+    owner: Any,
+    slot: str,
+    controls: Any,
+    durations_s: Any,
+    compute: Callable[[], T],
+    *,
+    extra: tuple[Hashable, ...] = (),
+    read_only: bool = False,
+    max_entries: int = 256,
+) -> T:
+    """``compute()``, cached on ``owner`` under ``slot`` per (controls, durations_s, *extra).
+
+    Parameters
+    ----------
+    owner
+        Object holding the cache (in its ``__dict__``, so frozen dataclasses work too).
+    slot
+        Attribute name of this cache.
+    controls, durations_s
+        The array pair the value depends on (by identity).
+    compute
+        Zero-argument function computing the value on a miss.
+    extra
+        Further hashable key parts (e.g. an initial speed).
+    read_only
+        Cache only when neither array is writeable (values derived from arrays a caller might
+        mutate in place are then recomputed each call).
+    max_entries
+        The cache is cleared when it grows past this many entries.
+    """
+    cache = owner.__dict__.setdefault(slot, {})
+    key = (id(controls), id(durations_s), *extra)
+    hit = cache.get(key)
+    if hit is not None and hit[0] is controls and hit[1] is durations_s:
+        return hit[2]
+    value = compute()
+    if not (read_only and (_writeable(controls) or _writeable(durations_s))):
+        if len(cache) > max_entries:
+            cache.clear()
+        cache[key] = (controls, durations_s, value)
+    return value
