@@ -225,5 +225,7 @@ def _print(s: dict) -> None:
     unc = s["uncertainty"]
     click.echo(f"uncertainty: {unc['method']}, {unc['n_batches']} batches, 1 sigma; m = "
                f"{s['mass_kg']:g} kg")  # fmt: skip
+    for warning in s.get("warnings", []):
+        click.echo(f"warning: {warning}", err=True)
     for key, path in s.get("files", {}).items():
         click.echo(f"wrote {key}: {path}")

@@ -148,6 +148,7 @@ class SpecificResistanceResult:
     time_s: FloatArray
     power_w: FloatArray
     speed_mps: FloatArray
+    warnings: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """Scalars and the window, JSON-ready (arrays left out)."""
@@ -177,6 +178,7 @@ class SpecificResistanceResult:
             },
             "synthetic": self.synthetic,
             "source": self.source,
+            "warnings": list(self.warnings),
         }
 
     def to_dataframe(self) -> pd.DataFrame:
@@ -241,6 +243,46 @@ class SpecificResistanceResult:
             fontsize=9,
         )
         return ax
+
+
+#: Plausible ranges for a legged or wheeled robot; outside them a unit mistake is likely.
+PLAUSIBLE_GROSS = (1e-3, 100.0)  # a train ~1e-3; the least efficient walking machines ~10-30
+PLAUSIBLE_SPEED_MPS = (1e-3, 30.0)
+PLAUSIBLE_POWER_PER_KG_W = 500.0
+
+
+def plausibility_warnings(
+    gross: float, power_w: float, speed_mps: float, mass_kg: float
+) -> list[str]:
+    """Warnings for results that usually mean a unit mistake (the numbers are still returned).
+
+    Parameters
+    ----------
+    gross
+        Gross specific resistance [-].
+    power_w, speed_mps, mass_kg
+        Window-mean battery power [W], speed [m/s] and the robot's mass [kg].
+    """
+    out = []
+    lo, hi = PLAUSIBLE_GROSS
+    if not lo <= gross <= hi:
+        out.append(
+            f"gross specific resistance {gross:.4g} is outside [{lo:g}, {hi:g}], where vehicles "
+            "and robots lie (a train ~0.001, the least efficient walking machines ~10-30): check "
+            "the units (current in A, not mA; voltage in V; speed in m/s, not km/h) and --mass-kg."
+        )
+    lo, hi = PLAUSIBLE_SPEED_MPS
+    if not lo <= speed_mps <= hi:
+        out.append(
+            f"mean speed {speed_mps:.4g} m/s is outside [{lo:g}, {hi:g}] m/s: check that the "
+            "speed is in m/s (distance in m, time in s)."
+        )
+    if power_w / mass_kg > PLAUSIBLE_POWER_PER_KG_W:
+        out.append(
+            f"mean battery power {power_w:.4g} W is more than {PLAUSIBLE_POWER_PER_KG_W:g} W per "
+            f"kg of the {mass_kg:g} kg robot: check the current and voltage units."
+        )
+    return out
 
 
 def measure_specific_resistance(
@@ -346,6 +388,7 @@ def measure_specific_resistance(
         time_s=t,
         power_w=power,
         speed_mps=speed_plot,
+        warnings=tuple(plausibility_warnings(gross, float(p_mean), float(v_mean), config.mass_kg)),
     )
 
 
