@@ -45,11 +45,17 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     )
     warm = run_skating_point(p, seed=settings.seed)
     rest = res.metrics
-    rows = [
-        {"start": f"from rest, averaged over the last periods ({duration:g} s)", **rest},
-        {"start": "warm start near steady state (used by the maps)", **warm},
-    ]
-    w.table(pd.DataFrame(rows), "steady_metrics", "Speed, powers and specific resistances")
+    keys = ("speed_mps", "power_wh_w", "power_j_w", "power_e_w", "eps_wh", "eps_j", "eps_e",
+            "steady_state", "quasi_static_speed_mps", "window_start_s", "duration_s",
+            "sim_time_s", "wall_time_s", "real_time_factor")  # fmt: skip
+    table = pd.DataFrame(
+        {
+            "quantity": keys,
+            f"from rest ({duration:g} s)": [rest.get(k) for k in keys],
+            "warm start (used by the maps)": [warm.get(k) for k in keys],
+        }
+    )
+    w.table(table, "steady_metrics", "Speed, powers and specific resistances")
     w.text(
         "The robot accelerates from rest to a steady skating speed; the hardware needed about "
         "50 m of travel. The parameter maps therefore start each run near its steady state "
