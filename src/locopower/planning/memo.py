@@ -25,13 +25,13 @@ def memo_per_arrays(
     slot: str,
     controls: Any,
     durations_s: Any,
-    compute: Callable[[], T],
-    *,
+    compute: Callable[..., T],
+    *args: Any,
     extra: tuple[Hashable, ...] = (),
     read_only: bool = False,
     max_entries: int = 256,
 ) -> T:
-    """``compute()``, cached on ``owner`` under ``slot`` per (controls, durations_s, *extra).
+    """``compute(*args)``, cached on ``owner`` under ``slot`` per (controls, durations_s, *extra).
 
     Parameters
     ----------
@@ -41,8 +41,9 @@ def memo_per_arrays(
         Attribute name of this cache.
     controls, durations_s
         The array pair the value depends on (by identity).
-    compute
-        Zero-argument function computing the value on a miss.
+    compute, args
+        Function and positional arguments computing the value on a miss (no closure is built
+        per call: this runs on every expansion).
     extra
         Further hashable key parts (e.g. an initial speed).
     read_only
@@ -56,7 +57,7 @@ def memo_per_arrays(
     hit = cache.get(key)
     if hit is not None and hit[0] is controls and hit[1] is durations_s:
         return hit[2]
-    value = compute()
+    value = compute(*args)
     if not (read_only and (_writeable(controls) or _writeable(durations_s))):
         if len(cache) > max_entries:
             cache.clear()

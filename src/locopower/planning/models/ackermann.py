@@ -67,7 +67,7 @@ class AckermannCar:
         """State-independent pieces of the sub-step grid, cached per (controls, durations, k)."""
         return memo_per_arrays(
             self, "_cache", controls, durations_s,
-            lambda: self._time_grid_uncached(controls, durations_s, k), extra=(k,),
+            self._time_grid_uncached, controls, durations_s, k, extra=(k,),
         )  # fmt: skip
 
     def _time_grid_uncached(self, controls: FloatArray, durations_s: FloatArray, k: int):
@@ -90,7 +90,7 @@ class AckermannCar:
         """
         return memo_per_arrays(
             self, "_rel_cache", controls, durations_s,
-            lambda: self._relative_uncached(controls, durations_s, v0, d0),
+            self._relative_uncached, controls, durations_s, v0, d0,
             extra=(v0, d0), max_entries=4096,
         )  # fmt: skip
 

@@ -64,7 +64,7 @@ class DoubleIntegrator:
         ``max |a| T`` (``|a| T`` of the largest ``|a|``), the common duration or ``None``."""
         return memo_per_arrays(
             self, "_base_cache", controls, durations_s,
-            lambda: self._base_uncached(controls, durations_s), read_only=True,
+            self._base_uncached, controls, durations_s, read_only=True,
         )  # fmt: skip
 
     def _base_uncached(self, controls: FloatArray, durations_s: FloatArray):

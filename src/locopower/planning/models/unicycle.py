@@ -72,7 +72,7 @@ class Unicycle:
         """Body-frame offsets ``(dx, dy, dyaw)``: ``(flat (b(k+1), 3), shape, dyaw min, max)``."""
         return memo_per_arrays(
             self, "_cache", controls, durations_s,
-            lambda: self._body_frame_uncached(controls, durations_s),
+            self._body_frame_uncached, controls, durations_s,
         )  # fmt: skip
 
     def _body_frame_uncached(self, controls: FloatArray, durations_s: FloatArray):

@@ -265,7 +265,7 @@ class XrlSystemModel:
         read-only arrays, as the planner's samplers hand out)."""
         return memo_per_arrays(
             self, "_batch_cache", controls, durations_s,
-            lambda: self._batch_pieces_uncached(controls, durations_s), read_only=True,
+            self._batch_pieces_uncached, controls, durations_s, read_only=True,
         )  # fmt: skip
 
     def _batch_pieces_uncached(self, controls: FloatArray, durations_s: FloatArray):
