@@ -58,6 +58,10 @@ class PlanResult:
         Human-readable explanation (what limit, what was invalid).
     edges
         Dense states ``(k_i + 1, n)`` of each edge, as checked for validity (for plots).
+    backend
+        Search implementation that produced the result: ``"python"`` or ``"compiled"``.
+    backend_note
+        Why the ``"auto"`` backend fell back to Python (empty otherwise).
     """
 
     status: PlannerStatus
@@ -79,6 +83,8 @@ class PlanResult:
     objective_name: str = ""
     tie_break_name: str = ""
     edges: tuple[FloatArray, ...] = field(default=(), repr=False)
+    backend: str = "python"
+    backend_note: str = ""
 
     @property
     def found(self) -> bool:

@@ -39,6 +39,7 @@ Search rules (see ``shared/spec/sbmpo.md``):
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import heapq
 import math
@@ -53,7 +54,34 @@ from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
 
-__all__ = ["PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
+__all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
+
+#: Search implementations selectable with :attr:`PlannerConfig.backend`.
+BACKENDS = ("auto", "python", "compiled")
+
+
+def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -> str:
+    """The result message of a search that ended without confirming a goal vertex."""
+    message = {
+        PlannerStatus.ITERATION_LIMIT: f"max_expansions={config.max_expansions} reached",
+        PlannerStatus.TIME_LIMIT: f"max_time_s={config.max_time_s:g} reached",
+        PlannerStatus.GENERATION_LIMIT: (
+            f"no path within max_generations={config.max_generations} (queue exhausted)"
+        ),
+        PlannerStatus.NO_PATH: "queue exhausted: no path on this control set and grid",
+        PlannerStatus.INVALID_PARAMETERS: (
+            "the control sampler returned malformed controls or non-positive durations"
+        ),
+    }[status]
+    if best_d == 0.0:
+        return message + (
+            "; returning a path that ends inside the goal region, but the search stopped "
+            "before confirming it is the best one (raise the limit to be sure)."
+        )
+    return message + (
+        "; returning the path to the vertex closest to the goal, "
+        f"{best_d:.4g} (m for positions) short of the goal region."
+    )
 
 
 @dataclass(frozen=True)
@@ -77,6 +105,11 @@ class PlannerConfig:
         ``w >= 1`` in ``f = g + w h`` (weighted A*). ``1`` (default): optimal search. ``w > 1``
         trades optimality for speed: the cost is at most ``w`` times the lattice optimum (for a
         consistent heuristic without cell merging); report it with the results.
+    backend
+        ``"auto"`` (default): the compiled search (:mod:`locopower.planning.compiled`, numba)
+        when the problem fits it, else the Python search (the reason is in the result's
+        ``backend_note``); ``"python"``; ``"compiled"`` (a problem that does not fit gives
+        ``INVALID_PARAMETERS`` saying why). Both implement the same search.
     """
 
     grid_resolution: tuple[float, ...]
@@ -85,6 +118,7 @@ class PlannerConfig:
     max_time_s: float = math.inf
     cost_rel_tolerance: float = 1e-9
     heuristic_weight: float = 1.0
+    backend: str = "auto"
 
     def __post_init__(self) -> None:
         res = tuple(float(r) for r in self.grid_resolution)
@@ -105,6 +139,8 @@ class PlannerConfig:
                 f"heuristic_weight={self.heuristic_weight!r} must be finite and >= 1 "
                 "(1 = optimal A*)."
             )
+        if self.backend not in BACKENDS:
+            raise ConfigError(f"backend={self.backend!r} must be one of {BACKENDS}.")
         if not (0 <= self.cost_rel_tolerance < 1e-3):
             raise ConfigError(
                 f"cost_rel_tolerance={self.cost_rel_tolerance!r} must be in [0, 1e-3)."
@@ -194,13 +230,29 @@ class SBMPOPlanner:
         if status is not None:
             ok_start = problem.start.shape == (n,) and status is not PlannerStatus.INVALID_START
             return fail(status, msg, problem.start if ok_start else None)
+        note = ""
+        if cfg.backend != "python":
+            from locopower.planning import compiled
+
+            inputs, note = compiled.fit(problem, cfg)
+            if inputs is not None:
+                return compiled.solve(problem, cfg, inputs, t0)
+            if cfg.backend == "compiled":
+                return fail(
+                    PlannerStatus.INVALID_PARAMETERS,
+                    f"backend='compiled' cannot solve this problem: {note}; use "
+                    "backend='auto' or 'python'.",
+                    problem.start,
+                )
+            note = f"compiled backend not used: {note}"
         # The search allocates many small containers and creates no reference cycles, so the
         # cyclic garbage collector would only rescan the growing vertex table (about 6 % of the
         # time on large searches); it is paused for the search and restored afterwards.
         gc_was_enabled = gc.isenabled()
         gc.disable()
         try:
-            return self._search(problem, t0)
+            result = self._search(problem, t0)
+            return dataclasses.replace(result, backend_note=note) if note else result
         except LocopowerError as exc:  # e.g. a model refusing a control or state mid-search
             return fail(
                 PlannerStatus.INVALID_PARAMETERS,
@@ -469,27 +521,7 @@ class SBMPOPlanner:
             g_all = np.array([r[1] for r in V])
             end = int(np.lexsort((g_all, dist))[0])
             best_d = float(dist[end])
-            message = {
-                PlannerStatus.ITERATION_LIMIT: f"max_expansions={max_exp} reached",
-                PlannerStatus.TIME_LIMIT: f"max_time_s={max_time:g} reached",
-                PlannerStatus.GENERATION_LIMIT: (
-                    f"no path within max_generations={max_gen} (queue exhausted)"
-                ),
-                PlannerStatus.NO_PATH: "queue exhausted: no path on this control set and grid",
-                PlannerStatus.INVALID_PARAMETERS: (
-                    "the control sampler returned malformed controls or non-positive durations"
-                ),
-            }[status]
-            if best_d == 0.0:
-                message += (
-                    "; returning a path that ends inside the goal region, but the search stopped "
-                    "before confirming it is the best one (raise the limit to be sure)."
-                )
-            else:
-                message += (
-                    "; returning the path to the vertex closest to the goal, "
-                    f"{best_d:.4g} (m for positions) short of the goal region."
-                )
+            message = limit_message(status, cfg, best_d)
 
         # Path extraction. Each edge is re-propagated from its parent with the very batch it
         # came from, so the dense states are those checked and end exactly at the child state.

@@ -1,0 +1,380 @@
+"""Numba kernel of the compiled SBMPO backend (imported lazily by :mod:`.compiled` only).
+
+The search semantics are those of :mod:`locopower.planning.sbmpo` (see its docstring), for a
+planar model whose edges are fixed body-frame offsets rotated by the parent's heading and
+translated to its position (the unicycle under an explicit control set), a world of bounds and
+inflated circles, a ball goal on position, and per-control constant edge and tie-break costs.
+
+This module imports numba at import time; nothing in the package imports it at import time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numba
+import numpy as np
+from numba import njit, types
+from numba.typed import Dict
+
+# Status codes returned by the kernel (mapped to PlannerStatus by the caller).
+FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH, GENERATION_LIMIT = 0, 1, 2, 3, 4
+
+_KEY = types.UniTuple(types.int64, 3)
+
+
+@njit(cache=True)
+def _now() -> float:
+    with numba.objmode(t="float64"):
+        t = time.perf_counter()
+    return t
+
+
+@njit(cache=True)
+def _grow1(a, n):
+    out = np.empty(max(2 * a.shape[0], n), a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def _grow2(a, n):
+    out = np.empty((max(2 * a.shape[0], n), a.shape[1]), a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def _less(hf, hh, hc, i, j):
+    # Python tuple order of heap entries (f, h, counter): counters are unique.
+    if hf[i] != hf[j]:
+        return hf[i] < hf[j]
+    if hh[i] != hh[j]:
+        return hh[i] < hh[j]
+    return hc[i] < hc[j]
+
+
+@njit(cache=True)
+def _swap(hf, hh, hc, hv, i, j):
+    hf[i], hf[j] = hf[j], hf[i]
+    hh[i], hh[j] = hh[j], hh[i]
+    hc[i], hc[j] = hc[j], hc[i]
+    hv[i], hv[j] = hv[j], hv[i]
+
+
+@njit(cache=True)
+def _sift_up(hf, hh, hc, hv, i):
+    while i > 0:
+        p = (i - 1) >> 1
+        if _less(hf, hh, hc, i, p):
+            _swap(hf, hh, hc, hv, i, p)
+            i = p
+        else:
+            break
+
+
+@njit(cache=True)
+def _sift_down(hf, hh, hc, hv, i, size):
+    while True:
+        lft = 2 * i + 1
+        if lft >= size:
+            break
+        c = lft
+        if lft + 1 < size and _less(hf, hh, hc, lft + 1, lft):
+            c = lft + 1
+        if _less(hf, hh, hc, c, i):
+            _swap(hf, hh, hc, hv, i, c)
+            i = c
+        else:
+            break
+
+
+@njit(cache=True)
+def _key(x, y, yaw, inv_res, gridded):
+    kx = int(np.floor(x * inv_res[0])) if gridded[0] else 0
+    ky = int(np.floor(y * inv_res[1])) if gridded[1] else 0
+    kw = int(np.floor(yaw * inv_res[2])) if gridded[2] else 0
+    return (kx, ky, kw)
+
+
+@njit(cache=True)
+def search(
+    start,  # (3,) x, y, yaw
+    body,  # (b, K, 3) body-frame offsets (dx, dy, dyaw) of each control's edge, row 0 = 0
+    dyaw_min,
+    dyaw_max,
+    reach_m,  # max |v| T over the controls
+    c_edge,  # (b,) primary edge cost per control
+    c_tie,  # (b,) tie-break edge cost per control
+    inv_res,  # (3,) 1 / r_i (any value where not gridded)
+    gridded,  # (3,) bool
+    use_bounds,
+    bounds,  # (4,) x_min, x_max, y_min, y_max
+    body_r,
+    circles,  # (nc, 3) cx, cy, (cr + body_r)^2
+    discs,  # (nc, 3) cx, cy, cr + body_r  (clearance bound)
+    clear_tol,
+    goal_c,  # (2,)
+    goal_r,
+    h_scale,  # heuristic = h_scale * goal distance (1.0: the distance itself)
+    rtol,
+    max_exp,
+    max_gen,
+    max_time,
+    t0,
+):
+    b = body.shape[0]
+    kk = body.shape[1]
+    nc = circles.shape[0]
+    two_pi = 2.0 * math.pi
+    reach_lim0 = (1.0 + 1e-9) * reach_m
+    neg_inf = -math.inf
+    check_time = math.isfinite(max_time)
+
+    cap = 1 << 14
+    vs = np.empty((cap, 3))
+    vg = np.empty(cap)
+    vtb = np.empty(cap)
+    vpar = np.empty(cap, np.int64)
+    vctl = np.empty(cap, np.int64)
+    vce = np.empty(cap)
+    vdep = np.empty(cap, np.int64)
+    vclosed = np.zeros(cap, np.bool_)
+    vgoal = np.zeros(cap, np.bool_)
+    vcnt = np.empty(cap, np.int64)
+    vgate = np.empty(cap)
+    hcap = 1 << 14
+    hf = np.empty(hcap)
+    hh = np.empty(hcap)
+    hc = np.empty(hcap, np.int64)
+    hv = np.empty(hcap, np.int64)
+    gl = np.empty(1024, np.int64)
+    ngl = 0
+
+    grid = Dict.empty(key_type=_KEY, value_type=types.int64)
+
+    sx, sy, syaw = start[0], start[1], start[2]
+    di = sx - goal_c[0]
+    dj = sy - goal_c[1]
+    d = math.sqrt(di * di + dj * dj) - goal_r
+    d0 = 0.0 if d < 0.0 else d
+    h0 = d0 if h_scale == 1.0 else h_scale * d0
+    vs[0, 0], vs[0, 1], vs[0, 2] = sx, sy, syaw
+    vg[0] = 0.0
+    vtb[0] = 0.0
+    vpar[0] = -1
+    vctl[0] = -1
+    vce[0] = 0.0
+    vdep[0] = 0
+    vclosed[0] = False
+    vgoal[0] = d0 <= 0.0
+    vcnt[0] = 0
+    vgate[0] = rtol
+    nv = 1
+    grid[_key(sx, sy, syaw, inv_res, gridded)] = 0
+    if d0 <= 0.0:
+        gl[0] = 0
+        ngl = 1
+    hf[0], hh[0], hc[0], hv[0] = h0, h0, 0, 0
+    hsize = 1
+    counter = 0
+    expansions = 0
+    max_depth = 0
+    pruned = False
+    found = -1
+    status = NO_PATH
+
+    near = np.empty(nc, np.int64)
+    ok = np.empty(b, np.bool_)
+    cx_ = np.empty(b)
+    cy_ = np.empty(b)
+    cw_ = np.empty(b)
+    kept_i = np.empty(b, np.int64)
+    kept_v = np.empty(b, np.int64)
+    kept_c = np.empty(b, np.int64)
+
+    while hsize > 0:
+        if expansions >= max_exp:
+            status = ITERATION_LIMIT
+            break
+        if check_time and _now() - t0 > max_time:
+            status = TIME_LIMIT
+            break
+        cnt = hc[0]
+        vid = hv[0]
+        hsize -= 1
+        if hsize > 0:
+            hf[0], hh[0], hc[0], hv[0] = hf[hsize], hh[hsize], hc[hsize], hv[hsize]
+            _sift_down(hf, hh, hc, hv, 0, hsize)
+        if vclosed[vid] or vcnt[vid] != cnt:
+            continue  # stale entry
+        if vgoal[vid]:
+            found = vid
+            status = FOUND
+            break
+        vclosed[vid] = True
+        vgate[vid] = neg_inf
+        expansions += 1
+        depth = vdep[vid]
+        if depth >= max_gen:
+            pruned = True
+            continue
+        px, py, pyaw = vs[vid, 0], vs[vid, 1], vs[vid, 2]
+        c0 = math.cos(pyaw)
+        s0 = math.sin(pyaw)
+        wrap = not (-math.pi <= pyaw + dyaw_min and pyaw + dyaw_max < math.pi)
+
+        # Obstacles within reach (the others cannot be touched by any edge of this expansion).
+        lim = reach_lim0 + clear_tol * (1.0 + abs(px) + abs(py))
+        chk_bounds = False
+        if use_bounds:
+            m = min(px - bounds[0], bounds[1] - px, py - bounds[2], bounds[3] - py)
+            chk_bounds = m - body_r <= lim
+        nn = 0
+        for q in range(nc):
+            if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
+                near[nn] = q
+                nn += 1
+        check = chk_bounds or nn > 0
+        any_ok = False
+        for j in range(b):
+            good = True
+            if check:
+                for t in range(1, kk):
+                    dx = body[j, t, 0]
+                    dy = body[j, t, 1]
+                    x = dx * c0 + dy * (-s0) + px
+                    y = dx * s0 + dy * c0 + py
+                    if chk_bounds:
+                        if not (
+                            x >= bounds[0] + body_r
+                            and x <= bounds[1] - body_r
+                            and y >= bounds[2] + body_r
+                            and y <= bounds[3] - body_r
+                        ):
+                            good = False
+                            break
+                    for qq in range(nn):
+                        q = near[qq]
+                        ex = x - circles[q, 0]
+                        ey = y - circles[q, 1]
+                        if not (ex * ex + ey * ey >= circles[q, 2]):
+                            good = False
+                            break
+                    if not good:
+                        break
+            ok[j] = good
+            if good:
+                any_ok = True
+                dx = body[j, kk - 1, 0]
+                dy = body[j, kk - 1, 1]
+                cx_[j] = dx * c0 + dy * (-s0) + px
+                cy_[j] = dx * s0 + dy * c0 + py
+                w = pyaw + body[j, kk - 1, 2]
+                if wrap:
+                    w = np.remainder(w + math.pi, two_pi) - math.pi
+                cw_[j] = w
+        if not any_ok:
+            continue
+        cdepth = depth + 1
+        if cdepth > max_depth:
+            max_depth = cdepth
+        gpar = vg[vid]
+        tbpar = vtb[vid]
+        nk = 0
+        # Pass 1: merge into the grid.
+        for j in range(b):
+            if not ok[j]:
+                continue
+            gj = gpar + c_edge[j]
+            tbj = tbpar + c_tie[j]
+            key = _key(cx_[j], cy_[j], cw_[j], inv_res, gridded)
+            r = grid[key] if key in grid else -1
+            if r < 0:
+                counter += 1
+                if nv >= vs.shape[0]:
+                    vs = _grow2(vs, nv + 1)
+                    vg = _grow1(vg, nv + 1)
+                    vtb = _grow1(vtb, nv + 1)
+                    vpar = _grow1(vpar, nv + 1)
+                    vctl = _grow1(vctl, nv + 1)
+                    vce = _grow1(vce, nv + 1)
+                    vdep = _grow1(vdep, nv + 1)
+                    vclosed = _grow1(vclosed, nv + 1)
+                    vgoal = _grow1(vgoal, nv + 1)
+                    vcnt = _grow1(vcnt, nv + 1)
+                    vgate = _grow1(vgate, nv + 1)
+                r = nv
+                nv += 1
+                grid[key] = r
+            elif gj > vgate[r]:
+                continue  # closed (the parent's own cell included), or not cheaper
+            else:
+                if vclosed[r]:
+                    continue
+                gw = vg[r]
+                tol = rtol * (gw if gw > 1.0 else 1.0)
+                if not (gj < gw - tol or (gj <= gw + tol and tbj < vtb[r])):
+                    continue
+                counter += 1
+            vs[r, 0], vs[r, 1], vs[r, 2] = cx_[j], cy_[j], cw_[j]
+            vg[r] = gj
+            vtb[r] = tbj
+            vpar[r] = vid
+            vctl[r] = j
+            vce[r] = c_edge[j]
+            vdep[r] = cdepth
+            vclosed[r] = False
+            vgoal[r] = False
+            vcnt[r] = counter
+            vgate[r] = gj + rtol * (gj if gj > 1.0 else 1.0)
+            kept_i[nk] = j
+            kept_v[nk] = r
+            kept_c[nk] = counter
+            nk += 1
+        # Pass 2: heap entries, in the same order (and with the same counters).
+        for q in range(nk):
+            j = kept_i[q]
+            r = kept_v[q]
+            di = cx_[j] - goal_c[0]
+            dj = cy_[j] - goal_c[1]
+            gd = math.sqrt(di * di + dj * dj) - goal_r
+            gd = 0.0 if gd < 0.0 else gd
+            hj = gd if h_scale == 1.0 else h_scale * gd
+            if hsize >= hf.shape[0]:
+                hf = _grow1(hf, hsize + 1)
+                hh = _grow1(hh, hsize + 1)
+                hc = _grow1(hc, hsize + 1)
+                hv = _grow1(hv, hsize + 1)
+            hf[hsize] = (gpar + c_edge[j]) + hj
+            hh[hsize] = hj
+            hc[hsize] = kept_c[q]
+            hv[hsize] = r
+            hsize += 1
+            _sift_up(hf, hh, hc, hv, hsize - 1)
+            if gd <= 0.0:
+                vgoal[r] = True
+                if ngl >= gl.shape[0]:
+                    gl = _grow1(gl, ngl + 1)
+                gl[ngl] = r
+                ngl += 1
+            else:
+                vgoal[r] = False
+
+    if status == NO_PATH and pruned:
+        status = GENERATION_LIMIT
+    return (
+        status,
+        found,
+        expansions,
+        max_depth,
+        vs[:nv].copy(),
+        vg[:nv].copy(),
+        vtb[:nv].copy(),
+        vpar[:nv].copy(),
+        vctl[:nv].copy(),
+        vce[:nv].copy(),
+        vgoal[:nv].copy(),
+        gl[:ngl].copy(),
+    )

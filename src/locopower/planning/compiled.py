@@ -1,0 +1,225 @@
+"""Optional compiled SBMPO backend (numba), used when a problem fits its kernel.
+
+The kernel (:mod:`locopower.planning._sbmpo_kernel`) runs the very search of
+:mod:`locopower.planning.sbmpo` (same ordering, tolerances, gates, limits and partial-result
+rule) in machine code, for problems of this shape:
+
+- model: :class:`~locopower.planning.models.Unicycle` (exact class);
+- sampler: an :class:`~locopower.planning.samplers.ExplicitSampler` whose ``samples`` is the
+  fixed one (the body-frame offsets of each control's edge are computed once, by the model's own
+  cached routine, and rotated and translated per expansion inside the kernel);
+- world: :class:`~locopower.planning.world.PlanarWorld` of bounds and circles (no polygons,
+  no occupancy image), or :class:`~locopower.planning.world.FreeSpace`;
+- goal: a ball on the position ``(x, y)`` (no box);
+- objective: :class:`~locopower.planning.objectives.DistanceObjective` with the exact arc
+  length ``Unicycle.edge_lengths_m``, or :class:`~locopower.planning.objectives.TimeObjective`
+  without the speed-aware bound; tie-break ``"time"`` or ``"none"`` (costs constant per control).
+
+Anything else is solved by the Python search; :func:`fit` says why. numba is imported only when
+a fitting problem is solved (never at package import). The first call in a fresh environment
+compiles the kernel (seconds; cached on disk by numba afterwards).
+
+Round-off: the kernel rotates the offsets with scalar arithmetic where the Python search uses
+one matrix product, so states can differ in the last bits; a grid key on a cell boundary may
+then flip, and the two backends may return different (equally valid) paths.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from locopower.planning.problem import Problem
+from locopower.planning.result import PlannerStatus, PlanResult
+
+_STATUS = (
+    PlannerStatus.FOUND,
+    PlannerStatus.ITERATION_LIMIT,
+    PlannerStatus.TIME_LIMIT,
+    PlannerStatus.NO_PATH,
+    PlannerStatus.GENERATION_LIMIT,
+)
+
+
+@dataclass(frozen=True)
+class KernelInputs:
+    """Arrays and scalars handed to the kernel (built by :func:`fit`)."""
+
+    controls: np.ndarray
+    durations_s: np.ndarray
+    args: tuple[Any, ...]
+
+
+def numba_available() -> tuple[bool, str]:
+    """Whether numba can be imported, and why not."""
+    try:
+        import numba  # noqa: F401
+    except ImportError as exc:  # pragma: no cover - numba is a dependency
+        return False, f"numba is not installed ({exc})"
+    return True, ""
+
+
+def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
+    """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``."""
+    from locopower.planning.models.unicycle import Unicycle
+    from locopower.planning.objectives import (
+        DistanceObjective,
+        TimeObjective,
+        duration_fn,
+        zero_fn,
+    )
+    from locopower.planning.samplers import ExplicitSampler
+    from locopower.planning.world import FreeSpace, PlanarWorld
+
+    model, goal, world, sampler, obj = (
+        problem.model,
+        problem.goal,
+        problem.world,
+        problem.sampler,
+        problem.objective,
+    )
+    if type(model) is not Unicycle:
+        return None, f"model {type(model).__name__} is not the Unicycle"
+    if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
+        ExplicitSampler.samples
+    ):
+        return None, f"sampler {type(sampler).__name__} is not a fixed ExplicitSampler"
+    if type(world) is PlanarWorld:
+        if world.polygons or world.occupancy is not None:
+            return None, "world has polygons or an occupancy image"
+    elif type(world) is not FreeSpace:
+        return None, f"world {type(world).__name__} is not a PlanarWorld or FreeSpace"
+    if goal.radius is None or goal.box_tolerance is not None:
+        return None, "goal is not a ball on position (box tolerances are not compiled)"
+    if tuple(model.position_dims) != (0, 1):
+        return None, "model position_dims are not (0, 1)"
+    if type(obj) is DistanceObjective:
+        if obj._length != model.edge_lengths_m:
+            return None, "DistanceObjective length_fn is not the model's exact edge_lengths_m"
+    elif type(obj) is TimeObjective:
+        if obj.speed_dim is not None:
+            return None, "TimeObjective with the speed-aware bound is not compiled"
+    else:
+        return None, f"objective {type(obj).__name__} is not Distance or Time"
+    if obj._tie not in (duration_fn, zero_fn):
+        return None, f"tie-break {obj.tie_break_name!r} depends on edge states (not compiled)"
+    if tuple(obj.position_dims) != (0, 1):
+        return None, "objective position_dims are not (0, 1)"
+    scale = obj.goal_distance_scale(goal, (0, 1))
+    if scale is None:
+        return None, "the objective offers no goal-distance scale for this goal"
+    ok, why = numba_available()
+    if not ok:
+        return None, why
+
+    u, d = sampler.samples(problem.start)
+    flat, shape, dmin, dmax, reach = model._body_frame(u, d)
+    body = np.ascontiguousarray(np.asarray(flat, dtype=float).reshape(shape))
+    edges0 = model.propagate_batch(problem.start, u, d)
+    c_edge = np.ascontiguousarray(obj.edge_costs(edges0, u, d), dtype=float)
+    c_tie = np.ascontiguousarray(obj.tie_break_costs(edges0, u, d), dtype=float)
+    res = np.asarray(config.grid_resolution, dtype=float)
+    gridded = res > 0
+    inv_res = np.where(gridded, 1.0 / np.where(gridded, res, 1.0), 1.0)
+    if type(world) is PlanarWorld:
+        use_bounds = world.bounds_m is not None
+        bounds = np.asarray(world.bounds_m if use_bounds else (0.0, 0.0, 0.0, 0.0), float)
+        body_r = float(world.body_radius_m)
+        circles = np.ascontiguousarray(np.stack([world._cx, world._cy, world._cr2], axis=1))
+        discs = np.asarray(world._discs, dtype=float).reshape(-1, 3)
+        clear_tol = float(world._clear_tol)
+    else:
+        use_bounds, bounds, body_r = False, np.zeros(4), 0.0
+        circles, discs, clear_tol = np.zeros((0, 3)), np.zeros((0, 3)), 0.0
+    w_h = float(config.heuristic_weight)
+    h_scale = float(scale) * w_h if w_h != 1.0 else float(scale)
+    goal_c = np.asarray(goal.center, dtype=float)[[0, 1]]
+    args = (
+        np.asarray(problem.start, dtype=float).copy(),
+        body,
+        float(dmin),
+        float(dmax),
+        float(reach),
+        c_edge,
+        c_tie,
+        inv_res,
+        gridded,
+        use_bounds,
+        bounds,
+        body_r,
+        circles,
+        np.ascontiguousarray(discs),
+        clear_tol,
+        goal_c,
+        float(goal.radius),
+        h_scale,
+        float(config.cost_rel_tolerance),
+        int(config.max_expansions),
+        int(config.max_generations),
+        float(config.max_time_s),
+    )
+    return KernelInputs(controls=u, durations_s=d, args=args), ""
+
+
+def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResult:
+    """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
+    from locopower.planning import _sbmpo_kernel as kernel
+    from locopower.planning.fastpaths import goal_distance_fn
+    from locopower.planning.sbmpo import limit_message
+
+    model, goal = problem.model, problem.goal
+    n, m = problem.n_states, problem.n_controls
+    st, found, expansions, max_depth, vs, vg, vtb, vpar, vctl, vce, vgoal, gl = kernel.search(
+        *inputs.args, t0
+    )
+    status = _STATUS[int(st)]
+    rtol = config.cost_rel_tolerance
+    best_d = 0.0
+    if found >= 0:
+        g_star = float(vg[found])
+        tol = rtol * max(g_star, 1.0)
+        cands = [int(w) for w in set(gl.tolist()) if vgoal[w] and vg[w] <= g_star + tol]
+        end = min(cands, key=lambda w: (vtb[w], vg[w], w))
+        message = f"goal reached after {expansions} expansions"
+    else:
+        dist = goal_distance_fn(goal, model.position_dims)(vs)
+        end = int(np.lexsort((vg, dist))[0])
+        best_d = float(dist[end])
+        message = limit_message(status, config, best_d)
+    chain = []
+    w = end
+    while w >= 0:
+        chain.append(w)
+        w = int(vpar[w])
+    chain.reverse()
+    u, d = inputs.controls, inputs.durations_s
+    idx = np.asarray([int(vctl[w]) for w in chain[1:]], dtype=np.int64)
+    dense = tuple(model.propagate_batch(vs[int(vpar[w])], u, d)[int(vctl[w])] for w in chain[1:])
+    return PlanResult(
+        status=status,
+        states=vs[chain].reshape(len(chain), n),
+        controls=np.asarray(u, dtype=float)[idx].reshape(len(idx), m),
+        durations_s=np.asarray(d, dtype=float)[idx],
+        edge_costs=vce[chain[1:]].astype(float),
+        cost=float(vg[end]),
+        tie_break_cost=float(vtb[end]),
+        expansions=int(expansions),
+        vertices=int(vs.shape[0]),
+        generations=int(max_depth),
+        plan_time_s=time.perf_counter() - t0,
+        goal_reached=bool(vgoal[end]),
+        goal_distance=float(best_d if found < 0 else 0.0),
+        message=message,
+        state_names=tuple(model.state_names),
+        control_names=tuple(model.control_names),
+        objective_name=getattr(problem.objective, "name", ""),
+        tie_break_name=getattr(problem.objective, "tie_break_name", ""),
+        edges=dense,
+        backend="compiled",
+    )
+
+
+__all__ = ["KernelInputs", "fit", "numba_available", "solve"]
