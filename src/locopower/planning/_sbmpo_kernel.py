@@ -15,14 +15,10 @@ import time
 
 import numba
 import numpy as np
-from numba import njit, types
-from numba.typed import Dict
+from numba import njit
 
 # Status codes returned by the kernel (mapped to PlannerStatus by the caller).
 FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH, GENERATION_LIMIT = 0, 1, 2, 3, 4
-
-_KEY = types.UniTuple(types.int64, 3)
-
 
 @njit(cache=True)
 def _now() -> float:
@@ -99,6 +95,37 @@ def _key(x, y, yaw, inv_res, gridded):
 
 
 @njit(cache=True)
+def _slot(kx, ky, kw, mask):
+    # Multiplicative mixing of the three cell indices (int64 arithmetic wraps), then a fold.
+    h = kx * 0x27D4EB2F165667C5 + ky * 0x165667B19E3779F9 + kw * 0x1B873593
+    h ^= h >> 29
+    return h & mask
+
+
+@njit(cache=True)
+def _find(table, vkey, kx, ky, kw, mask):
+    """``(vertex or -1, slot)`` of cell ``(kx, ky, kw)`` in the open-addressing table."""
+    i = _slot(kx, ky, kw, mask)
+    while True:
+        v = table[i]
+        if v < 0:
+            return -1, i
+        if vkey[v, 0] == kx and vkey[v, 1] == ky and vkey[v, 2] == kw:
+            return v, i
+        i = (i + 1) & mask
+
+
+@njit(cache=True)
+def _rehash(vkey, nv, size):
+    table = np.full(size, -1, np.int64)
+    mask = size - 1
+    for v in range(nv):
+        _, i = _find(table, vkey, vkey[v, 0], vkey[v, 1], vkey[v, 2], mask)
+        table[i] = v
+    return table
+
+
+@njit(cache=True)
 def search(
     start,  # (3,) x, y, yaw
     body,  # (b, K, 3) body-frame offsets (dx, dy, dyaw) of each control's edge, row 0 = 0
@@ -152,7 +179,12 @@ def search(
     gl = np.empty(1024, np.int64)
     ngl = 0
 
-    grid = Dict.empty(key_type=_KEY, value_type=types.int64)
+    # The implicit grid: an open-addressing hash table of vertex ids keyed by cell indices
+    # (exact int64 keys, stored per vertex), kept at most half full.
+    vkey = np.empty((cap, 3), np.int64)
+    tsize = 1 << 15
+    table = np.full(tsize, -1, np.int64)
+    tmask = tsize - 1
 
     sx, sy, syaw = start[0], start[1], start[2]
     di = sx - goal_c[0]
@@ -172,7 +204,10 @@ def search(
     vcnt[0] = 0
     vgate[0] = rtol
     nv = 1
-    grid[_key(sx, sy, syaw, inv_res, gridded)] = 0
+    kx, ky, kw = _key(sx, sy, syaw, inv_res, gridded)
+    vkey[0, 0], vkey[0, 1], vkey[0, 2] = kx, ky, kw
+    _, slot = _find(table, vkey, kx, ky, kw, tmask)
+    table[slot] = 0
     if d0 <= 0.0:
         gl[0] = 0
         ngl = 1
@@ -289,8 +324,8 @@ def search(
                 continue
             gj = gpar + c_edge[j]
             tbj = tbpar + c_tie[j]
-            key = _key(cx_[j], cy_[j], cw_[j], inv_res, gridded)
-            r = grid[key] if key in grid else -1
+            kx, ky, kw = _key(cx_[j], cy_[j], cw_[j], inv_res, gridded)
+            r, slot = _find(table, vkey, kx, ky, kw, tmask)
             if r < 0:
                 counter += 1
                 if nv >= vs.shape[0]:
@@ -305,9 +340,15 @@ def search(
                     vgoal = _grow1(vgoal, nv + 1)
                     vcnt = _grow1(vcnt, nv + 1)
                     vgate = _grow1(vgate, nv + 1)
+                    vkey = _grow2(vkey, nv + 1)
                 r = nv
                 nv += 1
-                grid[key] = r
+                vkey[r, 0], vkey[r, 1], vkey[r, 2] = kx, ky, kw
+                table[slot] = r
+                if 2 * nv > tsize:
+                    tsize *= 2
+                    tmask = tsize - 1
+                    table = _rehash(vkey, nv, tsize)
             elif gj > vgate[r]:
                 continue  # closed (the parent's own cell included), or not cheaper
             else:

@@ -17,7 +17,9 @@ rule) in machine code, for problems of this shape:
 
 Anything else is solved by the Python search; :func:`fit` says why. numba is imported only when
 a fitting problem is solved (never at package import). The first call in a fresh environment
-compiles the kernel (seconds; cached on disk by numba afterwards).
+compiles the kernel (about 10 s on 2 cores; numba caches it on disk, and a later process
+loads it in a fraction of a second). That one-time cost is included in the first result's
+``plan_time_s`` but does not count against ``max_time_s``.
 
 Round-off: the kernel rotates the offsets with scalar arithmetic where the Python search uses
 one matrix product, so states can differ in the last bits; a grid key on a cell boundary may
@@ -42,6 +44,8 @@ _STATUS = (
     PlannerStatus.NO_PATH,
     PlannerStatus.GENERATION_LIMIT,
 )
+
+_warm = False  # whether the kernel was compiled or loaded in this process
 
 
 @dataclass(frozen=True)
@@ -172,8 +176,19 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
 
     model, goal = problem.model, problem.goal
     n, m = problem.n_states, problem.n_controls
+    global _warm
+    if not _warm:
+        # First call in this process: compile (or load numba's on-disk cache) with an empty
+        # run. That one-time cost counts in plan_time_s but not against max_time_s.
+        tc = time.perf_counter()
+        # (One expansion without children, and a finite time limit: the clock is read too.)
+        kernel.search(*inputs.args[:-3], 1, 0, 1e300, tc)
+        t_limit0 = time.perf_counter()  # (numba's import and the load excluded too)
+        _warm = True
+    else:
+        t_limit0 = t0
     st, found, expansions, max_depth, vs, vg, vtb, vpar, vctl, vce, vgoal, gl = kernel.search(
-        *inputs.args, t0
+        *inputs.args, t_limit0
     )
     status = _STATUS[int(st)]
     rtol = config.cost_rel_tolerance

@@ -1,0 +1,174 @@
+"""The compiled (numba) SBMPO backend against the Python search, which serves as the oracle.
+
+Both implement the same search, so on every problem they must agree on the status and the cost
+(the kernel rotates edge offsets with scalar arithmetic where Python uses a matrix product:
+states may differ in the last bits, and a grid key exactly on a cell boundary could flip, so the
+path is compared through its cost and re-checked independently, not bit for bit). Each returned
+path is re-propagated control by control with the model's scalar API and re-checked against the
+world, and problem A's costs are bounded below by its continuous shortest path.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from locopower.errors import ConfigError
+from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, Problem, plan
+from locopower.planning.models import Unicycle
+from locopower.planning.objectives import DistanceObjective, TimeObjective
+from locopower.planning.reference import (
+    PROBLEM_A_LOWER_BOUND_M,
+    PROBLEM_A_RESOLUTIONS_M,
+    problem_a,
+    problem_b,
+    problem_c,
+)
+from locopower.planning.samplers import GridSampler
+from locopower.planning.world import FreeSpace, PlanarWorld, Polygon
+
+
+def _both(problem, config):
+    py = plan(problem, dataclasses.replace(config, backend="python"))
+    cp = plan(problem, dataclasses.replace(config, backend="compiled"))
+    assert py.backend == "python" and cp.backend == "compiled"
+    return py, cp
+
+
+def _check_executable(problem, result):
+    """Re-propagate the path's controls from the start; every dense state must be free."""
+    model = problem.model
+    s = np.asarray(problem.start, dtype=float)
+    assert np.array_equal(result.states[0], s)
+    for i in range(result.n_edges):
+        edge = model.propagate(s, result.controls[i], float(result.durations_s[i]))
+        assert np.allclose(edge[-1], result.states[i + 1], rtol=0, atol=1e-9)
+        assert problem.world.positions_free(edge[:, :2]).all()
+        s = result.states[i + 1]
+    assert math.isclose(float(np.sum(result.edge_costs)), result.cost, rel_tol=1e-12)
+    if result.found:
+        assert problem.goal.contains(result.states[-1:], (0, 1))[0]
+
+
+def _agree(problem, config):
+    py, cp = _both(problem, config)
+    assert cp.status is py.status, (py.message, cp.message)
+    assert math.isclose(cp.cost, py.cost, rel_tol=1e-9), (py.cost, cp.cost)
+    assert cp.goal_reached == py.goal_reached
+    assert math.isclose(cp.goal_distance, py.goal_distance, rel_tol=1e-9, abs_tol=1e-12)
+    # Expansion counts may move by a handful where a key flips on a cell boundary.
+    assert abs(cp.expansions - py.expansions) <= max(3, py.expansions // 1000)
+    for r in (py, cp):
+        _check_executable(problem, r)
+    return py, cp
+
+
+@pytest.mark.parametrize("resolution", PROBLEM_A_RESOLUTIONS_M)
+def test_problem_a_both_backends_agree(resolution):
+    problem, config = problem_a(resolution)
+    py, cp = _agree(problem, config)
+    assert cp.found and cp.cost >= PROBLEM_A_LOWER_BOUND_M
+    assert cp.tie_break_cost == pytest.approx(py.tie_break_cost, rel=1e-9)
+
+
+def test_problem_b_both_backends_agree():
+    problem, config = problem_b()
+    py, cp = _agree(problem, config)
+    assert cp.expansions == py.expansions and cp.vertices == py.vertices
+    assert np.array_equal(cp.controls, py.controls)
+
+
+@pytest.mark.parametrize("weight", [1.0, 1.5])
+def test_weighted_and_limited_searches_agree(weight):
+    problem, config = problem_a(0.25)
+    _agree(problem, dataclasses.replace(config, heuristic_weight=weight))
+    # Partial results: the path to the generated vertex closest to the goal.
+    _agree(problem, dataclasses.replace(config, max_expansions=500))
+    py, cp = _agree(problem, dataclasses.replace(config, max_generations=8))
+    assert cp.status is PlannerStatus.GENERATION_LIMIT and cp.generations == 8
+
+
+def _random_problem(seed):
+    rng = np.random.default_rng(seed)
+    n_c = int(rng.integers(0, 7))
+    circles = tuple(
+        (float(rng.uniform(-4, 4)), float(rng.uniform(-4, 4)), float(rng.uniform(0.2, 1.0)))
+        for _ in range(n_c)
+    )
+    body = float(rng.uniform(0.0, 0.2))
+    bounds = (-6.0, 6.0, -6.0, 6.0) if rng.random() < 0.7 else None
+    world = PlanarWorld(bounds_m=bounds, circles=circles, body_radius_m=body)
+    if n_c == 0 and bounds is None:
+        world = FreeSpace()
+    model = Unicycle(check_spacing_m=float(rng.uniform(0.03, 0.2)))
+    speeds = np.unique(np.round(rng.uniform(0.3, 1.2, size=int(rng.integers(1, 4))), 3))
+    rates = np.linspace(-1.0, 1.0, int(rng.integers(2, 6)) * 2 + 1) * rng.uniform(0.2, 1.5)
+    sampler = GridSampler([speeds, rates], durations_s=float(rng.uniform(0.3, 1.0)))
+    for _ in range(100):
+        start = np.array([*rng.uniform(-5, 5, 2), rng.uniform(-math.pi, math.pi)])
+        goal = rng.uniform(-5, 5, 2)
+        if world.positions_free(start[None, :2])[0] and np.hypot(*(goal - start[:2])) > 2:
+            break
+    if rng.random() < 0.5:
+        objective = DistanceObjective((0, 1), length_fn=model.edge_lengths_m, tie_break="time")
+    else:
+        objective = TimeObjective(max_speed_mps=float(speeds.max()), tie_break="none")
+    problem = Problem(
+        model=model,
+        start=start,
+        goal=GoalRegion(center=(*goal, 0.0), radius=float(rng.uniform(0.2, 0.6))),
+        world=world,
+        objective=objective,
+        sampler=sampler,
+    )
+    r = float(rng.uniform(0.1, 0.4))
+    config = PlannerConfig(
+        grid_resolution=(r, r, float(rng.uniform(0.05, 0.3)) if rng.random() < 0.8 else 0.0),
+        max_expansions=int(rng.integers(200, 3000)),
+        max_generations=int(rng.integers(5, 60)),
+        heuristic_weight=float(rng.choice([1.0, 1.0, 1.3])),
+    )
+    return problem, config
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_random_unicycle_problems_agree(seed):
+    problem, config = _random_problem(seed)
+    if problem.validate()[0] is not None:
+        pytest.skip("random draw gave an invalid start or goal")
+    _agree(problem, config)
+
+
+def test_auto_falls_back_and_says_why():
+    problem, config = problem_c()  # an Ackermann car: not compiled
+    auto = plan(problem, config)
+    assert auto.backend == "python" and "AckermannCar" in auto.backend_note
+    forced = plan(problem, dataclasses.replace(config, backend="compiled"))
+    assert forced.status is PlannerStatus.INVALID_PARAMETERS
+    assert "AckermannCar" in forced.message and "backend" in forced.message
+    # A polygon in the world also falls back (same result as the Python search).
+    pa, ca = problem_a(0.3)
+    poly = Polygon(((6.0, -8.0), (8.0, -8.0), (7.0, -6.0)))
+    world = dataclasses.replace(pa.world, polygons=(poly,))
+    result = plan(dataclasses.replace(pa, world=world), ca)
+    assert result.backend == "python" and "polygon" in result.backend_note
+    assert plan(pa, ca).backend == "compiled" and plan(pa, ca).backend_note == ""
+
+
+def test_backend_is_validated():
+    with pytest.raises(ConfigError, match="backend"):
+        PlannerConfig(grid_resolution=(0.1, 0.1, 0.1), backend="fortran")
+
+
+def test_free_space_and_time_objective_agree():
+    pb, cb = problem_b()
+    model = pb.model
+    problem = dataclasses.replace(
+        pb, world=FreeSpace(), objective=TimeObjective(max_speed_mps=1.0, tie_break="time")
+    )
+    py, cp = _agree(problem, cb)
+    assert cp.found and cp.cost == pytest.approx(py.cost, rel=1e-12)
+    assert isinstance(model, Unicycle)
