@@ -5,6 +5,7 @@ Usage::
     python benchmarks/planner.py                # all cases, 5 runs each
     python benchmarks/planner.py --cases B,D --repeats 11
     python benchmarks/planner.py --weights 1,1.2     # exact A* and weighted A* (w = 1.2)
+    python benchmarks/planner.py --backend python,compiled --repeats 9   # side by side
 
 Each case is a named entry of ``CASES`` (a builder returning ``(Problem, PlannerConfig)`` and
 the C++ reference figures of shared/benchmarks/planner-problems.md). Other modules add cases
@@ -14,6 +15,12 @@ Timings are wall-clock plan times of this Python implementation (and the process
 the best run); on a shared machine they are noisy, so the median and the best of ``--repeats``
 runs are printed. ``w`` is the heuristic weight: 1 is optimal A*, ``w > 1`` weighted A* (cost at
 most ``w`` times the lattice optimum).
+
+``--backend`` runs each case with the given search implementations (``PlannerConfig.backend``:
+``auto``, ``python``, ``compiled``); ``backend`` in the table is the one that actually ran
+(``auto`` falls back to Python where the compiled kernel does not fit). ``cold ms`` is the first
+call of a backend in this process (for ``compiled``: numba's import and the kernel's compile or
+on-disk cache load, then the search); the other timings are warm.
 """
 
 from __future__ import annotations
@@ -84,55 +91,68 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
-def run(cases: list[Case], repeats: int, weights=(1.0,)) -> list[dict]:
-    """Plan each case ``repeats`` times per heuristic weight; one row of figures per run set."""
+def run(cases: list[Case], repeats: int, weights=(1.0,), backends=("auto",)) -> list[dict]:
+    """Plan each case ``repeats`` times per heuristic weight and backend; one row per run set."""
     rows = []
+    cold_done: set[str] = set()
     for case in cases:
         problem, base_config = case.build()
         for w in weights:
-            config = dataclasses.replace(base_config, heuristic_weight=float(w))
-            times, cpus = [], []
-            for _ in range(repeats):
-                c0 = time.process_time()
-                result = plan(problem, config)
-                cpus.append(time.process_time() - c0)
-                times.append(result.plan_time_s * 1e3)
-            rows.append(
-                {
-                    "case": case.name,
-                    "w": float(w),
-                    "status": result.status.value,
-                    "cost": result.cost,
-                    "edges": result.n_edges,
-                    "expansions": result.expansions,
-                    "vertices": result.vertices,
-                    "median_ms": statistics.median(times),
-                    "best_ms": min(times),
-                    "cpu_ms": 1e3 * min(cpus),
-                    "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
-                    "ref": case,
-                }
-            )
+            for backend in backends:
+                config = dataclasses.replace(
+                    base_config, heuristic_weight=float(w), backend=backend
+                )
+                cold = None
+                if backend not in cold_done:
+                    t = time.perf_counter()
+                    plan(problem, config)
+                    cold = 1e3 * (time.perf_counter() - t)
+                    cold_done.add(backend)
+                times, cpus = [], []
+                for _ in range(repeats):
+                    c0 = time.process_time()
+                    result = plan(problem, config)
+                    cpus.append(time.process_time() - c0)
+                    times.append(result.plan_time_s * 1e3)
+                rows.append(
+                    {
+                        "case": case.name,
+                        "w": float(w),
+                        "backend": result.backend,
+                        "cold_ms": cold,
+                        "status": result.status.value,
+                        "cost": result.cost,
+                        "edges": result.n_edges,
+                        "expansions": result.expansions,
+                        "vertices": result.vertices,
+                        "median_ms": statistics.median(times),
+                        "best_ms": min(times),
+                        "cpu_ms": 1e3 * min(cpus),
+                        "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
+                        "ref": case,
+                    }
+                )
     return rows
 
 
 def print_table(rows: list[dict]) -> None:
     """Print the rows with the C++ reference figures beside them."""
     head = (
-        f"{'case':9s} {'w':>4s} {'status':15s} {'cost':>7s} {'C++':>6s} {'edges':>5s} "
+        f"{'case':9s} {'w':>4s} {'backend':8s} {'status':15s} {'cost':>7s} {'C++':>6s} "
+        f"{'edges':>5s} "
         f"{'expans.':>8s} {'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} "
-        f"{'cpu ms':>7s} {'C++ ms':>6s} {'us/exp':>6s}"
+        f"{'cpu ms':>7s} {'C++ ms':>6s} {'us/exp':>6s} {'cold ms':>8s}"
     )
     print(head)
     print("-" * len(head))
     for r in rows:
         ref = r["ref"]
         print(
-            f"{r['case']:9s} {r['w']:4.2g} {r['status']:15s} {r['cost']:7.3f} "
+            f"{r['case']:9s} {r['w']:4.2g} {r['backend']:8s} {r['status']:15s} {r['cost']:7.3f} "
             f"{_fmt(ref.ref_cost, '6.2f')} {r['edges']:5d} {r['expansions']:8d} "
             f"{_fmt(ref.ref_expansions, '6d')} {r['vertices']:8d} {r['median_ms']:9.1f} "
             f"{r['best_ms']:8.1f} {r['cpu_ms']:7.1f} {_fmt(ref.ref_time_ms, '6.1f')} "
-            f"{r['us_per_exp']:6.1f}"
+            f"{r['us_per_exp']:6.1f} {_fmt(r['cold_ms'], '8.1f')}"
         )
 
 
@@ -143,11 +163,17 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--weights", default="1,1.2", help="heuristic weights to run (1 = optimal A*)"
     )
+    parser.add_argument(
+        "--backend",
+        default="auto",
+        help="comma-separated search backends: auto, python, compiled (default auto)",
+    )
     args = parser.parse_args(argv)
+    backends = [b.strip() for b in args.backend.split(",") if b.strip()]
     weights = [float(w) for w in args.weights.split(",") if w.strip()]
     wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
     cases = [c for c in CASES if not wanted or c.name in wanted or c.name.split()[0] in wanted]
-    print_table(run(cases, max(1, args.repeats), weights))
+    print_table(run(cases, max(1, args.repeats), weights, backends))
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ from numba import njit
 # Status codes returned by the kernel (mapped to PlannerStatus by the caller).
 FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH, GENERATION_LIMIT = 0, 1, 2, 3, 4
 
+
 @njit(cache=True)
 def _now() -> float:
     with numba.objmode(t="float64"):

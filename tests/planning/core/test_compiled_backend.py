@@ -87,7 +87,7 @@ def test_weighted_and_limited_searches_agree(weight):
     _agree(problem, dataclasses.replace(config, heuristic_weight=weight))
     # Partial results: the path to the generated vertex closest to the goal.
     _agree(problem, dataclasses.replace(config, max_expansions=500))
-    py, cp = _agree(problem, dataclasses.replace(config, max_generations=8))
+    _, cp = _agree(problem, dataclasses.replace(config, max_generations=8))
     assert cp.status is PlannerStatus.GENERATION_LIMIT and cp.generations == 8
 
 
