@@ -172,3 +172,15 @@ def test_free_space_and_time_objective_agree():
     py, cp = _agree(problem, cb)
     assert cp.found and cp.cost == pytest.approx(py.cost, rel=1e-12)
     assert isinstance(model, Unicycle)
+
+
+def test_numba_is_not_imported_with_the_package():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, locopower.planning, locopower.planning.compiled, "
+        "locopower.planning.reference; print('numba' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
