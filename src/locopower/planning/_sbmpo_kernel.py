@@ -127,9 +127,52 @@ def _rehash(vkey, nv, size):
 
 
 @njit(cache=True)
+def _edge_state(mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0):
+    """State ``t`` of control ``j``'s edge from ``(px, py, pyaw)`` (``c0, s0``: its cos, sin);
+    yaw not wrapped. The same operations, in the same order, as the models' batch code."""
+    if mode == 0:  # Unicycle: body-frame offsets rotated by the heading (one matrix product)
+        dx = body[j, t, 0]
+        dy = body[j, t, 1]
+        return dx * c0 + dy * (-s0) + px, dx * s0 + dy * c0 + py, pyaw + body[j, t, 2]
+    th = pyaw + body[j, t, 0]  # XRL: closed-form arcs (body = (omega t, v t))
+    if straight[j]:
+        d = body[j, t, 1]
+        return px + d * c0, py + d * s0, th
+    return px + arc_r[j, 0] * (math.sin(th) - s0), py + arc_r[j, 1] * (math.cos(th) - c0), th
+
+
+@njit(cache=True)
+def _polygon_hit(x, y, pverts, a0, a1, margin):
+    """Whether ``(x, y)`` is inside polygon ``pverts[a0:a1]`` or closer than ``margin``."""
+    inside = False
+    best = math.inf
+    for q in range(a0, a1):
+        ax, ay = pverts[q, 0], pverts[q, 1]
+        nq = q + 1 if q + 1 < a1 else a0
+        bx, by = pverts[nq, 0], pverts[nq, 1]
+        if (ay > y) != (by > y):
+            if x < ax + (y - ay) * (bx - ax) / (by - ay):
+                inside = not inside
+        if margin > 0:
+            ex = bx - ax
+            ey = by - ay
+            u = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey)
+            u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+            ddx = x - (ax + u * ex)
+            ddy = y - (ay + u * ey)
+            d2 = ddx * ddx + ddy * ddy
+            if d2 < best:
+                best = d2
+    return inside or (margin > 0 and best < margin * margin)
+
+
+@njit(cache=True)
 def search(
     start,  # (3,) x, y, yaw
-    body,  # (b, K, 3) body-frame offsets (dx, dy, dyaw) of each control's edge, row 0 = 0
+    mode,  # 0: Unicycle body-frame offsets; 1: XRL arcs
+    body,  # (b, K, 3) mode 0: offsets (dx, dy, dyaw); mode 1: (omega t, v t, unused)
+    arc_r,  # (b, 2) mode 1: (v / omega, -v / omega)
+    straight,  # (b,) bool, mode 1: straight controls
     dyaw_min,
     dyaw_max,
     reach_m,  # max |v| T over the controls
@@ -141,7 +184,10 @@ def search(
     bounds,  # (4,) x_min, x_max, y_min, y_max
     body_r,
     circles,  # (nc, 3) cx, cy, (cr + body_r)^2
-    discs,  # (nc, 3) cx, cy, cr + body_r  (clearance bound)
+    discs,  # (nc + np, 3) cx, cy, cr + body_r (reach filter; polygons: bounding circles)
+    pverts,  # (total, 2) polygon vertices, polygon k = pverts[poff[k]:poff[k + 1]]
+    poff,  # (np + 1,) int64
+    pbounds,  # (np, 3) bounding circle (x, y, squared radius with margin): pre-filter
     clear_tol,
     goal_c,  # (2,)
     goal_r,
@@ -155,6 +201,7 @@ def search(
     b = body.shape[0]
     kk = body.shape[1]
     nc = circles.shape[0]
+    npoly = pbounds.shape[0]
     two_pi = 2.0 * math.pi
     reach_lim0 = (1.0 + 1e-9) * reach_m
     neg_inf = -math.inf
@@ -222,6 +269,7 @@ def search(
     status = NO_PATH
 
     near = np.empty(nc, np.int64)
+    near_p = np.empty(npoly, np.int64)
     ok = np.empty(b, np.bool_)
     cx_ = np.empty(b)
     cy_ = np.empty(b)
@@ -259,7 +307,7 @@ def search(
         px, py, pyaw = vs[vid, 0], vs[vid, 1], vs[vid, 2]
         c0 = math.cos(pyaw)
         s0 = math.sin(pyaw)
-        wrap = not (-math.pi <= pyaw + dyaw_min and pyaw + dyaw_max < math.pi)
+        wrap = mode != 0 or not (-math.pi <= pyaw + dyaw_min and pyaw + dyaw_max < math.pi)
 
         # Obstacles within reach (the others cannot be touched by any edge of this expansion).
         lim = reach_lim0 + clear_tol * (1.0 + abs(px) + abs(py))
@@ -272,16 +320,18 @@ def search(
             if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
                 near[nn] = q
                 nn += 1
-        check = chk_bounds or nn > 0
+        npn = 0
+        for q in range(npoly):
+            if math.hypot(px - discs[nc + q, 0], py - discs[nc + q, 1]) - discs[nc + q, 2] <= lim:
+                near_p[npn] = q
+                npn += 1
+        check = chk_bounds or nn > 0 or npn > 0
         any_ok = False
         for j in range(b):
             good = True
             if check:
                 for t in range(1, kk):
-                    dx = body[j, t, 0]
-                    dy = body[j, t, 1]
-                    x = dx * c0 + dy * (-s0) + px
-                    y = dx * s0 + dy * c0 + py
+                    x, y, _ = _edge_state(mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0)
                     if chk_bounds:
                         if not (
                             x >= bounds[0] + body_r
@@ -300,14 +350,23 @@ def search(
                             break
                     if not good:
                         break
+                    for qq in range(npn):
+                        q = near_p[qq]
+                        ex = x - pbounds[q, 0]
+                        ey = y - pbounds[q, 1]
+                        if ex * ex + ey * ey <= pbounds[q, 2] and _polygon_hit(
+                            x, y, pverts, poff[q], poff[q + 1], body_r
+                        ):
+                            good = False
+                            break
+                    if not good:
+                        break
             ok[j] = good
             if good:
                 any_ok = True
-                dx = body[j, kk - 1, 0]
-                dy = body[j, kk - 1, 1]
-                cx_[j] = dx * c0 + dy * (-s0) + px
-                cy_[j] = dx * s0 + dy * c0 + py
-                w = pyaw + body[j, kk - 1, 2]
+                x, y, w = _edge_state(mode, body, arc_r, straight, j, kk - 1, px, py, pyaw, c0, s0)
+                cx_[j] = x
+                cy_[j] = y
                 if wrap:
                     w = np.remainder(w + math.pi, two_pi) - math.pi
                 cw_[j] = w

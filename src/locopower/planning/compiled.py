@@ -4,16 +4,20 @@ The kernel (:mod:`locopower.planning._sbmpo_kernel`) runs the very search of
 :mod:`locopower.planning.sbmpo` (same ordering, tolerances, gates, limits and partial-result
 rule) in machine code, for problems of this shape:
 
-- model: :class:`~locopower.planning.models.Unicycle` (exact class);
+- model: :class:`~locopower.planning.models.Unicycle` or
+  :class:`~locopower.planning.models.xrl.XrlSystemModel` (exact classes);
 - sampler: an :class:`~locopower.planning.samplers.ExplicitSampler` whose ``samples`` is the
-  fixed one (the body-frame offsets of each control's edge are computed once, by the model's own
-  cached routine, and rotated and translated per expansion inside the kernel);
-- world: :class:`~locopower.planning.world.PlanarWorld` of bounds and circles (no polygons,
-  no occupancy image), or :class:`~locopower.planning.world.FreeSpace`;
+  fixed one, so everything that depends on the controls only is computed once by the model's
+  own cached routines: the unicycle's body-frame offsets (rotated and translated per expansion
+  inside the kernel), the XRL's arc terms ``omega t``, ``v t`` and ``v / omega``;
+- world: :class:`~locopower.planning.world.PlanarWorld` of bounds, circles and polygons (no
+  occupancy image), or :class:`~locopower.planning.world.FreeSpace`;
 - goal: a ball on the position ``(x, y)`` (no box);
-- objective: :class:`~locopower.planning.objectives.DistanceObjective` with the exact arc
-  length ``Unicycle.edge_lengths_m``, or :class:`~locopower.planning.objectives.TimeObjective`
-  without the speed-aware bound; tie-break ``"time"`` or ``"none"`` (costs constant per control).
+- objective, unicycle: :class:`~locopower.planning.objectives.DistanceObjective` with the exact
+  arc length ``Unicycle.edge_lengths_m``, or :class:`~locopower.planning.objectives.TimeObjective`
+  without the speed-aware bound, tie-break ``"time"`` or ``"none"``; XRL: the energy, distance
+  or time objectives of :mod:`locopower.planning.energy` (every edge and tie-break cost is
+  constant per control), with their goal-distance-scaled heuristics.
 
 Anything else is solved by the Python search; :func:`fit` says why. numba is imported only when
 a fitting problem is solved (never at package import). The first call in a fresh environment
@@ -21,9 +25,11 @@ compiles the kernel (about 10 s on 2 cores; numba caches it on disk, and a later
 loads it in a fraction of a second). That one-time cost is included in the first result's
 ``plan_time_s`` but does not count against ``max_time_s``.
 
-Round-off: the kernel rotates the offsets with scalar arithmetic where the Python search uses
-one matrix product, so states can differ in the last bits; a grid key on a cell boundary may
-then flip, and the two backends may return different (equally valid) paths.
+Round-off: the kernel repeats the models' operations in the same order, but the unicycle's
+rotation is scalar arithmetic where Python uses one matrix product (BLAS), and the XRL's sines
+come from the C library rather than numpy; states can differ in the last bits, so a grid key on
+a cell boundary may flip and the two backends may then return different, equally valid paths
+(the tests bound the effect: same status, same cost to 1e-9).
 """
 
 from __future__ import annotations
@@ -68,7 +74,13 @@ def numba_available() -> tuple[bool, str]:
 
 def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``."""
+    from locopower.planning.energy import (
+        XrlDistanceObjective,
+        XrlEnergyObjective,
+        XrlTimeObjective,
+    )
     from locopower.planning.models.unicycle import Unicycle
+    from locopower.planning.models.xrl import XrlSystemModel
     from locopower.planning.objectives import (
         DistanceObjective,
         TimeObjective,
@@ -85,33 +97,38 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         problem.sampler,
         problem.objective,
     )
-    if type(model) is not Unicycle:
-        return None, f"model {type(model).__name__} is not the Unicycle"
+    if type(model) not in (Unicycle, XrlSystemModel):
+        return None, f"model {type(model).__name__} is not the Unicycle or XrlSystemModel"
     if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
         ExplicitSampler.samples
     ):
         return None, f"sampler {type(sampler).__name__} is not a fixed ExplicitSampler"
     if type(world) is PlanarWorld:
-        if world.polygons or world.occupancy is not None:
-            return None, "world has polygons or an occupancy image"
+        if world.occupancy is not None:
+            return None, "world has an occupancy image"
     elif type(world) is not FreeSpace:
         return None, f"world {type(world).__name__} is not a PlanarWorld or FreeSpace"
     if goal.radius is None or goal.box_tolerance is not None:
         return None, "goal is not a ball on position (box tolerances are not compiled)"
     if tuple(model.position_dims) != (0, 1):
         return None, "model position_dims are not (0, 1)"
-    if type(obj) is DistanceObjective:
-        if obj._length != model.edge_lengths_m:
-            return None, "DistanceObjective length_fn is not the model's exact edge_lengths_m"
-    elif type(obj) is TimeObjective:
-        if obj.speed_dim is not None:
-            return None, "TimeObjective with the speed-aware bound is not compiled"
-    else:
-        return None, f"objective {type(obj).__name__} is not Distance or Time"
-    if obj._tie not in (duration_fn, zero_fn):
-        return None, f"tie-break {obj.tie_break_name!r} depends on edge states (not compiled)"
-    if tuple(obj.position_dims) != (0, 1):
-        return None, "objective position_dims are not (0, 1)"
+    if type(model) is Unicycle:
+        if type(obj) is DistanceObjective:
+            if obj._length != model.edge_lengths_m:
+                return None, "DistanceObjective length_fn is not the model's exact edge_lengths_m"
+        elif type(obj) is TimeObjective:
+            if obj.speed_dim is not None:
+                return None, "TimeObjective with the speed-aware bound is not compiled"
+        else:
+            return None, f"objective {type(obj).__name__} is not Distance or Time"
+        if obj._tie not in (duration_fn, zero_fn):
+            return None, f"tie-break {obj.tie_break_name!r} depends on edge states (not compiled)"
+        if tuple(obj.position_dims) != (0, 1):
+            return None, "objective position_dims are not (0, 1)"
+    elif type(obj) not in (XrlEnergyObjective, XrlDistanceObjective, XrlTimeObjective):
+        return None, f"objective {type(obj).__name__} is not an XRL energy/distance/time one"
+    elif obj.model is not model:
+        return None, "the XRL objective belongs to another model"
     scale = obj.goal_distance_scale(goal, (0, 1))
     if scale is None:
         return None, "the objective offers no goal-distance scale for this goal"
@@ -120,30 +137,52 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         return None, why
 
     u, d = sampler.samples(problem.start)
-    flat, shape, dmin, dmax, reach = model._body_frame(u, d)
-    body = np.ascontiguousarray(np.asarray(flat, dtype=float).reshape(shape))
+    b = u.shape[0]
+    if type(model) is Unicycle:
+        mode = 0
+        flat, shape, dmin, dmax, reach = model._body_frame(u, d)
+        body = np.asarray(flat, dtype=float).reshape(shape)
+        arc_r, straight = np.zeros((b, 2)), np.zeros(b, dtype=bool)
+    else:  # XRL arcs; every per-control cost of the XRL objectives depends on the control only
+        mode, dmin, dmax = 1, 0.0, 0.0
+        wt, straight, r, neg_r, dist, shape = model._batch_pieces(u, d)
+        body = np.zeros(shape)
+        body[..., 0] = wt
+        body[..., 1] = dist
+        arc_r = np.concatenate([r, neg_r], axis=1)
+        straight = np.zeros(b, bool) if straight is None else np.asarray(straight).reshape(b)
+        reach = float(model.reach_m(problem.start, u, d))
     edges0 = model.propagate_batch(problem.start, u, d)
     c_edge = np.ascontiguousarray(obj.edge_costs(edges0, u, d), dtype=float)
     c_tie = np.ascontiguousarray(obj.tie_break_costs(edges0, u, d), dtype=float)
     res = np.asarray(config.grid_resolution, dtype=float)
     gridded = res > 0
     inv_res = np.where(gridded, 1.0 / np.where(gridded, res, 1.0), 1.0)
+    polys = world.polygons if type(world) is PlanarWorld else ()
+    pv = [np.asarray(poly.vertices, dtype=float) for poly in polys]
+    pverts = np.concatenate(pv) if pv else np.zeros((0, 2))
+    poff = np.cumsum([0] + [len(v) for v in pv]).astype(np.int64)
     if type(world) is PlanarWorld:
         use_bounds = world.bounds_m is not None
         bounds = np.asarray(world.bounds_m if use_bounds else (0.0, 0.0, 0.0, 0.0), float)
         body_r = float(world.body_radius_m)
         circles = np.ascontiguousarray(np.stack([world._cx, world._cy, world._cr2], axis=1))
         discs = np.asarray(world._discs, dtype=float).reshape(-1, 3)
+        pbounds = np.asarray(world._poly_bounds, dtype=float).reshape(-1, 3)
         clear_tol = float(world._clear_tol)
     else:
         use_bounds, bounds, body_r = False, np.zeros(4), 0.0
         circles, discs, clear_tol = np.zeros((0, 3)), np.zeros((0, 3)), 0.0
+        pbounds = np.zeros((0, 3))
     w_h = float(config.heuristic_weight)
     h_scale = float(scale) * w_h if w_h != 1.0 else float(scale)
     goal_c = np.asarray(goal.center, dtype=float)[[0, 1]]
     args = (
         np.asarray(problem.start, dtype=float).copy(),
-        body,
+        mode,
+        np.ascontiguousarray(body),
+        np.ascontiguousarray(arc_r, dtype=float),
+        np.ascontiguousarray(straight, dtype=bool),
         float(dmin),
         float(dmax),
         float(reach),
@@ -156,6 +195,9 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         body_r,
         circles,
         np.ascontiguousarray(discs),
+        np.ascontiguousarray(pverts),
+        poff,
+        np.ascontiguousarray(pbounds),
         clear_tol,
         goal_c,
         float(goal.radius),

@@ -234,7 +234,10 @@ class SBMPOPlanner:
         if cfg.backend != "python":
             from locopower.planning import compiled
 
-            inputs, note = compiled.fit(problem, cfg)
+            try:
+                inputs, note = compiled.fit(problem, cfg)
+            except LocopowerError as exc:  # e.g. the model refuses a control: Python reports it
+                inputs, note = None, f"the kernel inputs could not be built ({exc})"
             if inputs is not None:
                 return compiled.solve(problem, cfg, inputs, t0)
             if cfg.backend == "compiled":

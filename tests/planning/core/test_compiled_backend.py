@@ -100,8 +100,16 @@ def _random_problem(seed):
     )
     body = float(rng.uniform(0.0, 0.2))
     bounds = (-6.0, 6.0, -6.0, 6.0) if rng.random() < 0.7 else None
-    world = PlanarWorld(bounds_m=bounds, circles=circles, body_radius_m=body)
-    if n_c == 0 and bounds is None:
+    polygons = ()
+    if rng.random() < 0.4:
+        c = rng.uniform(-4, 4, 2)
+        k = int(rng.integers(4, 8))  # star-shaped about c (angular gaps < pi): simple
+        ang = (np.arange(k) + rng.uniform(0.0, 0.5, k)) * (2 * math.pi / k)
+        rad = rng.uniform(0.3, 1.2, k)
+        xy = np.stack([c[0] + rad * np.cos(ang), c[1] + rad * np.sin(ang)], axis=1)
+        polygons = (Polygon(tuple(map(tuple, xy))),)
+    world = PlanarWorld(bounds_m=bounds, circles=circles, polygons=polygons, body_radius_m=body)
+    if n_c == 0 and bounds is None and not polygons:
         world = FreeSpace()
     model = Unicycle(check_spacing_m=float(rng.uniform(0.03, 0.2)))
     speeds = np.unique(np.round(rng.uniform(0.3, 1.2, size=int(rng.integers(1, 4))), 3))
@@ -149,13 +157,35 @@ def test_auto_falls_back_and_says_why():
     forced = plan(problem, dataclasses.replace(config, backend="compiled"))
     assert forced.status is PlannerStatus.INVALID_PARAMETERS
     assert "AckermannCar" in forced.message and "backend" in forced.message
-    # A polygon in the world also falls back (same result as the Python search).
+    # A length that depends on the edge's states (the polyline) also falls back.
     pa, ca = problem_a(0.3)
-    poly = Polygon(((6.0, -8.0), (8.0, -8.0), (7.0, -6.0)))
-    world = dataclasses.replace(pa.world, polygons=(poly,))
-    result = plan(dataclasses.replace(pa, world=world), ca)
-    assert result.backend == "python" and "polygon" in result.backend_note
+    result = plan(dataclasses.replace(pa, objective=DistanceObjective((0, 1))), ca)
+    assert result.backend == "python" and "length_fn" in result.backend_note
     assert plan(pa, ca).backend == "compiled" and plan(pa, ca).backend_note == ""
+
+
+def test_polygons_agree():
+    pa, ca = problem_a(0.3)
+    polys = (
+        Polygon(((1.0, -4.0), (4.0, -3.0), (3.0, -1.0))),
+        Polygon(((-3.0, 1.0), (-1.0, 1.0), (-1.0, 3.0), (-2.0, 2.0), (-3.0, 3.0))),  # concave
+    )
+    problem = dataclasses.replace(pa, world=dataclasses.replace(pa.world, polygons=polys))
+    _, cp = _agree(problem, ca)
+    assert cp.found and cp.cost >= PROBLEM_A_LOWER_BOUND_M
+
+
+@pytest.mark.parametrize("cost", ["energy", "distance", "time"])
+def test_xrl_field_e_agrees(cost):
+    from locopower.planning.runner import build_problem, planner_config
+    from locopower.planning.scenario import load_scenario
+
+    scenario = load_scenario("E")
+    problem, config = build_problem(scenario, cost), planner_config(scenario)
+    assert problem.world.polygons  # the field has a polygon obstacle
+    py, cp = _agree(problem, config)
+    assert cp.found and cp.expansions == py.expansions
+    assert np.array_equal(cp.controls, py.controls)
 
 
 def test_backend_is_validated():
