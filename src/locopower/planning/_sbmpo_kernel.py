@@ -126,7 +126,7 @@ def _rehash(vkey, nv, size):
     return table
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _edge_state(mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0):
     """State ``t`` of control ``j``'s edge from ``(px, py, pyaw)`` (``c0, s0``: its cos, sin);
     yaw not wrapped. The same operations, in the same order, as the models' batch code."""
@@ -202,6 +202,7 @@ def search(
     kk = body.shape[1]
     nc = circles.shape[0]
     npoly = pbounds.shape[0]
+    unicycle = mode == 0
     two_pi = 2.0 * math.pi
     reach_lim0 = (1.0 + 1e-9) * reach_m
     neg_inf = -math.inf
@@ -331,7 +332,15 @@ def search(
             good = True
             if check:
                 for t in range(1, kk):
-                    x, y, _ = _edge_state(mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0)
+                    if unicycle:  # (inline: the hot loop)
+                        dx = body[j, t, 0]
+                        dy = body[j, t, 1]
+                        x = dx * c0 + dy * (-s0) + px
+                        y = dx * s0 + dy * c0 + py
+                    else:
+                        x, y, _ = _edge_state(
+                            mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0
+                        )
                     if chk_bounds:
                         if not (
                             x >= bounds[0] + body_r
@@ -364,7 +373,16 @@ def search(
             ok[j] = good
             if good:
                 any_ok = True
-                x, y, w = _edge_state(mode, body, arc_r, straight, j, kk - 1, px, py, pyaw, c0, s0)
+                if unicycle:
+                    dx = body[j, kk - 1, 0]
+                    dy = body[j, kk - 1, 1]
+                    x = dx * c0 + dy * (-s0) + px
+                    y = dx * s0 + dy * c0 + py
+                    w = pyaw + body[j, kk - 1, 2]
+                else:
+                    x, y, w = _edge_state(
+                        mode, body, arc_r, straight, j, kk - 1, px, py, pyaw, c0, s0
+                    )
                 cx_[j] = x
                 cy_[j] = y
                 if wrap:
