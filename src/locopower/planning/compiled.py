@@ -34,8 +34,10 @@ a cell boundary may flip and the two backends may then return different, equally
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -210,6 +212,16 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     return KernelInputs(controls=u, durations_s=d, args=args), ""
 
 
+def _kernel_cached(kernel) -> bool:
+    """Whether numba's on-disk cache already holds the compiled search (index file present)."""
+    import os
+
+    folder = Path(kernel.__file__).parent / "__pycache__"
+    env = os.environ.get("NUMBA_CACHE_DIR")
+    places = [folder] + ([Path(env)] if env else [])
+    return any(next(p.rglob("_sbmpo_kernel.search-*.nbi"), None) for p in places if p.is_dir())
+
+
 def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResult:
     """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
     from locopower.planning import _sbmpo_kernel as kernel
@@ -222,6 +234,11 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     if not _warm:
         # First call in this process: compile (or load numba's on-disk cache) with an empty
         # run. That one-time cost counts in plan_time_s but not against max_time_s.
+        if not _kernel_cached(kernel):
+            logging.getLogger(__name__).warning(
+                "locopower: compiling the SBMPO planner kernel (first use only, about 10 s; "
+                "numba caches it on disk)."
+            )
         tc = time.perf_counter()
         # (One expansion without children, and a finite time limit: the clock is read too.)
         kernel.search(*inputs.args[:-3], 1, 0, 1e300, tc)
