@@ -226,7 +226,12 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
     from locopower.planning import _sbmpo_kernel as kernel
     from locopower.planning.fastpaths import goal_distance_fn
-    from locopower.planning.sbmpo import limit_message
+    from locopower.planning.sbmpo import (
+        best_goal_vertex,
+        closest_vertex,
+        limit_message,
+        vertex_chain,
+    )
 
     model, goal = problem.model, problem.goal
     n, m = problem.n_states, problem.n_controls
@@ -253,22 +258,14 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     rtol = config.cost_rel_tolerance
     best_d = 0.0
     if found >= 0:
-        g_star = float(vg[found])
-        tol = rtol * max(g_star, 1.0)
-        cands = [int(w) for w in set(gl.tolist()) if vgoal[w] and vg[w] <= g_star + tol]
-        end = min(cands, key=lambda w: (vtb[w], vg[w], w))
+        end = best_goal_vertex(gl.tolist(), vgoal, vg, vtb, int(found), rtol)
         message = f"goal reached after {expansions} expansions"
     else:
         dist = goal_distance_fn(goal, model.position_dims)(vs)
-        end = int(np.lexsort((vg, dist))[0])
+        end = closest_vertex(dist, vg)
         best_d = float(dist[end])
         message = limit_message(status, config, best_d)
-    chain = []
-    w = end
-    while w >= 0:
-        chain.append(w)
-        w = int(vpar[w])
-    chain.reverse()
+    chain = vertex_chain(end, vpar)
     u, d = inputs.controls, inputs.durations_s
     idx = np.asarray([int(vctl[w]) for w in chain[1:]], dtype=np.int64)
     dense = tuple(model.propagate_batch(vs[int(vpar[w])], u, d)[int(vctl[w])] for w in chain[1:])

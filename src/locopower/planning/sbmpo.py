@@ -60,6 +60,48 @@ __all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
 BACKENDS = ("auto", "python", "compiled")
 
 
+class _Column:
+    """``column[w]`` reads field ``i`` of vertex record ``w`` (a view, no copy)."""
+
+    __slots__ = ("i", "rows")
+
+    def __init__(self, rows: list, i: int) -> None:
+        self.rows, self.i = rows, i
+
+    def __getitem__(self, w: int):
+        return self.rows[w][self.i]
+
+
+def best_goal_vertex(
+    goal_ids: list[int], is_goal, g, tie_break, found: int, rel_tolerance: float
+) -> int:
+    """The goal vertex to return once ``found`` was popped: among the goal vertices generated
+    with cost within tolerance of ``g[found]``, the smallest tie-break cost (then cost, index).
+
+    Shared by both backends; ``is_goal``, ``g`` and ``tie_break`` are indexable by vertex id.
+    """
+    g_star = g[found]
+    tol = rel_tolerance * max(g_star, 1.0)
+    cands = [w for w in set(goal_ids) if is_goal[w] and g[w] <= g_star + tol]
+    return min(cands, key=lambda w: (tie_break[w], g[w], w))
+
+
+def closest_vertex(goal_distance: np.ndarray, g: np.ndarray) -> int:
+    """Index of the vertex closest to the goal region (ties: lower cost)."""
+    return int(np.lexsort((g, goal_distance))[0])
+
+
+def vertex_chain(end: int, parent) -> list[int]:
+    """Vertex ids from the root to ``end`` following ``parent[w]`` (root's parent < 0)."""
+    chain = []
+    w = end
+    while w >= 0:
+        chain.append(w)
+        w = int(parent[w])
+    chain.reverse()
+    return chain
+
+
 def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -> str:
     """The result message of a search that ended without confirming a goal vertex."""
     message = {
@@ -512,28 +554,21 @@ class SBMPOPlanner:
         if status is PlannerStatus.NO_PATH and pruned_by_generation:
             status = PlannerStatus.GENERATION_LIMIT
         if found >= 0:
-            g_star = V[found][1]
-            tol = rtol * max(g_star, 1.0)
-            cands = [w for w in set(goal_list) if V[w][8] and V[w][1] <= g_star + tol]
-            found = min(cands, key=lambda w: (V[w][2], V[w][1], w))
-            end = found
+            end = found = best_goal_vertex(
+                goal_list, _Column(V, 8), _Column(V, 1), _Column(V, 2), found, rtol
+            )
             message = f"goal reached after {expansions} expansions"
         else:
             # The vertex closest to the goal (ties: lower cost), from the final vertex states.
             dist = goal_distance(np.array([r[0] for r in V]).reshape(len(V), n))
             g_all = np.array([r[1] for r in V])
-            end = int(np.lexsort((g_all, dist))[0])
+            end = closest_vertex(dist, g_all)
             best_d = float(dist[end])
             message = limit_message(status, cfg, best_d)
 
         # Path extraction. Each edge is re-propagated from its parent with the very batch it
         # came from, so the dense states are those checked and end exactly at the child state.
-        chain = []
-        w = end
-        while w >= 0:
-            chain.append(w)
-            w = V[w][3]
-        chain.reverse()
+        chain = vertex_chain(end, _Column(V, 3))
         states = np.array([V[w][0] for w in chain]).reshape(len(chain), n)
         controls, durations, dense = [], [], []
         for w in chain[1:]:
