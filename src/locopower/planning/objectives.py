@@ -446,10 +446,9 @@ class DoubleIntegratorTimeObjective(BatchedObjective):
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
 
-    def scalar_heuristic_fn(self, goal: GoalRegion):
-        """Planner hook: a scalar twin of :meth:`heuristics` for one state (a list of floats),
-        bit-identical to it; offered when both tolerances are finite, else ``None``."""
-        a = self.max_accel_mps2
+    def _goal_band(self, goal: GoalRegion) -> tuple[float, float, float, float]:
+        """Goal position and velocity ``(xg, vg)`` and their half-widths ``(dx, dv)`` (``inf``:
+        unconstrained); a ball radius tightens the position half-width."""
         xg = goal.center[self.position_dim]
         vg = goal.center[self.velocity_dim]
         tol = goal.box_tolerance or tuple(math.inf for _ in goal.center)
@@ -457,6 +456,13 @@ class DoubleIntegratorTimeObjective(BatchedObjective):
         dv = tol[self.velocity_dim]
         if goal.radius is not None:
             dx = min(dx, goal.radius)
+        return xg, vg, dx, dv
+
+    def scalar_heuristic_fn(self, goal: GoalRegion):
+        """Planner hook: a scalar twin of :meth:`heuristics` for one state (a list of floats),
+        bit-identical to it; offered when both tolerances are finite, else ``None``."""
+        a = self.max_accel_mps2
+        xg, vg, dx, dv = self._goal_band(goal)
         if not (math.isfinite(dx) and math.isfinite(dv)):
             return None
         xr = (float(xg - dx), float(xg + dx))
@@ -474,13 +480,7 @@ class DoubleIntegratorTimeObjective(BatchedObjective):
         a = self.max_accel_mps2
         x = states[:, self.position_dim]
         v = states[:, self.velocity_dim]
-        xg = goal.center[self.position_dim]
-        vg = goal.center[self.velocity_dim]
-        tol = goal.box_tolerance or tuple(math.inf for _ in goal.center)
-        dx = tol[self.position_dim]
-        dv = tol[self.velocity_dim]
-        if goal.radius is not None:
-            dx = min(dx, goal.radius)
+        xg, vg, dx, dv = self._goal_band(goal)
         if math.isfinite(dx) and math.isfinite(dv):
             return min_time_to_box(x, v, (xg - dx, xg + dx), (vg - dv, vg + dv), a)
         h = np.zeros(states.shape[0])
