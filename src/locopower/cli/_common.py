@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Iterable, Sequence
-from pathlib import Path
 from typing import Any
 
 import click
 import numpy as np
 
-from locopower.errors import ConfigError
 from locopower.jsonio import to_json
+from locopower.outdir import ensure_out_dir
 from locopower.studies.grid import parse_values
 
 __all__ = [
@@ -47,25 +46,6 @@ def echo_table(rows: Iterable[dict[str, Any]], columns: Sequence[str] | None = N
     click.echo("  ".join(c.rjust(w) for c, w in zip(cols, widths, strict=True)))
     for row in cells:
         click.echo("  ".join(v.rjust(w) for v, w in zip(row, widths, strict=True)))
-
-
-def ensure_out_dir(path: str | Path) -> Path:
-    """Create and return an output folder.
-
-    Raises
-    ------
-    ConfigError
-        When the folder cannot be created (a file of that name exists, no permission, ...).
-    """
-    p = Path(path)
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError(
-            f"cannot create output folder {str(p)!r} ({exc.strerror or exc}); "
-            "pass a writable folder path (--out / --plots)."
-        ) from None
-    return p
 
 
 json_option = click.option(

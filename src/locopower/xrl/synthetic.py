@@ -38,6 +38,7 @@ import numpy as np
 import pandas as pd
 
 from locopower.errors import ConfigError
+from locopower.outdir import ensure_out_dir
 from locopower.xrl.clock import LEGS, BuehlerGait, LegClock, TurnPerturbation
 from locopower.xrl.kinematics import PUBLISHED_KINEMATICS, KinematicModel
 from locopower.xrl.model import XrlModel, published_model
@@ -439,14 +440,7 @@ def write_synthetic_logs(
         raise ConfigError(f"kind={kind!r} must be 'summary' or 'raw'.")
     if fmt not in ("csv", "parquet"):
         raise ConfigError(f"fmt={fmt!r} must be 'csv' or 'parquet'.")
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError(
-            f"cannot create output folder {str(out)!r} ({exc.strerror or exc}); "
-            "pass a writable folder path (CLI: --out)."
-        ) from None
+    out = ensure_out_dir(out_dir, option="CLI: --out")
     truth = truth or SyntheticTruth()
     paths: dict[str, Any] = {}
     if kind == "summary":
