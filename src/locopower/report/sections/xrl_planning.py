@@ -13,8 +13,6 @@ KEY = "xrl_planning"
 TITLE = "XRL hexapod: minimum-energy versus minimum-distance paths (SBMPO)"
 CODE = ("locopower.planning", "locopower.xrl")
 
-_SUMMARY_KEYS = ("status", "energy_j", "distance_m", "duration_s", "expansions", "vertices",
-                 "plan_time_s")  # fmt: skip
 _POWER_LIMITS_W = (None, 20.0, 12.0)
 
 
@@ -23,8 +21,10 @@ def params(settings: ReportSettings) -> dict[str, Any]:
 
 
 def _row(label: str, outcome: Any, **extra: Any) -> dict[str, Any]:
+    from locopower.planning.runner import SUMMARY_KEYS
+
     s = outcome.summary()
-    return {"plan": label, **{k: s[k] for k in _SUMMARY_KEYS}, **extra}
+    return {"plan": label, **{k: s[k] for k in SUMMARY_KEYS}, **extra}
 
 
 def run(w: SectionWriter, settings: ReportSettings) -> None:
