@@ -75,7 +75,7 @@ def _scenario_case(scenario: str, cost: str) -> Callable:
         from locopower.planning.scenario import load_scenario
 
         scen = load_scenario(scenario)
-        return build_problem(scen, cost), planner_config(scen)
+        return build_problem(scen, cost), planner_config(scen, cost)
 
     return build
 

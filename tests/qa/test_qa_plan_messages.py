@@ -6,8 +6,13 @@ import json
 from importlib import resources
 
 
-def test_stopped_inside_goal_region_says_so(run_cli):
-    code, out, _ = run_cli("plan", "B", "--json")
+def test_stopped_inside_goal_region_says_so(run_cli, tmp_path):
+    # B without its cost quantum cannot prove its path optimal within 5 000 expansions.
+    text = (resources.files("locopower") / "planning" / "scenarios" / "B.yaml").read_text()
+    lines = [ln for ln in text.splitlines() if "cost_quantum" not in ln]
+    f = tmp_path / "b_no_quantum.yaml"
+    f.write_text("\n".join(lines) + "\n")
+    code, out, _ = run_cli("plan", f, "--json")
     assert code == 0
     doc = json.loads(out)
     assert doc["status"] == "iteration_limit" and doc["goal_reached"]

@@ -1,9 +1,23 @@
 """Numba kernel of the compiled SBMPO backend (imported lazily by :mod:`.compiled` only).
 
-The search semantics are those of :mod:`locopower.planning.sbmpo` (see its docstring), for a
-planar model whose edges are fixed body-frame offsets rotated by the parent's heading and
-translated to its position (the unicycle under an explicit control set), a world of bounds and
-inflated circles, a ball goal on position, and per-control constant edge and tie-break costs.
+The search semantics are those of :mod:`locopower.planning.sbmpo` (see its docstring). The
+kernel knows four edge generators (``mode``):
+
+- ``0`` planar *body-frame offsets* rotated by the parent's heading and translated to its
+  position (the unicycle under an explicit control set);
+- ``1`` closed-form XRL arcs (``body = (omega t, v t)``, ``arc_r = (v / omega, -v / omega)``);
+- ``2`` planar *edge shapes* per speed/steering state (the Ackermann car): the edge of control
+  ``j`` from a vertex in shape ``sh`` is ``body[sh, j]`` (relative ``x, y, yaw``) rotated and
+  translated, its validity ``shape_ok[sh, j]``, its child's extra state ``shape_extra[sh, j]``
+  and shape ``shape_child[sh, j]`` (the speed/steering dynamics do not depend on the pose, so
+  they form a finite automaton built by the caller);
+- ``3`` the 1-D double integrator, exact (state ``(x, v)``, no world).
+
+Edge and tie-break costs are tables ``(shapes, controls)``; with a cost quantum the heap key
+is rounded as in :mod:`locopower.planning.sbmpo`. Goals: a ball on ``(x, y)``
+(``gmode 0``) or a box on one or two state dimensions (``gmode 1``). Heuristics (``hmode``):
+``0`` a multiple of the ball gap, ``1`` the speed-aware time bound, ``2`` the double
+integrator's bang-bang time to the box (see :mod:`._kernel_parts`).
 
 This module imports numba at import time; nothing in the package imports it at import time.
 """
@@ -11,174 +25,101 @@ This module imports numba at import time; nothing in the package imports it at i
 from __future__ import annotations
 
 import math
-import time
 
-import numba
 import numpy as np
 from numba import njit
+
+from locopower.planning._kernel_parts import (
+    _find,
+    _grow1,
+    _grow2,
+    _key,
+    _now,
+    _polygon_hit,
+    _rehash,
+    _sift_down,
+    _sift_up,
+    ball_gap,
+    box_gap,
+    box_min_time,
+    speed_aware_time,
+)
 
 # Status codes returned by the kernel (mapped to PlannerStatus by the caller).
 FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH, GENERATION_LIMIT = 0, 1, 2, 3, 4
 
 
-@njit(cache=True)
-def _now() -> float:
-    with numba.objmode(t="float64"):
-        t = time.perf_counter()
-    return t
-
-
-@njit(cache=True)
-def _grow1(a, n):
-    out = np.empty(max(2 * a.shape[0], n), a.dtype)
-    out[: a.shape[0]] = a
-    return out
-
-
-@njit(cache=True)
-def _grow2(a, n):
-    out = np.empty((max(2 * a.shape[0], n), a.shape[1]), a.dtype)
-    out[: a.shape[0]] = a
-    return out
-
-
-@njit(cache=True)
-def _less(hf, hh, hc, i, j):
-    # Python tuple order of heap entries (f, h, counter): counters are unique.
-    if hf[i] != hf[j]:
-        return hf[i] < hf[j]
-    if hh[i] != hh[j]:
-        return hh[i] < hh[j]
-    return hc[i] < hc[j]
-
-
-@njit(cache=True)
-def _swap(hf, hh, hc, hv, i, j):
-    hf[i], hf[j] = hf[j], hf[i]
-    hh[i], hh[j] = hh[j], hh[i]
-    hc[i], hc[j] = hc[j], hc[i]
-    hv[i], hv[j] = hv[j], hv[i]
-
-
-@njit(cache=True)
-def _sift_up(hf, hh, hc, hv, i):
-    while i > 0:
-        p = (i - 1) >> 1
-        if _less(hf, hh, hc, i, p):
-            _swap(hf, hh, hc, hv, i, p)
-            i = p
-        else:
-            break
-
-
-@njit(cache=True)
-def _sift_down(hf, hh, hc, hv, i, size):
-    while True:
-        lft = 2 * i + 1
-        if lft >= size:
-            break
-        c = lft
-        if lft + 1 < size and _less(hf, hh, hc, lft + 1, lft):
-            c = lft + 1
-        if _less(hf, hh, hc, c, i):
-            _swap(hf, hh, hc, hv, i, c)
-            i = c
-        else:
-            break
-
-
-@njit(cache=True)
-def _key(x, y, yaw, inv_res, gridded):
-    kx = int(np.floor(x * inv_res[0])) if gridded[0] else 0
-    ky = int(np.floor(y * inv_res[1])) if gridded[1] else 0
-    kw = int(np.floor(yaw * inv_res[2])) if gridded[2] else 0
-    return (kx, ky, kw)
-
-
-@njit(cache=True)
-def _slot(kx, ky, kw, mask):
-    # Multiplicative mixing of the three cell indices (int64 arithmetic wraps), then a fold.
-    h = kx * 0x27D4EB2F165667C5 + ky * 0x165667B19E3779F9 + kw * 0x1B873593
-    h ^= h >> 29
-    return h & mask
-
-
-@njit(cache=True)
-def _find(table, vkey, kx, ky, kw, mask):
-    """``(vertex or -1, slot)`` of cell ``(kx, ky, kw)`` in the open-addressing table."""
-    i = _slot(kx, ky, kw, mask)
-    while True:
-        v = table[i]
-        if v < 0:
-            return -1, i
-        if vkey[v, 0] == kx and vkey[v, 1] == ky and vkey[v, 2] == kw:
-            return v, i
-        i = (i + 1) & mask
-
-
-@njit(cache=True)
-def _rehash(vkey, nv, size):
-    table = np.full(size, -1, np.int64)
-    mask = size - 1
-    for v in range(nv):
-        _, i = _find(table, vkey, vkey[v, 0], vkey[v, 1], vkey[v, 2], mask)
-        table[i] = v
-    return table
+@njit(cache=True, inline="always")
+def _goal_gap(s, gmode, goal_c, goal_r, bdims, bc, bt):
+    if gmode == 0:
+        return ball_gap(s[0], s[1], goal_c[0], goal_c[1], goal_r)
+    return box_gap(s, bdims, bc, bt)
 
 
 @njit(cache=True, inline="always")
-def _edge_state(mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0):
-    """State ``t`` of control ``j``'s edge from ``(px, py, pyaw)`` (``c0, s0``: its cos, sin);
-    yaw not wrapped. The same operations, in the same order, as the models' batch code."""
+def _heuristic(s, gd, hmode, hpar, speed_dim):
+    """Heuristic of state ``s`` with goal distance ``gd``; ``hpar``: mode 0 ``(scale, w)``,
+    mode 1 ``(vmax, a, w)``, mode 2 ``(xl, xh, vl, vh, a, w)`` (``w``: heuristic weight)."""
+    if hmode == 0:
+        return gd if hpar[0] == 1.0 else hpar[0] * gd
+    if hmode == 1:
+        h = speed_aware_time(gd, s[speed_dim], hpar[0], hpar[1])
+        return h if hpar[2] == 1.0 else hpar[2] * h
+    h = box_min_time(s[0], s[1], hpar[0], hpar[1], hpar[2], hpar[3], hpar[4])
+    return h if hpar[5] == 1.0 else hpar[5] * h
+
+
+@njit(cache=True, inline="always")
+def _f_value(g, h, quantum, h_weight):
+    """``f = g + h``; with a cost quantum ``q > 0``: ``g + w q ceil(h / q - 1e-9)`` (``h``
+    unweighted), the same as ``sbmpo``'s rule."""
+    if quantum == 0.0:
+        return g + h
+    hq = quantum * np.ceil(h / quantum - 1e-9) if h < math.inf else h
+    return g + (hq if h_weight == 1.0 else h_weight * hq)
+
+
+@njit(cache=True, inline="always")
+def _edge_state(mode, body, arc_r, straight, sh, j, t, px, py, pyaw, c0, s0):
+    """Position and unwrapped yaw of node ``t`` of control ``j``'s edge from ``(px, py,
+    pyaw)`` (``c0, s0``: its cos, sin). The same operations, in the same order, as the
+    models' batch code."""
     if mode == 0:  # Unicycle: body-frame offsets rotated by the heading (one matrix product)
-        dx = body[j, t, 0]
-        dy = body[j, t, 1]
-        return dx * c0 + dy * (-s0) + px, dx * s0 + dy * c0 + py, pyaw + body[j, t, 2]
-    th = pyaw + body[j, t, 0]  # XRL: closed-form arcs (body = (omega t, v t))
+        dx = body[0, j, t, 0]
+        dy = body[0, j, t, 1]
+        return dx * c0 + dy * (-s0) + px, dx * s0 + dy * c0 + py, pyaw + body[0, j, t, 2]
+    if mode == 2:  # Ackermann: the shape rotated, then translated
+        rx = body[sh, j, t, 0]
+        ry = body[sh, j, t, 1]
+        return (rx * c0 - ry * s0) + px, (rx * s0 + ry * c0) + py, body[sh, j, t, 2] + pyaw
+    th = pyaw + body[0, j, t, 0]  # XRL: closed-form arcs (body = (omega t, v t))
     if straight[j]:
-        d = body[j, t, 1]
+        d = body[0, j, t, 1]
         return px + d * c0, py + d * s0, th
     return px + arc_r[j, 0] * (math.sin(th) - s0), py + arc_r[j, 1] * (math.cos(th) - c0), th
 
 
 @njit(cache=True)
-def _polygon_hit(x, y, pverts, a0, a1, margin):
-    """Whether ``(x, y)`` is inside polygon ``pverts[a0:a1]`` or closer than ``margin``."""
-    inside = False
-    best = math.inf
-    for q in range(a0, a1):
-        ax, ay = pverts[q, 0], pverts[q, 1]
-        nq = q + 1 if q + 1 < a1 else a0
-        bx, by = pverts[nq, 0], pverts[nq, 1]
-        if (ay > y) != (by > y):
-            if x < ax + (y - ay) * (bx - ax) / (by - ay):
-                inside = not inside
-        if margin > 0:
-            ex = bx - ax
-            ey = by - ay
-            u = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey)
-            u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
-            ddx = x - (ax + u * ex)
-            ddy = y - (ay + u * ey)
-            d2 = ddx * ddx + ddy * ddy
-            if d2 < best:
-                best = d2
-    return inside or (margin > 0 and best < margin * margin)
-
-
-@njit(cache=True)
 def search(
-    start,  # (3,) x, y, yaw
-    mode,  # 0: Unicycle body-frame offsets; 1: XRL arcs
-    body,  # (b, K, 3) mode 0: offsets (dx, dy, dyaw); mode 1: (omega t, v t, unused)
+    start,  # (n,) start state
+    mode,  # edge generator, see the module docstring
+    body,  # (S, b, K, 3) per shape: mode 0 offsets, mode 1 (omega t, v t, 0), mode 2 shapes
+    nodes,  # (S,) int64 nodes per edge (K for modes 0 and 1)
     arc_r,  # (b, 2) mode 1: (v / omega, -v / omega)
     straight,  # (b,) bool, mode 1: straight controls
+    shape_ok,  # (S, b) bool: every node of the edge satisfies the model's limits
+    shape_child,  # (S, b) int64: the child's shape (mode 2)
+    shape_extra,  # (S, b, n - 3): the child's state beyond (x, y, yaw) (mode 2)
+    di_acc,  # (b,) mode 3: accelerations
+    di_dur,  # (b,) mode 3: durations
+    v_limit,  # mode 3: |v| limit (inf: none)
     dyaw_min,
     dyaw_max,
-    reach_m,  # max |v| T over the controls
-    c_edge,  # (b,) primary edge cost per control
-    c_tie,  # (b,) tie-break edge cost per control
-    inv_res,  # (3,) 1 / r_i (any value where not gridded)
+    reach_m,  # (S,) max distance of an edge state from its parent's position
+    c_edge,  # (S, b) primary edge cost
+    c_tie,  # (S, b) tie-break edge cost
+    gdims,  # (3,) int64 state index of each grid slot (any index where not gridded)
+    inv_res,  # (3,) 1 / r per grid slot (any value where not gridded)
     gridded,  # (3,) bool
     use_bounds,
     bounds,  # (4,) x_min, x_max, y_min, y_max
@@ -189,33 +130,43 @@ def search(
     poff,  # (np + 1,) int64
     pbounds,  # (np, 3) bounding circle (x, y, squared radius with margin): pre-filter
     clear_tol,
-    goal_c,  # (2,)
+    gmode,  # 0: ball on (x, y); 1: box on bdims
+    goal_c,  # (2,) ball centre
     goal_r,
-    h_scale,  # heuristic = h_scale * goal distance (1.0: the distance itself)
+    bdims,  # (1 or 2,) int64 box dimensions with finite tolerance
+    bc,  # box centre on bdims
+    bt,  # box tolerance on bdims
+    hmode,
+    hpar,  # heuristic parameters, see _heuristic
+    speed_dim,
+    quantum,  # cost quantum (0: none); the heuristic in hpar is then unweighted
+    h_weight,  # heuristic weight applied after rounding (quantum > 0 only)
     rtol,
     max_exp,
     max_gen,
     max_time,
     t0,
 ):
-    b = body.shape[0]
-    kk = body.shape[1]
+    n = start.shape[0]
+    b = c_edge.shape[1]
     nc = circles.shape[0]
     npoly = pbounds.shape[0]
     unicycle = mode == 0
+    planar = mode != 3
     two_pi = 2.0 * math.pi
-    reach_lim0 = (1.0 + 1e-9) * reach_m
     neg_inf = -math.inf
     check_time = math.isfinite(max_time)
+    g0, g1, g2 = gdims[0], gdims[1], gdims[2]
 
     cap = 1 << 14
-    vs = np.empty((cap, 3))
+    vs = np.empty((cap, n))
     vg = np.empty(cap)
     vtb = np.empty(cap)
     vpar = np.empty(cap, np.int64)
     vctl = np.empty(cap, np.int64)
     vce = np.empty(cap)
     vdep = np.empty(cap, np.int64)
+    vsh = np.empty(cap, np.int64)
     vclosed = np.zeros(cap, np.bool_)
     vgoal = np.zeros(cap, np.bool_)
     vcnt = np.empty(cap, np.int64)
@@ -235,32 +186,29 @@ def search(
     table = np.full(tsize, -1, np.int64)
     tmask = tsize - 1
 
-    sx, sy, syaw = start[0], start[1], start[2]
-    di = sx - goal_c[0]
-    dj = sy - goal_c[1]
-    d = math.sqrt(di * di + dj * dj) - goal_r
-    d0 = 0.0 if d < 0.0 else d
-    h0 = d0 if h_scale == 1.0 else h_scale * d0
-    vs[0, 0], vs[0, 1], vs[0, 2] = sx, sy, syaw
+    d0 = _goal_gap(start, gmode, goal_c, goal_r, bdims, bc, bt)
+    h0 = _heuristic(start, d0, hmode, hpar, speed_dim)
+    vs[0] = start
     vg[0] = 0.0
     vtb[0] = 0.0
     vpar[0] = -1
     vctl[0] = -1
     vce[0] = 0.0
     vdep[0] = 0
+    vsh[0] = 0
     vclosed[0] = False
     vgoal[0] = d0 <= 0.0
     vcnt[0] = 0
     vgate[0] = rtol
     nv = 1
-    kx, ky, kw = _key(sx, sy, syaw, inv_res, gridded)
+    kx, ky, kw = _key(start[g0], start[g1], start[g2], inv_res, gridded)
     vkey[0, 0], vkey[0, 1], vkey[0, 2] = kx, ky, kw
     _, slot = _find(table, vkey, kx, ky, kw, tmask)
     table[slot] = 0
     if d0 <= 0.0:
         gl[0] = 0
         ngl = 1
-    hf[0], hh[0], hc[0], hv[0] = h0, h0, 0, 0
+    hf[0], hh[0], hc[0], hv[0] = _f_value(0.0, h0, quantum, h_weight), h0, 0, 0
     hsize = 1
     counter = 0
     expansions = 0
@@ -272,9 +220,7 @@ def search(
     near = np.empty(nc, np.int64)
     near_p = np.empty(npoly, np.int64)
     ok = np.empty(b, np.bool_)
-    cx_ = np.empty(b)
-    cy_ = np.empty(b)
-    cw_ = np.empty(b)
+    cs = np.empty((b, n))  # child states
     kept_i = np.empty(b, np.int64)
     kept_v = np.empty(b, np.int64)
     kept_c = np.empty(b, np.int64)
@@ -305,89 +251,107 @@ def search(
         if depth >= max_gen:
             pruned = True
             continue
-        px, py, pyaw = vs[vid, 0], vs[vid, 1], vs[vid, 2]
-        c0 = math.cos(pyaw)
-        s0 = math.sin(pyaw)
-        wrap = mode != 0 or not (-math.pi <= pyaw + dyaw_min and pyaw + dyaw_max < math.pi)
-
-        # Obstacles within reach (the others cannot be touched by any edge of this expansion).
-        lim = reach_lim0 + clear_tol * (1.0 + abs(px) + abs(py))
-        chk_bounds = False
-        if use_bounds:
-            m = min(px - bounds[0], bounds[1] - px, py - bounds[2], bounds[3] - py)
-            chk_bounds = m - body_r <= lim
-        nn = 0
-        for q in range(nc):
-            if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
-                near[nn] = q
-                nn += 1
-        npn = 0
-        for q in range(npoly):
-            if math.hypot(px - discs[nc + q, 0], py - discs[nc + q, 1]) - discs[nc + q, 2] <= lim:
-                near_p[npn] = q
-                npn += 1
-        check = chk_bounds or nn > 0 or npn > 0
+        sh = vsh[vid]
         any_ok = False
-        for j in range(b):
-            good = True
-            if check:
-                for t in range(1, kk):
-                    if unicycle:  # (inline: the hot loop)
-                        dx = body[j, t, 0]
-                        dy = body[j, t, 1]
+        if planar:
+            px, py, pyaw = vs[vid, 0], vs[vid, 1], vs[vid, 2]
+            c0 = math.cos(pyaw)
+            s0 = math.sin(pyaw)
+            wrap = mode != 0 or not (-math.pi <= pyaw + dyaw_min and pyaw + dyaw_max < math.pi)
+            kk = nodes[sh]
+
+            # Obstacles within reach (the others cannot be touched by any edge here).
+            lim = (1.0 + 1e-9) * reach_m[sh] + clear_tol * (1.0 + abs(px) + abs(py))
+            chk_bounds = False
+            if use_bounds:
+                m = min(px - bounds[0], bounds[1] - px, py - bounds[2], bounds[3] - py)
+                chk_bounds = m - body_r <= lim
+            nn = 0
+            for q in range(nc):
+                if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
+                    near[nn] = q
+                    nn += 1
+            npn = 0
+            for q in range(npoly):
+                dq = math.hypot(px - discs[nc + q, 0], py - discs[nc + q, 1])
+                if dq - discs[nc + q, 2] <= lim:
+                    near_p[npn] = q
+                    npn += 1
+            check = chk_bounds or nn > 0 or npn > 0
+            for j in range(b):
+                good = shape_ok[sh, j]
+                if good and check:
+                    for t in range(1, kk):
+                        if unicycle:  # (inline: the hot loop)
+                            dx = body[0, j, t, 0]
+                            dy = body[0, j, t, 1]
+                            x = dx * c0 + dy * (-s0) + px
+                            y = dx * s0 + dy * c0 + py
+                        else:
+                            x, y, _ = _edge_state(
+                                mode, body, arc_r, straight, sh, j, t, px, py, pyaw, c0, s0
+                            )
+                        if chk_bounds:
+                            if not (
+                                x >= bounds[0] + body_r
+                                and x <= bounds[1] - body_r
+                                and y >= bounds[2] + body_r
+                                and y <= bounds[3] - body_r
+                            ):
+                                good = False
+                                break
+                        for qq in range(nn):
+                            q = near[qq]
+                            ex = x - circles[q, 0]
+                            ey = y - circles[q, 1]
+                            if not (ex * ex + ey * ey >= circles[q, 2]):
+                                good = False
+                                break
+                        if not good:
+                            break
+                        for qq in range(npn):
+                            q = near_p[qq]
+                            ex = x - pbounds[q, 0]
+                            ey = y - pbounds[q, 1]
+                            if ex * ex + ey * ey <= pbounds[q, 2] and _polygon_hit(
+                                x, y, pverts, poff[q], poff[q + 1], body_r
+                            ):
+                                good = False
+                                break
+                        if not good:
+                            break
+                ok[j] = good
+                if good:
+                    any_ok = True
+                    if unicycle:
+                        dx = body[0, j, kk - 1, 0]
+                        dy = body[0, j, kk - 1, 1]
                         x = dx * c0 + dy * (-s0) + px
                         y = dx * s0 + dy * c0 + py
+                        w = pyaw + body[0, j, kk - 1, 2]
                     else:
-                        x, y, _ = _edge_state(
-                            mode, body, arc_r, straight, j, t, px, py, pyaw, c0, s0
+                        x, y, w = _edge_state(
+                            mode, body, arc_r, straight, sh, j, kk - 1, px, py, pyaw, c0, s0
                         )
-                    if chk_bounds:
-                        if not (
-                            x >= bounds[0] + body_r
-                            and x <= bounds[1] - body_r
-                            and y >= bounds[2] + body_r
-                            and y <= bounds[3] - body_r
-                        ):
-                            good = False
-                            break
-                    for qq in range(nn):
-                        q = near[qq]
-                        ex = x - circles[q, 0]
-                        ey = y - circles[q, 1]
-                        if not (ex * ex + ey * ey >= circles[q, 2]):
-                            good = False
-                            break
-                    if not good:
-                        break
-                    for qq in range(npn):
-                        q = near_p[qq]
-                        ex = x - pbounds[q, 0]
-                        ey = y - pbounds[q, 1]
-                        if ex * ex + ey * ey <= pbounds[q, 2] and _polygon_hit(
-                            x, y, pverts, poff[q], poff[q + 1], body_r
-                        ):
-                            good = False
-                            break
-                    if not good:
-                        break
-            ok[j] = good
-            if good:
-                any_ok = True
-                if unicycle:
-                    dx = body[j, kk - 1, 0]
-                    dy = body[j, kk - 1, 1]
-                    x = dx * c0 + dy * (-s0) + px
-                    y = dx * s0 + dy * c0 + py
-                    w = pyaw + body[j, kk - 1, 2]
-                else:
-                    x, y, w = _edge_state(
-                        mode, body, arc_r, straight, j, kk - 1, px, py, pyaw, c0, s0
-                    )
-                cx_[j] = x
-                cy_[j] = y
-                if wrap:
-                    w = np.remainder(w + math.pi, two_pi) - math.pi
-                cw_[j] = w
+                    cs[j, 0] = x
+                    cs[j, 1] = y
+                    if wrap:
+                        w = np.remainder(w + math.pi, two_pi) - math.pi
+                    cs[j, 2] = w
+                    for e in range(n - 3):
+                        cs[j, 3 + e] = shape_extra[sh, j, e]
+        else:  # the double integrator, exact: x = (x0 + v0 t) + ((a / 2) t) t, v = v0 + a t
+            px, pv = vs[vid, 0], vs[vid, 1]
+            for j in range(b):
+                t = di_dur[j]
+                a = di_acc[j]
+                v = pv + a * t
+                good = abs(v) <= v_limit  # |v| is convex in t: the end nodes bound it
+                ok[j] = good
+                if good:
+                    any_ok = True
+                    cs[j, 0] = (px + pv * t) + ((0.5 * a) * t) * t
+                    cs[j, 1] = v
         if not any_ok:
             continue
         cdepth = depth + 1
@@ -400,9 +364,9 @@ def search(
         for j in range(b):
             if not ok[j]:
                 continue
-            gj = gpar + c_edge[j]
-            tbj = tbpar + c_tie[j]
-            kx, ky, kw = _key(cx_[j], cy_[j], cw_[j], inv_res, gridded)
+            gj = gpar + c_edge[sh, j]
+            tbj = tbpar + c_tie[sh, j]
+            kx, ky, kw = _key(cs[j, g0], cs[j, g1], cs[j, g2], inv_res, gridded)
             r, slot = _find(table, vkey, kx, ky, kw, tmask)
             if r < 0:
                 counter += 1
@@ -414,6 +378,7 @@ def search(
                     vctl = _grow1(vctl, nv + 1)
                     vce = _grow1(vce, nv + 1)
                     vdep = _grow1(vdep, nv + 1)
+                    vsh = _grow1(vsh, nv + 1)
                     vclosed = _grow1(vclosed, nv + 1)
                     vgoal = _grow1(vgoal, nv + 1)
                     vcnt = _grow1(vcnt, nv + 1)
@@ -437,13 +402,14 @@ def search(
                 if not (gj < gw - tol or (gj <= gw + tol and tbj < vtb[r])):
                     continue
                 counter += 1
-            vs[r, 0], vs[r, 1], vs[r, 2] = cx_[j], cy_[j], cw_[j]
+            vs[r] = cs[j]
             vg[r] = gj
             vtb[r] = tbj
             vpar[r] = vid
             vctl[r] = j
-            vce[r] = c_edge[j]
+            vce[r] = c_edge[sh, j]
             vdep[r] = cdepth
+            vsh[r] = shape_child[sh, j]
             vclosed[r] = False
             vgoal[r] = False
             vcnt[r] = counter
@@ -456,17 +422,14 @@ def search(
         for q in range(nk):
             j = kept_i[q]
             r = kept_v[q]
-            di = cx_[j] - goal_c[0]
-            dj = cy_[j] - goal_c[1]
-            gd = math.sqrt(di * di + dj * dj) - goal_r
-            gd = 0.0 if gd < 0.0 else gd
-            hj = gd if h_scale == 1.0 else h_scale * gd
+            gd = _goal_gap(cs[j], gmode, goal_c, goal_r, bdims, bc, bt)
+            hj = _heuristic(cs[j], gd, hmode, hpar, speed_dim)
             if hsize >= hf.shape[0]:
                 hf = _grow1(hf, hsize + 1)
                 hh = _grow1(hh, hsize + 1)
                 hc = _grow1(hc, hsize + 1)
                 hv = _grow1(hv, hsize + 1)
-            hf[hsize] = (gpar + c_edge[j]) + hj
+            hf[hsize] = _f_value(gpar + c_edge[sh, j], hj, quantum, h_weight)
             hh[hsize] = hj
             hc[hsize] = kept_c[q]
             hv[hsize] = r

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from locopower.errors import ConfigError
 from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 
@@ -54,6 +55,10 @@ _STATUS = (
 )
 
 _warm = False  # whether the kernel was compiled or loaded in this process
+
+
+class CostQuantumError(ConfigError):
+    """A tabulated edge cost is not a whole multiple of ``PlannerConfig.cost_quantum``."""
 
 
 @dataclass(frozen=True)
@@ -74,136 +79,85 @@ def numba_available() -> tuple[bool, str]:
     return True, ""
 
 
+#: Kernel argument order after the start state (see ``_sbmpo_kernel.search``).
+_ARG_ORDER = (
+    "mode", "body", "nodes", "arc_r", "straight", "shape_ok", "shape_child", "shape_extra",
+    "di_acc", "di_dur", "v_limit", "dyaw_min", "dyaw_max", "reach_m", "c_edge", "c_tie",
+    "gdims", "inv_res", "gridded", "use_bounds", "bounds", "body_r", "circles", "discs",
+    "pverts", "poff", "pbounds", "clear_tol", "gmode", "goal_c", "goal_r", "bdims", "bc", "bt",
+    "hmode", "hpar", "speed_dim",
+)  # fmt: skip
+
+
 def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``."""
-    from locopower.planning.energy import (
-        XrlDistanceObjective,
-        XrlEnergyObjective,
-        XrlTimeObjective,
-    )
+    from locopower.planning import kernel_inputs as ki
+    from locopower.planning.models.ackermann import AckermannCar
+    from locopower.planning.models.double_integrator import DoubleIntegrator
     from locopower.planning.models.unicycle import Unicycle
     from locopower.planning.models.xrl import XrlSystemModel
-    from locopower.planning.objectives import (
-        DistanceObjective,
-        TimeObjective,
-        duration_fn,
-        zero_fn,
-    )
     from locopower.planning.samplers import ExplicitSampler
-    from locopower.planning.world import FreeSpace, PlanarWorld
 
-    model, goal, world, sampler, obj = (
-        problem.model,
-        problem.goal,
-        problem.world,
-        problem.sampler,
-        problem.objective,
-    )
-    if type(model) not in (Unicycle, XrlSystemModel):
-        return None, f"model {type(model).__name__} is not the Unicycle or XrlSystemModel"
+    builders = {
+        Unicycle: ki.unicycle_arrays,
+        XrlSystemModel: ki.xrl_arrays,
+        AckermannCar: ki.ackermann_arrays,
+        DoubleIntegrator: ki.double_integrator_arrays,
+    }
+    model, sampler = problem.model, problem.sampler
+    build = builders.get(type(model))
+    if build is None:
+        names = ", ".join(c.__name__ for c in builders)
+        return None, f"model {type(model).__name__} is not one of {names}"
     if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
         ExplicitSampler.samples
     ):
         return None, f"sampler {type(sampler).__name__} is not a fixed ExplicitSampler"
-    if type(world) is PlanarWorld:
-        if world.occupancy is not None:
-            return None, "world has an occupancy image"
-    elif type(world) is not FreeSpace:
-        return None, f"world {type(world).__name__} is not a PlanarWorld or FreeSpace"
-    if goal.radius is None or goal.box_tolerance is not None:
-        return None, "goal is not a ball on position (box tolerances are not compiled)"
-    if tuple(model.position_dims) != (0, 1):
-        return None, "model position_dims are not (0, 1)"
-    if type(model) is Unicycle:
-        if type(obj) is DistanceObjective:
-            if obj._length != model.edge_lengths_m:
-                return None, "DistanceObjective length_fn is not the model's exact edge_lengths_m"
-        elif type(obj) is TimeObjective:
-            if obj.speed_dim is not None:
-                return None, "TimeObjective with the speed-aware bound is not compiled"
-        else:
-            return None, f"objective {type(obj).__name__} is not Distance or Time"
-        if obj._tie not in (duration_fn, zero_fn):
-            return None, f"tie-break {obj.tie_break_name!r} depends on edge states (not compiled)"
-        if tuple(obj.position_dims) != (0, 1):
-            return None, "objective position_dims are not (0, 1)"
-    elif type(obj) not in (XrlEnergyObjective, XrlDistanceObjective, XrlTimeObjective):
-        return None, f"objective {type(obj).__name__} is not an XRL energy/distance/time one"
-    elif obj.model is not model:
-        return None, "the XRL objective belongs to another model"
-    scale = obj.goal_distance_scale(goal, (0, 1))
-    if scale is None:
-        return None, "the objective offers no goal-distance scale for this goal"
+    expected = (0,) if type(model) is DoubleIntegrator else (0, 1)
+    if tuple(model.position_dims) != expected:
+        return None, f"model position_dims are not {expected}"
+    res = np.asarray(config.grid_resolution, dtype=float)
+    gdims = np.flatnonzero(res > 0)
+    if gdims.size > 3:
+        return None, "more than three gridded dimensions are not compiled"
+    world, why = ki.world_arrays(problem.world)
+    if world is None:
+        return None, why
+    # With a cost quantum the heuristic stays unweighted (the weight follows the rounding).
+    fold = float(config.heuristic_weight) if config.cost_quantum == 0 else 1.0
+    goal, why = ki.goal_arrays(problem, fold)
+    if goal is None:
+        return None, why
     ok, why = numba_available()
     if not ok:
         return None, why
-
     u, d = sampler.samples(problem.start)
-    b = u.shape[0]
-    if type(model) is Unicycle:
-        mode = 0
-        flat, shape, dmin, dmax, reach = model._body_frame(u, d)
-        body = np.asarray(flat, dtype=float).reshape(shape)
-        arc_r, straight = np.zeros((b, 2)), np.zeros(b, dtype=bool)
-    else:  # XRL arcs; every per-control cost of the XRL objectives depends on the control only
-        mode, dmin, dmax = 1, 0.0, 0.0
-        wt, straight, r, neg_r, dist, shape = model._batch_pieces(u, d)
-        body = np.zeros(shape)
-        body[..., 0] = wt
-        body[..., 1] = dist
-        arc_r = np.concatenate([r, neg_r], axis=1)
-        straight = np.zeros(b, bool) if straight is None else np.asarray(straight).reshape(b)
-        reach = float(model.reach_m(problem.start, u, d))
-    edges0 = model.propagate_batch(problem.start, u, d)
-    c_edge = np.ascontiguousarray(obj.edge_costs(edges0, u, d), dtype=float)
-    c_tie = np.ascontiguousarray(obj.tie_break_costs(edges0, u, d), dtype=float)
-    res = np.asarray(config.grid_resolution, dtype=float)
-    gridded = res > 0
-    inv_res = np.where(gridded, 1.0 / np.where(gridded, res, 1.0), 1.0)
-    polys = world.polygons if type(world) is PlanarWorld else ()
-    pv = [np.asarray(poly.vertices, dtype=float) for poly in polys]
-    pverts = np.concatenate(pv) if pv else np.zeros((0, 2))
-    poff = np.cumsum([0] + [len(v) for v in pv]).astype(np.int64)
-    if type(world) is PlanarWorld:
-        use_bounds = world.bounds_m is not None
-        bounds = np.asarray(world.bounds_m if use_bounds else (0.0, 0.0, 0.0, 0.0), float)
-        body_r = float(world.body_radius_m)
-        circles = np.ascontiguousarray(np.stack([world._cx, world._cy, world._cr2], axis=1))
-        discs = np.asarray(world._discs, dtype=float).reshape(-1, 3)
-        pbounds = np.asarray(world._poly_bounds, dtype=float).reshape(-1, 3)
-        clear_tol = float(world._clear_tol)
-    else:
-        use_bounds, bounds, body_r = False, np.zeros(4), 0.0
-        circles, discs, clear_tol = np.zeros((0, 3)), np.zeros((0, 3)), 0.0
-        pbounds = np.zeros((0, 3))
-    w_h = float(config.heuristic_weight)
-    h_scale = float(scale) * w_h if w_h != 1.0 else float(scale)
-    goal_c = np.asarray(goal.center, dtype=float)[[0, 1]]
+    arrays, why = build(problem, u, d)
+    if arrays is None:
+        return None, why
+    quantum = float(config.cost_quantum)
+    weight = float(config.heuristic_weight)
+    if quantum > 0:
+        from locopower.planning.sbmpo import quantum_violation
+
+        bad = quantum_violation(arrays["c_edge"], quantum)
+        if bad:
+            raise CostQuantumError(bad)
+    slots = np.zeros(3, dtype=np.int64)
+    slots[: gdims.size] = gdims
+    inv_res = np.ones(3)
+    inv_res[: gdims.size] = 1.0 / res[gdims]
+    gridded = np.zeros(3, dtype=bool)
+    gridded[: gdims.size] = True
+    arrays.update(world, **goal, gdims=slots, inv_res=inv_res, gridded=gridded)
+    contiguous = {
+        k: (np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v) for k, v in arrays.items()
+    }
     args = (
         np.asarray(problem.start, dtype=float).copy(),
-        mode,
-        np.ascontiguousarray(body),
-        np.ascontiguousarray(arc_r, dtype=float),
-        np.ascontiguousarray(straight, dtype=bool),
-        float(dmin),
-        float(dmax),
-        float(reach),
-        c_edge,
-        c_tie,
-        inv_res,
-        gridded,
-        use_bounds,
-        bounds,
-        body_r,
-        circles,
-        np.ascontiguousarray(discs),
-        np.ascontiguousarray(pverts),
-        poff,
-        np.ascontiguousarray(pbounds),
-        clear_tol,
-        goal_c,
-        float(goal.radius),
-        h_scale,
+        *(contiguous[k] for k in _ARG_ORDER),
+        quantum,
+        weight,
         float(config.cost_rel_tolerance),
         int(config.max_expansions),
         int(config.max_generations),
@@ -293,4 +247,4 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     )
 
 
-__all__ = ["KernelInputs", "fit", "numba_available", "solve"]
+__all__ = ["CostQuantumError", "KernelInputs", "fit", "numba_available", "solve"]

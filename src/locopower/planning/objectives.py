@@ -213,6 +213,10 @@ class TimeObjective(BatchedObjective):
         ``"distance"`` (default: the shortest of the fastest), ``"none"``, ``"time"`` or a callable.
     speed_dim, max_accel_mps2
         Optional: state index of the speed and the largest admissible acceleration [m/s^2].
+    length_fn
+        Edge length ``fn(edges, controls, durations) -> (b,)`` [m] used by the ``"distance"``
+        tie-break (default: the polyline through the edge's states); pass an exact one where
+        the model has it (e.g. ``AckermannCar.edge_lengths_m``).
     """
 
     name = "time"
@@ -225,6 +229,7 @@ class TimeObjective(BatchedObjective):
         *,
         speed_dim: int | None = None,
         max_accel_mps2: float | None = None,
+        length_fn: EdgeFn | None = None,
     ) -> None:
         if not (max_speed_mps > 0 and math.isfinite(max_speed_mps)):
             raise ConfigError(f"max_speed_mps={max_speed_mps!r} must be > 0 (the fastest speed).")
@@ -237,6 +242,8 @@ class TimeObjective(BatchedObjective):
         self.speed_dim = speed_dim
         self.max_accel_mps2 = None if max_accel_mps2 is None else float(max_accel_mps2)
         self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
+        if tie_break == "distance" and length_fn is not None:
+            self._tie = length_fn
 
     def edge_costs(self, edges, controls, durations_s) -> FloatArray:
         """Edge durations ``(b,)`` [s]."""

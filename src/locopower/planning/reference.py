@@ -56,6 +56,7 @@ def problem_a(resolution_m: float = 0.25) -> tuple[Problem, PlannerConfig]:
         grid_resolution=(resolution_m, resolution_m, math.pi / 32),
         max_expansions=200_000,
         max_generations=10_000,
+        cost_quantum=0.125,  # every edge is |v| T in {0.25, 0.375, 0.5} m
     )
     return problem, config
 
@@ -81,7 +82,10 @@ def problem_b() -> tuple[Problem, PlannerConfig]:
         name="B",
     )
     config = PlannerConfig(
-        grid_resolution=(0.1, 0.1, math.pi / 36), max_expansions=5_000, max_generations=100
+        grid_resolution=(0.1, 0.1, math.pi / 36),
+        max_expansions=5_000,
+        max_generations=100,
+        cost_quantum=0.25,  # every edge is |v| T in {0.25, 0.5} m
     )
     return problem, config
 
@@ -107,12 +111,16 @@ def problem_c() -> tuple[Problem, PlannerConfig]:
             tie_break="distance",
             speed_dim=3,
             max_accel_mps2=2.5,
+            length_fn=model.edge_lengths_m,  # tie-break: exact path length
         ),
         sampler=sampler,
         name="C",
     )
     config = PlannerConfig(
-        grid_resolution=(0.1, 0.1, 0.015, 0.0, 0.0), max_expansions=50_000, max_generations=50
+        grid_resolution=(0.1, 0.1, 0.015, 0.0, 0.0),
+        max_expansions=50_000,
+        max_generations=50,
+        cost_quantum=0.5,  # time cost, every edge lasts T = 0.5 s
     )
     return problem, config
 
@@ -131,7 +139,10 @@ def problem_d() -> tuple[Problem, PlannerConfig]:
         name="D",
     )
     config = PlannerConfig(
-        grid_resolution=(0.01, 0.025), max_expansions=50_000, max_generations=100
+        grid_resolution=(0.01, 0.025),
+        max_expansions=50_000,
+        max_generations=100,
+        cost_quantum=0.25,  # time cost, every edge lasts T = 0.25 s
     )
     return problem, config
 

@@ -75,6 +75,7 @@ def build_objective(scenario: Scenario, cost: str | None = None, tie_break: str 
             tie_break=tb or "distance",
             speed_dim=3,
             max_accel_mps2=float(max(np.max(controls[:, 0]), 1e-9)),
+            length_fn=model.edge_lengths_m,
         )
     vmax = float(np.max(np.abs(controls[:, 0])))
     return TimeObjective(vmax, model.position_dims, tie_break=tb or "distance")
@@ -100,10 +101,14 @@ def build_problem(
     )
 
 
-def planner_config(scenario: Scenario) -> PlannerConfig:
-    """The scenario's planner settings as a :class:`PlannerConfig`."""
+def planner_config(scenario: Scenario, cost: str | None = None) -> PlannerConfig:
+    """The scenario's planner settings as a :class:`PlannerConfig`, for plans with ``cost``
+    (default: the scenario's; it selects the cost quantum)."""
     p = scenario.planner
-    kw: dict[str, Any] = {"grid_resolution": p.resolution}
+    kw: dict[str, Any] = {
+        "grid_resolution": p.resolution,
+        "cost_quantum": p.quantum_for(cost or scenario.cost),
+    }
     if p.max_expansions is not None:
         kw["max_expansions"] = p.max_expansions
     if p.max_generations is not None:
@@ -233,7 +238,7 @@ def plan_scenario(
     scenario: Scenario, cost: str | None = None, tie_break: str | None = None
 ) -> PlanOutcome:
     """Plan ``scenario`` with ``cost`` (default: the scenario's)."""
-    result = plan(build_problem(scenario, cost, tie_break), planner_config(scenario))
+    result = plan(build_problem(scenario, cost, tie_break), planner_config(scenario, cost))
     return outcome_of(scenario, result)
 
 
@@ -338,7 +343,7 @@ def reachable_goals_for(scenario: Scenario, goals_xy, goal_radius_m: float | Non
             "range query."
         )
     r = scenario.goal.radius if goal_radius_m is None else float(goal_radius_m)
-    cfg = planner_config(scenario)
+    cfg = planner_config(scenario, "energy")
 
     def plan_energy(gxy):
         goal = GoalRegion(center=(gxy[0], gxy[1], 0.0), radius=r, angle_dims=(2,))
@@ -360,7 +365,7 @@ def recharge_scenario(scenario: Scenario) -> RechargePlan:
         )
     radius = scenario.goal.radius if scenario.goal.radius is not None else 0.0
     goal_xy = tuple(scenario.goal.center[d] for d in scenario.model.position_dims)
-    cfg = planner_config(scenario)
+    cfg = planner_config(scenario, "energy")
 
     def plan_leg(state, target_xy, is_goal):
         goal = scenario.goal

@@ -19,6 +19,13 @@ Search rules (see ``shared/spec/sbmpo.md``):
   is always the true cost of the returned, executable path; it is never below the optimum.
 - **Weighted A\\*** (``heuristic_weight = w > 1``, off by default): ``f = g + w h``, cost at most
   ``w`` times the lattice optimum for a consistent heuristic; fewer expansions.
+- **Cost quantum** (``cost_quantum = q > 0``, off by default): when every edge cost is an
+  integer multiple of ``q`` (a time cost with one sampling period, distances ``|v| T`` on a
+  speed lattice), so is every completion cost, and the heuristic can be rounded up to the
+  next multiple: ``f = g + w q ceil(h / q - 1e-9)``, still admissible and consistent. The
+  heap then breaks ties in ``f`` by the unrounded ``h``. Same optimum, far fewer expansions
+  where ``h`` falls short of the optimum by less than a few quanta. Every generated edge
+  cost is checked to be a multiple of ``q`` (else ``INVALID_PARAMETERS``).
 - **Costs** compare lexicographically: primary cost ``g`` (relative tolerance
   ``cost_rel_tolerance``), then the objective's tie-break cost. When the first goal vertex is
   popped with cost ``g*``, the planner returns, among the goal vertices generated so far with
@@ -54,7 +61,7 @@ from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
 
-__all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
+__all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan", "quantized"]
 
 #: Search implementations selectable with :attr:`PlannerConfig.backend`.
 BACKENDS = ("auto", "python", "compiled")
@@ -102,6 +109,26 @@ def vertex_chain(end: int, parent) -> list[int]:
     return chain
 
 
+def quantum_violation(costs, quantum: float) -> str:
+    """Why ``costs`` are not all whole multiples of ``quantum`` ('' when they are; relative
+    tolerance 1e-9). Shared by both backends."""
+    c = np.asarray(costs, dtype=float).ravel()
+    r = c / quantum
+    bad = np.abs(r - np.rint(r)) > 1e-9 * np.maximum(1.0, np.abs(r))
+    if not bad.any():
+        return ""
+    v = float(c[np.flatnonzero(bad)[0]])
+    return (
+        f"edge cost {v!r} is not a whole multiple of cost_quantum={quantum!r}; set "
+        "cost_quantum to a common step of every edge cost, or 0."
+    )
+
+
+def quantized(h: float, quantum: float) -> float:
+    """``quantum * ceil(h / quantum - 1e-9)`` (``h`` itself when infinite or NaN)."""
+    return quantum * math.ceil(h / quantum - 1e-9) if h < math.inf else h
+
+
 def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -> str:
     """The result message of a search that ended without confirming a goal vertex."""
     message = {
@@ -143,6 +170,11 @@ class PlannerConfig:
         Wall-time limit [s] (``inf``: none).
     cost_rel_tolerance
         Relative tolerance under which two primary costs count as equal (tie-break decides).
+    cost_quantum
+        ``q >= 0`` [cost units]: every edge cost is a whole multiple of ``q`` (``0``, the
+        default: no such claim). The heuristic is rounded up to the next multiple (see the
+        module docstring): exact, and much faster when costs come in steps; an edge cost that
+        is not a multiple stops the search with ``INVALID_PARAMETERS``.
     heuristic_weight
         ``w >= 1`` in ``f = g + w h`` (weighted A*). ``1`` (default): optimal search. ``w > 1``
         trades optimality for speed: the cost is at most ``w`` times the lattice optimum (for a
@@ -161,6 +193,7 @@ class PlannerConfig:
     cost_rel_tolerance: float = 1e-9
     heuristic_weight: float = 1.0
     backend: str = "auto"
+    cost_quantum: float = 0.0
 
     def __post_init__(self) -> None:
         res = tuple(float(r) for r in self.grid_resolution)
@@ -181,6 +214,12 @@ class PlannerConfig:
                 f"heuristic_weight={self.heuristic_weight!r} must be finite and >= 1 "
                 "(1 = optimal A*)."
             )
+        if not (0 <= self.cost_quantum < math.inf):
+            raise ConfigError(
+                f"cost_quantum={self.cost_quantum!r} must be finite and >= 0 (0 = edge costs "
+                "come in no fixed steps)."
+            )
+        object.__setattr__(self, "cost_quantum", float(self.cost_quantum))
         if self.backend not in BACKENDS:
             raise ConfigError(f"backend={self.backend!r} must be one of {BACKENDS}.")
         if not (0 <= self.cost_rel_tolerance < 1e-3):
@@ -278,6 +317,8 @@ class SBMPOPlanner:
 
             try:
                 inputs, note = compiled.fit(problem, cfg)
+            except compiled.CostQuantumError as exc:  # tabulated costs off the quantum
+                return fail(PlannerStatus.INVALID_PARAMETERS, str(exc), problem.start)
             except LocopowerError as exc:  # e.g. the model refuses a control: Python reports it
                 inputs, note = None, f"the kernel inputs could not be built ({exc})"
             if inputs is not None:
@@ -353,7 +394,10 @@ class SBMPOPlanner:
             return k.astype(int64, order="C").view(key_dtype).ravel().tolist()
 
         start = problem.start.copy()
-        w_h = float(cfg.heuristic_weight)
+        # Heuristic weight: folded into h, or (with a cost quantum) applied after rounding.
+        quantum = cfg.cost_quantum
+        w_q = float(cfg.heuristic_weight) if quantum > 0 else 1.0
+        w_h = float(cfg.heuristic_weight) if quantum == 0 else 1.0
         if w_h != 1.0:
             h_scale = None if h_scale is None else h_scale * w_h
             base_heuristics = heuristics
@@ -388,7 +432,13 @@ class SBMPOPlanner:
         start_rec[11] = rtol
         V: list[list] = [start_rec]
         grid = {key0: start_rec}
-        heap = [(h0, h0, 0, start_rec)]  # counters are unique: records are never compared
+
+        def f_of(g: float, h: float) -> float:  # the heap key with a cost quantum
+            hq = quantized(h, quantum)
+            return g + (hq if w_q == 1.0 else w_q * hq)
+
+        f0 = h0 if quantum == 0 else f_of(0.0, h0)
+        heap = [(f0, h0, 0, start_rec)]  # counters are unique: records are never compared
         counter = 0
         goal_list = [0] if d0 <= 0.0 else []
         expansions = 0
@@ -458,6 +508,10 @@ class SBMPOPlanner:
                 if states_valid is not None:
                     ok &= model_valid(flat, state, u, d)
             c_arr = edge_costs(edges, u, d)
+            if quantum > 0:
+                bad = quantum_violation(c_arr, quantum)
+                if bad:
+                    raise ConfigError(bad)
             tb_arr = tie_costs(edges, u, d)
             jmap = None  # child row -> control index, when invalid edges were dropped
             if ok is not None:
@@ -525,7 +579,8 @@ class SBMPOPlanner:
                         hj = gd
                     else:
                         hj = h_scale * gd
-                    push(heap, (g_l[i] + hj, hj, kept[q + 2], r))
+                    fj = g_l[i] + hj if quantum == 0 else f_of(g_l[i], hj)
+                    push(heap, (fj, hj, kept[q + 2], r))
                     if gd <= 0.0:
                         r[8] = True
                         goal_list.append(r[12])
@@ -544,7 +599,8 @@ class SBMPOPlanner:
                 for q in range(0, len(kept), 3):
                     r = kept[q + 1]
                     hj = h_l[q // 3]
-                    push(heap, (g_l[kept[q]] + hj, hj, kept[q + 2], r))
+                    gj = g_l[kept[q]]
+                    push(heap, (gj + hj if quantum == 0 else f_of(gj, hj), hj, kept[q + 2], r))
                     if gd_l[q // 3] <= 0.0:
                         r[8] = True
                         goal_list.append(r[12])

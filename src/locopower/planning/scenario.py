@@ -28,7 +28,8 @@ expressions such as ``"pi/32"``; value lists may be ``{linspace: [a, b, n]}``)::
       #        step_length_m (default 1.0) or duration_s
       # other: grid: [[values of control 1], [values of control 2], ...]
       #        or controls: [[u1, u2], ...]; duration_s or step_length_m
-    planner: {resolution: [...], max_expansions, max_generations, max_time_s}
+    planner: {resolution: [...], max_expansions, max_generations, max_time_s,
+              cost_quantum: {distance: 0.25, time: 0.5}}   # per cost: edge costs' common step
     power_limits: {max_side_power_w, max_left_power_w, max_right_power_w, max_total_power_w}
     battery: {capacity_wh, usable_fraction, charge_fraction, efficiency}
     stations: [{name, xy_m: [x, y], charge_power_w}, ...]     # needs battery

@@ -37,12 +37,20 @@ class PlannerSettings:
         Search limits (``None`` = planner default).
     max_time_s
         Wall-time limit [s] (``None`` = none).
+    cost_quantum
+        ``(cost name, quantum)`` pairs: for plans with that cost every edge cost is a whole
+        multiple of the quantum (:attr:`PlannerConfig.cost_quantum`); other costs use none.
     """
 
     resolution: tuple[float, ...]
     max_expansions: int | None = None
     max_generations: int | None = None
     max_time_s: float | None = None
+    cost_quantum: tuple[tuple[str, float], ...] = ()
+
+    def quantum_for(self, cost: str) -> float:
+        """The cost quantum of plans with ``cost`` (0: none)."""
+        return dict(self.cost_quantum).get(cost, 0.0)
 
 
 def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
@@ -296,9 +304,27 @@ def build_planner(p: Node, n: int, model_name: str) -> PlannerSettings:
         max_expansions=_opt_int(p, "max_expansions"),
         max_generations=_opt_int(p, "max_generations"),
         max_time_s=p.number("max_time_s", None, low=0, low_open=True, unit="s"),
+        cost_quantum=_cost_quanta(p),
     )
     p.finish()
     return out
+
+
+def _cost_quanta(p: Node) -> tuple[tuple[str, float], ...]:
+    """``planner.cost_quantum: {distance: 0.25, time: 0.5}`` as sorted pairs."""
+    from locopower.planning.energy import COST_NAMES
+
+    q = p.node("cost_quantum", None)
+    if q is None:
+        return ()
+    units = {"energy": "J", "distance": "m", "time": "s"}
+    out = []
+    for name in COST_NAMES:
+        v = q.number(name, None, low=0, unit=units[name])
+        if v is not None:
+            out.append((name, float(v)))
+    q.finish()
+    return tuple(out)
 
 
 def _opt_int(p: Node, key: str) -> int | None:

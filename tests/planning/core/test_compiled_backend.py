@@ -25,9 +25,8 @@ from locopower.planning.reference import (
     PROBLEM_A_RESOLUTIONS_M,
     problem_a,
     problem_b,
-    problem_c,
 )
-from locopower.planning.samplers import GridSampler
+from locopower.planning.samplers import GridSampler, StateDependentSampler
 from locopower.planning.world import FreeSpace, PlanarWorld, Polygon
 
 
@@ -151,14 +150,19 @@ def test_random_unicycle_problems_agree(seed):
 
 
 def test_auto_falls_back_and_says_why():
-    problem, config = problem_c()  # an Ackermann car: not compiled
-    auto = plan(problem, config)
-    assert auto.backend == "python" and "AckermannCar" in auto.backend_note
-    forced = plan(problem, dataclasses.replace(config, backend="compiled"))
-    assert forced.status is PlannerStatus.INVALID_PARAMETERS
-    assert "AckermannCar" in forced.message and "backend" in forced.message
-    # A length that depends on the edge's states (the polyline) also falls back.
     pa, ca = problem_a(0.3)
+    base = pa.sampler
+    problem = dataclasses.replace(pa, sampler=StateDependentSampler(base.samples))
+    auto = plan(problem, ca)
+    assert auto.backend == "python" and "StateDependentSampler" in auto.backend_note
+    forced = plan(problem, dataclasses.replace(ca, backend="compiled"))
+    assert forced.status is PlannerStatus.INVALID_PARAMETERS
+    assert "StateDependentSampler" in forced.message and "backend" in forced.message
+    assert auto.found and math.isclose(auto.cost, plan(pa, ca).cost, rel_tol=1e-12)
+    # A length that depends on the edge's states (the polyline) also falls back.
+    # (without A's cost quantum: polyline lengths are not multiples of 0.125 m)
+    pa, ca = problem_a(0.3)
+    ca = dataclasses.replace(ca, cost_quantum=0.0)
     result = plan(dataclasses.replace(pa, objective=DistanceObjective((0, 1))), ca)
     assert result.backend == "python" and "length_fn" in result.backend_note
     assert plan(pa, ca).backend == "compiled" and plan(pa, ca).backend_note == ""
@@ -181,7 +185,7 @@ def test_xrl_field_e_agrees(cost):
     from locopower.planning.scenario import load_scenario
 
     scenario = load_scenario("E")
-    problem, config = build_problem(scenario, cost), planner_config(scenario)
+    problem, config = build_problem(scenario, cost), planner_config(scenario, cost)
     assert problem.world.polygons  # the field has a polygon obstacle
     py, cp = _agree(problem, config)
     assert cp.found and cp.expansions == py.expansions

@@ -48,6 +48,7 @@ def test_reference_scenarios_equal_the_reference_problems(name):
     mc = planner_config(scen)
     assert mc.grid_resolution == pytest.approx(cfg.grid_resolution)
     assert (mc.max_expansions, mc.max_generations) == (cfg.max_expansions, cfg.max_generations)
+    assert mc.cost_quantum == cfg.cost_quantum
     assert type(mine.model) is type(prob.model) and mine.model == prob.model
     assert getattr(mine.world, "circles", ()) == getattr(prob.world, "circles", ())
     assert getattr(mine.world, "bounds_m", None) == getattr(prob.world, "bounds_m", None)

@@ -115,43 +115,80 @@ class AckermannCar:
         h6 = h / 6.0
         # RK4 on yaw' = g(t) (Simpson per sub-step), cumulated over sub-steps (relative yaw).
         dyaw = np.cumsum(h6 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1)
-        # Offsets of the four RK4 stage headings from the sub-step's initial heading.
+        # The four RK4 stage headings of every sub-step relative to the edge's initial heading
+        # (one complex exp), and the position increments they give, cumulated: the edge's
+        # shape in the frame of its initial state. ``propagate_batch`` rotates and translates
+        # it (the compiled planner kernel does the same arithmetic).
+        yaw_sub = np.zeros((b, k))
+        yaw_sub[:, 1:] = dyaw[:, :-1]
         offsets = np.zeros((4, b, k))
         offsets[1] = 0.5 * h * g[:, :-1]
         offsets[2] = 0.5 * h * gm
         offsets[3] = h * gm
+        z = np.exp(1j * (offsets + yaw_sub))
+        dz = v[:, :-1] * z[0] + (2.0 * vm) * (z[1] + z[2]) + v[:, 1:] * z[3]
+        dz *= h6
+        pos = np.cumsum(dz, axis=1)
+        rx = np.ascontiguousarray(pos.real)
+        ry = np.ascontiguousarray(pos.imag)
         template = np.empty((b, k + 1, 5))
         template[:, :, 3] = v
         template[:, :, 4] = steer
         valid = self.states_valid(template.reshape(-1, 5))  # reads v and steer only
-        valid.setflags(write=False)
-        rel = (k, dyaw, offsets, v[:, :-1], 2.0 * vm, v[:, 1:], h6, template, valid)
-        return rel
+        for arr in (rx, ry, dyaw, template, valid):
+            arr.setflags(write=False)
+        return (k, rx, ry, dyaw, template, valid)
+
+    def edge_shapes(
+        self, controls: FloatArray, durations_s: FloatArray, v0: float, steer0: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, np.ndarray]:
+        """The edges from speed ``v0`` and steering ``steer0`` in their start frame.
+
+        Returns ``(rx, ry, dyaw, template, valid)``: positions ``(b, k)`` [m] and heading
+        changes ``(b, k)`` [rad] of sub-step nodes 1..k relative to the start state (its
+        position at the origin, heading 0), the speed and steering of every node in
+        ``template[:, :, 3:5]`` (``(b, k+1, 5)``) and :meth:`states_valid` of every node
+        (``(b (k+1),)``). Read-only, cached.
+        """
+        return self._relative(controls, durations_s, float(v0), float(steer0))[1:]
 
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:
-        """Edges ``(b, k+1, 5)`` for controls ``(b, 2)`` and durations ``(b,)`` [s]."""
+        """Edges ``(b, k+1, 5)`` for controls ``(b, 2)`` and durations ``(b,)`` [s].
+
+        The cached shape (:meth:`edge_shapes`) rotated by the heading and translated to the
+        position: ``x = (rx cos(yaw0) - ry sin(yaw0)) + x0``, ``y = (rx sin(yaw0) + ry
+        cos(yaw0)) + y0``, ``yaw = wrap(yaw0 + dyaw)``.
+        """
         x0, y0, yaw0, v0, d0 = np.asarray(state, dtype=float).tolist()
-        k, dyaw, offsets, v_a, vm2, v_b, h6, template, _ = self._relative(
-            controls, durations_s, v0, d0
-        )
-        b = dyaw.shape[0]
-        yaw = np.empty((b, k + 1))
-        yaw[:, 0] = yaw0
-        np.add(dyaw, yaw0, out=yaw[:, 1:])
-        # The four RK4 stage headings of every sub-step, evaluated with one complex exp.
-        z = np.exp(1j * (offsets + yaw[:, :-1]))
-        dz = v_a * z[0] + vm2 * (z[1] + z[2]) + v_b * z[3]
-        dz *= h6
-        pos = np.cumsum(dz, axis=1)
+        _, rx, ry, dyaw, template, _ = self._relative(controls, durations_s, v0, d0)
+        c0 = math.cos(yaw0)
+        s0 = math.sin(yaw0)
         out = template.copy()
         out[:, 0, 0] = x0
         out[:, 0, 1] = y0
-        out[:, 1:, 0] = pos.real + x0
-        out[:, 1:, 1] = pos.imag + y0
-        out[:, :, 2] = (yaw + np.pi) % (2.0 * np.pi) - np.pi
+        out[:, 0, 2] = yaw0
+        out[:, 1:, 0] = (rx * c0 - ry * s0) + x0
+        out[:, 1:, 1] = (rx * s0 + ry * c0) + y0
+        out[:, 1:, 2] = dyaw + yaw0
+        yaw = out[:, :, 2]
+        np.remainder(yaw + np.pi, 2.0 * np.pi, out=yaw)
+        yaw -= np.pi
         return out
+
+    def edge_lengths_m(
+        self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray
+    ) -> FloatArray:
+        """Exact path length ``int_0^T |v0 + a t| dt`` [m] of each edge (``(b,)``), with ``v0``
+        the edges' initial speed ``edges[:, 0, 3]``; usable as a distance cost or tie-break."""
+        v0 = np.asarray(edges)[:, 0, 3]
+        a = np.asarray(controls, dtype=float)[:, 0]
+        t = np.asarray(durations_s, dtype=float)
+        v1 = v0 + a * t
+        same_sign = v0 * v1 >= 0.0
+        safe_a = np.where(a == 0.0, 1.0, np.abs(a))
+        return np.where(same_sign, 0.5 * np.abs(v0 + v1) * t, (v0 * v0 + v1 * v1) / (2.0 * safe_a))
 
     def edge_states_valid(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
@@ -160,7 +197,7 @@ class AckermannCar:
         controls, durations_s)``, flattened to ``(b (k+1),)`` (read-only). Speed and steering
         depend only on ``(v0, steer0)`` and the controls, so this is cached with the edges."""
         v0, d0 = float(state[3]), float(state[4])
-        return self._relative(controls, durations_s, v0, d0)[8]
+        return self._relative(controls, durations_s, v0, d0)[5]
 
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
         """Upper bound [m] on the distance from ``state``'s position to any state of the edges

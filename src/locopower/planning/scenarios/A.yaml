@@ -22,3 +22,4 @@ planner:
   resolution: [0.25, 0.25, "pi/32"]
   max_expansions: 200000
   max_generations: 10000
+  cost_quantum: {distance: 0.125, time: 0.5}   # edges |v| T in {0.25, 0.375, 0.5} m, T = 0.5 s

@@ -25,3 +25,4 @@ planner:
   resolution: [0.1, 0.1, "pi/36"]
   max_expansions: 5000
   max_generations: 100
+  cost_quantum: {distance: 0.25, time: 0.5}   # edges |v| T in {0.25, 0.5} m, T = 0.5 s

@@ -28,3 +28,4 @@ planner:
   resolution: [0.1, 0.1, 0.015, 0, 0]      # v and steer not gridded
   max_expansions: 50000
   max_generations: 50
+  cost_quantum: {time: 0.5}   # every edge lasts T = 0.5 s

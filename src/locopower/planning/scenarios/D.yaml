@@ -15,3 +15,4 @@ planner:
   resolution: [0.01, 0.025]
   max_expansions: 50000
   max_generations: 100
+  cost_quantum: {time: 0.25}   # every edge lasts T = 0.25 s

@@ -1,0 +1,246 @@
+"""Building blocks of the compiled SBMPO kernel (numba; imported lazily by the kernel only).
+
+Array growth, the binary heap of ``(f, h, counter, vertex)`` entries (Python tuple order), the
+open-addressing hash table of grid cells, the polygon test, and the goal distances and
+heuristics the kernel supports. Each goal/heuristic function repeats, operation for
+operation, the scalar twin the Python search uses (:mod:`locopower.planning.fastpaths`,
+:mod:`locopower.planning.objectives`), so both backends compute bit-identical values.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numba
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _now() -> float:
+    with numba.objmode(t="float64"):
+        t = time.perf_counter()
+    return t
+
+
+@njit(cache=True)
+def _grow1(a, n):
+    out = np.empty(max(2 * a.shape[0], n), a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def _grow2(a, n):
+    out = np.empty((max(2 * a.shape[0], n), a.shape[1]), a.dtype)
+    out[: a.shape[0]] = a
+    return out
+
+
+@njit(cache=True)
+def _less(hf, hh, hc, i, j):
+    # Python tuple order of heap entries (f, h, counter): counters are unique.
+    if hf[i] != hf[j]:
+        return hf[i] < hf[j]
+    if hh[i] != hh[j]:
+        return hh[i] < hh[j]
+    return hc[i] < hc[j]
+
+
+@njit(cache=True)
+def _swap(hf, hh, hc, hv, i, j):
+    hf[i], hf[j] = hf[j], hf[i]
+    hh[i], hh[j] = hh[j], hh[i]
+    hc[i], hc[j] = hc[j], hc[i]
+    hv[i], hv[j] = hv[j], hv[i]
+
+
+@njit(cache=True)
+def _sift_up(hf, hh, hc, hv, i):
+    while i > 0:
+        p = (i - 1) >> 1
+        if _less(hf, hh, hc, i, p):
+            _swap(hf, hh, hc, hv, i, p)
+            i = p
+        else:
+            break
+
+
+@njit(cache=True)
+def _sift_down(hf, hh, hc, hv, i, size):
+    while True:
+        lft = 2 * i + 1
+        if lft >= size:
+            break
+        c = lft
+        if lft + 1 < size and _less(hf, hh, hc, lft + 1, lft):
+            c = lft + 1
+        if _less(hf, hh, hc, c, i):
+            _swap(hf, hh, hc, hv, i, c)
+            i = c
+        else:
+            break
+
+
+@njit(cache=True)
+def _key(a, b, c, inv_res, gridded):
+    """Cell indices of the (up to three) gridded values ``a, b, c`` (0 where not gridded)."""
+    kx = int(np.floor(a * inv_res[0])) if gridded[0] else 0
+    ky = int(np.floor(b * inv_res[1])) if gridded[1] else 0
+    kw = int(np.floor(c * inv_res[2])) if gridded[2] else 0
+    return (kx, ky, kw)
+
+
+@njit(cache=True)
+def _slot(kx, ky, kw, mask):
+    # Multiplicative mixing of the three cell indices (int64 arithmetic wraps), then a fold.
+    h = kx * 0x27D4EB2F165667C5 + ky * 0x165667B19E3779F9 + kw * 0x1B873593
+    h ^= h >> 29
+    return h & mask
+
+
+@njit(cache=True)
+def _find(table, vkey, kx, ky, kw, mask):
+    """``(vertex or -1, slot)`` of cell ``(kx, ky, kw)`` in the open-addressing table."""
+    i = _slot(kx, ky, kw, mask)
+    while True:
+        v = table[i]
+        if v < 0:
+            return -1, i
+        if vkey[v, 0] == kx and vkey[v, 1] == ky and vkey[v, 2] == kw:
+            return v, i
+        i = (i + 1) & mask
+
+
+@njit(cache=True)
+def _rehash(vkey, nv, size):
+    table = np.full(size, -1, np.int64)
+    mask = size - 1
+    for v in range(nv):
+        _, i = _find(table, vkey, vkey[v, 0], vkey[v, 1], vkey[v, 2], mask)
+        table[i] = v
+    return table
+
+
+@njit(cache=True)
+def _polygon_hit(x, y, pverts, a0, a1, margin):
+    """Whether ``(x, y)`` is inside polygon ``pverts[a0:a1]`` or closer than ``margin``."""
+    inside = False
+    best = math.inf
+    for q in range(a0, a1):
+        ax, ay = pverts[q, 0], pverts[q, 1]
+        nq = q + 1 if q + 1 < a1 else a0
+        bx, by = pverts[nq, 0], pverts[nq, 1]
+        if (ay > y) != (by > y):
+            if x < ax + (y - ay) * (bx - ax) / (by - ay):
+                inside = not inside
+        if margin > 0:
+            ex = bx - ax
+            ey = by - ay
+            u = ((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey)
+            u = 0.0 if u < 0.0 else (1.0 if u > 1.0 else u)
+            ddx = x - (ax + u * ex)
+            ddy = y - (ay + u * ey)
+            d2 = ddx * ddx + ddy * ddy
+            if d2 < best:
+                best = d2
+    return inside or (margin > 0 and best < margin * margin)
+
+
+# Goal distances (``fastpaths.scalar_goal_distance_fn``) --------------------------------------
+
+
+@njit(cache=True, inline="always")
+def ball_gap(x, y, cx, cy, r):
+    """Gap to the goal ball on ``(x, y)``: ``max(|p - c| - r, 0)``."""
+    di = x - cx
+    dj = y - cy
+    g = math.sqrt(di * di + dj * dj) - r
+    return 0.0 if g < 0.0 else g
+
+
+@njit(cache=True, inline="always")
+def box_gap(s, bdims, bc, bt):
+    """Distance to the goal box on its finite dimensions ``bdims`` (one or two)."""
+    e0 = abs(s[bdims[0]] - bc[0]) - bt[0]
+    e0 = 0.0 if e0 < 0.0 else e0
+    if bdims.shape[0] == 1:
+        return math.sqrt(e0 * e0)
+    e1 = abs(s[bdims[1]] - bc[1]) - bt[1]
+    e1 = 0.0 if e1 < 0.0 else e1
+    return math.sqrt(e0 * e0 + e1 * e1)
+
+
+# Heuristics (``objectives``' scalar twins) ---------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def speed_aware_time(gap, v, vmax, a):
+    """``TimeObjective.scalar_heuristic_fn``: time to cover ``gap`` from speed ``|v|`` with
+    acceleration ``<= a`` up to ``vmax``."""
+    v0 = abs(v)
+    v0 = vmax if v0 > vmax else v0
+    d_acc = (vmax * vmax - v0 * v0) / (2.0 * a)
+    if gap <= d_acc:
+        return (math.sqrt(v0 * v0 + (2.0 * a) * gap) - v0) / a
+    return (vmax - v0) / a + (gap - d_acc) / vmax
+
+
+@njit(cache=True)
+def _bang_bang(x0, v0, x1, v1, vv0, one_av0, a):
+    dx = x1 - x0
+    base = 0.5 * (vv0 + v1 * v1)
+    tol_s = -(1e-12 * (1.0 + base + a * abs(dx)))
+    tol = 1e-9 * (one_av0 + abs(v1))
+    adx = a * dx
+    s_up = base + adx
+    vs_up = math.sqrt(0.0 if s_up < 0.0 else s_up)
+    t = math.inf
+    if s_up >= tol_s and vs_up >= v0 - tol and vs_up >= v1 - tol:
+        t = (2.0 * vs_up - v0 - v1) / a
+    s_dn = base - adx
+    vs_dn = -math.sqrt(0.0 if s_dn < 0.0 else s_dn)
+    if s_dn >= tol_s and vs_dn <= v0 + tol and vs_dn <= v1 + tol:
+        t_dn = (v0 + v1 - 2.0 * vs_dn) / a
+        if t_dn < t:
+            t = t_dn
+    return t
+
+
+@njit(cache=True, inline="always")
+def _clip_try(best, xc, vc, x0, v0, xl, xh, vl, vh, vv0, one_av0, a):
+    x1 = xl if xc < xl else (xh if xc > xh else xc)
+    v1 = vl if vc < vl else (vh if vc > vh else vc)
+    t = _bang_bang(x0, v0, x1, v1, vv0, one_av0, a)
+    return t if t < best else best
+
+
+@njit(cache=True)
+def box_min_time(x0, v0, xl, xh, vl, vh, a):
+    """``objectives.min_time_to_box_scalar``: bang-bang minimum time into the box, over the
+    same 16 candidates in the same order."""
+    if xl <= x0 <= xh and vl <= v0 <= vh:
+        return 0.0
+    two_a = 2.0 * a
+    vv0 = v0 * v0
+    one_av0 = 1.0 + abs(v0)
+    best = math.inf
+    best = _clip_try(best, xl, vl, x0, v0, xl, xh, vl, vh, vv0, one_av0, a)
+    best = _clip_try(best, xl, vh, x0, v0, xl, xh, vl, vh, vv0, one_av0, a)
+    best = _clip_try(best, xh, vl, x0, v0, xl, xh, vl, vh, vv0, one_av0, a)
+    best = _clip_try(best, xh, vh, x0, v0, xl, xh, vl, vh, vv0, one_av0, a)
+    for q in range(4):
+        ve = vl if q % 2 == 0 else vh
+        s = 1.0 if q < 2 else -1.0
+        best = _clip_try(
+            best, x0 + s * (ve * ve - vv0) / two_a, ve, x0, v0, xl, xh, vl, vh, vv0, one_av0, a
+        )
+    for sign in (1.0, -1.0):  # (xe, sq) then (xe, -sq): sq recomputed, identical values
+        for q in range(4):
+            xe = xl if q % 2 == 0 else xh
+            s = 1.0 if q < 2 else -1.0
+            z = vv0 + two_a * s * (xe - x0)
+            sq = math.sqrt(0.0 if z < 0.0 else z)
+            best = _clip_try(best, xe, sign * sq, x0, v0, xl, xh, vl, vh, vv0, one_av0, a)
+    return best if best > 0.0 else 0.0
