@@ -9,7 +9,9 @@ own (cached) routines, so the kernel repeats their arithmetic rather than re-der
   the edges from every reachable ``(v, steer)`` pair are computed here, in the car's start
   frame (:meth:`AckermannCar.edge_shapes`), with their validity, costs and successor pair: a
   finite automaton the kernel walks (refused when it would have more than ``MAX_SHAPES``
-  states);
+  states). Pairs equal to 11 decimals are one state (its first values represent it), so the
+  kernel's speeds and steering angles may differ from the Python search's in the last bits
+  where summed increments drift;
 - :func:`double_integrator_arrays`: accelerations and durations (the kernel integrates
   exactly, in the model's order of operations);
 - :func:`world_arrays`, :func:`goal_arrays`: obstacles and the goal test / heuristic.
@@ -28,7 +30,7 @@ import numpy as np
 from locopower.planning.problem import Problem
 
 #: Most (speed, steering) states of an Ackermann automaton the kernel accepts.
-MAX_SHAPES = 4096
+MAX_SHAPES = 1024
 
 Arrays = dict[str, Any]
 
@@ -153,33 +155,40 @@ def ackermann_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     return (None if out is None else dict(out)), why
 
 
+def _lattice_key(v: float, steer: float) -> tuple[float, float]:
+    """A (speed, steering) pair to 11 decimals: the round-off drift of summed control
+    increments (``0.1 + 0.1 + 0.1 != 0.3``) maps to one automaton state."""
+    return (round(v, 11) + 0.0, round(steer, 11) + 0.0)
+
+
 def _ackermann_automaton(model, obj, u, d, v_start: float, s_start: float):
     b = u.shape[0]
-    index: dict[tuple[float, float], int] = {(v_start, s_start): 0}
-    pairs = list(index)
+    index: dict[tuple[float, float], int] = {_lattice_key(v_start, s_start): 0}
+    pairs = [(v_start, s_start)]  # each state's representative (its first exact values)
     rows = []
     i = 0
     while i < len(pairs):  # breadth-first over the (v, steer) automaton
         if len(pairs) > MAX_SHAPES:
             return None, (
-                f"the car's speed/steering lattice has more than {MAX_SHAPES} states "
-                "(round-off drift of the control increments)"
+                f"the car's speed/steering lattice has more than {MAX_SHAPES} states (the "
+                "control increments a T and steer_rate T are not commensurate)"
             )
         v0, s0 = pairs[i]
         rx, ry, dyaw, template, valid = model.edge_shapes(u, d, v0, s0)
         ok = np.asarray(valid).reshape(b, -1).all(axis=1)
         child = np.full(b, -1, dtype=np.int64)
         for j in np.flatnonzero(ok):
-            key = (float(template[j, -1, 3]), float(template[j, -1, 4]))
+            exact = (float(template[j, -1, 3]), float(template[j, -1, 4]))
+            key = _lattice_key(*exact)
             if key not in index:
                 index[key] = len(pairs)
-                pairs.append(key)
+                pairs.append(exact)
             child[j] = index[key]
         # Costs: the tabulated cost functions read the speeds of the edges only (not the pose),
         # which the template holds.
         rows.append(
-            (rx, ry, dyaw, template[:, -1, 3:5].copy(), ok, child,
-             np.asarray(obj.edge_costs(template, u, d), dtype=float),
+            (rx, ry, dyaw, np.array([pairs[c] if c >= 0 else (v0, s0) for c in child]), ok,
+             child, np.asarray(obj.edge_costs(template, u, d), dtype=float),
              np.asarray(obj.tie_break_costs(template, u, d), dtype=float),
              float(model.reach_m(template[0, 0], u, d)))
         )  # fmt: skip

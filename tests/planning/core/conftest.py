@@ -106,3 +106,9 @@ def lattice():
 @pytest.fixture
 def dijkstra():
     return dijkstra_king
+
+
+@pytest.fixture
+def lattice_parts():
+    """``(PointMover, blocked_cell_polygons)`` for tests that build lattices of their own."""
+    return PointMover, blocked_cell_polygons

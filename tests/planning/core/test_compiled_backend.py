@@ -15,16 +15,24 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from locopower.errors import ConfigError
 from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, Problem, plan
-from locopower.planning.models import Unicycle
-from locopower.planning.objectives import DistanceObjective, TimeObjective
+from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
+from locopower.planning.objectives import (
+    DistanceObjective,
+    DoubleIntegratorTimeObjective,
+    TimeObjective,
+)
 from locopower.planning.reference import (
     PROBLEM_A_LOWER_BOUND_M,
     PROBLEM_A_RESOLUTIONS_M,
     problem_a,
     problem_b,
+    problem_c,
+    problem_d,
 )
 from locopower.planning.samplers import GridSampler, StateDependentSampler
 from locopower.planning.world import FreeSpace, PlanarWorld, Polygon
@@ -38,18 +46,26 @@ def _both(problem, config):
 
 
 def _check_executable(problem, result):
-    """Re-propagate the path's controls from the start; every dense state must be free."""
-    model = problem.model
+    """Re-propagate the path's controls from the start; every dense state must be valid and
+    free, and the edge costs recomputed from the re-propagated edges must sum to the cost."""
+    model, obj = problem.model, problem.objective
+    pos = list(model.position_dims)
     s = np.asarray(problem.start, dtype=float)
     assert np.array_equal(result.states[0], s)
+    total = 0.0
     for i in range(result.n_edges):
-        edge = model.propagate(s, result.controls[i], float(result.durations_s[i]))
+        u, d = result.controls[i], float(result.durations_s[i])
+        edge = model.propagate(s, u, d)
         assert np.allclose(edge[-1], result.states[i + 1], rtol=0, atol=1e-9)
-        assert problem.world.positions_free(edge[:, :2]).all()
+        assert model.states_valid(edge).all()
+        if len(pos) == 2:
+            assert problem.world.positions_free(edge[:, pos]).all()
+        total += obj.edge_cost(edge, u, d)
         s = result.states[i + 1]
     assert math.isclose(float(np.sum(result.edge_costs)), result.cost, rel_tol=1e-12)
+    assert math.isclose(total, result.cost, rel_tol=1e-9)
     if result.found:
-        assert problem.goal.contains(result.states[-1:], (0, 1))[0]
+        assert problem.goal.contains(result.states[-1:], tuple(pos))[0]
 
 
 def _agree(problem, config):
@@ -218,3 +234,141 @@ def test_numba_is_not_imported_with_the_package():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("quantum", [True, False])
+@pytest.mark.parametrize("build", [problem_c, problem_d])
+def test_problems_c_and_d_agree_exactly(build, quantum):
+    """The kernel repeats the car's and the double integrator's arithmetic: same search."""
+    problem, config = build()
+    if not quantum:
+        config = dataclasses.replace(config, cost_quantum=0.0)
+    py, cp = _agree(problem, config)
+    assert cp.found and cp.expansions == py.expansions and cp.vertices == py.vertices
+    assert np.array_equal(cp.controls, py.controls)
+    assert cp.tie_break_cost == py.tie_break_cost
+    # Partial results and the generation limit on the same problems.
+    _agree(problem, dataclasses.replace(config, max_expansions=40))
+    _agree(problem, dataclasses.replace(config, max_generations=5))
+
+
+def _random_car_problem(seed):
+    rng = np.random.default_rng(seed)
+    model = AckermannCar(
+        wheelbase_m=float(rng.uniform(0.5, 2.0)),
+        speed_limits_mps=(0.0, float(rng.uniform(2.0, 6.0))),
+        max_lateral_accel_mps2=float(rng.choice([4.0, 10.0, math.inf])),
+        check_spacing_m=float(rng.uniform(0.1, 0.4)),
+    )
+    # Controls on a lattice (commensurate steps: a finite speed/steering automaton)
+    acc = np.unique(rng.integers(-3, 6, int(rng.integers(2, 4))) * 0.5)
+    rates = np.arange(-2, 3)[: int(rng.integers(3, 6))] * float(rng.choice([0.2, 0.25, 0.3]))
+    sampler = GridSampler([acc, rates], durations_s=float(rng.choice([0.4, 0.5, 0.8])))
+    circles = tuple(
+        (float(rng.uniform(-6, 6)), float(rng.uniform(-6, 6)), float(rng.uniform(0.5, 2.0)))
+        for _ in range(int(rng.integers(0, 5)))
+    )
+    world = PlanarWorld(bounds_m=(-12.0, 12.0, -12.0, 12.0), circles=circles, body_radius_m=0.4)
+    start = np.array([-8.0, -8.0, float(rng.uniform(-math.pi, math.pi)), 0.0, 0.0])
+    goal = GoalRegion(center=(8.0, float(rng.uniform(-8, 8)), 0.0, 0.0, 0.0), radius=0.8)
+    if rng.random() < 0.5:
+        objective = TimeObjective(
+            model.speed_limits_mps[1], tie_break="distance", speed_dim=3,
+            max_accel_mps2=float(max(acc.max(), 0.1)), length_fn=model.edge_lengths_m,
+        )  # fmt: skip
+    else:
+        objective = DistanceObjective((0, 1), length_fn=model.edge_lengths_m, tie_break="time")
+    problem = Problem(model, start, goal, world, objective, sampler)
+    config = PlannerConfig(
+        grid_resolution=(0.25, 0.25, 0.05, 0.0, 0.0),
+        max_expansions=int(rng.integers(300, 3000)),
+        max_generations=int(rng.integers(10, 60)),
+        heuristic_weight=float(rng.choice([1.0, 1.0, 1.3])),
+    )
+    return problem, config
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_car_problems_agree(seed):
+    problem, config = _random_car_problem(seed)
+    if problem.validate()[0] is not None:
+        pytest.skip("random draw gave an invalid start or goal")
+    py, cp = _agree(problem, config)
+    assert cp.expansions == py.expansions
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_random_double_integrator_problems_agree(seed):
+    rng = np.random.default_rng(100 + seed)
+    a_max = float(rng.uniform(0.5, 2.0))
+    model = DoubleIntegrator(
+        check_spacing_m=float(rng.uniform(0.02, 0.2)),
+        speed_limit_mps=float(rng.choice([math.inf, rng.uniform(1.0, 3.0)])),
+    )
+    t = float(rng.choice([0.2, 0.25, 0.5]))
+    sampler = GridSampler([np.linspace(-a_max, a_max, int(rng.integers(2, 5)) * 2 + 1)], t)
+    tol = (float(rng.uniform(0.03, 0.3)), float(rng.uniform(0.03, 0.3)))
+    problem = Problem(
+        model=model,
+        start=np.array([float(rng.uniform(-8, -2)), float(rng.uniform(-0.5, 0.5))]),
+        goal=GoalRegion(center=(float(rng.uniform(-1, 3)), 0.0), box_tolerance=tol),
+        world=FreeSpace(),
+        objective=DoubleIntegratorTimeObjective(max_accel_mps2=a_max),
+        sampler=sampler,
+    )
+    config = PlannerConfig(
+        grid_resolution=(float(rng.uniform(0.01, 0.05)), float(rng.uniform(0.02, 0.06))),
+        max_expansions=int(rng.integers(500, 5000)),
+        max_generations=int(rng.integers(20, 100)),
+        cost_quantum=float(rng.choice([0.0, t])),
+    )
+    py, cp = _agree(problem, config)
+    assert cp.expansions == py.expansions and np.array_equal(cp.controls, py.controls)
+
+
+def test_car_automaton_too_large_falls_back(monkeypatch):
+    from locopower.planning import kernel_inputs
+
+    monkeypatch.setattr(kernel_inputs, "MAX_SHAPES", 3)
+    problem, config = problem_c()  # a new car: no table cached on it
+    result = plan(problem, config)
+    assert result.backend == "python" and "speed/steering lattice" in result.backend_note
+    assert result.found and result.cost == 7.0
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    x0=st.floats(-20, 20),
+    v0=st.floats(-5, 5),
+    xc=st.floats(-3, 3),
+    vc=st.floats(-1, 1),
+    tx=st.floats(0.001, 1.0),
+    tv=st.floats(0.001, 1.0),
+    a=st.floats(0.1, 3.0),
+)
+def test_kernel_bang_bang_heuristic_is_bit_identical(x0, v0, xc, vc, tx, tv, a):
+    from locopower.planning._kernel_parts import box_min_time
+    from locopower.planning.objectives import min_time_to_box_scalar
+
+    py = min_time_to_box_scalar(x0, v0, (xc - tx, xc + tx), (vc - tv, vc + tv), a)
+    nb = box_min_time(x0, v0, xc - tx, xc + tx, vc - tv, vc + tv, a)
+    assert py == nb
+
+
+@settings(max_examples=400, deadline=None)
+@given(
+    x=st.floats(-30, 30),
+    y=st.floats(-30, 30),
+    v=st.floats(-6, 6),
+    vmax=st.floats(0.5, 6),
+    a=st.floats(0.1, 4),
+)
+def test_kernel_speed_aware_heuristic_is_bit_identical(x, y, v, vmax, a):
+    from locopower.planning._kernel_parts import ball_gap, speed_aware_time
+
+    goal = GoalRegion(center=(3.0, -2.0, 0.0, 0.0, 0.0), radius=0.5)
+    obj = TimeObjective(vmax, speed_dim=3, max_accel_mps2=a)
+    s = [x, y, 0.1, v, 0.0]
+    gap = ball_gap(x, y, 3.0, -2.0, 0.5)
+    assert speed_aware_time(gap, v, vmax, a) == obj.scalar_heuristic_fn(goal)(s)
+    assert speed_aware_time(gap, v, vmax, a) == obj.heuristics(np.array([s]), goal)[0]

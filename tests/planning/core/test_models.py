@@ -105,4 +105,28 @@ def test_ackermann_limits_and_batch_consistency():
     batch = model.propagate_batch(x0, controls, np.full(3, 0.5))
     for i in range(3):
         single = model.propagate(x0, controls[i], 0.5)
-        assert np.allclose(batch[i, -1], single[-1], atol=1e-12)
+        # The sub-step count does not depend on the other controls of the batch: the planner's
+        # edges are exactly what propagate gives for one control.
+        assert batch[i].shape == single.shape
+        assert np.allclose(batch[i], single, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("v0", "accel", "limits"),
+    [(2.0, 1.5, (0.0, 5.0)), (3.0, -2.0, (0.0, 5.0)), (1.0, -4.0, (-5.0, 5.0)), (0.0, 0.0, (0, 5))],
+)
+def test_ackermann_exact_edge_length_is_the_limit_of_the_polyline(v0, accel, limits):
+    """int |v| dt against the polyline through ever finer RK4 nodes (incl. a reversal)."""
+    x0 = np.array([0.3, -0.2, 0.7, v0, 0.2])
+    u = np.array([[accel, -0.3]])
+    d = np.array([1.0])
+    exact = AckermannCar(speed_limits_mps=limits).edge_lengths_m(
+        AckermannCar(speed_limits_mps=limits).propagate_batch(x0, u, d), u, d
+    )[0]
+    fine = AckermannCar(speed_limits_mps=limits, check_spacing_m=1e-4, max_substep_s=1e-4)
+    edge = fine.propagate_batch(x0, u, d)[0]
+    poly = np.sum(np.hypot(*np.diff(edge[:, :2], axis=0).T))
+    assert exact == pytest.approx(poly, rel=1e-6, abs=1e-9)
+    v1 = v0 + accel
+    closed = abs(v0 + v1) / 2 if v0 * v1 >= 0 else (v0**2 + v1**2) / (2 * abs(accel))
+    assert exact == pytest.approx(closed, rel=1e-14)

@@ -35,7 +35,8 @@ class AckermannCar:
     check_spacing_m
         Maximum distance between consecutive checked states of an edge [m].
     max_substep_s
-        Longest RK4 sub-step [s] (accuracy); the sub-step count is the larger of both demands.
+        Longest RK4 sub-step [s] (accuracy); the sub-step count is the larger of both demands
+        (for the longest duration of a batch and the largest admissible speed).
     """
 
     wheelbase_m: float = 1.0
@@ -99,7 +100,14 @@ class AckermannCar:
         u = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
         tmax = float(dur.max())
-        vmax = abs(v0) + float(np.abs(u[:, 0]).max()) * tmax
+        # Sub-steps: the speed of a *valid* edge never exceeds the speed limits, so with
+        # finite limits the count depends on the duration only and every control's edge is
+        # the same whichever other controls share the batch (so ``propagate`` of one control
+        # reproduces the planner's edge); invalid edges are rejected whatever their spacing.
+        lo, hi = self.speed_limits_mps
+        vmax = max(abs(lo), abs(hi))
+        if not math.isfinite(vmax):
+            vmax = abs(v0) + float(np.abs(u[:, 0]).max()) * tmax
         k = max(
             substep_count(vmax * tmax, self.check_spacing_m),
             math.ceil(tmax / self.max_substep_s - 1e-12),
