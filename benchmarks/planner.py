@@ -6,6 +6,7 @@ Usage::
     python benchmarks/planner.py --cases B,D --repeats 11
     python benchmarks/planner.py --weights 1,1.2     # exact A* and weighted A* (w = 1.2)
     python benchmarks/planner.py --backend python,compiled --repeats 9   # side by side
+    python benchmarks/planner.py --quantum on,off    # with and without the cost quantum
 
 Each case is a named entry of ``CASES`` (a builder returning ``(Problem, PlannerConfig)`` and
 the C++ reference figures of shared/benchmarks/planner-problems.md). Other modules add cases
@@ -20,13 +21,20 @@ most ``w`` times the lattice optimum).
 ``auto``, ``python``, ``compiled``); ``backend`` in the table is the one that actually ran
 (``auto`` falls back to Python where the compiled kernel does not fit). ``cold ms`` is the first
 call of a backend in this process (for ``compiled``: numba's import and the kernel's compile or
-on-disk cache load, then the search); the other timings are warm.
+on-disk cache load, then the search); ``fresh ms`` is one plan of a newly built problem once the
+backend is warm (per-problem set-up such as the Ackermann car's edge-shape table included);
+the other timings are repeated plans of one problem object.
+
+``q`` is ``PlannerConfig.cost_quantum``: ``--quantum on`` runs the cases as defined (problems
+A-D declare the common step of their edge costs, which lets the exact search round its
+heuristic up), ``off`` with ``cost_quantum = 0``.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import statistics
 import time
 from collections.abc import Callable
@@ -91,68 +99,79 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
-def run(cases: list[Case], repeats: int, weights=(1.0,), backends=("auto",)) -> list[dict]:
-    """Plan each case ``repeats`` times per heuristic weight and backend; one row per run set."""
+def run(
+    cases: list[Case], repeats: int, weights=(1.0,), backends=("auto",), quanta=("on",)
+) -> list[dict]:
+    """Plan each case ``repeats`` times per heuristic weight, backend and quantum setting."""
     rows = []
     cold_done: set[str] = set()
     for case in cases:
         problem, base_config = case.build()
-        for w in weights:
-            for backend in backends:
-                config = dataclasses.replace(
-                    base_config, heuristic_weight=float(w), backend=backend
-                )
-                cold = None
-                if backend not in cold_done:
-                    t = time.perf_counter()
-                    plan(problem, config)
-                    cold = 1e3 * (time.perf_counter() - t)
-                    cold_done.add(backend)
-                times, cpus = [], []
-                for _ in range(repeats):
-                    c0 = time.process_time()
-                    result = plan(problem, config)
-                    cpus.append(time.process_time() - c0)
-                    times.append(result.plan_time_s * 1e3)
-                rows.append(
-                    {
-                        "case": case.name,
-                        "w": float(w),
-                        "backend": result.backend,
-                        "cold_ms": cold,
-                        "status": result.status.value,
-                        "cost": result.cost,
-                        "edges": result.n_edges,
-                        "expansions": result.expansions,
-                        "vertices": result.vertices,
-                        "median_ms": statistics.median(times),
-                        "best_ms": min(times),
-                        "cpu_ms": 1e3 * min(cpus),
-                        "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
-                        "ref": case,
-                    }
-                )
+        for w, backend, q in itertools.product(weights, backends, quanta):
+            if q == "off" or base_config.cost_quantum == 0:
+                if q == "on" and "off" in quanta:
+                    continue  # the case has no quantum: the "off" row says it all
+                quantum = 0.0
+            else:
+                quantum = base_config.cost_quantum
+            config = dataclasses.replace(
+                base_config, heuristic_weight=float(w), backend=backend, cost_quantum=quantum
+            )
+            cold = None
+            if backend not in cold_done:
+                t = time.perf_counter()
+                plan(problem, config)
+                cold = 1e3 * (time.perf_counter() - t)
+                cold_done.add(backend)
+            fresh = plan(case.build()[0], config).plan_time_s * 1e3
+            times, cpus = [], []
+            for _ in range(repeats):
+                c0 = time.process_time()
+                result = plan(problem, config)
+                cpus.append(time.process_time() - c0)
+                times.append(result.plan_time_s * 1e3)
+            rows.append(
+                {
+                    "case": case.name,
+                    "w": float(w),
+                    "q": quantum,
+                    "fresh_ms": fresh,
+                    "backend": result.backend,
+                    "cold_ms": cold,
+                    "status": result.status.value,
+                    "cost": result.cost,
+                    "edges": result.n_edges,
+                    "expansions": result.expansions,
+                    "vertices": result.vertices,
+                    "median_ms": statistics.median(times),
+                    "best_ms": min(times),
+                    "cpu_ms": 1e3 * min(cpus),
+                    "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
+                    "ref": case,
+                }
+            )
     return rows
 
 
 def print_table(rows: list[dict]) -> None:
     """Print the rows with the C++ reference figures beside them."""
     head = (
-        f"{'case':9s} {'w':>4s} {'backend':8s} {'status':15s} {'cost':>7s} {'C++':>6s} "
+        f"{'case':9s} {'w':>4s} {'q':>5s} {'backend':8s} {'status':15s} {'cost':>7s} {'C++':>6s} "
         f"{'edges':>5s} "
         f"{'expans.':>8s} {'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} "
-        f"{'cpu ms':>7s} {'C++ ms':>6s} {'us/exp':>6s} {'cold ms':>8s}"
+        f"{'cpu ms':>7s} {'C++ ms':>6s} {'us/exp':>6s} {'fresh ms':>8s} {'cold ms':>8s}"
     )
     print(head)
     print("-" * len(head))
     for r in rows:
         ref = r["ref"]
         print(
-            f"{r['case']:9s} {r['w']:4.2g} {r['backend']:8s} {r['status']:15s} {r['cost']:7.3f} "
+            f"{r['case']:9s} {r['w']:4.2g} {r['q']:5.3g} {r['backend']:8s} {r['status']:15s} "
+            f"{r['cost']:7.3f} "
             f"{_fmt(ref.ref_cost, '6.2f')} {r['edges']:5d} {r['expansions']:8d} "
             f"{_fmt(ref.ref_expansions, '6d')} {r['vertices']:8d} {r['median_ms']:9.1f} "
             f"{r['best_ms']:8.1f} {r['cpu_ms']:7.1f} {_fmt(ref.ref_time_ms, '6.1f')} "
-            f"{r['us_per_exp']:6.1f} {_fmt(r['cold_ms'], '8.1f')}"
+            f"{r['us_per_exp']:6.1f} {r['fresh_ms']:8.1f} {_fmt(r['cold_ms'], '8.1f')}"
         )
 
 
@@ -168,12 +187,20 @@ def main(argv: list[str] | None = None) -> None:
         default="auto",
         help="comma-separated search backends: auto, python, compiled (default auto)",
     )
+    parser.add_argument(
+        "--quantum",
+        default="on",
+        help="comma-separated: on (the cases' cost quantum), off (cost_quantum = 0)",
+    )
     args = parser.parse_args(argv)
+    quanta = [q.strip() for q in args.quantum.split(",") if q.strip()]
+    if not quanta or set(quanta) - {"on", "off"}:
+        parser.error(f"--quantum {args.quantum!r}: use on, off or on,off")
     backends = [b.strip() for b in args.backend.split(",") if b.strip()]
     weights = [float(w) for w in args.weights.split(",") if w.strip()]
     wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
     cases = [c for c in CASES if not wanted or c.name in wanted or c.name.split()[0] in wanted]
-    print_table(run(cases, max(1, args.repeats), weights, backends))
+    print_table(run(cases, max(1, args.repeats), weights, backends, quanta))
 
 
 if __name__ == "__main__":

@@ -4,20 +4,23 @@ The kernel (:mod:`locopower.planning._sbmpo_kernel`) runs the very search of
 :mod:`locopower.planning.sbmpo` (same ordering, tolerances, gates, limits and partial-result
 rule) in machine code, for problems of this shape:
 
-- model: :class:`~locopower.planning.models.Unicycle` or
-  :class:`~locopower.planning.models.xrl.XrlSystemModel` (exact classes);
+- model: :class:`~locopower.planning.models.Unicycle`,
+  :class:`~locopower.planning.models.xrl.XrlSystemModel`,
+  :class:`~locopower.planning.models.AckermannCar` or
+  :class:`~locopower.planning.models.DoubleIntegrator` (exact classes);
 - sampler: an :class:`~locopower.planning.samplers.ExplicitSampler` whose ``samples`` is the
   fixed one, so everything that depends on the controls only is computed once by the model's
-  own cached routines: the unicycle's body-frame offsets (rotated and translated per expansion
-  inside the kernel), the XRL's arc terms ``omega t``, ``v t`` and ``v / omega``;
+  own cached routines (:mod:`locopower.planning.kernel_inputs`): the unicycle's body-frame
+  offsets and the car's edge shapes (rotated and translated per expansion inside the
+  kernel), the XRL's arc terms, the double integrator's accelerations;
 - world: :class:`~locopower.planning.world.PlanarWorld` of bounds, circles and polygons (no
   occupancy image), or :class:`~locopower.planning.world.FreeSpace`;
-- goal: a ball on the position ``(x, y)`` (no box);
-- objective, unicycle: :class:`~locopower.planning.objectives.DistanceObjective` with the exact
-  arc length ``Unicycle.edge_lengths_m``, or :class:`~locopower.planning.objectives.TimeObjective`
-  without the speed-aware bound, tie-break ``"time"`` or ``"none"``; XRL: the energy, distance
-  or time objectives of :mod:`locopower.planning.energy` (every edge and tie-break cost is
-  constant per control), with their goal-distance-scaled heuristics.
+- goal: a ball on the position ``(x, y)``, or a box with one or two finite tolerances;
+- objective: distance (with the model's exact ``edge_lengths_m``) or time for the unicycle and
+  the car (the speed-aware time bound included), the double integrator's bang-bang time, the
+  XRL energy, distance or time objectives; tie-breaks ``"time"``, ``"none"`` or the exact
+  length. Every edge and tie-break cost is then a function of the control (and, for the car,
+  of its speed) only, which the kernel reads from tables.
 
 Anything else is solved by the Python search; :func:`fit` says why. numba is imported only when
 a fitting problem is solved (never at package import). The first call in a fresh environment
@@ -25,10 +28,12 @@ compiles the kernel (about 10 s on 2 cores; numba caches it on disk, and a later
 loads it in a fraction of a second). That one-time cost is included in the first result's
 ``plan_time_s`` but does not count against ``max_time_s``.
 
-Round-off: the kernel repeats the models' operations in the same order, but the unicycle's
-rotation is scalar arithmetic where Python uses one matrix product (BLAS), and the XRL's sines
-come from the C library rather than numpy; states can differ in the last bits, so a grid key on
-a cell boundary may flip and the two backends may then return different, equally valid paths
+Round-off: the kernel repeats the models' operations in the same order (the car's and the
+double integrator's bit for bit), but the unicycle's rotation is scalar arithmetic where Python
+uses one matrix product (BLAS), the XRL's sines come from the C library rather than numpy, and
+the car's speed/steering pairs that drift apart in the last bits are merged (see
+:mod:`~locopower.planning.kernel_inputs`); states can then differ in the last bits, so a grid
+key on a cell boundary may flip and the two backends may return different, equally valid paths
 (the tests bound the effect: same status, same cost to 1e-9).
 """
 
@@ -138,7 +143,7 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     quantum = float(config.cost_quantum)
     weight = float(config.heuristic_weight)
     if quantum > 0:
-        from locopower.planning.sbmpo import quantum_violation
+        from locopower.planning.search_rules import quantum_violation
 
         bad = quantum_violation(arrays["c_edge"], quantum)
         if bad:
@@ -150,8 +155,11 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     gridded = np.zeros(3, dtype=bool)
     gridded[: gdims.size] = True
     arrays.update(world, **goal, gdims=slots, inv_res=inv_res, gridded=gridded)
+    # Writeable C-contiguous copies: numba types read-only and non-contiguous arrays apart,
+    # and every distinct argument type would need its own compiled (or cached) kernel.
     contiguous = {
-        k: (np.ascontiguousarray(v) if isinstance(v, np.ndarray) else v) for k, v in arrays.items()
+        k: (np.array(v, order="C", copy=True) if isinstance(v, np.ndarray) else v)
+        for k, v in arrays.items()
     }
     args = (
         np.asarray(problem.start, dtype=float).copy(),
@@ -180,7 +188,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
     from locopower.planning import _sbmpo_kernel as kernel
     from locopower.planning.fastpaths import goal_distance_fn
-    from locopower.planning.sbmpo import (
+    from locopower.planning.search_rules import (
         best_goal_vertex,
         closest_vertex,
         limit_message,

@@ -60,8 +60,16 @@ from locopower.planning.fastpaths import goal_distance_fn, index_of, scalar_goal
 from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
+from locopower.planning.search_rules import (
+    best_goal_vertex,
+    closest_vertex,
+    limit_message,
+    quantized,
+    quantum_violation,
+    vertex_chain,
+)
 
-__all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan", "quantized"]
+__all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
 
 #: Search implementations selectable with :attr:`PlannerConfig.backend`.
 BACKENDS = ("auto", "python", "compiled")
@@ -77,80 +85,6 @@ class _Column:
 
     def __getitem__(self, w: int):
         return self.rows[w][self.i]
-
-
-def best_goal_vertex(
-    goal_ids: list[int], is_goal, g, tie_break, found: int, rel_tolerance: float
-) -> int:
-    """The goal vertex to return once ``found`` was popped: among the goal vertices generated
-    with cost within tolerance of ``g[found]``, the smallest tie-break cost (then cost, index).
-
-    Shared by both backends; ``is_goal``, ``g`` and ``tie_break`` are indexable by vertex id.
-    """
-    g_star = g[found]
-    tol = rel_tolerance * max(g_star, 1.0)
-    cands = [w for w in set(goal_ids) if is_goal[w] and g[w] <= g_star + tol]
-    return min(cands, key=lambda w: (tie_break[w], g[w], w))
-
-
-def closest_vertex(goal_distance: np.ndarray, g: np.ndarray) -> int:
-    """Index of the vertex closest to the goal region (ties: lower cost)."""
-    return int(np.lexsort((g, goal_distance))[0])
-
-
-def vertex_chain(end: int, parent) -> list[int]:
-    """Vertex ids from the root to ``end`` following ``parent[w]`` (root's parent < 0)."""
-    chain = []
-    w = end
-    while w >= 0:
-        chain.append(w)
-        w = int(parent[w])
-    chain.reverse()
-    return chain
-
-
-def quantum_violation(costs, quantum: float) -> str:
-    """Why ``costs`` are not all whole multiples of ``quantum`` ('' when they are; relative
-    tolerance 1e-9). Shared by both backends."""
-    c = np.asarray(costs, dtype=float).ravel()
-    r = c / quantum
-    bad = np.abs(r - np.rint(r)) > 1e-9 * np.maximum(1.0, np.abs(r))
-    if not bad.any():
-        return ""
-    v = float(c[np.flatnonzero(bad)[0]])
-    return (
-        f"edge cost {v!r} is not a whole multiple of cost_quantum={quantum!r}; set "
-        "cost_quantum to a common step of every edge cost, or 0."
-    )
-
-
-def quantized(h: float, quantum: float) -> float:
-    """``quantum * ceil(h / quantum - 1e-9)`` (``h`` itself when infinite or NaN)."""
-    return quantum * math.ceil(h / quantum - 1e-9) if h < math.inf else h
-
-
-def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -> str:
-    """The result message of a search that ended without confirming a goal vertex."""
-    message = {
-        PlannerStatus.ITERATION_LIMIT: f"max_expansions={config.max_expansions} reached",
-        PlannerStatus.TIME_LIMIT: f"max_time_s={config.max_time_s:g} reached",
-        PlannerStatus.GENERATION_LIMIT: (
-            f"no path within max_generations={config.max_generations} (queue exhausted)"
-        ),
-        PlannerStatus.NO_PATH: "queue exhausted: no path on this control set and grid",
-        PlannerStatus.INVALID_PARAMETERS: (
-            "the control sampler returned malformed controls or non-positive durations"
-        ),
-    }[status]
-    if best_d == 0.0:
-        return message + (
-            "; returning a path that ends inside the goal region, but the search stopped "
-            "before confirming it is the best one (raise the limit to be sure)."
-        )
-    return message + (
-        "; returning the path to the vertex closest to the goal, "
-        f"{best_d:.4g} (m for positions) short of the goal region."
-    )
 
 
 @dataclass(frozen=True)

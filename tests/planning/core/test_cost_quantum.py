@@ -22,7 +22,7 @@ from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, Problem
 from locopower.planning.objectives import DistanceObjective
 from locopower.planning.reference import problem_a, problem_b, problem_c, problem_d
 from locopower.planning.samplers import ExplicitSampler
-from locopower.planning.sbmpo import quantized
+from locopower.planning.search_rules import quantized
 from locopower.planning.world import PlanarWorld
 
 ROOK_MOVES = np.array([(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)])
