@@ -2,6 +2,12 @@
 
 Each constructor returns ``(Problem, PlannerConfig)``. Where the sheet leaves a limit open
 (problem A: none given) a generous one is used and stated here.
+
+Each config also states the common step of its problem's edge costs
+(:attr:`PlannerConfig.cost_quantum`: ``|v| T`` on a speed lattice, or the sampling period for
+time costs). This is a property of the problem, not a tuning knob: the search rounds its
+heuristic up to whole steps and needs far fewer expansions; on A-D it returns the same costs
+as without (tested; set ``cost_quantum=0`` to compare).
 """
 
 from __future__ import annotations
@@ -95,6 +101,7 @@ def problem_c() -> tuple[Problem, PlannerConfig]:
 
     Heuristic: the time to cover the straight-line gap from the current speed, accelerating at
     most 2.5 m/s^2 up to 5 m/s (the sheet's "distance / v_max" ignores the start from rest).
+    Ties between equally fast paths go to the shorter one (exact length ``int |v| dt``).
     """
     model = AckermannCar(wheelbase_m=1.0)
     sampler = GridSampler([[2.5, 0.0, -1.25], [0.523, 0.0, -0.523]], durations_s=0.5)

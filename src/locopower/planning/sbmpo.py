@@ -23,9 +23,14 @@ Search rules (see ``shared/spec/sbmpo.md``):
   integer multiple of ``q`` (a time cost with one sampling period, distances ``|v| T`` on a
   speed lattice), so is every completion cost, and the heuristic can be rounded up to the
   next multiple: ``f = g + w q ceil(h / q - 1e-9)``, still admissible and consistent. The
-  heap then breaks ties in ``f`` by the unrounded ``h``. Same optimum, far fewer expansions
-  where ``h`` falls short of the optimum by less than a few quanta. Every generated edge
-  cost is checked to be a multiple of ``q`` (else ``INVALID_PARAMETERS``).
+  heap then breaks ties in ``f`` by the unrounded ``h`` (deeper first), and the search stops
+  without expanding the many vertices whose ``g + h`` lies within one step below the optimum.
+  Where cells hold one state each this is exact (the same optimum; tested against
+  Dijkstra). With cell merging neither order is exact: the changed expansion order changes
+  which state represents a cell, and the cost can differ either way (over 139 random
+  unicycle problems, ``benchmarks/cost_quantum.py``: equal in most, lower or higher by about
+  one step in the rest). Every generated edge cost is checked to be a multiple of ``q``
+  (else ``INVALID_PARAMETERS``).
 - **Costs** compare lexicographically: primary cost ``g`` (relative tolerance
   ``cost_rel_tolerance``), then the objective's tie-break cost. When the first goal vertex is
   popped with cost ``g*``, the planner returns, among the goal vertices generated so far with
@@ -107,8 +112,9 @@ class PlannerConfig:
     cost_quantum
         ``q >= 0`` [cost units]: every edge cost is a whole multiple of ``q`` (``0``, the
         default: no such claim). The heuristic is rounded up to the next multiple (see the
-        module docstring): exact, and much faster when costs come in steps; an edge cost that
-        is not a multiple stops the search with ``INVALID_PARAMETERS``.
+        module docstring): much faster when costs come in steps, exact without cell merging
+        (with merging, another but equally valid order); an edge cost that is not a multiple
+        stops the search with ``INVALID_PARAMETERS``.
     heuristic_weight
         ``w >= 1`` in ``f = g + w h`` (weighted A*). ``1`` (default): optimal search. ``w > 1``
         trades optimality for speed: the cost is at most ``w`` times the lattice optimum (for a
