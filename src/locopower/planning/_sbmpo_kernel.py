@@ -113,6 +113,7 @@ def search(
     di_acc,  # (b,) mode 3: accelerations
     di_dur,  # (b,) mode 3: durations
     v_limit,  # mode 3: |v| limit (inf: none)
+    start_shape,  # mode 2: the start's shape
     dyaw_min,
     dyaw_max,
     reach_m,  # (S,) max distance of an edge state from its parent's position
@@ -130,6 +131,10 @@ def search(
     poff,  # (np + 1,) int64
     pbounds,  # (np, 3) bounding circle (x, y, squared radius with margin): pre-filter
     clear_tol,
+    use_grid,  # an occupancy image: every node is tested against it
+    grid_blocked,  # (H, W) bool, row 0 at the top: pixels blocked for the body
+    grid_origin,  # (2,) world position of the image's lower-left corner [m]
+    grid_mpp,  # metres per pixel
     gmode,  # 0: ball on (x, y); 1: box on bdims
     goal_c,  # (2,) ball centre
     goal_r,
@@ -157,6 +162,8 @@ def search(
     neg_inf = -math.inf
     check_time = math.isfinite(max_time)
     g0, g1, g2 = gdims[0], gdims[1], gdims[2]
+    grid_h = grid_blocked.shape[0]
+    grid_w = grid_blocked.shape[1]
 
     cap = 1 << 14
     vs = np.empty((cap, n))
@@ -195,7 +202,7 @@ def search(
     vctl[0] = -1
     vce[0] = 0.0
     vdep[0] = 0
-    vsh[0] = 0
+    vsh[0] = start_shape
     vclosed[0] = False
     vgoal[0] = d0 <= 0.0
     vcnt[0] = 0
@@ -277,7 +284,7 @@ def search(
                 if dq - discs[nc + q, 2] <= lim:
                     near_p[npn] = q
                     npn += 1
-            check = chk_bounds or nn > 0 or npn > 0
+            check = use_grid or chk_bounds or nn > 0 or npn > 0
             for j in range(b):
                 good = shape_ok[sh, j]
                 if good and check:
@@ -309,6 +316,15 @@ def search(
                                 break
                         if not good:
                             break
+                        if use_grid:  # as PlanarWorld._grid_free (outside the image: blocked)
+                            col = np.floor((x - grid_origin[0]) / grid_mpp)
+                            row_up = np.floor((y - grid_origin[1]) / grid_mpp)
+                            if not (0 <= col < grid_w and 0 <= row_up < grid_h):
+                                good = False
+                                break
+                            if grid_blocked[grid_h - 1 - int(row_up), int(col)]:
+                                good = False
+                                break
                         for qq in range(npn):
                             q = near_p[qq]
                             ex = x - pbounds[q, 0]

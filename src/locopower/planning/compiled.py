@@ -13,8 +13,8 @@ rule) in machine code, for problems of this shape:
   own cached routines (:mod:`locopower.planning.kernel_inputs`): the unicycle's body-frame
   offsets and the car's edge shapes (rotated and translated per expansion inside the
   kernel), the XRL's arc terms, the double integrator's accelerations;
-- world: :class:`~locopower.planning.world.PlanarWorld` of bounds, circles and polygons (no
-  occupancy image), or :class:`~locopower.planning.world.FreeSpace`;
+- world: :class:`~locopower.planning.world.PlanarWorld` of bounds, circles, polygons and an
+  occupancy image, or :class:`~locopower.planning.world.FreeSpace`;
 - goal: a ball on the position ``(x, y)``, or a box with one or two finite tolerances;
 - objective: distance (with the model's exact ``edge_lengths_m``) or time for the unicycle and
   the car (the speed-aware time bound included), the double integrator's bang-bang time, the
@@ -87,9 +87,11 @@ def numba_available() -> tuple[bool, str]:
 #: Kernel argument order after the start state (see ``_sbmpo_kernel.search``).
 _ARG_ORDER = (
     "mode", "body", "nodes", "arc_r", "straight", "shape_ok", "shape_child", "shape_extra",
-    "di_acc", "di_dur", "v_limit", "dyaw_min", "dyaw_max", "reach_m", "c_edge", "c_tie",
+    "di_acc", "di_dur", "v_limit", "start_shape", "dyaw_min", "dyaw_max", "reach_m", "c_edge",
+    "c_tie",
     "gdims", "inv_res", "gridded", "use_bounds", "bounds", "body_r", "circles", "discs",
-    "pverts", "poff", "pbounds", "clear_tol", "gmode", "goal_c", "goal_r", "bdims", "bc", "bt",
+    "pverts", "poff", "pbounds", "clear_tol", "use_grid", "grid_blocked", "grid_origin",
+    "grid_mpp", "gmode", "goal_c", "goal_r", "bdims", "bc", "bt",
     "hmode", "hpar", "speed_dim",
 )  # fmt: skip
 

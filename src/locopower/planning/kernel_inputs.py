@@ -6,15 +6,12 @@ own (cached) routines, so the kernel repeats their arithmetic rather than re-der
 - :func:`unicycle_arrays`, :func:`xrl_arrays`: the unicycle's body-frame offsets, the XRL's arc
   terms; one "shape", per-control costs;
 - :func:`ackermann_arrays`: the car's speed and steering evolve independently of its pose, so
-  the edges from every reachable ``(v, steer)`` pair are computed here, in the car's start
-  frame (:meth:`AckermannCar.edge_shapes`), with their validity, costs and successor pair: a
-  finite automaton the kernel walks (refused when it would have more than ``MAX_SHAPES``
-  states). Pairs equal to 11 decimals are one state (its first values represent it), so the
-  kernel's speeds and steering angles may differ from the Python search's in the last bits
-  where summed increments drift;
+  the edges from every reachable ``(v, steer)`` pair form a finite automaton the kernel walks
+  (:mod:`locopower.planning.car_shapes`; refused beyond ``MAX_SHAPES`` states);
 - :func:`double_integrator_arrays`: accelerations and durations (the kernel integrates
   exactly, in the model's order of operations);
-- :func:`world_arrays`, :func:`goal_arrays`: obstacles and the goal test / heuristic.
+- :func:`world_arrays`, :func:`goal_arrays`: obstacles (bounds, circles, polygons, an
+  occupancy image) and the goal test / heuristic.
 
 Each builder returns ``(dict of kernel arguments, "")`` or ``(None, why the problem does not
 fit)``.
@@ -46,6 +43,7 @@ def _defaults(b: int, n: int) -> Arrays:
         "di_acc": np.zeros(b),
         "di_dur": np.zeros(b),
         "v_limit": math.inf,
+        "start_shape": 0,
         "dyaw_min": 0.0,
         "dyaw_max": 0.0,
     }
@@ -137,8 +135,10 @@ def xrl_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
 
 
 def ackermann_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
-    """Mode 2: the car's edge shapes for every reachable (speed, steering) pair (cached on
-    the model per controls, durations, start speed and steering, and objective)."""
+    """Mode 2: the car's edge shapes for every (speed, steering) pair reachable from the
+    start (:class:`~locopower.planning.car_shapes.ShapeTable`, cached on the model per
+    controls, durations and objective, and grown as later starts need)."""
+    from locopower.planning.car_shapes import ShapeTable
     from locopower.planning.memo import memo_per_arrays
 
     model, obj = problem.model, problem.objective
@@ -147,74 +147,15 @@ def ackermann_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
         return None, why
     if getattr(obj, "speed_dim", None) not in (None, 3):
         return None, "TimeObjective speed_dim is not the car's speed (3)"
-    v0, s0 = float(problem.start[3]), float(problem.start[4])
-    out, why = memo_per_arrays(
-        model, "_kernel_automaton", u, d, _ackermann_automaton, model, obj, u, d, v0, s0,
-        extra=(v0, s0, obj), read_only=True, max_entries=16,
+    table = memo_per_arrays(
+        model, "_kernel_shapes", u, d, ShapeTable, model, obj, u, d, MAX_SHAPES,
+        extra=(obj,), read_only=True, max_entries=16,
     )  # fmt: skip
-    return (None if out is None else dict(out)), why
-
-
-def _lattice_key(v: float, steer: float) -> tuple[float, float]:
-    """A (speed, steering) pair to 11 decimals: the round-off drift of summed control
-    increments (``0.1 + 0.1 + 0.1 != 0.3``) maps to one automaton state."""
-    return (round(v, 11) + 0.0, round(steer, 11) + 0.0)
-
-
-def _ackermann_automaton(model, obj, u, d, v_start: float, s_start: float):
-    b = u.shape[0]
-    index: dict[tuple[float, float], int] = {_lattice_key(v_start, s_start): 0}
-    pairs = [(v_start, s_start)]  # each state's representative (its first exact values)
-    rows = []
-    i = 0
-    while i < len(pairs):  # breadth-first over the (v, steer) automaton
-        if len(pairs) > MAX_SHAPES:
-            return None, (
-                f"the car's speed/steering lattice has more than {MAX_SHAPES} states (the "
-                "control increments a T and steer_rate T are not commensurate)"
-            )
-        v0, s0 = pairs[i]
-        rx, ry, dyaw, template, valid = model.edge_shapes(u, d, v0, s0)
-        ok = np.asarray(valid).reshape(b, -1).all(axis=1)
-        child = np.full(b, -1, dtype=np.int64)
-        for j in np.flatnonzero(ok):
-            exact = (float(template[j, -1, 3]), float(template[j, -1, 4]))
-            key = _lattice_key(*exact)
-            if key not in index:
-                index[key] = len(pairs)
-                pairs.append(exact)
-            child[j] = index[key]
-        # Costs: the tabulated cost functions read the speeds of the edges only (not the pose),
-        # which the template holds.
-        rows.append(
-            (rx, ry, dyaw, np.array([pairs[c] if c >= 0 else (v0, s0) for c in child]), ok,
-             child, np.asarray(obj.edge_costs(template, u, d), dtype=float),
-             np.asarray(obj.tie_break_costs(template, u, d), dtype=float),
-             float(model.reach_m(template[0, 0], u, d)))
-        )  # fmt: skip
-        i += 1
-    n_sh = len(rows)
-    kmax = max(r[0].shape[1] for r in rows) + 1
-    body = np.zeros((n_sh, b, kmax, 3))
-    nodes = np.empty(n_sh, dtype=np.int64)
-    for q, (rx, ry, dyaw, *_rest) in enumerate(rows):
-        k = rx.shape[1]
-        nodes[q] = k + 1
-        body[q, :, 1 : k + 1, 0] = rx
-        body[q, :, 1 : k + 1, 1] = ry
-        body[q, :, 1 : k + 1, 2] = dyaw
-    out = _defaults(b, 5)
-    out.update(
-        mode=2,
-        body=body,
-        nodes=nodes,
-        shape_extra=np.stack([r[3] for r in rows]),
-        shape_ok=np.stack([r[4] for r in rows]),
-        shape_child=np.stack([np.maximum(r[5], 0) for r in rows]),
-        c_edge=np.stack([r[6] for r in rows]),
-        c_tie=np.stack([r[7] for r in rows]),
-        reach_m=np.array([r[8] for r in rows]),
-    )
+    arrays, start_shape, why = table.arrays_from(float(problem.start[3]), float(problem.start[4]))
+    if arrays is None:
+        return None, why
+    out = _defaults(u.shape[0], 5)
+    out.update(arrays, mode=2, start_shape=start_shape)
     return out, ""
 
 
@@ -264,11 +205,19 @@ def world_arrays(world) -> tuple[Arrays | None, str]:
             "poff": np.zeros(1, dtype=np.int64),
             "pbounds": np.zeros((0, 3)),
             "clear_tol": 0.0,
+            **_no_grid(),
         }, ""
     if type(world) is not PlanarWorld:
         return None, f"world {type(world).__name__} is not a PlanarWorld or FreeSpace"
+    grid = _no_grid()
     if world.occupancy is not None:
-        return None, "world has an occupancy image"
+        occ = world.occupancy
+        grid = {
+            "use_grid": True,
+            "grid_blocked": np.asarray(world._blocked, dtype=bool),
+            "grid_origin": np.asarray(occ.origin_m, dtype=float),
+            "grid_mpp": float(occ.metres_per_pixel),
+        }
     pv = [np.asarray(poly.vertices, dtype=float) for poly in world.polygons]
     use_bounds = world.bounds_m is not None
     return {
@@ -281,7 +230,17 @@ def world_arrays(world) -> tuple[Arrays | None, str]:
         "poff": np.cumsum([0] + [len(v) for v in pv]).astype(np.int64),
         "pbounds": np.asarray(world._poly_bounds, dtype=float).reshape(-1, 3),
         "clear_tol": float(world._clear_tol),
+        **grid,
     }, ""
+
+
+def _no_grid() -> Arrays:
+    return {
+        "use_grid": False,
+        "grid_blocked": np.zeros((1, 1), dtype=bool),
+        "grid_origin": np.zeros(2),
+        "grid_mpp": 1.0,
+    }
 
 
 def goal_arrays(problem: Problem, weight: float) -> tuple[Arrays | None, str]:

@@ -372,3 +372,61 @@ def test_kernel_speed_aware_heuristic_is_bit_identical(x, y, v, vmax, a):
     gap = ball_gap(x, y, 3.0, -2.0, 0.5)
     assert speed_aware_time(gap, v, vmax, a) == obj.scalar_heuristic_fn(goal)(s)
     assert speed_aware_time(gap, v, vmax, a) == obj.heuristics(np.array([s]), goal)[0]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_occupancy_image_worlds_agree(seed):
+    """Random blobs in an image (with bounds, a circle and the body radius) for the unicycle
+    (problem A's controls) and the car (problem C's)."""
+    from locopower.planning.world import OccupancyGrid
+
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((60, 80), dtype=bool)
+    yy, xx = np.mgrid[0:60, 0:80]
+    for _ in range(6):
+        cy, cx, r = rng.uniform(10, 50), rng.uniform(15, 65), rng.uniform(3, 8)
+        occ |= (yy - cy) ** 2 + (xx - cx) ** 2 <= r * r
+    grid = OccupancyGrid(occ, metres_per_pixel=0.25, origin_m=(-10.0, -7.5))
+    ran = []
+    for build, body, start, goal in (
+        (lambda: problem_a(0.3), 0.3, (-9.0, -6.5, 0.3), (9.0, 6.5, 0.0)),
+        (problem_c, 0.5, (-8.5, -6.0, 0.5, 0.0, 0.0), (8.5, 6.0, 0.0, 0.0, 0.0)),
+    ):
+        base, config = build()
+        world = PlanarWorld(
+            bounds_m=(-10.0, 10.0, -7.5, 7.5),
+            circles=((0.0, 0.0, float(rng.uniform(0.3, 1.0))),),
+            occupancy=grid,
+            body_radius_m=body,
+        )
+        goal_region = GoalRegion(center=goal, radius=0.6)
+        problem = dataclasses.replace(base, world=world, start=np.array(start), goal=goal_region)
+        if problem.validate()[0] is not None:
+            continue
+        config = dataclasses.replace(config, max_expansions=20_000)
+        py, cp = _agree(problem, config)
+        assert cp.expansions == py.expansions
+        ran.append(cp.status)
+    assert ran, "every random image covered a start or goal"
+
+
+def test_receding_horizon_car_reuses_its_shape_table():
+    """SBMPC on problem C: each re-plan starts at a new (speed, steering) pair of the same
+    automaton, so the table built by the first plan serves them all; both backends drive
+    the car along the same trajectory to the goal."""
+    from locopower.planning.receding import receding_horizon
+
+    problem, config = problem_c()
+    runs = {}
+    for backend in ("compiled", "python"):
+        cfg = dataclasses.replace(config, backend=backend)
+        runs[backend] = receding_horizon(problem, cfg, max_steps=30)
+    cp, py = runs["compiled"], runs["python"]
+    assert cp.goal_reached and py.goal_reached
+    assert all(p.backend == "compiled" for p in cp.plans)
+    np.testing.assert_array_equal(cp.controls, py.controls)
+    np.testing.assert_allclose(cp.states, py.states, rtol=0, atol=1e-12)
+    (table,) = [v[2] for v in problem.model.__dict__["_kernel_shapes"].values()]
+    assert len(table.rows) == len(table.pairs) and not table.failed
+    starts = {(float(s[3]), float(s[4])) for s in cp.states[:-1]}
+    assert len(starts) > 3  # the re-plans really started from different speeds/steering

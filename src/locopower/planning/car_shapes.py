@@ -1,0 +1,127 @@
+"""The Ackermann car's edge shapes per (speed, steering) state, for the compiled kernel.
+
+Under constant controls the car's speed and steering angle evolve independently of its pose, so
+from a given ``(v, steer)`` pair every control's edge is one fixed shape in the car's frame
+(:meth:`AckermannCar.edge_shapes`), rotated and translated by the pose. The pairs reachable
+from a start form a finite automaton when the control increments ``a T`` and
+``steer_rate T`` are commensurate (controls on a lattice, as in reference problem C); this
+module builds it breadth-first and tabulates, per state and control, the shape, its validity,
+its edge and tie-break costs and the successor state.
+
+Pairs equal to 11 decimals are one state, represented by the values that first reached it
+(summed increments drift in the last bits: ``0.1 + 0.1 + 0.1 != 0.3``); the kernel's speeds and
+steering angles may then differ from the Python search's in the last bits.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+
+def lattice_key(v: float, steer: float) -> tuple[float, float]:
+    """The automaton state of a (speed, steering) pair: both rounded to 11 decimals."""
+    return (round(v, 11) + 0.0, round(steer, 11) + 0.0)
+
+
+class ShapeTable:
+    """The automaton of one car, control set and objective; grown on demand.
+
+    Parameters
+    ----------
+    model
+        The :class:`~locopower.planning.models.AckermannCar`.
+    objective
+        Its objective; its edge and tie-break cost functions must read the edges' speeds only
+        (durations, zero, ``edge_lengths_m``), never the pose.
+    controls, durations_s
+        The fixed control set ``(b, 2)`` and durations ``(b,)`` [s].
+    max_states
+        Most states before the table gives up (incommensurate increments).
+    """
+
+    def __init__(self, model, objective, controls, durations_s, max_states: int) -> None:
+        self.model, self.obj = model, objective
+        self.u, self.d = controls, durations_s
+        self.max_states = int(max_states)
+        self.index: dict[tuple[float, float], int] = {}
+        self.pairs: list[tuple[float, float]] = []  # each state's representative values
+        self.rows: list[tuple[Any, ...]] = []
+        self.failed = ""
+        self._arrays: dict[str, np.ndarray] | None = None
+
+    def arrays_from(self, v0: float, steer0: float):
+        """``(kernel arrays, start state index, "")`` for a start at ``(v0, steer0)``, or
+        ``(None, -1, why)`` when the automaton grows past ``max_states``."""
+        if not self.failed:
+            key = lattice_key(v0, steer0)
+            if key not in self.index:
+                self._add(key, (v0, steer0))
+                self._grow()
+        if self.failed:
+            return None, -1, self.failed
+        if self._arrays is None:
+            self._arrays = self._stack()
+        return self._arrays, self.index[lattice_key(v0, steer0)], ""
+
+    def _add(self, key, exact) -> int:
+        self.index[key] = len(self.pairs)
+        self.pairs.append(exact)
+        self._arrays = None
+        return self.index[key]
+
+    def _grow(self) -> None:
+        """Breadth-first: tabulate every state not tabulated yet, adding its successors."""
+        model, obj, u, d = self.model, self.obj, self.u, self.d
+        b = u.shape[0]
+        while len(self.rows) < len(self.pairs):
+            if len(self.pairs) > self.max_states:
+                self.failed = (
+                    f"the car's speed/steering lattice has more than {self.max_states} states "
+                    "(the control increments a T and steer_rate T are not commensurate)"
+                )
+                return
+            v0, s0 = self.pairs[len(self.rows)]
+            rx, ry, dyaw, template, valid = model.edge_shapes(u, d, v0, s0)
+            ok = np.asarray(valid).reshape(b, -1).all(axis=1)
+            child = np.zeros(b, dtype=np.int64)
+            extra = np.tile([v0, s0], (b, 1))
+            for j in np.flatnonzero(ok):
+                exact = (float(template[j, -1, 3]), float(template[j, -1, 4]))
+                key = lattice_key(*exact)
+                c = self.index.get(key)
+                if c is None:
+                    c = self._add(key, exact)
+                child[j] = c
+                extra[j] = self.pairs[c]
+            # The tabulated cost functions read the edges' speeds only, which the template holds.
+            self.rows.append(
+                (rx, ry, dyaw, extra, ok, child,
+                 np.asarray(obj.edge_costs(template, u, d), dtype=float),
+                 np.asarray(obj.tie_break_costs(template, u, d), dtype=float),
+                 float(model.reach_m(template[0, 0], u, d)))
+            )  # fmt: skip
+
+    def _stack(self) -> dict[str, np.ndarray]:
+        rows = self.rows
+        b = self.u.shape[0]
+        kmax = max(r[0].shape[1] for r in rows) + 1
+        body = np.zeros((len(rows), b, kmax, 3))
+        nodes = np.empty(len(rows), dtype=np.int64)
+        for q, (rx, ry, dyaw, *_rest) in enumerate(rows):
+            k = rx.shape[1]
+            nodes[q] = k + 1
+            body[q, :, 1 : k + 1, 0] = rx
+            body[q, :, 1 : k + 1, 1] = ry
+            body[q, :, 1 : k + 1, 2] = dyaw
+        return {
+            "body": body,
+            "nodes": nodes,
+            "shape_extra": np.stack([r[3] for r in rows]),
+            "shape_ok": np.stack([r[4] for r in rows]),
+            "shape_child": np.stack([r[5] for r in rows]),
+            "c_edge": np.stack([r[6] for r in rows]),
+            "c_tie": np.stack([r[7] for r in rows]),
+            "reach_m": np.array([r[8] for r in rows]),
+        }
