@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
 
 from locopower.cli._common import emit_json, json_option
@@ -57,7 +59,9 @@ def command(
     if full and fast:
         raise ConfigError("--full and --fast exclude each other; pass at most one.")
     mode = "full" if full else ("fast" if fast else "default")
-    settings = ReportSettings(mode=mode, seed=seed, workers=workers)
+    settings = ReportSettings(
+        mode=mode, seed=seed, workers=workers, progress=not as_json and sys.stderr.isatty()
+    )
 
     def progress(line: str) -> None:
         click.echo(line, err=True)

@@ -176,6 +176,37 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     return KernelInputs(controls=u, durations_s=d, args=args), ""
 
 
+def warm_up() -> bool:
+    """Compile (or load from numba's disk cache) the kernel now, so that no later plan's
+    ``plan_time_s`` includes it; ``False`` when numba is unavailable. Idempotent."""
+    import math
+
+    from locopower.planning.interfaces import GoalRegion
+    from locopower.planning.models.unicycle import Unicycle
+    from locopower.planning.objectives import DistanceObjective
+    from locopower.planning.samplers import ExplicitSampler
+    from locopower.planning.sbmpo import PlannerConfig
+    from locopower.planning.world import FreeSpace
+
+    if _warm:
+        return True
+    model = Unicycle()
+    problem = Problem(
+        model=model,
+        start=np.zeros(3),
+        goal=GoalRegion(center=(5.0, 0.0, 0.0), radius=0.5),
+        world=FreeSpace(),
+        objective=DistanceObjective((0, 1), length_fn=model.edge_lengths_m),
+        sampler=ExplicitSampler(np.array([[1.0, 0.0]]), durations_s=1.0),
+    )
+    config = PlannerConfig(grid_resolution=(0.5, 0.5, math.pi / 8), backend="compiled")
+    inputs, _ = fit(problem, config)
+    if inputs is None:
+        return False
+    solve(problem, config, inputs, time.perf_counter())
+    return _warm
+
+
 def _kernel_cached(kernel) -> bool:
     """Whether numba's on-disk cache already holds the compiled search (index file present)."""
     import os
@@ -257,4 +288,4 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     )
 
 
-__all__ = ["CostQuantumError", "KernelInputs", "fit", "numba_available", "solve"]
+__all__ = ["CostQuantumError", "KernelInputs", "fit", "numba_available", "solve", "warm_up"]

@@ -25,11 +25,14 @@ class ReportSettings:
         Seed for everything random (synthetic logs, splits).
     workers
         Worker processes for the simulation studies (``None``: one per core).
+    progress
+        Show progress bars of long sweeps on stderr (no effect on results or caching).
     """
 
     mode: Mode = "default"
     seed: int = 0
     workers: int | None = None
+    progress: bool = False
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:

@@ -430,3 +430,18 @@ def test_receding_horizon_car_reuses_its_shape_table():
     assert len(table.rows) == len(table.pairs) and not table.failed
     starts = {(float(s[3]), float(s[4])) for s in cp.states[:-1]}
     assert len(starts) > 3  # the re-plans really started from different speeds/steering
+
+
+def test_warm_up_takes_the_compile_out_of_plan_time(monkeypatch):
+    from locopower.planning import compiled
+
+    monkeypatch.setattr(compiled, "_warm", False)  # as in a fresh process
+    assert compiled.warm_up() and compiled._warm
+    assert compiled.warm_up()  # idempotent
+
+    def no_second_load(kernel):
+        raise AssertionError("the kernel was loaded again inside a plan")
+
+    monkeypatch.setattr(compiled, "_kernel_cached", no_second_load)
+    problem, config = problem_d()
+    assert plan(problem, config).backend == "compiled"

@@ -38,7 +38,7 @@ def sweep(
         duration_s=duration_s,
         seed=settings.seed,
         settings={"gait": gait, "sim_code": code_hash(("locopower.sim",))},
-        progress=True,
+        progress=settings.progress,
     )
     w.register_csv(w.dir / f"{name}_runs.csv")
     return result
