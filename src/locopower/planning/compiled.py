@@ -25,8 +25,9 @@ rule) in machine code, for problems of this shape:
 Anything else is solved by the Python search; :func:`fit` says why. numba is imported only when
 a fitting problem is solved (never at package import). The first call in a fresh environment
 compiles the kernel (about 10 s on 2 cores; numba caches it on disk, and a later process
-loads it in a fraction of a second). That one-time cost is included in the first result's
-``plan_time_s`` but does not count against ``max_time_s``.
+loads it in a fraction of a second). That one-time cost counts neither in ``plan_time_s`` nor
+against ``max_time_s``; the first result's ``backend_note`` states it (:func:`warm_up` loads the
+kernel ahead of time).
 
 Round-off: the kernel repeats the models' operations in the same order (the car's and the
 double integrator's bit for bit), but the unicycle's rotation is scalar arithmetic where Python
@@ -219,6 +220,7 @@ def _kernel_cached(kernel) -> bool:
 
 def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResult:
     """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
+    t_setup0 = time.perf_counter()
     from locopower.planning import _sbmpo_kernel as kernel
     from locopower.planning.fastpaths import goal_distance_fn
     from locopower.planning.search_rules import (
@@ -231,9 +233,11 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     model, goal = problem.model, problem.goal
     n, m = problem.n_states, problem.n_controls
     global _warm
+    setup_s = 0.0
     if not _warm:
         # First call in this process: compile (or load numba's on-disk cache) with an empty
-        # run. That one-time cost counts in plan_time_s but not against max_time_s.
+        # run. That one-time cost counts neither in plan_time_s nor against max_time_s; the
+        # result's backend_note states it.
         if not _kernel_cached(kernel):
             logging.getLogger(__name__).warning(
                 "locopower: compiling the SBMPO planner kernel (first use only, about 10 s; "
@@ -243,6 +247,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         # (One expansion without children, and a finite time limit: the clock is read too.)
         kernel.search(*inputs.args[:-3], 1, 0, 1e300, tc)
         t_limit0 = time.perf_counter()  # (numba's import and the load excluded too)
+        setup_s = t_limit0 - t_setup0
         _warm = True
     else:
         t_limit0 = t0
@@ -275,7 +280,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         expansions=int(expansions),
         vertices=int(vs.shape[0]),
         generations=int(max_depth),
-        plan_time_s=time.perf_counter() - t0,
+        plan_time_s=time.perf_counter() - t0 - setup_s,
         goal_reached=bool(vgoal[end]),
         goal_distance=float(best_d if found < 0 else 0.0),
         message=message,
@@ -285,6 +290,12 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         tie_break_name=getattr(problem.objective, "tie_break_name", ""),
         edges=dense,
         backend="compiled",
+        backend_note=(
+            f"the compiled kernel was loaded in {setup_s:.1f} s (first use in this process; "
+            "not counted in plan_time_s)"
+            if setup_s
+            else ""
+        ),
     )
 
 

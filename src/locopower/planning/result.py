@@ -61,7 +61,8 @@ class PlanResult:
     backend
         Search implementation that produced the result: ``"python"`` or ``"compiled"``.
     backend_note
-        Why the ``"auto"`` backend fell back to Python (empty otherwise).
+        Why the ``"auto"`` backend fell back to Python, or (compiled) that this first plan of
+        the process loaded the kernel and how long that took (empty otherwise).
     """
 
     status: PlannerStatus

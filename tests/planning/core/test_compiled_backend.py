@@ -445,3 +445,15 @@ def test_warm_up_takes_the_compile_out_of_plan_time(monkeypatch):
     monkeypatch.setattr(compiled, "_kernel_cached", no_second_load)
     problem, config = problem_d()
     assert plan(problem, config).backend == "compiled"
+
+
+def test_first_plan_excludes_and_reports_the_kernel_load(monkeypatch):
+    from locopower.planning import compiled
+
+    monkeypatch.setattr(compiled, "_warm", False)  # as in a fresh process
+    problem, config = problem_b()
+    first = plan(problem, config)
+    assert first.backend == "compiled" and "kernel was loaded in" in first.backend_note
+    assert "not counted in plan_time_s" in first.backend_note
+    again = plan(problem, config)
+    assert again.backend_note == "" and again.cost == first.cost

@@ -30,7 +30,6 @@ def _row(label: str, outcome: Any, **extra: Any) -> dict[str, Any]:
 def run(w: SectionWriter, settings: ReportSettings) -> None:
     import matplotlib.pyplot as plt
 
-    from locopower.planning.compiled import warm_up
     from locopower.planning.runner import (
         compare_scenario,
         plan_scenario,
@@ -42,7 +41,6 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
 
     scen = load_scenario("E")
     w.text(f"Scenario E: {scen.description}")
-    warm_up()  # the one-time kernel compile is not any plan's plan_time_s
     cmp = compare_scenario(scen)
     fig, ax = plt.subplots(figsize=(10, 7), layout="constrained")
     cmp.plot(ax=ax)
