@@ -41,6 +41,7 @@ key on a cell boundary may flip and the two backends may return different, equal
 from __future__ import annotations
 
 import logging
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,6 +62,7 @@ _STATUS = (
 )
 
 _warm = False  # whether the kernel was compiled or loaded in this process
+_import_s = 0.0  # how long the first import of numba took [s]
 
 
 class CostQuantumError(ConfigError):
@@ -74,14 +76,21 @@ class KernelInputs:
     controls: np.ndarray
     durations_s: np.ndarray
     args: tuple[Any, ...]
+    import_s: float = 0.0  # numba's first import during this fit [s] (not search time)
 
 
 def numba_available() -> tuple[bool, str]:
-    """Whether numba can be imported, and why not."""
+    """Whether numba can be imported, and why not (the first import's time is part of the
+    one-time kernel load reported by :func:`solve`)."""
+    global _import_s
+    if "numba" in sys.modules:
+        return True, ""
+    t = time.perf_counter()
     try:
         import numba  # noqa: F401
     except ImportError as exc:  # pragma: no cover - numba is a dependency
         return False, f"numba is not installed ({exc})"
+    _import_s = time.perf_counter() - t
     return True, ""
 
 
@@ -136,9 +145,11 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     goal, why = ki.goal_arrays(problem, fold)
     if goal is None:
         return None, why
+    global _import_s
     ok, why = numba_available()
     if not ok:
         return None, why
+    import_s, _import_s = _import_s, 0.0
     u, d = sampler.samples(problem.start)
     arrays, why = build(problem, u, d)
     if arrays is None:
@@ -174,7 +185,7 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         int(config.max_generations),
         float(config.max_time_s),
     )
-    return KernelInputs(controls=u, durations_s=d, args=args), ""
+    return KernelInputs(controls=u, durations_s=d, args=args, import_s=import_s), ""
 
 
 def warm_up() -> bool:
@@ -247,7 +258,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         # (One expansion without children, and a finite time limit: the clock is read too.)
         kernel.search(*inputs.args[:-3], 1, 0, 1e300, tc)
         t_limit0 = time.perf_counter()  # (numba's import and the load excluded too)
-        setup_s = t_limit0 - t_setup0
+        setup_s = t_limit0 - t_setup0 + inputs.import_s
         _warm = True
     else:
         t_limit0 = t0
