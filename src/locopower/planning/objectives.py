@@ -160,8 +160,8 @@ class DistanceObjective(BatchedObjective):
         has it (e.g. ``Unicycle.edge_lengths_m``: ``|v| T``). Either way the straight-line
         heuristic is admissible, since no path is shorter than the straight segment.
     tie_break
-        ``"time"`` (default: the fastest of the shortest paths), ``"none"``, ``"distance"`` or a
-        callable edge function.
+        ``"time"`` (default: the fastest of the shortest paths), ``"none"``, ``"distance"`` (the
+        cost's own ``length_fn``) or a callable edge function.
     """
 
     name = "distance"
@@ -175,6 +175,8 @@ class DistanceObjective(BatchedObjective):
         self.position_dims = tuple(position_dims)
         self._length = length_fn or polyline_length_fn(self.position_dims)
         self.tie_break_name, self._tie = _tie_break(tie_break, self.position_dims)
+        if tie_break == "distance":  # the same length as the cost
+            self._tie = self._length
 
     def edge_costs(self, edges, controls, durations_s) -> FloatArray:
         """Edge lengths ``(b,)`` [m]."""
