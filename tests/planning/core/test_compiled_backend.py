@@ -457,3 +457,18 @@ def test_first_plan_excludes_and_reports_the_kernel_load(monkeypatch):
     assert "not counted in plan_time_s" in first.backend_note
     again = plan(problem, config)
     assert again.backend_note == "" and again.cost == first.cost
+
+
+def test_car_distance_cost_uses_the_exact_length_for_cost_and_tie_break():
+    from locopower.planning.runner import build_problem, planner_config
+    from locopower.planning.scenario import load_scenario
+
+    scenario = load_scenario("C")  # tie_break: distance
+    problem = build_problem(scenario, "distance")
+    obj = problem.objective
+    u, d = problem.sampler.samples(problem.start)
+    edges = problem.model.propagate_batch(np.array([0.0, 0.0, 0.3, 2.5, 0.2615]), u, d)
+    np.testing.assert_array_equal(obj.tie_break_costs(edges, u, d), obj.edge_costs(edges, u, d))
+    config = dataclasses.replace(planner_config(scenario, "distance"), max_expansions=3000)
+    py, cp = _agree(problem, config)
+    assert cp.backend_note == "" or "loaded" in cp.backend_note
