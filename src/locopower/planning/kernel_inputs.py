@@ -49,7 +49,7 @@ def _defaults(b: int, n: int) -> Arrays:
     }
 
 
-def _invariant_cost_fns(model, obj) -> tuple[Any, ...]:
+def _invariant_cost_fns(model) -> tuple[Any, ...]:
     """Edge-cost functions whose value depends on the control and the edge's initial speed
     only (not on the pose), so they can be tabulated per shape."""
     from locopower.planning.objectives import duration_fn, zero_fn
@@ -64,7 +64,7 @@ def _planar_objective_fits(problem: Problem) -> str:
     from locopower.planning.objectives import DistanceObjective, TimeObjective
 
     model, obj = problem.model, problem.objective
-    fns = _invariant_cost_fns(model, obj)
+    fns = _invariant_cost_fns(model)
     if type(obj) is DistanceObjective:
         if obj._length not in fns:
             return "DistanceObjective length_fn is not the model's exact edge_lengths_m"

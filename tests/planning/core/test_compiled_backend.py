@@ -470,5 +470,5 @@ def test_car_distance_cost_uses_the_exact_length_for_cost_and_tie_break():
     edges = problem.model.propagate_batch(np.array([0.0, 0.0, 0.3, 2.5, 0.2615]), u, d)
     np.testing.assert_array_equal(obj.tie_break_costs(edges, u, d), obj.edge_costs(edges, u, d))
     config = dataclasses.replace(planner_config(scenario, "distance"), max_expansions=3000)
-    py, cp = _agree(problem, config)
-    assert cp.backend_note == "" or "loaded" in cp.backend_note
+    _, cp = _agree(problem, config)
+    assert "not compiled" not in cp.backend_note
