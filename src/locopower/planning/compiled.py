@@ -234,12 +234,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     t_setup0 = time.perf_counter()
     from locopower.planning import _sbmpo_kernel as kernel
     from locopower.planning.fastpaths import goal_distance_fn
-    from locopower.planning.search_rules import (
-        best_goal_vertex,
-        closest_vertex,
-        limit_message,
-        vertex_chain,
-    )
+    from locopower.planning.search_rules import end_vertex, vertex_chain
 
     model, goal = problem.model, problem.goal
     n, m = problem.n_states, problem.n_controls
@@ -266,16 +261,10 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         *inputs.args, t_limit0
     )
     status = _STATUS[int(st)]
-    rtol = config.cost_rel_tolerance
-    best_d = 0.0
-    if found >= 0:
-        end = best_goal_vertex(gl.tolist(), vgoal, vg, vtb, int(found), rtol)
-        message = f"goal reached after {expansions} expansions"
-    else:
-        dist = goal_distance_fn(goal, model.position_dims)(vs)
-        end = closest_vertex(dist, vg)
-        best_d = float(dist[end])
-        message = limit_message(status, config, best_d)
+    end, best_d, message = end_vertex(
+        status, config, int(expansions), int(found), gl.tolist(), vgoal, vg, vtb,
+        lambda: goal_distance_fn(goal, model.position_dims)(vs), lambda: vg,
+    )  # fmt: skip
     chain = vertex_chain(end, vpar)
     u, d = inputs.controls, inputs.durations_s
     idx = np.asarray([int(vctl[w]) for w in chain[1:]], dtype=np.int64)
@@ -293,7 +282,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         generations=int(max_depth),
         plan_time_s=time.perf_counter() - t0 - setup_s,
         goal_reached=bool(vgoal[end]),
-        goal_distance=float(best_d if found < 0 else 0.0),
+        goal_distance=best_d,
         message=message,
         state_names=tuple(model.state_names),
         control_names=tuple(model.control_names),

@@ -66,9 +66,7 @@ from locopower.planning.problem import Problem
 from locopower.planning.result import PlannerStatus, PlanResult
 from locopower.planning.samplers import ExplicitSampler
 from locopower.planning.search_rules import (
-    best_goal_vertex,
-    closest_vertex,
-    limit_message,
+    end_vertex,
     quantized,
     quantum_violation,
     vertex_chain,
@@ -549,18 +547,12 @@ class SBMPOPlanner:
 
         if status is PlannerStatus.NO_PATH and pruned_by_generation:
             status = PlannerStatus.GENERATION_LIMIT
-        if found >= 0:
-            end = found = best_goal_vertex(
-                goal_list, _Column(V, 8), _Column(V, 1), _Column(V, 2), found, rtol
-            )
-            message = f"goal reached after {expansions} expansions"
-        else:
-            # The vertex closest to the goal (ties: lower cost), from the final vertex states.
-            dist = goal_distance(np.array([r[0] for r in V]).reshape(len(V), n))
-            g_all = np.array([r[1] for r in V])
-            end = closest_vertex(dist, g_all)
-            best_d = float(dist[end])
-            message = limit_message(status, cfg, best_d)
+        end, best_d, message = end_vertex(
+            status, cfg, expansions, found, goal_list, _Column(V, 8), _Column(V, 1),
+            _Column(V, 2),
+            lambda: goal_distance(np.array([r[0] for r in V]).reshape(len(V), n)),
+            lambda: np.array([r[1] for r in V]),
+        )  # fmt: skip
 
         # Path extraction. Each edge is re-propagated from its parent with the very batch it
         # came from, so the dense states are those checked and end exactly at the child state.
@@ -586,7 +578,7 @@ class SBMPOPlanner:
             generations=max_depth,
             plan_time_s=time.perf_counter() - t0,
             goal_reached=bool(rec[8]),
-            goal_distance=float(best_d if found < 0 else 0.0),
+            goal_distance=best_d,
             message=message,
             state_names=tuple(model.state_names),
             control_names=tuple(model.control_names),

@@ -68,6 +68,35 @@ def quantized(h: float, quantum: float) -> float:
     return quantum * math.ceil(h / quantum - 1e-9) if h < math.inf else h
 
 
+def end_vertex(
+    status: PlannerStatus,
+    config: PlannerConfig,
+    expansions: int,
+    found: int,
+    goal_ids: list[int],
+    is_goal,
+    g,
+    tie_break,
+    goal_distances,
+    costs,
+) -> tuple[int, float, str]:
+    """``(vertex the path ends at, its goal distance, result message)`` once a search stops.
+
+    With a goal vertex popped (``found >= 0``): :func:`best_goal_vertex`; otherwise the
+    vertex closest to the goal (:func:`closest_vertex`) and :func:`limit_message`.
+    ``is_goal``, ``g`` and ``tie_break`` are indexable by vertex id; ``goal_distances()`` and
+    ``costs()`` return every vertex's goal distance and cost as arrays (called only when no
+    goal was popped).
+    """
+    if found >= 0:
+        end = best_goal_vertex(goal_ids, is_goal, g, tie_break, found, config.cost_rel_tolerance)
+        return end, 0.0, f"goal reached after {expansions} expansions"
+    dist = goal_distances()
+    end = closest_vertex(dist, costs())
+    best_d = float(dist[end])
+    return end, best_d, limit_message(status, config, best_d)
+
+
 def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -> str:
     """The result message of a search that ended without confirming a goal vertex."""
     message = {
@@ -95,6 +124,7 @@ def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -
 __all__ = [
     "best_goal_vertex",
     "closest_vertex",
+    "end_vertex",
     "limit_message",
     "quantized",
     "quantum_violation",
