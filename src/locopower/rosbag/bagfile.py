@@ -201,6 +201,62 @@ def get_field(msg: Any, path: str, topic: str) -> Any:
     return obj
 
 
+@dataclass(frozen=True)
+class Request:
+    """What to read from one topic: ``extract(msg)`` per message, the time source and whether
+    the times must strictly increase."""
+
+    extract: Callable[[Any], Any]
+    time_source: str = "log"
+    check_order: bool = True
+
+
+def read_topics(
+    reader: Any, path: str | Path, requests: dict[str, Request]
+) -> dict[str, TopicData]:
+    """Deserialize the messages of several topics in one pass over the bag.
+
+    Time is ``header.stamp`` for messages with a header when a request's ``time_source`` is
+    ``"header"``, else the record time.
+    """
+    conns = [c for c in reader.connections if c.topic in requests]
+    times: dict[str, list[int]] = {t: [] for t in requests}
+    items: dict[str, list[Any]] = {t: [] for t in requests}
+    has_header: dict[str, bool] = dict.fromkeys(requests, False)
+    deser = reader.deserialize
+    for conn, t_ns, raw in _messages(reader, path, conns):
+        topic = conn.topic
+        req = requests[topic]
+        try:
+            msg = deser(raw, conn.msgtype)
+        except Exception as exc:  # rosbags raises several types for undecodable bytes
+            raise BagError(
+                f"topic {topic!r}: message {len(times[topic])} cannot be decoded as "
+                f"{conn.msgtype} ({exc}); the bag is damaged."
+            ) from None
+        header = getattr(msg, "header", None) if req.time_source == "header" else None
+        if header is not None:
+            has_header[topic] = True
+            t_ns = int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+        times[topic].append(t_ns)
+        items[topic].append(req.extract(msg))
+    out = {}
+    for topic, req in requests.items():
+        t = np.asarray(times[topic], dtype=np.int64)
+        if t.size == 0:
+            raise BagError(f"topic {topic!r} has no messages in {str(path)!r}.")
+        if has_header[topic] and np.all(t == 0):
+            raise BagError(
+                f"topic {topic!r}: every header.stamp is 0 (the publisher does not fill it); "
+                "use the record time with 'time: log' in the --topics file or --time log."
+            )
+        if req.check_order:
+            check_increasing(t, topic, req.time_source)
+        msgtype = reader.topics[topic].msgtype
+        out[topic] = TopicData(topic, msgtype, t, items[topic])
+    return out
+
+
 def read_topic(
     reader: Any,
     path: str | Path,
@@ -210,42 +266,8 @@ def read_topic(
     *,
     check_order: bool = True,
 ) -> TopicData:
-    """Deserialize every message of ``topic``, time-stamp it and apply ``extract``.
-
-    Time is ``header.stamp`` for messages with a header when ``time_source == "header"``,
-    else the record time. With ``check_order`` the times must strictly increase.
-    """
-    conns = [c for c in reader.connections if c.topic == topic]
-    msgtype = conns[0].msgtype
-    times: list[int] = []
-    items: list[Any] = []
-    deser = reader.deserialize
-    has_header = False
-    for conn, t_ns, raw in _messages(reader, path, conns):
-        try:
-            msg = deser(raw, conn.msgtype)
-        except Exception as exc:  # rosbags raises several types for undecodable bytes
-            raise BagError(
-                f"topic {topic!r}: message {len(times)} cannot be decoded as {conn.msgtype} "
-                f"({exc}); the bag is damaged."
-            ) from None
-        header = getattr(msg, "header", None) if time_source == "header" else None
-        if header is not None:
-            has_header = True
-            t_ns = int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
-        times.append(t_ns)
-        items.append(extract(msg))
-    t = np.asarray(times, dtype=np.int64)
-    if t.size == 0:
-        raise BagError(f"topic {topic!r} has no messages in {str(path)!r}.")
-    if has_header and np.all(t == 0):
-        raise BagError(
-            f"topic {topic!r}: every header.stamp is 0 (the publisher does not fill it); use "
-            "the record time with 'time: log' in the --topics file or --time log."
-        )
-    if check_order:
-        check_increasing(t, topic, time_source)
-    return TopicData(topic, msgtype, t, items)
+    """:func:`read_topics` for one topic."""
+    return read_topics(reader, path, {topic: Request(extract, time_source, check_order)})[topic]
 
 
 def check_increasing(t_ns: NDArray[np.int64], topic: str, time_source: str) -> None:

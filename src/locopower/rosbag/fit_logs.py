@@ -1,4 +1,4 @@
-"""Raw XRL logs (trials and samples tables) from ROS bags, for :func:`~locopower.xrl.fitting.fit_xrl_models`.
+"""Raw XRL logs (trials and samples tables) from ROS bags, for ``locopower fit``.
 
 The tables are those :func:`~locopower.xrl.logs.summarise_raw` reads from CSV/Parquet, so the
 fit itself and all its checks are shared. Per sample: torque ``effort`` [N m] and angular
@@ -32,11 +32,12 @@ import pandas as pd
 from locopower.errors import ConfigError
 from locopower.rosbag.bagfile import (
     BagError,
+    Request,
     TopicData,
     bag_name,
     get_field,
     open_bag,
-    read_topic,
+    read_topics,
     resolve_topic,
 )
 from locopower.rosbag.mapping import BagMapping
@@ -138,28 +139,57 @@ def _trials_table(source: str | Path | pd.DataFrame) -> pd.DataFrame:
     out = df[list(rename)].rename(columns=rename)
     out["trial"] = out["trial"].astype(str).str.strip()
     if out["trial"].duplicated().any():
-        raise ConfigError(f"trials table: trial {out['trial'][out['trial'].duplicated()].iloc[0]!r} "
-                          "appears more than once.")  # fmt: skip
+        dup = out["trial"][out["trial"].duplicated()].iloc[0]
+        raise ConfigError(f"trials table: trial {dup!r} appears more than once.")
     return out.set_index("trial", drop=False)
 
 
-def _label(reader: Any, path: Path) -> str:
+class _Plan:
+    """Topics to read in one pass (:func:`read_topics`); each helper adds its requests and
+    returns a function of the data read."""
+
+    def __init__(self) -> None:
+        self.requests: dict[str, Request] = {}
+
+    def add(self, topic: str, request: Request) -> str:
+        if topic in self.requests and self.requests[topic] != request:
+            raise ConfigError(
+                f"topic {topic} is mapped to two different quantities; map each to its own topic."
+            )
+        self.requests[topic] = request
+        return topic
+
+
+def _label(reader: Any, plan: _Plan):
     if LABEL_TOPIC not in reader.topics or reader.topics[LABEL_TOPIC].msgtype != STRING:
-        return ""
-    data = read_topic(reader, path, LABEL_TOPIC, lambda m: m.data, "log", check_order=False)
-    return str(data.items[0])
+        return lambda data: ""
+    plan.add(LABEL_TOPIC, Request(_get_data, "log", check_order=False))
+    return lambda data: str(data[LABEL_TOPIC].items[0])
+
+
+def _get_data(msg: Any) -> Any:
+    return msg.data
+
+
+def _get_text(msg: Any) -> str:
+    return str(msg.data).strip()
 
 
 def _read_one(
     path: Path, mapping: BagMapping, table: pd.DataFrame | None, n_bags: int
 ) -> tuple[list[dict[str, Any]], pd.DataFrame, str]:
+    plan = _Plan()
     with open_bag(path) as reader:
         t0 = int(reader.start_time)
-        label = _label(reader, path)
-        trials = _trial_windows(reader, path, mapping, table, n_bags)
-        gait = _gait_source(reader, path, mapping, table)
-        odom = _odometry(reader, path, mapping, table)
-        samples = _joint_samples(reader, path, mapping)
+        steps = (
+            _label(reader, plan),
+            _trial_windows(reader, path, mapping, table, n_bags, plan),
+            _gait_source(reader, path, mapping, table, plan),
+            _odometry(reader, path, mapping, table, plan),
+            _joint_samples(reader, path, mapping, plan),
+        )
+        data = read_topics(reader, path, plan.requests)
+    label, trials, gait, odom, samples = (step(data) for step in steps)
     rows = []
     frames = []
     for tr in trials:
@@ -192,8 +222,9 @@ def _read_one(
 
 
 def _trial_windows(
-    reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame | None, n_bags: int
-) -> list[Trial]:
+    reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame | None, n_bags: int,
+    plan: _Plan,
+):  # fmt: skip
     start, end = int(reader.start_time), int(reader.end_time)
     ref = resolve_topic(reader, mapping, "trial_marker", (STRING,), required=False)
     has_windows = table is not None and {"start_s", "end_s"} <= set(table.columns)
@@ -203,18 +234,8 @@ def _trial_windows(
                 f"{path}: trials come from the marker topic {ref.topic}; drop the start_s/end_s "
                 "columns of the trials table, or map trial_marker to none."
             )
-        data = read_topic(reader, path, ref.topic, lambda m: str(m.data).strip(), "log")
-        trials: list[Trial] = []
-        current: tuple[str, int] | None = None
-        for t, text in zip(data.time_ns.tolist(), data.items, strict=True):
-            if current is not None:
-                trials.append(Trial(current[0], current[1], t))
-            current = None if text.lower() in END_WORDS else (text, t)
-        if current is not None:
-            trials.append(Trial(current[0], current[1], end))
-        if not trials:
-            raise BagError(f"{path}: the marker topic {ref.topic} starts no trial.")
-        return trials
+        plan.add(ref.topic, Request(_get_text, "log"))
+        return lambda data: _marker_trials(data[ref.topic], path, end)
     if has_windows:
         if n_bags > 1:
             raise ConfigError(
@@ -230,11 +251,27 @@ def _trial_windows(
                     "0 <= start_s < end_s (seconds after the bag's first message)."
                 )
             out.append(Trial(str(trial), start + round(s * 1e9), start + round(e * 1e9)))
-        return out
-    return [Trial(bag_name(path), start, end + 1)]
+        return lambda data: out
+    return lambda data: [Trial(bag_name(path), start, end + 1)]
 
 
-def _gait_source(reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame | None):
+def _marker_trials(data: TopicData, path: Path, end: int) -> list[Trial]:
+    trials: list[Trial] = []
+    current: tuple[str, int] | None = None
+    for t, text in zip(data.time_ns.tolist(), data.items, strict=True):
+        if current is not None:
+            trials.append(Trial(current[0], current[1], t))
+        current = None if text.lower() in END_WORDS else (text, t)
+    if current is not None:
+        trials.append(Trial(current[0], current[1], end))
+    if not trials:
+        raise BagError(f"{path}: the marker topic {data.topic} starts no trial.")
+    return trials
+
+
+def _gait_source(
+    reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame | None, plan: _Plan
+):
     refs = {
         col: resolve_topic(reader, mapping, key, SCALAR_TYPES, required=False)
         for col, key in (("f_hz", "gait_frequency"), ("turn_gain", "turn_gain"))
@@ -245,7 +282,9 @@ def _gait_source(reader: Any, path: Path, mapping: BagMapping, table: pd.DataFra
             raise ConfigError(
                 f"{given[0]} is given both as a topic and by the trials table; use one."
             )
-        return lambda tr: {c: _table_value(table, tr.trial, c, path) for c in ("f_hz", "turn_gain")}
+        return lambda data: (
+            lambda tr: {c: _table_value(table, tr.trial, c, path) for c in ("f_hz", "turn_gain")}
+        )
     if missing := [c for c, r in refs.items() if r is None]:
         raise BagError(
             f"{path}: no {missing[0]} per trial: the bag has no "
@@ -253,16 +292,15 @@ def _gait_source(reader: Any, path: Path, mapping: BagMapping, table: pd.DataFra
             "(--topic gait_frequency=TOPIC, --topic turn_gain=TOPIC) or give a trials table "
             "with columns trial, f_hz, turn_gain (--trials)."
         )
-    series = {
-        col: read_topic(
-            reader, path, ref.topic, _scalar(ref.field or "data", ref.topic), "log",
-            check_order=False,
-        )
+    topics = {
+        col: plan.add(ref.topic, Request(_scalar(ref.field or "data", ref.topic), "log", False))
         for col, ref in refs.items()
-    }  # fmt: skip
+    }
 
-    def values(tr: Trial) -> dict[str, float]:
-        return {col: _value_in_trial(data, tr, col, path) for col, data in series.items()}
+    def values(data: dict[str, TopicData]):
+        return lambda tr: {
+            col: _value_in_trial(data[topic], tr, col, path) for col, topic in topics.items()
+        }
 
     return values
 
@@ -308,7 +346,9 @@ def _table_value(table: pd.DataFrame, trial: str, col: str, path: Path) -> Any:
     return table.loc[trial, col]
 
 
-def _odometry(reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame | None):
+def _odometry(
+    reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame | None, plan: _Plan
+):
     ref = resolve_topic(reader, mapping, "odometry", (ODOMETRY, *POSE_TYPES), required=False)
     table_motion = table is not None and {"speed_mps", "turn_radius_m"} <= set(table.columns)
     if ref is None:
@@ -318,9 +358,11 @@ def _odometry(reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame 
                 "(nav_msgs/Odometry or geometry_msgs/PoseStamped); map one with --topic "
                 "odometry=TOPIC, or give speed_mps and turn_radius_m in the trials table."
             )
-        return lambda tr: {
-            c: _table_value(table, tr.trial, c, path) for c in ("speed_mps", "turn_radius_m")
-        }
+        return lambda data: (
+            lambda tr: {
+                c: _table_value(table, tr.trial, c, path) for c in ("speed_mps", "turn_radius_m")
+            }
+        )
     if table_motion:
         raise ConfigError(
             f"speed and turn radius come both from the odometry topic {ref.topic} and from the "
@@ -329,14 +371,18 @@ def _odometry(reader: Any, path: Path, mapping: BagMapping, table: pd.DataFrame 
         )
     msgtype = reader.topics[ref.topic].msgtype
     use_twist = msgtype == ODOMETRY
-    data = read_topic(reader, path, ref.topic, _motion_extractor(use_twist), mapping.time)
+    plan.add(ref.topic, Request(_motion_extractor(use_twist), mapping.time))
+    return lambda data: _motion(data[ref.topic], use_twist, path)
+
+
+def _motion(data: TopicData, use_twist: bool, path: Path):
     arr = np.asarray(data.items, dtype=float).reshape(-1, 3)
 
     def motion(tr: Trial) -> dict[str, Any]:
         keep = (data.time_ns >= tr.start_ns) & (data.time_ns < tr.end_ns)
         if keep.sum() < 2:
             raise BagError(
-                f"{path}: odometry topic {ref.topic} has {int(keep.sum())} message(s) in trial "
+                f"{path}: odometry topic {data.topic} has {int(keep.sum())} message(s) in trial "
                 f"{tr.trial!r}; at least 2 are needed for its speed and turn radius."
             )
         a, t = arr[keep], data.time_ns[keep]
@@ -370,52 +416,69 @@ def _motion_extractor(use_twist: bool):
     return pose
 
 
-def _joint_samples(reader: Any, path: Path, mapping: BagMapping) -> pd.DataFrame:
-    """Long table ``t_ns, leg, torque_nm, angular_velocity_radps, current_a``."""
+def _joint_samples(reader: Any, path: Path, mapping: BagMapping, plan: _Plan):
+    """Plan the joint and current topics; the step returns a long table ``t_ns, leg,
+    torque_nm, angular_velocity_radps, current_a``."""
     jref = resolve_topic(reader, mapping, "joints", (JOINT_STATE,))
-    joints = read_topic(
-        reader,
-        path,
-        jref.topic,
-        lambda m: (tuple(m.name), np.array(m.effort), np.array(m.velocity)),
-        mapping.time,
-    )
-    per_leg = _per_leg(joints, mapping, ("effort", "velocity"))
     cref = resolve_topic(reader, mapping, "motor_current", (JOINT_STATE, *ARRAY_TYPES))
     if cref is None:
         raise ConfigError("motor_current cannot be 'none': the power model needs the current.")
     ctype = reader.topics[cref.topic].msgtype
+    fld = cref.field or "effort"
     if ctype == JOINT_STATE:
-        fld = cref.field or "effort"
-        if fld not in ("effort", "velocity", "position"):
+        if fld not in JOINT_FIELDS:
             raise ConfigError(
                 f"motor_current field {fld!r} of JointState topic {cref.topic}: expected "
                 "effort, velocity or position."
             )
-        cur = read_topic(
-            reader, path, cref.topic,
-            lambda m: (tuple(m.name), np.array(getattr(m, fld))), mapping.time,
-        )  # fmt: skip
-        current = {leg: (t, v[:, 0]) for leg, (t, v) in _per_leg(cur, mapping, (fld,)).items()}
-    elif ctype in ARRAY_TYPES:
-        cur = read_topic(reader, path, cref.topic, lambda m: np.array(m.data), "log")
-        sizes = {len(x) for x in cur.items}
-        if sizes != {6}:
-            raise BagError(
-                f"topic {cref.topic!r} ({ctype}) must hold 6 currents per message (legs 1-6 in "
-                f"order); found {sorted(sizes)} values."
-            )
-        data = np.vstack(cur.items)
-        current = {leg: (cur.time_ns, data[:, leg - 1]) for leg in range(1, 7)}
-    else:
+    elif ctype not in ARRAY_TYPES:
         raise BagError(
             f"topic {cref.topic!r} (motor_current) has type {ctype}; expected "
             f"{JOINT_STATE} or {' / '.join(ARRAY_TYPES)}."
         )
+    plan.add(jref.topic, Request(_joint_item, mapping.time))
+    if ctype == JOINT_STATE:
+        plan.add(cref.topic, Request(_joint_item, mapping.time))
+    else:
+        plan.add(cref.topic, Request(_array_item, "log"))
+
+    def step(data: dict[str, TopicData]) -> pd.DataFrame:
+        per_leg = _per_leg(data[jref.topic], mapping, ("effort", "velocity"))
+        cur = data[cref.topic]
+        if ctype == JOINT_STATE:
+            current = {leg: (t, v[:, 0]) for leg, (t, v) in _per_leg(cur, mapping, (fld,)).items()}
+        else:
+            sizes = {len(x) for x in cur.items}
+            if sizes != {6}:
+                raise BagError(
+                    f"topic {cref.topic!r} ({ctype}) must hold 6 currents per message (legs 1-6 "
+                    f"in order); found {sorted(sizes)} values."
+                )
+            arr = np.vstack(cur.items)
+            current = {leg: (cur.time_ns, arr[:, leg - 1]) for leg in range(1, 7)}
+        return _with_current(per_leg, current, cref.topic)
+
+    return step
+
+
+JOINT_FIELDS = ("effort", "velocity", "position")
+
+
+def _joint_item(m: Any) -> tuple[Any, ...]:
+    return (tuple(m.name), np.array(m.effort), np.array(m.velocity), np.array(m.position))
+
+
+def _array_item(m: Any) -> np.ndarray:
+    return np.array(m.data, dtype=float)
+
+
+def _with_current(per_leg, current, topic: str) -> pd.DataFrame:
+    """Join each leg's samples with its current, held from the latest current message;
+    samples before the first current message are dropped."""
     frames = []
     for leg, (t, vals) in sorted(per_leg.items()):
         if leg not in current:
-            raise BagError(f"motor current topic {cref.topic} has no joint of leg {leg}.")
+            raise BagError(f"motor current topic {topic} has no joint of leg {leg}.")
         tc, ic = current[leg]
         idx = np.searchsorted(tc, t, side="right") - 1
         ok = idx >= 0
@@ -452,7 +515,8 @@ def _per_leg(
                 "map one joint per leg (--leg JOINT=LEG, or JOINT=ignore)."
             )
         arrays = []
-        for k, fld in enumerate(fields, start=1):
+        for fld in fields:
+            k = 1 + JOINT_FIELDS.index(fld)
             sizes = {len(data.items[i][k]) for i in idx}
             if sizes != {len(names)}:
                 raise BagError(

@@ -61,7 +61,8 @@ class TopicRef:
     def __post_init__(self) -> None:
         if not self.topic.startswith("/") and not re.fullmatch(r"[A-Za-z~][\w/~]*", self.topic):
             raise ConfigError(f"topic {self.topic!r} is not a ROS topic name (e.g. /odom).")
-        if self.field is not None and not re.fullmatch(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*", self.field):
+        path_re = r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*"
+        if self.field is not None and not re.fullmatch(path_re, self.field):
             raise ConfigError(
                 f"field {self.field!r} of topic {self.topic} is not a dotted field path "
                 "(e.g. twist.twist.linear.x)."
