@@ -173,7 +173,8 @@ def read_log(
     if not gap_factor > 1:
         raise DataError(f"gap_factor={gap_factor!r} must be > 1 (e.g. the default 5).")
     if isinstance(source, pd.DataFrame):
-        df, meta, label = source, dict(source.attrs), "DataFrame"
+        df, meta = source, dict(source.attrs)
+        label = str(meta.get("source") or "DataFrame")
     else:
         df, meta = _read_file(Path(source))
         label = str(source)

@@ -13,6 +13,7 @@ measurement code and their checks are shared. ``rosbags`` is imported only when 
 from locopower.rosbag.bagfile import BagError, check_bag_path, open_bag, topic_table
 from locopower.rosbag.fit_logs import read_fit_bags
 from locopower.rosbag.mapping import BagMapping, TopicRef, load_mapping
+from locopower.rosbag.measure_log import read_measure_bag
 
 __all__ = [
     "BagError",
@@ -22,5 +23,6 @@ __all__ = [
     "load_mapping",
     "open_bag",
     "read_fit_bags",
+    "read_measure_bag",
     "topic_table",
 ]

@@ -147,10 +147,9 @@ class _Bag:
             "cell_voltage": f32,
             "location": "main",
             "serial_number": "",
+            "temperature": nan,
+            "cell_temperature": f32,
         }
-        if not self.ros1:
-            fields["temperature"] = nan
-            fields["cell_temperature"] = f32
         self.write(topic, "sensor_msgs/msg/BatteryState", t_ns, cls(**fields))
 
 
