@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from locopower.cli._bag_options import bag_options, split_bag_kwargs
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option, parse_values
 from locopower.errors import ConfigError
 from locopower.xrl.curvefit import CURVE_FORMS
@@ -21,6 +22,14 @@ from locopower.xrl.fitting import SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
     trial, time_s, leg (1-6), torque_nm, angular_velocity_radps, current_a; and the motor
     resistance --resistance-ohm), from which side power and torque are computed over whole
     gait cycles.
+
+    ROS bags (--bag, ROS 1 or ROS 2 SQLite/MCAP; no ROS install needed) replace --samples:
+    per-leg effort [N m] and velocity [rad/s] from sensor_msgs/JointState, motor current [A]
+    from a second topic, speed and turn radius from nav_msgs/Odometry, f_hz and turn gain per
+    trial from two std_msgs/Float64 topics or the --trials table. Trials: one bag per trial
+    (repeat --bag; trial id = bag name), or one bag with a std_msgs/String trial-marker topic,
+    or one bag and a --trials table with start_s, end_s. Name topics with --topics FILE.yaml
+    or --topic KEY=TOPIC; --list-topics shows what a bag holds.
 
     Fits v = k f, rho = A exp(-B t_g) + C, tau(rho) = A exp(-B rho) + C per side and the
     two-stage power model P = a(rho) v + b(rho) per side. Trials are split with --seed into
@@ -94,6 +103,10 @@ from locopower.xrl.fitting import SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
     type=click.Path(file_okay=False),
     help="Write the fit figures (PNG + CSV) into this folder.",
 )
+@bag_options(
+    multiple=True,
+    keys="joints, motor_current, odometry, trial_marker, gait_frequency, turn_gain",
+)
 @json_option
 def command(
     summary_file,
@@ -110,8 +123,21 @@ def command(
     out_file,
     plots_dir,
     as_json,
+    **bag_kw,
 ):
     from locopower.xrl.fitting import fit_xrl_models
+
+    bag = split_bag_kwargs(bag_kw)
+    if bag["bags"]:
+        trials_file, samples_file = _tables_from_bags(
+            bag, summary_file, trials_file, samples_file, as_json
+        )
+        if trials_file is None:  # --list-topics printed them
+            return
+    else:
+        from locopower.cli._bag_options import refuse_bag_options_without_bag
+
+        refuse_bag_options_without_bag(bag)
 
     raw = any(x is not None for x in (trials_file, samples_file, resistance_ohm))
     if summary_file is None and not raw:
@@ -192,6 +218,24 @@ def command(
         click.echo(f"note: {note}")
     for k, v in written.items():
         click.echo(f"wrote {k}: {v}")
+
+
+def _tables_from_bags(bag, summary_file, trials_file, samples_file, as_json):
+    """Trials and samples DataFrames from --bag (``(None, None)`` after --list-topics)."""
+    from locopower.cli import _bag_options
+
+    for opt, val in (("--summary", summary_file), ("--samples", samples_file)):
+        if val is not None:
+            raise ConfigError(
+                f"--bag replaces {opt}: the bag holds the samples (use --trials for a "
+                "trials table)."
+            )
+    if bag["list_topics"]:
+        _bag_options.list_topics(bag["bags"], as_json)
+        return None, None
+    from locopower.rosbag import read_fit_bags
+
+    return read_fit_bags(bag["bags"], _bag_options.mapping(bag), trials_file)
 
 
 def _refuse_unused_split_options(split: str) -> None:

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from locopower.cli._bag_options import bag_options, split_bag_kwargs
 from locopower.cli._common import emit_json, ensure_out_dir, json_option
 from locopower.errors import ConfigError
 
@@ -81,6 +82,7 @@ from locopower.errors import ConfigError
     default=None,
     help="Write measure.png, measure_timeseries.csv, measure.json and chart_rows.csv here.",
 )
+@bag_options(multiple=False, keys="battery, voltage, current, odometry")
 @json_option
 def command(
     log: Path | None,
@@ -97,6 +99,7 @@ def command(
     demo: bool,
     out: Path | None,
     as_json: bool,
+    **bag_kw,
 ) -> None:
     """Gross and net specific resistance of a logged run, with uncertainty.
 
@@ -105,6 +108,11 @@ def command(
     "Time [s]", "Voltage (V)"). The mean power P and speed V over a steady window give
     gross ε = P / (m g V) and net ε = (P - P_basal) / (m g V) (dimensionless). Uncertainties
     are 1 sigma; the 95 % interval is printed beside them.
+
+    A ROS bag (--bag; ROS 1, ROS 2 SQLite or MCAP) replaces LOG: voltage and current from
+    sensor_msgs/BatteryState (default /battery; its current is negative while discharging)
+    or two scalar topics (--topic voltage=... --topic current=...), speed (twist.linear.x)
+    and distance (path length) from nav_msgs/Odometry (default /odom).
     """
     from locopower.measurement import (
         MeasurementConfig,
@@ -115,10 +123,37 @@ def command(
     )
 
     _refuse_unused_options(window, uncertainty)
+    bag = split_bag_kwargs(bag_kw)
+    if bag["bags"]:
+        if demo or log is not None:
+            raise ConfigError("give one of LOG, --bag or --demo.")
+        if len(bag["bags"]) > 1:
+            raise ConfigError("measure reads one run: give --bag once.")
+        if bag["list_topics"]:
+            from locopower.cli._bag_options import list_topics
+
+            list_topics(bag["bags"], as_json)
+            return
+        from locopower.cli._bag_options import mapping
+        from locopower.rosbag import read_measure_bag
+
+        frame = read_measure_bag(bag["bags"][0], mapping(bag))
+        if (dropped := frame.attrs.get("dropped_samples")) and not as_json:
+            click.echo(
+                f"note: {dropped} battery sample(s) outside the odometry's time span dropped.",
+                err=True,
+            )
+        log = frame
+    else:
+        from locopower.cli._bag_options import refuse_bag_options_without_bag
+
+        refuse_bag_options_without_bag(bag)
     if demo and log is not None:
         raise ConfigError("give either LOG or --demo, not both.")
     if not demo and log is None:
-        raise ConfigError("no LOG given; pass a CSV/Parquet log or --demo for the built-in one.")
+        raise ConfigError(
+            "no LOG given; pass a CSV/Parquet log, --bag BAG, or --demo for the built-in one."
+        )
     data = read_log(demo_log_path() if demo else log)
     if mass_kg is None:
         if not demo:

@@ -19,6 +19,12 @@ from locopower.cli._common import emit_json, json_option
     angular velocity [rad/s] from the Buehler clock, current [A]); fit them with
     `locopower fit --trials ... --samples ... --resistance-ohm 0.3`.
     Every file is labelled SYNTHETIC (CSV first line, Parquet metadata).
+
+    --format rosbag2 (ROS 2 MCAP bag folder) or rosbag1 (.bag) with --kind raw writes the raw
+    logs as one ROS bag with trial markers (/joint_states, /motor_current, /odom, /trial,
+    /gait/frequency_hz, /gait/turn_gain) and its topic file xrl_synthetic_topics.yaml: fit it
+    with `locopower fit --bag ... --topics ... --resistance-ohm 0.3`. --kind measurement writes
+    the synthetic measurement demo log (/battery, /odom) for `locopower measure --bag`.
     """,
 )
 @click.option(
@@ -26,19 +32,20 @@ from locopower.cli._common import emit_json, json_option
 )
 @click.option(
     "--kind",
-    type=click.Choice(["summary", "raw"]),
+    type=click.Choice(["summary", "raw", "measurement"]),
     default="summary",
     show_default=True,
     help="summary: one row per trial (fit --summary); raw: per-leg time series (fit --trials/"
-    "--samples).",
+    "--samples, or a bag for fit --bag); measurement: a battery/odometry bag (measure --bag).",
 )
 @click.option(
     "--format",
     "fmt",
-    type=click.Choice(["csv", "parquet"]),
+    type=click.Choice(["csv", "parquet", "rosbag2", "rosbag1"]),
     default="csv",
     show_default=True,
-    help="File format of the log tables (the truth is always JSON).",
+    help="File format of the log tables (the truth is always JSON); rosbag2: a ROS 2 bag "
+    "(MCAP), rosbag1: a ROS 1 .bag.",
 )
 @click.option(
     "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed."
@@ -119,6 +126,11 @@ def command(
                 if f.name not in keep
             },
         )
+    if kind == "measurement" or fmt.startswith("rosbag"):
+        return _write_bag(kind, fmt, out_dir, seed, given, as_json, noise=noise,
+                          design_kwargs={"repeats": repeats, "straight_as_inf": straight_as_inf,
+                                         "both_directions": both_directions},
+                          sample_rate_hz=sample_rate_hz, cycles=cycles)  # fmt: skip
     design = ExperimentDesign(
         repeats=repeats,
         straight_as_inf=straight_as_inf,
@@ -146,6 +158,51 @@ def command(
         emit_json(result)
         return
     click.echo("SYNTHETIC XRL logs (not measured data):")
+    for k, v in result["files"].items():
+        click.echo(f"  {k}: {v}")
+    if "resistance_ohm" in result:
+        click.echo(f"  motor resistance for `locopower fit`: {result['resistance_ohm']} ohm")
+
+
+def _write_bag(kind, fmt, out_dir, seed, given, as_json, *, noise, design_kwargs, **raw):
+    """--format rosbag1/rosbag2 (and --kind measurement): one SYNTHETIC bag."""
+    from locopower.errors import ConfigError
+
+    if kind == "measurement":
+        xrl_only = ("noise_free", "noise_scale", "repeats", "both_directions", "straight_as_inf",
+                    "sample_rate_hz", "cycles")  # fmt: skip
+        if used := [n for n in xrl_only if given(n)]:
+            raise ConfigError(
+                f"--{used[0].replace('_', '-')} applies to the XRL logs (--kind summary/raw), "
+                "not to --kind measurement; drop it."
+            )
+        if not fmt.startswith("rosbag"):
+            raise ConfigError(
+                "--kind measurement writes a ROS bag: add --format rosbag2 (or rosbag1); the "
+                "CSV demo log ships with `locopower measure --demo`."
+            )
+    from locopower.rosbag.writer import write_synthetic_bag
+    from locopower.xrl.synthetic import ExperimentDesign
+
+    both = design_kwargs.pop("both_directions")
+    design = ExperimentDesign(
+        **design_kwargs, turn_directions=("left", "right") if both else ("left",)
+    )
+    paths = write_synthetic_bag(
+        out_dir, kind, fmt, seed=seed, xrl_kwargs={"noise": noise, "design": design, **raw}
+    )
+    result = {
+        "synthetic": True,
+        "kind": kind,
+        "seed": seed,
+        "files": {k: str(v) for k, v in paths.items() if k != "resistance_ohm"},
+    }
+    if "resistance_ohm" in paths:
+        result["resistance_ohm"] = paths["resistance_ohm"]
+    if as_json:
+        emit_json(result)
+        return
+    click.echo(f"SYNTHETIC {'XRL' if kind == 'raw' else 'measurement'} bag (not measured data):")
     for k, v in result["files"].items():
         click.echo(f"  {k}: {v}")
     if "resistance_ohm" in result:

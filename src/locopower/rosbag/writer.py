@@ -267,3 +267,72 @@ def write_measure_bag(
                 bag.battery("/battery", t, v[k], i_a[k])
             bag.odometry("/odom", t, (dist[k], 0.0, 0.0), speed[k], 0.0)
     return p
+
+
+#: Bag names written by :func:`write_synthetic_bag` (a ROS 2 bag is a folder).
+SYNTH_NAMES = {"raw": "xrl_synthetic_raw", "measurement": "measurement_synthetic"}
+
+
+def write_synthetic_bag(
+    out_dir: str | Path,
+    kind: str,
+    fmt: str,
+    *,
+    seed: int = 0,
+    xrl_kwargs: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """Write a SYNTHETIC bag for ``synth-logs --format rosbag1/rosbag2`` (ROS 2: MCAP).
+
+    ``kind="raw"``: the XRL raw logs of :func:`~locopower.xrl.synthetic.write_synthetic_logs`
+    (``xrl_kwargs``: its ``noise``, ``design``, ``sample_rate_hz``, ``cycles``) in one bag with
+    trial markers, plus ``xrl_synthetic_topics.yaml`` and the truth model;
+    ``kind="measurement"``: the measurement demo log (``SyntheticLogConfig(seed=seed)``) as
+    ``/battery`` + ``/odom``. Returns the written paths (and ``resistance_ohm`` for raw).
+    """
+    from locopower.outdir import ensure_out_dir
+
+    if fmt not in ("rosbag1", "rosbag2"):
+        raise ConfigError(f"fmt={fmt!r} must be 'rosbag1' or 'rosbag2'.")
+    out = ensure_out_dir(out_dir, option="CLI: --out")
+    storage = "rosbag1" if fmt == "rosbag1" else "mcap"
+    name = SYNTH_NAMES.get(kind)
+    if name is None:
+        raise ConfigError(
+            f"kind={kind!r}: a bag holds raw logs ('raw') or a measurement log ('measurement'); "
+            "a per-trial summary table is not a log (use --format csv or parquet)."
+        )
+    target = out / (name + ".bag" if storage == "rosbag1" else name)
+    if target.exists():
+        raise ConfigError(
+            f"{str(target)!r} exists already (bags are not overwritten); remove it or choose "
+            "another --out folder."
+        )
+    paths: dict[str, Any] = {}
+    if kind == "raw":
+        from locopower.xrl.synthetic import SyntheticTruth, synthetic_raw
+
+        opts = dict(xrl_kwargs or {})
+        truth = SyntheticTruth()
+        trials, samples = synthetic_raw(
+            truth, opts.get("design"), opts.get("noise"), seed,
+            sample_rate_hz=opts.get("sample_rate_hz", 100.0), cycles=opts.get("cycles", 3),
+        )  # fmt: skip
+        paths["bag"] = write_fit_bag(
+            trials, samples, target, storage, label=str(trials.attrs.get("label", "SYNTHETIC"))
+        )
+        topics = out / "xrl_synthetic_topics.yaml"
+        topics.write_text(FIT_MAPPING_YAML)
+        paths["topics"] = topics
+        paths["resistance_ohm"] = truth.motor.resistance_ohm
+        paths["truth"] = truth.model().save(out / "xrl_synthetic_truth.json")
+    else:
+        from locopower.measurement import SyntheticLogConfig, synthetic_log
+
+        c = SyntheticLogConfig(seed=seed)
+        label = (
+            f"SYNTHETIC measurement log (locopower.measurement.synthetic, seed={seed}, "
+            f"mass_kg={c.mass_kg:g}, true net specific resistance "
+            f"{c.net_specific_resistance:g}), NOT measured data"
+        )
+        paths["bag"] = write_measure_bag(synthetic_log(c), target, storage, label=label)
+    return paths
