@@ -37,7 +37,7 @@ legs:                                # joint -> leg 1-6 (here also found from th
 """ + "".join(f"  {JOINT_NAMES[leg]}: {leg}\n" for leg in LEGS)
 
 
-class _Bag:
+class BagWriter:
     """One writer API over rosbags' ROS 1 and ROS 2 writers."""
 
     def __init__(self, path: Path, storage: str) -> None:
@@ -60,7 +60,7 @@ class _Bag:
             self.writer = Writer(path, version=9, storage_plugin=plugin)
         self.conns: dict[str, tuple[Any, str]] = {}
 
-    def __enter__(self) -> _Bag:
+    def __enter__(self) -> BagWriter:
         self.writer.open()
         return self
 
@@ -176,7 +176,7 @@ def write_fit_bag(
     """
     p = Path(path)
     offset_ns = 0
-    with _Bag(p, storage) as bag:
+    with BagWriter(p, storage) as bag:
         if label:
             bag.string("/locopower/label", START_NS, label)
         for tid, g in samples.groupby("trial", sort=False):
@@ -196,14 +196,14 @@ def write_fit_bags_per_trial(
     for tid, g in samples.groupby("trial", sort=False):
         # ROS 1: a .bag file; ROS 2: a bag folder holding the .db3 / .mcap and metadata.yaml
         p = out / (f"trial_{tid}.bag" if storage == "rosbag1" else f"trial_{tid}")
-        with _Bag(p, storage) as bag:
+        with BagWriter(p, storage) as bag:
             _write_trial(bag, trials, tid, g, START_NS, marker=False)
         paths.append(p)
     return paths
 
 
 def _write_trial(
-    bag: _Bag, trials: pd.DataFrame, tid: Any, g: pd.DataFrame, base_ns: int, marker: bool = True
+    bag: BagWriter, trials: pd.DataFrame, tid: Any, g: pd.DataFrame, base_ns: int, marker: bool = True
 ) -> int:
     tr = trials.loc[trials["trial"] == tid].iloc[0]
     if marker:
@@ -256,7 +256,7 @@ def write_measure_bag(
     speed = log["speed_mps"].to_numpy() if "speed_mps" in log else np.zeros(len(log))
     dist = log["distance_m"].to_numpy() if "distance_m" in log else np.zeros(len(log))
     v, i_a = log["voltage_v"].to_numpy(), log["current_a"].to_numpy()
-    with _Bag(p, storage) as bag:
+    with BagWriter(p, storage) as bag:
         if label:
             bag.string("/locopower/label", START_NS, label)
         for k, t in enumerate(t_ns.tolist()):
