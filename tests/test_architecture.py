@@ -33,6 +33,7 @@ def _imports(package: str) -> set[tuple[str, str]]:
         ("studies", ("locopower.cli", "locopower.report")),
         ("literature", ("locopower.cli", "locopower.report", "locopower.sim")),
         ("measurement", ("locopower.cli", "locopower.report", "locopower.sim")),
+        ("rosbag", ("locopower.cli", "locopower.report", "locopower.sim", "locopower.planning")),
     ],
 )
 def test_package_does_not_import(package, forbidden):

@@ -164,7 +164,9 @@ def test_gait_value_changing_within_a_trial(tmp_path):
 
 def test_measure_without_battery_names_topics(tmp_path):
     p = _small_bag(tmp_path / "b")
-    with pytest.raises(BagError, match=r"no battery data.*the bag holds: .*/joint_states \(sensor_msgs"):
+    with pytest.raises(
+        BagError, match=r"no battery data.*the bag holds: .*/joint_states \(sensor_msgs"
+    ):
         read_measure_bag(p, load_mapping())
 
 
