@@ -203,7 +203,12 @@ def write_fit_bags_per_trial(
 
 
 def _write_trial(
-    bag: BagWriter, trials: pd.DataFrame, tid: Any, g: pd.DataFrame, base_ns: int, marker: bool = True
+    bag: BagWriter,
+    trials: pd.DataFrame,
+    tid: Any,
+    g: pd.DataFrame,
+    base_ns: int,
+    marker: bool = True,
 ) -> int:
     tr = trials.loc[trials["trial"] == tid].iloc[0]
     if marker:
