@@ -195,3 +195,29 @@ def test_mapping_file_errors(tmp_path):
         load_mapping(f)
     with pytest.raises(LocopowerError, match=r"expected KEY=TOPIC"):
         load_mapping(topic_options=["/odom"])
+
+
+def test_bare_db3_and_array_current(tmp_path):
+    """A bare .db3 file reads like its folder; a Float64MultiArray current topic gives leg k
+    the value data[k - 1], held to the joint sample times."""
+    p = tmp_path / "b"
+    with BagWriter(p, "sqlite3") as bag:
+        bag.float64("/gait/frequency_hz", START_NS, 0.5)
+        bag.float64("/gait/turn_gain", START_NS, 0.1)
+        arr = bag.t("std_msgs/msg/Float64MultiArray")
+        layout = bag.t("std_msgs/msg/MultiArrayLayout")(dim=[], data_offset=0)
+        for i in range(40):
+            t = START_NS + i * 10_000_000
+            bag.joint_state("/joint_states", t, np.ones(6), velocity=np.ones(6))
+            if i % 2 == 0:  # current at half the joint rate
+                data = np.arange(1, 7, dtype=np.float64) + i
+                bag.write(
+                    "/amps", "std_msgs/msg/Float64MultiArray", t, arr(layout=layout, data=data)
+                )
+            bag.odometry("/odom", t, (0.001 * i, 0.0, 0.0), 0.1, 0.0)
+    db3 = next(p.glob("*.db3"))
+    assert list(topic_table(db3)["count"]) == list(topic_table(p)["count"])
+    _tr, sm = read_fit_bags([db3], load_mapping(topic_options=["motor_current=/amps"]))
+    leg3 = sm[sm["leg"] == 3].sort_values("time_s")
+    i = np.round(leg3["time_s"].to_numpy() / 0.01).astype(int)
+    assert leg3["current_a"].to_numpy() == pytest.approx(3 + (i - i % 2))
