@@ -113,7 +113,8 @@ def test_warm_start_search_keeps_the_no_slip_speed_when_sustainable(base):
 
 def test_warm_start_search_finds_no_propulsion_without_steering():
     mt = simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=6.0).metrics
-    assert mt["start_speed_mps"] == 0.0
+    # no propulsion: the search stops at speed 0 (never negative); 2e-3 m/s is its tolerance
+    assert 0.0 <= mt["start_speed_mps"] <= 2e-3
     assert mt["warm_start_probes"] == 2
     assert abs(mt["speed_mps"]) < 0.01
 

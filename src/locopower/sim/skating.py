@@ -103,6 +103,11 @@ def find_steady_speed(
     If it slows down, the bracket ``(0, estimate)`` is bisected keeping "speeds up" below and
     "slows down" above, which converges on a stable equilibrium speed (where the gait's mean
     thrust balances the resistance). Returns (speed [m/s], number of probes).
+
+    The speed is never negative (the gaits are forward gaits; a robot that cannot propel
+    itself has steady speed 0): every comparison with zero uses the drift tolerance
+    ``max(tol_rel * |v|, tol_abs)``, never exact float equality, because a from-rest probe
+    drifts by float noise (e.g. +4e-4 m/s) on some CPUs.
     """
     v_hi = min(quasi_static_speed_mps, cap_mps)
     if not (v_hi > 0):
@@ -114,20 +119,20 @@ def find_steady_speed(
     lo, hi = 0.0, v_hi
     v_lo_end, dv_lo = runner.speed_drift(0.0, probe_periods)
     probes += 1
-    if dv_lo <= 0 and v_lo_end <= tol_abs:
-        return 0.0, probes  # no propulsion: even from rest it does not speed up
+    if dv_lo <= tol_abs and v_lo_end <= tol_abs:
+        return 0.0, probes  # no propulsion: from rest it does not speed up beyond noise
     lo = max(lo, v_lo_end)
     while probes < max_probes and hi - lo > max(tol_rel * hi, tol_abs):
         mid = 0.5 * (lo + hi)
         v_end, dv = runner.speed_drift(mid, probe_periods)
         probes += 1
         if abs(dv) <= max(tol_rel * abs(v_end), tol_abs):
-            return v_end, probes
+            return max(v_end, 0.0), probes
         if dv > 0:
             lo = max(mid, min(v_end, hi))
         else:
             hi = min(mid, max(v_end, lo)) if v_end > lo else mid
-    return 0.5 * (lo + hi), probes
+    return max(0.5 * (lo + hi), 0.0), probes
 
 
 def simulate_skating(
