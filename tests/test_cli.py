@@ -7,7 +7,6 @@ import sys
 
 from locopower.cli.main import COMMANDS, main
 
-
 #: every command the README documents; a registry entry that disappears must fail a test
 EXPECTED_COMMANDS = (
     "power",
@@ -45,7 +44,6 @@ def test_every_registered_module_has_a_command():
     import importlib.util
 
     import click
-
 
     for name, (module, _) in COMMANDS.items():
         # a missing module is a failure, never a skip (deleting cli/plan.py must fail here)

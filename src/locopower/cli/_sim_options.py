@@ -30,3 +30,9 @@ scheduler_option = click.option(
     metavar="ADDRESS",
     help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of local processes.",
 )
+mixed_settings_option = click.option(
+    "--mixed-settings",
+    is_flag=True,
+    help="Let the output folder's table hold rows run with other settings (seed, duration, "
+    "options, version), told apart by settings_hash; by default such a folder is refused.",
+)

@@ -9,6 +9,7 @@ import click
 from locopower.cli._common import emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     duration_option,
+    mixed_settings_option,
     negative_power_option,
     scheduler_option,
     workers_option,
@@ -75,6 +76,7 @@ _SPEC = "'low:high' to optimise it within bounds, or a number to hold it fixed"
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed (runs and DE).")
 @workers_option
 @scheduler_option
+@mixed_settings_option
 @click.option(
     "--out",
     "out_dir",
@@ -99,6 +101,7 @@ def command(
     seed: int,
     workers: int | None,
     scheduler: str | None,
+    mixed_settings: bool,
     out_dir: str | None,
     as_json: bool,
 ) -> None:
@@ -163,6 +166,7 @@ def command(
         duration_s=duration_s,
         seed=seed,
         settings={"gait": "skating"},
+        mixed_settings=mixed_settings,
         progress=not as_json and sys.stderr.isatty(),
     )
     doc = res.to_dict()

@@ -10,6 +10,7 @@ import click
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     duration_option,
+    mixed_settings_option,
     negative_power_option,
     scheduler_option,
     workers_option,
@@ -94,6 +95,7 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
 )
 @workers_option
 @scheduler_option
+@mixed_settings_option
 @click.option("--retry-failed", is_flag=True, help="Re-run points recorded as failed.")
 @click.option(
     "--allow-unsteady",
@@ -117,6 +119,7 @@ def command(
     out_dir: str,
     workers: int | None,
     scheduler: str | None,
+    mixed_settings: bool,
     retry_failed: bool,
     allow_unsteady: bool,
     no_plots: bool,
@@ -176,6 +179,7 @@ def command(
         seed=seed,
         settings={"gait": gait},
         retry_failed=retry_failed,
+        mixed_settings=mixed_settings,
         progress=not as_json and sys.stderr.isatty(),
     )
     figures: list[Path] = []

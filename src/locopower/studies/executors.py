@@ -12,6 +12,12 @@ Everything here speaks the :class:`concurrent.futures.Executor` protocol (``subm
 
 Point functions and their arguments must be picklable (top-level functions) for every executor
 but the serial one.
+
+Local worker processes die with the sweep that started them (:func:`_die_with_parent`): on
+Linux the kernel kills them when their parent dies (``prctl(PR_SET_PDEATHSIG, SIGKILL)``), and on
+every platform a watchdog thread in each worker exits when its parent process id changes (the
+parent died and the worker was re-parented). Without this, ``kill -9`` of a sweep left its
+workers running as orphans for minutes.
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import os
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterator
 from typing import Any, Protocol, runtime_checkable
 
@@ -62,13 +71,100 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+def max_workers() -> int:
+    """Cap on local worker processes: 4 per CPU, at least 16 (more only thrash the machine)."""
+    return max(16, 4 * default_workers())
+
+
 def _check_workers(workers: int) -> int:
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ConfigError(
             f"--workers={workers!r}: the number of worker processes must be an integer >= 1 "
             f"(this machine has {default_workers()} CPUs; 1 runs in this process)."
         )
+    if workers > max_workers():
+        raise ConfigError(
+            f"--workers={workers}: at most {max_workers()} local worker processes (4 per CPU; "
+            f"this machine has {default_workers()} CPUs); use --scheduler for a cluster."
+        )
     return workers
+
+
+def check_scheduler_address(address: str) -> str:
+    """Check that ``address`` looks like a Dask scheduler address (``[tcp://]host:port``).
+
+    Raises
+    ------
+    ConfigError
+        Naming the address and the expected form.
+    """
+    from urllib.parse import urlsplit
+
+    text = str(address).strip()
+    scheme = text.split("://", 1)[0] if "://" in text else "tcp"
+    if scheme not in ("tcp", "tls", "ws", "wss"):
+        return text  # inproc://, ucx://, ...: distributed checks those (errors caught on connect)
+    parts = urlsplit(text if "://" in text else "tcp://" + text)
+    try:
+        port = parts.port
+    except ValueError:
+        port = None
+    if not parts.hostname or port is None:
+        raise ConfigError(
+            f"--scheduler {address!r} is not a Dask scheduler address; expected "
+            "[tcp://]HOST:PORT, e.g. tcp://127.0.0.1:8786 (as printed by `dask scheduler`)."
+        )
+    return text
+
+
+#: How often a worker's watchdog checks that its parent is alive [s].
+WATCHDOG_PERIOD_S = 0.5
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Worker initializer: make this process exit when ``parent_pid`` (the sweep) dies.
+
+    Linux: ``PR_SET_PDEATHSIG`` = SIGKILL through libc's ``prctl`` (the signal comes when the
+    thread that forked this process ends; pools start their workers from the sweep's main
+    thread). Everywhere: a daemon thread polls ``os.getppid()`` and calls ``os._exit`` once it
+    differs from ``parent_pid``.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            pr_set_pdeathsig = 1
+            libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no libc prctl
+            pass
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(WATCHDOG_PERIOD_S)
+            if os.getppid() != parent_pid:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="locopower-parent-watchdog", daemon=True).start()
+
+
+def process_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """A process pool whose workers die with this process (see :func:`_die_with_parent`)."""
+    return cf.ProcessPoolExecutor(
+        max_workers=workers, initializer=_die_with_parent, initargs=(os.getpid(),)
+    )
+
+
+def check_executor_options(*, workers: int | None, scheduler: str | None) -> None:
+    """Check a worker count and scheduler address before any work starts (see
+    :func:`open_executor` for their meaning)."""
+    if workers is not None:
+        _check_workers(workers)
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
 
 
 @contextlib.contextmanager
@@ -113,7 +209,7 @@ def open_executor(
         yield executor
         return
     if scheduler is not None:
-        with dask_executor(scheduler) as ex:
+        with dask_executor(check_scheduler_address(scheduler)) as ex:
             yield ex
         return
     n = default_workers() if workers is None else _check_workers(workers)
@@ -121,7 +217,7 @@ def open_executor(
         with SerialExecutor() as ex:
             yield ex
         return
-    pool = cf.ProcessPoolExecutor(max_workers=n)
+    pool = process_pool(n)
     try:
         yield pool
     finally:
@@ -144,7 +240,7 @@ def dask_executor(address: str, *, timeout_s: float = 10.0) -> Iterator[cf.Execu
 
     try:
         client = distributed.Client(address, timeout=timeout_s)
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise ConfigError(
             f"--scheduler {address!r}: cannot reach a Dask scheduler there within {timeout_s:g} s "
             f"({exc}); start one with `dask scheduler` and `dask worker ADDRESS`, or leave "

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from locopower.errors import ConfigError, LocopowerError
-from locopower.studies.executors import SubmitExecutor, open_executor
+from locopower.studies.executors import SubmitExecutor, check_executor_options, open_executor
 from locopower.studies.grid import point_id
 from locopower.studies.store import ResultStore
 from locopower.studies.sweep import PointFunction, PointRunner, candidate_rows
@@ -355,6 +355,7 @@ def optimize(
     seed: int = 0,
     settings: Mapping[str, Any] | None = None,
     progress: bool = False,
+    mixed_settings: bool = False,
 ) -> OptimizationResult:
     """Minimise ``config.metric`` of ``fn`` over ``config.bounds``.
 
@@ -369,6 +370,9 @@ def optimize(
     executor, workers, scheduler, duration_s, seed, settings, progress
         As for :func:`locopower.studies.sweep.run_sweep`; ``seed`` also seeds differential
         evolution.
+    mixed_settings
+        Allow ``out_path`` to hold evaluations run with other settings (refused by default, see
+        :meth:`locopower.studies.sweep.PointRunner.check_settings`).
 
     Returns
     -------
@@ -380,15 +384,21 @@ def optimize(
     LocopowerError
         If no evaluated point has a finite metric (all failed, or none steady when required).
     """
+    check_executor_options(workers=workers, scheduler=scheduler)
     store = ResultStore(out_path, exclusive=True)
-    runner = PointRunner(
-        fn,
-        duration_s=duration_s,
-        seed=seed,
-        settings=settings,
-        store=store,
-        param_names=[*config.names, *(config.fixed or {})],
-    )
+    try:
+        runner = PointRunner(
+            fn,
+            duration_s=duration_s,
+            seed=seed,
+            settings=settings,
+            store=store,
+            param_names=[*config.names, *(config.fixed or {})],
+        )
+        runner.check_settings(mixed_settings=mixed_settings)
+    except BaseException:
+        store.close()
+        raise
     runner.discard_for_rerun(retry_failed=False)
     try:
         with open_executor(executor=executor, workers=workers, scheduler=scheduler) as ex:

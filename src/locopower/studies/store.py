@@ -10,6 +10,14 @@ Only the process that runs the sweep writes the file (workers return rows to it)
 with ``exclusive=True`` holds an advisory lock (``flock`` on a hidden ``.<name>.lock`` file beside
 it, released when the store closes or the process dies), so a second sweep on the same file stops
 with a clear error instead of interleaving rows (POSIX only; no lock on Windows).
+
+The lock file records the owner's process id and host. ``flock`` belongs to the open file, which
+forked children inherit: if a sweep is killed (``kill -9``) while worker processes it forked are
+still alive, they would keep the lock although nobody writes the file any more. So when the lock
+is held, the recorded owner is checked: if it ran on this host and is no longer running, the lock
+is stale; a new lock file replaces it atomically (``os.replace``) and a message on stderr says
+so. (The workers themselves are made to die with their parent, see
+:mod:`locopower.studies.executors`; this covers what escapes that, e.g. a Dask-less fork.)
 """
 
 from __future__ import annotations
@@ -18,6 +26,8 @@ import csv
 import io
 import math
 import os
+import socket
+import sys
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -99,16 +109,36 @@ class ResultStore:
             return
         assert self.path is not None
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        lock = self.path.with_name(f".{self.path.name}.lock").open("a")
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            lock.close()
-            raise ConfigError(
-                f"{self.path} is being written by another sweep (it holds the lock); wait for it "
-                "to finish or use another output folder (--out)."
-            ) from None
-        self._lock = lock
+        lock_path = self.path.with_name(f".{self.path.name}.lock")
+        for _ in range(5):  # retried only if another process replaced the file meanwhile
+            lock = lock_path.open("a+")
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                owner = _lock_owner(lock)
+                lock.close()
+                if owner is None or _owner_alive(*owner):
+                    who = "" if owner is None else f" (process {owner[0]} on {owner[1]})"
+                    raise ConfigError(
+                        f"{self.path} is being written by another sweep{who}, which holds the "
+                        "lock; wait for it to finish or use another output folder (--out)."
+                    ) from None
+                lock = _replace_stale_lock(lock_path, owner, fcntl)
+                if lock is None:
+                    continue
+            if not _same_file(lock, lock_path):
+                lock.close()  # replaced by a take-over between open and flock: try again
+                continue
+            lock.seek(0)
+            lock.truncate()
+            lock.write(f"{os.getpid()} {socket.gethostname()}\n")
+            lock.flush()
+            self._lock = lock
+            return
+        raise ConfigError(  # pragma: no cover - needs five take-over races in a row
+            f"could not lock {self.path}: other sweeps keep replacing its lock file; run one "
+            "sweep per output folder (--out)."
+        )
 
     # -- reading -----------------------------------------------------------------------------
     def _load(self) -> None:
@@ -231,3 +261,72 @@ class ResultStore:
 def is_finite_number(value: Any) -> bool:
     """True for a real, finite number (not a bool, not None, not NaN/inf)."""
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _lock_owner(lock: io.TextIOWrapper) -> tuple[int, str] | None:
+    """(pid, host) recorded in a lock file, or ``None`` if it records none (an old version)."""
+    try:
+        lock.seek(0)
+        pid_text, host = lock.read(200).split()[:2]
+        return int(pid_text), host
+    except (OSError, ValueError):
+        return None
+
+
+def _owner_alive(pid: int, host: str) -> bool:
+    """Whether the process that took a lock may still be running (always true for another
+    host: its processes cannot be checked from here)."""
+    if host != socket.gethostname():
+        return True
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # exists, owned by another user
+    return not _is_zombie(pid)
+
+
+def _is_zombie(pid: int) -> bool:
+    """True if ``pid`` has exited but not been reaped (Linux ``/proc``; False elsewhere)."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat[stat.rfind(")") + 2 :].startswith("Z")
+
+
+def _same_file(f: io.TextIOWrapper, path: Path) -> bool:
+    try:
+        a, b = os.fstat(f.fileno()), os.stat(path)
+    except OSError:
+        return False
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
+
+
+def _replace_stale_lock(
+    lock_path: Path, owner: tuple[int, str], fcntl: Any
+) -> io.TextIOWrapper | None:
+    """Take over a lock whose owner is gone: lock a fresh file and move it over the old one.
+
+    Returns the new, locked file, or ``None`` if another process got there first.
+    """
+    tmp = lock_path.with_name(f"{lock_path.name}.{os.getpid()}.tmp")
+    new = tmp.open("w+")
+    try:
+        fcntl.flock(new, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:  # pragma: no cover - a fresh private file cannot be locked by others
+        new.close()
+        tmp.unlink(missing_ok=True)
+        return None
+    os.replace(tmp, lock_path)
+    data = lock_path.with_name(lock_path.name[1:-5])
+    print(
+        f"locopower: the lock on {data} belonged to process {owner[0]}, which is "
+        "no longer running (killed?); taking it over. Processes it left behind may still hold "
+        "the old lock but do not write the file.",
+        file=sys.stderr,
+    )
+    return new

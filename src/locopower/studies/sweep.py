@@ -32,7 +32,7 @@ import numpy as np
 
 from locopower import __version__
 from locopower.errors import ConfigError
-from locopower.studies.executors import SubmitExecutor, open_executor
+from locopower.studies.executors import SubmitExecutor, check_executor_options, open_executor
 from locopower.studies.grid import ParameterGrid, canonical_value, point_id, stable_hash
 from locopower.studies.results import (
     EPS_METRICS,
@@ -216,6 +216,30 @@ class PointRunner:
 
         return self.store.discard(rerun)
 
+    def check_settings(self, *, mixed_settings: bool) -> None:
+        """Refuse a results file that holds rows of other settings, unless ``mixed_settings``.
+
+        A re-run into the same folder with another seed, duration, gait or negative-power rule
+        (or another locopower version) would otherwise add a second set of rows told apart only
+        by ``settings_hash``, which surprises whoever reads the table.
+
+        Raises
+        ------
+        ConfigError
+            Naming the file, how many rows have other settings, and the two ways out.
+        """
+        others = [r for r in self.store.rows() if r["settings_hash"] != self.settings_hash]
+        if others and not mixed_settings:
+            hashes = sorted({str(r["settings_hash"]) for r in others})
+            raise ConfigError(
+                f"{self.store.path} holds {len(others)} rows run with other settings "
+                f"(settings_hash {', '.join(hashes[:3])}{', ...' if len(hashes) > 3 else ''}; "
+                f"this run's is {self.settings_hash}: another seed, duration, gait, option or "
+                "locopower version); use another output folder (--out), or pass "
+                "--mixed-settings to add this run's rows beside them (told apart by "
+                "settings_hash)."
+            )
+
     def make_row(self, pid: str, p: Mapping[str, float], out: Mapping[str, Any]) -> dict[str, Any]:
         """Assemble the stored row of point ``p`` from the worker's output."""
         row: dict[str, Any] = {
@@ -310,6 +334,7 @@ def run_sweep(
     retry_failed: bool = False,
     progress: bool = False,
     metric_keys: Sequence[str] | None = None,
+    mixed_settings: bool = False,
 ) -> SweepResult:
     """Run ``fn`` at every point not yet in ``out_path``; return all rows of this sweep.
 
@@ -340,6 +365,9 @@ def run_sweep(
         Show a tqdm progress bar on stderr.
     metric_keys
         Metric columns, in order (default: the keys the function returns, first seen first).
+    mixed_settings
+        Allow ``out_path`` to hold rows of other settings (another seed, duration, settings or
+        version); by default such a file is refused (:meth:`PointRunner.check_settings`).
 
     Returns
     -------
@@ -352,15 +380,21 @@ def run_sweep(
         For an empty or inconsistent point list, a bad duration or seed, or bad executor options.
     """
     plan = _plan(points)
+    check_executor_options(workers=workers, scheduler=scheduler)
     store = ResultStore(out_path, exclusive=True)
-    runner = PointRunner(
-        fn,
-        duration_s=duration_s,
-        seed=seed,
-        settings=settings,
-        store=store,
-        param_names=plan.names,
-    )
+    try:
+        runner = PointRunner(
+            fn,
+            duration_s=duration_s,
+            seed=seed,
+            settings=settings,
+            store=store,
+            param_names=plan.names,
+        )
+        runner.check_settings(mixed_settings=mixed_settings)
+    except BaseException:
+        store.close()
+        raise
     runner.discard_for_rerun(retry_failed=retry_failed)
     todo: dict[str, dict[str, float]] = {}
     for pid, p in zip(plan.ids, plan.points, strict=True):
