@@ -12,11 +12,11 @@ import time
 from pathlib import Path
 
 import pytest
+from tests.qa.slow_point import slow_point
 
 from locopower.errors import ConfigError
 from locopower.studies.store import ResultStore
 from locopower.studies.sweep import run_sweep
-from tests.qa.slow_point import slow_point
 
 linux_only = pytest.mark.skipif(
     not Path("/proc/self/stat").exists(), reason="reads process state from /proc"
@@ -65,9 +65,11 @@ def test_sigkill_of_a_sweep_kills_its_workers_and_frees_the_folder(tmp_path):
     proc = subprocess.Popen([sys.executable, "-c", script], env=env, cwd=ROOT)
     try:
         workers = _wait_for(
-            lambda: [c for c in _children(proc.pid) if _alive(c)][:2]
-            if len(_children(proc.pid)) >= 2
-            else None,
+            lambda: (
+                [c for c in _children(proc.pid) if _alive(c)][:2]
+                if len(_children(proc.pid)) >= 2
+                else None
+            ),
             60,
             "two worker processes",
         )
