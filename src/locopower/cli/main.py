@@ -77,6 +77,11 @@ def main(argv: list[str] | None = None) -> int:
     except click.exceptions.Abort:
         click.echo("Aborted.", err=True)
         return 130
+    except click.UsageError as exc:  # one line, like every other user error
+        path = exc.ctx.command_path if exc.ctx is not None else "locopower"
+        message = " ".join(exc.format_message().split())
+        click.echo(f"Error: {message} (see '{path} --help')", err=True)
+        return exc.exit_code
     except click.ClickException as exc:
         exc.show()
         return exc.exit_code

@@ -11,6 +11,9 @@ from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_op
 from locopower.errors import ConfigError
 from locopower.xrl.power_model import STRAIGHT_MODES, straight_motion_note
 
+#: Cap on the evaluated (speed, radius) points: a table longer than this is not read by anyone.
+MAX_POINTS = 100_000
+
 
 @click.command(
     "power",
@@ -74,6 +77,11 @@ def command(model_file, speeds, radii, straight, pairs, extrapolate, plots_dir, 
             )
         points = list(zip(v, rho, strict=True))
     else:
+        if len(v) * len(rho) > MAX_POINTS:
+            raise ConfigError(
+                f"{len(v)} speeds x {len(rho)} radii = {len(v) * len(rho)} points, more than the "
+                f"cap of {MAX_POINTS}; give fewer values (or --pairs)."
+            )
         points = list(itertools.product(v, rho))
     pv = np.array([p[0] for p in points])
     pr = np.array([p[1] for p in points])

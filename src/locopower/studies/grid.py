@@ -23,6 +23,12 @@ import numpy as np
 
 from locopower.errors import ConfigError
 
+#: Cap on the values one option may expand to (a range's count included): more is a typo, and
+#: numpy.linspace(0, 1, 1e8) alone takes 800 MB before anything runs.
+MAX_VALUES = 10_000
+#: Cap on the points of one grid (a sweep of this many MuJoCo runs already takes days).
+MAX_GRID_POINTS = 100_000
+
 #: Significant digits kept when hashing a parameter value (absorbs float noise from ranges).
 ID_DIGITS = 12
 
@@ -60,9 +66,14 @@ def parse_values(text: str | Sequence[str], name: str) -> list[float]:
     values: list[float] = []
     for p in parts:
         if ":" in p:
-            values.extend(_parse_range(p, name))
+            values.extend(_parse_range(p, name, MAX_VALUES - len(values)))
         else:
             values.append(_parse_number(p, name, p))
+        if len(values) > MAX_VALUES:
+            raise ConfigError(
+                f"--{name}: {len(values)} values given, more than the cap of {MAX_VALUES}; "
+                "give fewer values or a smaller range count."
+            )
     return values
 
 
@@ -78,7 +89,7 @@ def _parse_number(token: str, name: str, context: str) -> float:
     return v
 
 
-def _parse_range(p: str, name: str) -> list[float]:
+def _parse_range(p: str, name: str, room: int = MAX_VALUES) -> list[float]:
     bits = p.split(":")
     if len(bits) != 3:
         raise ConfigError(
@@ -94,6 +105,11 @@ def _parse_range(p: str, name: str) -> list[float]:
         raise ConfigError(
             f"--{name}: range {p!r} has count {bits[2].strip()!r}; the third field must be an "
             "integer >= 1 (number of values, both ends included), e.g. '0.03:0.08:6'."
+        )
+    if count > room:
+        raise ConfigError(
+            f"--{name}: range {p!r} asks for {count} values; at most {MAX_VALUES} values per "
+            "option (the cap stops a typo from filling the memory); use a smaller count."
         )
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise ConfigError(f"--{name}: range {p!r} must have finite start and stop.")
@@ -186,6 +202,13 @@ class ParameterGrid:
     def __post_init__(self) -> None:
         if not self.axes:
             raise ConfigError("a parameter grid needs at least one parameter axis.")
+        sizes = {n: len(np.atleast_1d(np.asarray(v, dtype=float))) for n, v in self.axes.items()}
+        if math.prod(sizes.values()) > MAX_GRID_POINTS:
+            shape = " x ".join(f"{n} {k}" for n, k in sizes.items())
+            raise ConfigError(
+                f"the grid has {math.prod(sizes.values())} points ({shape}), more than the cap of "
+                f"{MAX_GRID_POINTS}; use fewer values per parameter."
+            )
         clean: dict[str, tuple[float, ...]] = {}
         for name, values in self.axes.items():
             vals = tuple(float(v) for v in np.atleast_1d(np.asarray(values, dtype=float)))

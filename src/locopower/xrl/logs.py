@@ -81,9 +81,9 @@ def read_table(source: str | Path | pd.DataFrame, what: str = "table") -> pd.Dat
         raise DataError(f"{what} file {str(path)!r} does not exist.")
     suffix = path.suffix.lower()
     if suffix in (".csv", ".txt", ".tsv"):
-        with path.open() as fh:
-            first = fh.readline()
         try:
+            with path.open(encoding="utf-8") as fh:
+                first = fh.readline()
             df = pd.read_csv(
                 path,
                 comment="#",
@@ -92,8 +92,16 @@ def read_table(source: str | Path | pd.DataFrame, what: str = "table") -> pd.Dat
                 keep_default_na=False,
                 na_values=[""],
             )
-        except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
-            raise DataError(f"{what} file {str(path)!r} is not a readable CSV: {exc}") from None
+        except (
+            pd.errors.ParserError,
+            UnicodeDecodeError,
+            pd.errors.EmptyDataError,
+            OSError,
+        ) as exc:  # binary junk fails in the first readline, before pandas sees it
+            raise DataError(
+                f"{what} file {str(path)!r} is not a readable UTF-8 CSV: {exc}; pass a CSV "
+                "or Parquet table."
+            ) from None
         df.attrs["synthetic"] = first.lstrip("# ").upper().startswith(SYNTHETIC_LABEL)
         df.attrs["label"] = first.lstrip("# ").strip() if first.startswith("#") else ""
     elif suffix in (".parquet", ".pq"):
