@@ -39,6 +39,7 @@ from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.result import SimResult, assemble_result
 from locopower.sim.runner import Runner, check_duration_s, set_initial_state
 from locopower.sim.trajectory import SkatingTrajectory
+from locopower.sim.validity import check_gait_workspace, check_run
 
 __all__ = [
     "SimResult",
@@ -181,6 +182,14 @@ def simulate_skating(
     Returns
     -------
     SimResult
+
+    Raises
+    ------
+    ConfigError
+        For parameters outside the robot's workspace or a run too short to average
+        (:func:`locopower.sim.validity.check_gait_workspace`), whatever the validity ranges.
+    NonPhysicalRunError
+        If the run did not skate (:func:`locopower.sim.validity.check_run`).
     """
     cfg = config or RollerWalkerConfig()
     motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
@@ -190,6 +199,7 @@ def simulate_skating(
     if warm_start not in (True, False, "search"):
         raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
     traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
+    check_gait_workspace(d0_m, theta0_rad, omega_radps, phi_rad, duration_s, cfg, settle_s=settle_s)
     runner = Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, mu_t, substeps)
     wall0 = time.perf_counter()
     probes = 0
@@ -237,4 +247,5 @@ def simulate_skating(
     res.metrics["warm_start_probes"] = probes
     res.metrics["sim_time_s"] += probe_time
     res.metrics["real_time_factor"] = res.metrics["sim_time_s"] / wall_s
+    check_run(res, motor, root_quat_wxyz=out["root_q"][:, 3:7])  # raises NonPhysicalRunError
     return res
