@@ -7,8 +7,11 @@ The energy heuristic is ``d * e_min`` where ``d`` is the straight-line distance 
 region and ``e_min`` the minimum energy per metre ``P / v`` over the *whole* admissible control
 box (every frequency and turn gain in the model's tested ranges, and straight motion), not only
 over the sampled controls. Every edge costs ``(P / v) * arc length >= e_min * chord``, so the
-heuristic is admissible and consistent. ``e_min`` is found by dense evaluation followed by a
-bounded optimisation (:func:`min_energy_per_metre`); for the published model it is attained at
+heuristic is admissible and consistent. ``e_min`` is the certified lower bound of
+:mod:`locopower.planning.energy_bound` (branch-and-bound on the closed form
+``a(rho) + b(rho) / v``, a proof rather than a sample: a minimum over sampled points would err
+high and make the heuristic inadmissible); :func:`min_energy_per_metre` also reports where the
+minimum is, found by dense evaluation and bounded optimisation. For the published model it is at
 the slowest gait on a gentle arc (t_g ~ 0.04), below both the gentlest arc (t_g = 0) and the
 straight limit -- the non-monotonic behaviour xrl-hexapod.md warns about.
 
@@ -28,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize, minimize_scalar
 
 from locopower.errors import ConfigError
+from locopower.planning.energy_bound import xrl_energy_per_metre_bound
 from locopower.planning.interfaces import FloatArray, GoalRegion
 from locopower.planning.models.xrl import XrlSystemModel
 from locopower.xrl.model import XrlModel
@@ -121,8 +125,11 @@ def min_energy_per_metre(robot: XrlModel, *, n_grid: int = 121) -> EnergyPerMetr
     Dense evaluation on an ``n_grid x n_grid`` grid of (frequency, turn gain), then a bounded
     L-BFGS-B refinement from the best grid points and a bounded scalar search over the turn gain
     at both frequency limits (``P / v = a(rho) + b(rho) / v`` is monotonic in ``v`` at fixed
-    ``rho``, so its minimum over ``v`` lies at a speed limit). The result is the smallest value
-    any of these found, so it can only err low, which keeps the heuristic admissible.
+    ``rho``, so its minimum over ``v`` lies at a speed limit) locate the minimum (``f_hz``,
+    ``turn_gain``, the ``*_min_j_per_m`` fields: values attained, so they may err high).
+    ``energy_per_metre_j``, which the heuristic uses, is the certified lower bound of
+    :func:`locopower.planning.energy_bound.xrl_energy_per_metre_bound` (never above the true
+    minimum; within 1e-9 of it).
     """
     if n_grid < 3:
         raise ConfigError(f"n_grid={n_grid} must be >= 3.")
@@ -180,7 +187,7 @@ def _min_energy_per_metre(robot: XrlModel, n_grid: int) -> EnergyPerMetreMinimum
     f_best = f_straight if straight else f_arc
     gentlest = float(jpm(f_best, g0))
     return EnergyPerMetreMinimum(
-        energy_per_metre_j=min(e_arc, e_straight),
+        energy_per_metre_j=xrl_energy_per_metre_bound(robot).lower_j_per_m,
         f_hz=f_best,
         turn_gain=0.0 if straight else g_arc,
         straight=straight,
