@@ -145,7 +145,7 @@ def check_gait_workspace(
 
 def _tilt_rad(quat_wxyz: np.ndarray) -> np.ndarray:
     """Angle between the body's z axis and the world's z axis [rad], shape (n,)."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float).T
+    _, x, y, _ = np.asarray(quat_wxyz, dtype=float).T
     cos_tilt = 1.0 - 2.0 * (x * x + y * y)
     return np.arccos(np.clip(cos_tilt, -1.0, 1.0))
 
