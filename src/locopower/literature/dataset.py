@@ -74,6 +74,15 @@ STATUS_CATEGORIES: tuple[str, ...] = ("stated", "estimated", "bound")
 
 _NUMERIC = ("year", "mass_kg", "speed_m_s", "specific_resistance")
 _POSITIVE = ("mass_kg", "speed_m_s", "specific_resistance")
+#: Plausible envelope of a chart row (column -> (low, high, unit)): speed up to
+#: :data:`locopower.plausibility.MAX_SPEED_MPS`; specific resistance from a train's ~1e-3 (with
+#: two decades of margin) to 1e3; mass up to a 1000 t train. Outside it the point is a unit
+#: mistake and would crush the chart's log axes into a corner.
+_PLAUSIBLE = {
+    "speed_m_s": (0.0, 30.0, " m/s"),
+    "specific_resistance": (1e-5, 1e3, ""),
+    "mass_kg": (0.0, 1e6, " kg"),
+}
 
 
 def literature_csv_path() -> Path:
@@ -232,6 +241,14 @@ def validate_robot_table(
             raise DataError(
                 f"{what}: {c} must be > 0 (or empty when not known); got "
                 f"{_values(out[c], bad)} in data row(s) {_rows(bad)}."
+            )
+    for c, (lo, hi, unit) in _PLAUSIBLE.items():  # see locopower.plausibility
+        bad = out[c].notna() & ~((out[c] >= lo) & (out[c] <= hi))
+        if bad.any():
+            raise DataError(
+                f"{what}: {c}={_values(out[c], bad)} in data row(s) {_rows(bad)} is not "
+                f"physically plausible (expected {lo:g} to {hi:g}{unit}); check the units "
+                "(speed in m/s, specific resistance dimensionless, mass in kg)."
             )
     out["year"] = out["year"].round().astype("Int64")
     out["power_basis"] = _text(df["power_basis"])

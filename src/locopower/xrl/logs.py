@@ -82,6 +82,12 @@ def read_table(source: str | Path | pd.DataFrame, what: str = "table") -> pd.Dat
     suffix = path.suffix.lower()
     if suffix in (".csv", ".txt", ".tsv"):
         try:
+            with path.open("rb") as fb:
+                if b"\x00" in fb.read(65536):
+                    raise DataError(
+                        f"{what} file {str(path)!r} is binary (it holds NUL bytes), not a CSV "
+                        "table; pass a CSV or Parquet table."
+                    )
             with path.open(encoding="utf-8") as fh:
                 first = fh.readline()
             df = pd.read_csv(
@@ -241,11 +247,33 @@ def load_summary(source: str | Path | pd.DataFrame) -> pd.DataFrame:
                 if not np.isfinite(out[col]).all():
                     i = int(np.flatnonzero(~np.isfinite(out[col].to_numpy()))[0])
                     raise DataError(f"{what}: {col} is missing or not finite in row {i}.")
+    _check_plausible_columns(out, what)
     if "trial" not in out:
         out.insert(0, "trial", np.arange(len(out)))
     out = out.reset_index(drop=True)
     out.attrs = dict(df.attrs)
     return out
+
+
+def _check_plausible_columns(out: pd.DataFrame, what: str) -> None:
+    """Refuse values no robot can have (see :mod:`locopower.plausibility`: checked where the
+    data enters, so a unit mistake is named with its column and row)."""
+    from locopower.plausibility import MAX_POWER_W, MAX_SPEED_MPS, MAX_TORQUE_NM, check_plausible
+
+    limits = {
+        "speed_mps": (MAX_SPEED_MPS, "m/s"),
+        "f_hz": (1e3, "Hz"),
+        "power_inner_w": (MAX_POWER_W, "W"),
+        "power_outer_w": (MAX_POWER_W, "W"),
+        "torque_inner_nm": (MAX_TORQUE_NM, "N m"),
+        "torque_outer_nm": (MAX_TORQUE_NM, "N m"),
+    }
+    for col, (limit, unit) in limits.items():
+        if col in out:
+            values = out[col].to_numpy(dtype=float)
+            bad = np.flatnonzero(np.abs(values) > limit)
+            where = f"{what} row {int(bad[0])}" if bad.size else what
+            check_plausible(col, values, limit, unit, where=where)
 
 
 #: Fewest samples per gait cycle :func:`summarise_raw` accepts: coarser logs alias the Buehler

@@ -117,7 +117,7 @@ class XrlModel:
         if d.get("torque") is not None:
             TorqueModel.from_dict(d["torque"])  # validate now, not when first plotted
         try:
-            return cls(
+            model = cls(
                 kinematics=KinematicModel.from_dict(d["kinematics"]),
                 power=PowerModel.from_dict(d["power"]),
                 name=str(d.get("name", "fitted")),
@@ -129,6 +129,31 @@ class XrlModel:
             )
         except KeyError as exc:
             raise ConfigError(f"model file is missing key {exc.args[0]!r}.") from None
+        model.check_plausible()
+        return model
+
+    def check_plausible(self) -> None:
+        """Refuse a model whose predictions over its own tested box describe no robot (a file
+        edited by hand, or fitted from junk): side powers above
+        :data:`locopower.plausibility.MAX_POWER_W` or speeds above ``MAX_SPEED_MPS``.
+
+        Raises
+        ------
+        DataError
+        """
+        import numpy as np
+
+        from locopower.plausibility import MAX_SPEED_MPS, check_plausible
+
+        kin, pw = self.kinematics, self.power
+        check_plausible("speed_mps", pw.speed_range_mps, MAX_SPEED_MPS, "m/s", where="model")
+        f = np.linspace(*kin.frequency_range_hz, 9)
+        check_plausible(
+            "speed_mps", kin.speed_mps(f, extrapolate=True), MAX_SPEED_MPS, "m/s", where="model"
+        )
+        v = np.linspace(*pw.speed_range_mps, 9)[:, None]
+        rho = np.append(np.geomspace(*pw.radius_range_m, 17), np.inf)[None, :]
+        pw.side_powers_w(v, rho, extrapolate=True, allow_negative=True)  # raises if implausible
 
     def save(self, path: str | Path) -> Path:
         """Write the model as JSON; returns the path."""

@@ -39,6 +39,9 @@ def _check_domain(v: NDArray[np.float64], rho: NDArray[np.float64]) -> None:
             f"speed_mps={bad_v.flat[0]:g} m/s is not a forward speed; expected a finite value "
             ">= 0 m/s (e.g. 0.12)."
         )
+    from locopower.plausibility import MAX_SPEED_MPS, check_plausible
+
+    check_plausible("speed_mps", v, MAX_SPEED_MPS, "m/s")
     bad_r = rho[~(rho > 0)]  # NaN, zero, negative and -inf
     if bad_r.size:
         raise ConfigError(
@@ -150,6 +153,10 @@ class PowerModel:
         check_within("speed_mps", v, *self.speed_range_mps, "m/s", extrapolate)
         rho_eff = self._effective_radius(rho, extrapolate)
         p_i, p_o = self.inner(v, rho_eff), self.outer(v, rho_eff)
+        from locopower.plausibility import MAX_POWER_W, check_plausible
+
+        for side, p in (("inner", p_i), ("outer", p_o)):  # extrapolated past any robot
+            check_plausible(f"power_{side}_w", p, MAX_POWER_W, "W", where="model prediction")
         if not allow_negative:
             for side, p in (("inner", p_i), ("outer", p_o)):
                 bad = np.flatnonzero(np.ravel(p) < 0)
