@@ -6,14 +6,23 @@ import pytest
 
 from locopower.errors import DataError
 from locopower.xrl.logs import MIN_SAMPLES_PER_CYCLE, summarise_raw
-from locopower.xrl.synthetic import ExperimentDesign, synthetic_raw
+from locopower.xrl.synthetic import ExperimentDesign, synthetic_raw, write_table
 
 SMALL = ExperimentDesign(frequencies_hz=(0.5, 1.0), turn_gains=(0.0, 0.2, 0.6))
 
 
-def test_coarse_raw_logs_refused_via_cli(run_cli, user_error, tmp_path):
-    code, _, _ = run_cli("synth-logs", "--out", tmp_path, "--kind", "raw", "--sample-rate-hz", "1")
-    assert code == 0
+def test_coarse_raw_logs_refused_via_cli(user_error, tmp_path):
+    # synth-logs refuses to write logs fit would refuse (issue 11) ...
+    user_error(
+        ["synth-logs", "--out", tmp_path / "s", "--kind", "raw", "--sample-rate-hz", "1"],
+        "would be refused by `locopower fit`",
+        "samples per gait cycle",
+    )
+    assert not (tmp_path / "s").exists()
+    # ... and fit refuses such logs from elsewhere
+    trials, samples = synthetic_raw(seed=0, sample_rate_hz=1.0, cycles=3)
+    write_table(trials, tmp_path / "xrl_synthetic_trials.csv")
+    write_table(samples, tmp_path / "xrl_synthetic_samples.csv")
     user_error(
         [
             "fit",

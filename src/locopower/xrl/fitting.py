@@ -42,6 +42,7 @@ from locopower.xrl.validation import (
     SIDES,
     SPEC_HOLDOUT_FREQUENCIES_HZ,
     SPLIT_METHODS,
+    held_out_note,
     predict_trials,
     relative_errors_pct,
     split_trials,
@@ -361,6 +362,10 @@ class XrlFitter:
             )
         kin, radius_fit = fit_kinematics(train)
         power, lines, power_fits, notes = fit_power(train, kin, curve_form=self.curve_form)
+        if self.split == "stratified":
+            note = held_out_note(len(table), int(test.sum()), self.test_fraction)
+            if note:
+                notes.append(note)
         curve_fits = {"turn_radius": radius_fit, **power_fits}
         torque = None
         if "torque_inner_nm" in table:

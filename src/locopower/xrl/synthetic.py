@@ -37,10 +37,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, DataError
 from locopower.outdir import ensure_out_dir
 from locopower.xrl.clock import LEGS, BuehlerGait, LegClock, TurnPerturbation
 from locopower.xrl.kinematics import PUBLISHED_KINEMATICS, KinematicModel
+from locopower.xrl.logs import load_summary, summarise_raw
 from locopower.xrl.model import XrlModel, published_model
 from locopower.xrl.power_model import PowerModel
 from locopower.xrl.torque import SYNTHETIC_XRL_TORQUE, TorqueModel
@@ -82,6 +83,10 @@ class MotorConstants:
         return 1.0 / (self.torque_constant_nm_per_a * self.gear_ratio)
 
 
+#: Cap on the trials per (frequency, turn gain) combination of a synthetic experiment.
+MAX_REPEATS = 1000
+
+
 @dataclass(frozen=True)
 class ExperimentDesign:
     """Which trials the synthetic experiment runs.
@@ -106,8 +111,11 @@ class ExperimentDesign:
     turn_directions: tuple[str, ...] = ("left",)
 
     def __post_init__(self) -> None:
-        if self.repeats < 1:
-            raise ConfigError(f"repeats={self.repeats} must be >= 1.")
+        if not (isinstance(self.repeats, int) and 1 <= self.repeats <= MAX_REPEATS):
+            raise ConfigError(
+                f"repeats={self.repeats} must be an integer in [1, {MAX_REPEATS}] (CLI: "
+                "--repeats); more trials per combination add nothing a fit can use."
+            )
         if not self.frequencies_hz or not self.turn_gains:
             raise ConfigError("ExperimentDesign needs at least one frequency and one turn gain.")
         for d in self.turn_directions:
@@ -440,16 +448,20 @@ def write_synthetic_logs(
         raise ConfigError(f"kind={kind!r} must be 'summary' or 'raw'.")
     if fmt not in ("csv", "parquet"):
         raise ConfigError(f"fmt={fmt!r} must be 'csv' or 'parquet'.")
-    out = ensure_out_dir(out_dir, option="CLI: --out")
     truth = truth or SyntheticTruth()
     paths: dict[str, Any] = {}
     if kind == "summary":
         df = synthetic_summary(truth, design, noise, seed)
+        _check_fit_accepts(lambda: load_summary(df), noise)
+        out = ensure_out_dir(out_dir, option="CLI: --out")
         paths["summary"] = write_table(df, out / f"xrl_synthetic_summary.{fmt}", float32=float32)
     else:
         trials, samples = synthetic_raw(
             truth, design, noise, seed, sample_rate_hz=sample_rate_hz, cycles=cycles
         )
+        resistance = truth.motor.resistance_ohm
+        _check_fit_accepts(lambda: load_summary(summarise_raw(trials, samples, resistance)), noise)
+        out = ensure_out_dir(out_dir, option="CLI: --out")
         paths["trials"] = write_table(trials, out / f"xrl_synthetic_trials.{fmt}", float32=float32)
         paths["samples"] = write_table(
             samples, out / f"xrl_synthetic_samples.{fmt}", float32=float32
@@ -457,6 +469,20 @@ def write_synthetic_logs(
         paths["resistance_ohm"] = truth.motor.resistance_ohm
     paths["truth"] = truth.model().save(out / "xrl_synthetic_truth.json")
     return paths
+
+
+def _check_fit_accepts(read: Any, noise: NoiseSpec | None) -> None:
+    """Refuse, before anything is written, logs that ``locopower fit`` would refuse: the
+    generated tables go through fit's own readers (negative speeds or powers from a huge
+    noise scale, raw logs sampled too coarsely for whole-cycle means, ...)."""
+    try:
+        read()
+    except DataError as exc:
+        raise ConfigError(
+            f"these synthetic logs would be refused by `locopower fit` ({exc}); nothing was "
+            "written. Lower the noise (--noise-scale) or raise the sample rate "
+            "(--sample-rate-hz)."
+        ) from None
 
 
 #: How the shipped files in ``locopower/data`` were generated (see :func:`write_shipped_logs`).

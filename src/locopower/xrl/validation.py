@@ -27,6 +27,21 @@ def turn_gain_key(g: pd.Series) -> pd.Series:
     return g.round(9)
 
 
+#: Largest share of trials a validation split may hold out.
+MAX_TEST_FRACTION = 0.5
+
+
+def held_out_note(n_trials: int, n_test: int, test_fraction: float) -> str | None:
+    """A note when a stratified split held out fewer trials than ``test_fraction`` asks."""
+    want = round(test_fraction * n_trials)
+    if n_test >= want:
+        return None
+    return (
+        f"held out {n_test} of {n_trials} trials, not the {want} that test_fraction="
+        f"{test_fraction:g} asks for: every turn-gain group keeps at least 2 fitting trials."
+    )
+
+
 def split_trials(
     summary: pd.DataFrame,
     *,
@@ -56,8 +71,12 @@ def split_trials(
                 "pass the frequencies to hold out (CLI: --holdout-frequencies-hz)."
             )
         return test
-    if not (0.0 <= test_fraction < 1.0):
-        raise ConfigError(f"test_fraction={test_fraction:g} must be in [0, 1).")
+    if not (0.0 <= test_fraction <= MAX_TEST_FRACTION):
+        raise ConfigError(
+            f"test_fraction={test_fraction:g} must be in [0, {MAX_TEST_FRACTION:g}] (CLI: "
+            "--test-fraction): holding out more than half the trials fits the models on fewer "
+            "trials than they are validated on; the usual value is 0.2."
+        )
     rng = np.random.default_rng(seed)
     n_test = round(test_fraction * n)
     if n_test == 0:
