@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import click
@@ -124,6 +125,12 @@ def command(
         if not demo:
             raise ConfigError("--mass-kg is required: the robot's total mass in kg.")
         mass_kg = float(data.meta["mass_kg"])
+    elif demo and not math.isclose(mass_kg, float(data.meta["mass_kg"]), rel_tol=1e-9):
+        raise ConfigError(
+            f"--mass-kg {mass_kg:g}: the --demo log is of a {float(data.meta['mass_kg']):g} kg "
+            "robot and its synthetic truth holds for that mass only; leave --mass-kg out with "
+            "--demo (or analyse your own log with its mass)."
+        )
     config = MeasurementConfig(
         mass_kg=mass_kg,
         basal_power_w=basal_power_w,

@@ -70,9 +70,15 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 def command(
     scenario, cost, tie_break, compare, model_file, straight, no_recharge, out_dir, as_json
 ) -> None:
+    from locopower.errors import ConfigError
     from locopower.planning.runner import compare_scenario, plan_scenario, recharge_scenario
     from locopower.planning.scenario import load_scenario
 
+    if compare and cost is not None:
+        raise ConfigError(
+            f"--cost {cost} does not apply with --compare, which plans both a minimum-energy "
+            "and a minimum-distance path; drop --cost (or drop --compare to plan one cost)."
+        )
     scen = _load(scenario, model_file, straight, load_scenario)
     out = ensure_out_dir(out_dir) if out_dir else None
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
@@ -84,7 +90,7 @@ def command(
         doc["energy_per_metre"] = min_energy_per_metre(scen.robot).to_dict()
     files: list[str] = []
     if compare:
-        cmp = compare_scenario(scen, tie_break)
+        cmp = compare_scenario(scen, tie_break)  # --cost with --compare: refused above
         _refuse_invalid(scen.name, cmp.energy.summary(), cmp.distance.summary())
         doc.update(cmp.to_dict())
         if out is not None:
