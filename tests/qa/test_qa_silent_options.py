@@ -19,3 +19,4 @@ def test_measure_demo_refuses_another_mass(user_error):
 def test_measure_demo_accepts_its_own_mass(run_cli):
     code, out, err = run_cli("measure", "--demo", "--mass-kg", "37.6", "--json")
     assert code == 0, err
+    assert '"true_gross_specific_resistance"' in out
