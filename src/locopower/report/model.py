@@ -39,6 +39,10 @@ class ReportSettings:
             raise ConfigError(f"report mode={self.mode!r} is not one of {', '.join(MODES)}.")
         if self.workers is not None and self.workers < 1:
             raise ConfigError(f"workers={self.workers} must be >= 1 (or None for one per core).")
+        if self.workers is not None:
+            from locopower.studies.executors import check_executor_options
+
+            check_executor_options(workers=self.workers, scheduler=None)  # capped, up front
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,12 @@ if TYPE_CHECKING:  # pragma: no cover
 METHODS = ("grid", "nelder-mead", "differential-evolution")
 
 
+#: Cap on the evaluations (simulation runs) of one optimisation.
+MAX_EVALS = 10_000
+#: Cap on the coarse grid's points per free parameter.
+MAX_GRID_POINTS = 101
+
+
 @dataclass(frozen=True)
 class OptimizeConfig:
     """What to minimise and how.
@@ -98,8 +104,16 @@ class OptimizeConfig:
             raise ConfigError(f"parameters {both} are both free (bounds) and fixed; choose one.")
         if self.method not in METHODS:
             raise ConfigError(f"method={self.method!r} is not one of {METHODS}.")
-        if not (isinstance(self.grid_points, int) and self.grid_points >= 3):
-            raise ConfigError(f"grid_points={self.grid_points!r} must be an integer >= 3.")
+        if not (isinstance(self.grid_points, int) and 3 <= self.grid_points <= MAX_GRID_POINTS):
+            raise ConfigError(
+                f"grid_points={self.grid_points!r} must be an integer in [3, {MAX_GRID_POINTS}] "
+                "(CLI: --grid-points)."
+            )
+        if not (isinstance(self.max_evals, int) and self.max_evals <= MAX_EVALS):
+            raise ConfigError(
+                f"max_evals={self.max_evals!r} must be an integer <= {MAX_EVALS} (CLI: "
+                "--max-evals; each evaluation is a simulation run)."
+            )
         need = self.grid_points ** len(clean) if self.method != "differential-evolution" else 1
         if not (isinstance(self.max_evals, int) and self.max_evals >= max(need, 2)):
             raise ConfigError(
@@ -108,8 +122,8 @@ class OptimizeConfig:
             )
         if not (0 < self.xtol < 1):
             raise ConfigError(f"xtol={self.xtol!r} must lie in (0, 1) (a fraction of each range).")
-        if not (isinstance(self.popsize, int) and self.popsize >= 4):
-            raise ConfigError(f"popsize={self.popsize!r} must be an integer >= 4.")
+        if not (isinstance(self.popsize, int) and 4 <= self.popsize <= 1000):
+            raise ConfigError(f"popsize={self.popsize!r} must be an integer in [4, 1000].")
         object.__setattr__(self, "bounds", clean)
         object.__setattr__(self, "fixed", fixed)
 
