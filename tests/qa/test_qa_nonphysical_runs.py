@@ -86,3 +86,24 @@ def test_validated_corner_is_physical():
     # the most demanding validated gait (73 V peak at the knee) is not refused
     res = simulate_skating(0.08, 0.4, 4 * math.pi, 0.0, duration_s=3.0)
     assert math.isfinite(res.metrics["power_e_w"])
+
+
+def test_crawl_too_short_to_average_is_refused(user_error):
+    # before: an all-NaN row with exit 0 (crawl period 4.8 s at 0.05 m/s)
+    user_error(
+        ["simulate", "--gait", "crawl", "--speed-mps", "0.05", "--duration-s", "0.001"],
+        "cannot hold one gait period (4.8 s)",
+    )
+
+
+def test_extrapolated_crawl_beyond_the_actuators_is_a_failed_run(user_error):
+    # before: 10.8 kW electrical (eps_e = 77) with exit 0
+    user_error(
+        ["simulate", "--gait", "crawl", "--speed-mps", "0.5", "--extrapolate", "--duration-s", "3"],
+        "did not crawl",
+        "beyond the actuators",
+    )
+
+
+def test_phase_beyond_two_pi_is_refused(user_error):
+    user_error(["simulate", "--phi-rad", "1e30", "--extrapolate"], "phi_rad=1e+30", "periodic")

@@ -22,6 +22,7 @@ from locopower.sim.model import RollerWalkerConfig
 from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.result import SimResult, assemble_result
 from locopower.sim.runner import Runner, check_duration_s
+from locopower.sim.validity import check_run, check_window_duration
 
 #: The body counts as fallen below this drop from the ride height [m] or beyond this tilt [rad].
 FALL_DROP_M = 0.05
@@ -77,6 +78,7 @@ def simulate_crawl(
     if duration_s is None:
         duration_s = 4.0 * period
     duration_s = check_duration_s(duration_s)
+    check_window_duration(duration_s, period, min(period, 0.4 * duration_s), need_s=period / 0.6)
     runner = Runner(
         lambda t: gait.joint_targets(t, cfg), period, cfg, 0.0, substeps, lock_wheels=True
     )
@@ -109,6 +111,10 @@ def simulate_crawl(
         min_periods=2,
     )
     _add_stability(res, gait, cfg, out, runner)
+    if not res.metrics["fell"]:  # a fall is reported by its own flag (NaN averages)
+        check_run(
+            res, motor, gait="crawl"
+        )  # raises NonPhysicalRunError (e.g. beyond the actuators)
     return res
 
 

@@ -51,6 +51,7 @@ __all__ = [
     "NonPhysicalRunError",
     "check_gait_workspace",
     "check_run",
+    "check_window_duration",
     "run_problems",
 ]
 
@@ -130,16 +131,28 @@ def check_gait_workspace(
             "(the wheel cannot be steered further); choose |theta0| <= "
             f"{YAW_LIMIT_RAD:.4g} rad (validated: <= 0.4 rad). --extrapolate cannot lift it."
         )
+    if not abs(phi_rad) <= 2 * math.pi:
+        raise ConfigError(
+            f"phi_rad={phi_rad:g} rad: the phase is periodic; give it in [-pi, pi] "
+            "(validated) or at most [-2 pi, 2 pi] with --extrapolate."
+        )
     period_s = 2 * math.pi / omega_radps
     settle = min(max(2.0 * period_s, 2.0), 0.4 * duration_s) if settle_s is None else settle_s
-    if duration_s - settle < period_s * (1 - 1e-9):
-        # default settling: min(max(2 P, 2 s), 0.4 T) <= 0.4 T, so T >= P / 0.6 always suffices
-        need = period_s / 0.6 if settle_s is None else settle_s + period_s
+    # default settling is <= 0.4 T, so T >= P / 0.6 always suffices
+    check_window_duration(duration_s, period_s, settle, need_s=period_s / 0.6)
+
+
+def check_window_duration(
+    duration_s: float, period_s: float, settle_s: float, *, need_s: float | None = None
+) -> None:
+    """Refuse a run too short to hold one whole gait period after ``settle_s`` (its averages
+    would be NaN). ``need_s`` is the shortest duration to suggest (default settle + period)."""
+    if duration_s - settle_s < period_s * (1 - 1e-9):
+        need = settle_s + period_s if need_s is None else need_s
         raise ConfigError(
             f"duration_s={duration_s:g} s cannot hold one gait period ({period_s:.4g} s) after "
-            f"the settling time ({settle:.4g} s), so there is nothing to average; use "
-            f"--duration-s >= {need:.4g} s (at least 4 periods after settling for a steady "
-            "state)."
+            f"the settling time ({settle_s:.4g} s), so there is nothing to average; use "
+            f"--duration-s >= {need:.4g} s (several periods after settling for a steady state)."
         )
 
 
@@ -233,12 +246,14 @@ def check_run(
     *,
     root_quat_wxyz: np.ndarray | None = None,
     limits: ActuatorLimits | None = None,
+    gait: str = "skate",
 ) -> None:
-    """Raise :class:`NonPhysicalRunError` if :func:`run_problems` finds anything."""
+    """Raise :class:`NonPhysicalRunError` if :func:`run_problems` finds anything (``gait``
+    words the message: "did not skate" / "did not crawl")."""
     reasons = run_problems(res, motor, root_quat_wxyz=root_quat_wxyz, limits=limits)
     if reasons:
         p = ", ".join(f"{k}={v:.4g}" for k, v in res.params.items())
         raise NonPhysicalRunError(
-            f"the run at {p} did not skate: {'; '.join(reasons)}. Its numbers are void; choose "
+            f"the run at {p} did not {gait}: {'; '.join(reasons)}. Its numbers are void; choose "
             "gait parameters inside the validated ranges (drop --extrapolate)."
         )
