@@ -295,7 +295,7 @@ def _build(
     if root.has("battery"):
         b = root.node("battery")
         battery = Battery(
-            capacity_wh=b.number("capacity_wh", low=0, low_open=True, unit="Wh"),
+            capacity_wh=b.number("capacity_wh", low=0, low_open=True, high=1e6, unit="Wh"),
             usable_fraction=b.number("usable_fraction", 1.0, low=0, high=1, low_open=True),
             charge_fraction=b.number("charge_fraction", 1.0, low=0, high=1),
             efficiency=b.number("efficiency", 1.0, low=0, high=1, low_open=True),

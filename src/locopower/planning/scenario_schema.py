@@ -207,6 +207,10 @@ def parse_number(v: Any, path: str, source: str) -> float:
     )
 
 
+#: Cap on the values of a ``{linspace: [a, b, n]}`` list.
+MAX_LINSPACE_COUNT = 10_000
+
+
 def check_number(
     v: Any,
     path: str,
@@ -253,6 +257,12 @@ def check_numbers(
         lin = check_numbers(v["linspace"], f"{path}.linspace", source, length=3)
         if lin[2] < 1 or not lin[2].is_integer():
             raise _err(source, f"'{path}.linspace' count={lin[2]:g} must be a whole number >= 1")
+        if lin[2] > MAX_LINSPACE_COUNT:
+            raise _err(
+                source,
+                f"'{path}.linspace' count={lin[2]:g} is above the cap of {MAX_LINSPACE_COUNT}",
+                "use fewer values (each is a control the planner tries at every expansion)",
+            )
         values = [float(x) for x in np.linspace(lin[0], lin[1], int(lin[2]))]
         for i, x in enumerate(values):
             check_number(x, f"{path}[{i}]", source, low=low, high=high, unit=unit)

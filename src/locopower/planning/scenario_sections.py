@@ -60,7 +60,7 @@ def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
         model_file = rnode.string("model_file", None)
         straight = rnode.string("straight", "limit", choices=STRAIGHT_MODES)
         extrapolate = rnode.boolean("extrapolate", False)
-        spacing = rnode.number("check_spacing_m", 0.1, low=0, low_open=True, unit="m")
+        spacing = rnode.number("check_spacing_m", 0.1, low=MIN_CHECK_SPACING_M, unit="m")
         if robot_override is not None:
             robot = robot_override
         elif model_file is not None:
@@ -71,7 +71,7 @@ def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
         robot = robot.with_straight(straight)
         return XrlSystemModel(robot, sample_spacing_m=spacing, extrapolate=extrapolate), robot
     if model_name == "unicycle":
-        spacing = rnode.number("check_spacing_m", 0.05, low=0, low_open=True, unit="m")
+        spacing = rnode.number("check_spacing_m", 0.05, low=MIN_CHECK_SPACING_M, unit="m")
         return Unicycle(check_spacing_m=spacing), None
     if model_name == "ackermann":
         kw: dict[str, Any] = {
@@ -82,7 +82,7 @@ def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
             "max_lateral_accel_mps2": rnode.number(
                 "max_lateral_accel_mps2", 10.0, low=0, low_open=True, unit="m/s^2"
             ),
-            "check_spacing_m": rnode.number("check_spacing_m", 0.25, low=0, low_open=True),
+            "check_spacing_m": rnode.number("check_spacing_m", 0.25, low=MIN_CHECK_SPACING_M),
         }
         lim = rnode.numbers("speed_limits_mps", [0.0, 5.0], length=2, unit="m/s")
         if lim[0] > lim[1]:
@@ -91,7 +91,7 @@ def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
             )
         kw["speed_limits_mps"] = (lim[0], lim[1])
         return AckermannCar(**kw), None
-    spacing = rnode.number("check_spacing_m", 0.05, low=0, low_open=True, unit="m")
+    spacing = rnode.number("check_spacing_m", 0.05, low=MIN_CHECK_SPACING_M, unit="m")
     return DoubleIntegrator(check_spacing_m=spacing), None
 
 
@@ -327,8 +327,15 @@ def _cost_quanta(p: Node) -> tuple[tuple[str, float], ...]:
     return tuple(out)
 
 
+#: Cap on max_expansions / max_generations (memory grows with every expansion).
+MAX_SEARCH_COUNT = 10_000_000
+#: Finest collision-check spacing along an edge [m] (finer allocates an array per edge that
+#: does not fit in memory).
+MIN_CHECK_SPACING_M = 1e-4
+
+
 def _opt_int(p: Node, key: str) -> int | None:
-    v = p.number(key, None, low=1, integer=True)
+    v = p.number(key, None, low=1, high=MAX_SEARCH_COUNT, integer=True)
     return None if v is None else int(v)
 
 
