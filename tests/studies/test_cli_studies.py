@@ -19,20 +19,20 @@ def _json(capsys):
 
 
 def test_sweep_json_rows_resume_and_figures(tmp_path, capsys):
-    args = ["sweep", "--d0-m", "0.04,0.06", "--theta0-rad", "0.15", "--duration-s", "2"]
+    args = ["sweep", "--d0-m", "0.04,0.06", "--theta0-rad", "0.15", "--duration-s", "3.4"]
     args += ["--workers", "1", "--out", str(tmp_path), "--json"]
     assert main(args) == 0
     rows = _json(capsys)
     assert isinstance(rows, list) and len(rows) == 2
     for r in rows:
         assert set(PARAMS) <= set(r) and set(METRIC_KEYS) <= set(r)
-        assert r["status"] == "ok" and r["seed"] == 0 and r["duration_s"] == 2.0
+        assert r["status"] == "ok" and r["seed"] == 0 and r["duration_s"] == 3.4
         assert r["omega_radps"] == math.pi and r["phi_rad"] == math.pi / 2  # simulate defaults
     assert [r["d0_m"] for r in rows] == [0.04, 0.06]
     # the rows are the simulation's own results (deterministic)
     direct = run_skating_point(
         {"d0_m": 0.06, "theta0_rad": 0.15, "omega_radps": math.pi, "phi_rad": math.pi / 2},
-        duration_s=2.0,
+        duration_s=3.4,
     )
     assert rows[1]["power_e_w"] == direct["power_e_w"]
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -48,7 +48,7 @@ def test_sweep_json_rows_resume_and_figures(tmp_path, capsys):
 
 def test_sweep_human_output_and_presets(tmp_path, capsys):
     args = ["sweep", "--study", "d0", "--d0-m", "0.05", "--theta0-rad", "0.1,0.2"]
-    args += ["--duration-s", "2", "--workers", "1", "--out", str(tmp_path), "--no-plots"]
+    args += ["--duration-s", "3.4", "--workers", "1", "--out", str(tmp_path), "--no-plots"]
     assert main(args) == 0
     out = capsys.readouterr().out
     assert "2 points: 2 run now" in out and "optimum eps_e" in out
@@ -83,11 +83,11 @@ def test_sweep_crawl_json(tmp_path, capsys):
         code = main(["sweep", "--study", "crawl", "--out", str(tmp_path), "--duration-s", "1"])
         assert code == 2 and "no crawl gait" in capsys.readouterr().err
         return
-    args = ["sweep", "--gait", "crawl", "--speed-mps", "0.1,0.12", "--duration-s", "3"]
+    args = ["sweep", "--gait", "crawl", "--speed-mps", "0.1,0.12", "--duration-s", "4"]
     assert main([*args, "--workers", "1", "--out", str(tmp_path), "--json"]) == 0
     rows = _json(capsys)
     assert [r["speed_mps"] for r in rows] == [0.1, 0.12]  # the commanded speed is the parameter
-    direct = api.run_crawl_point({"speed_mps": 0.12}, duration_s=3.0)
+    direct = api.run_crawl_point({"speed_mps": 0.12}, duration_s=4.0)
     for k in METRIC_KEYS:  # measured speed kept apart from the commanded one
         col = "measured_speed_mps" if k == "speed_mps" else k
         assert k == "steady_state" or rows[1][col] == direct[k] or math.isnan(direct[k])
@@ -128,7 +128,7 @@ def test_optimize_user_errors(capsys):
 
 def test_sweep_on_a_dask_scheduler_matches_local(tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
-    args = ["sweep", "--d0-m", "0.05", "--theta0-rad", "0.1,0.2", "--duration-s", "2", "--json"]
+    args = ["sweep", "--d0-m", "0.05", "--theta0-rad", "0.1,0.2", "--duration-s", "3.4", "--json"]
     assert main([*args, "--workers", "1", "--out", str(tmp_path / "local")]) == 0
     local = _json(capsys)
     with distributed.LocalCluster(
