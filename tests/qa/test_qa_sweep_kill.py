@@ -19,7 +19,8 @@ from locopower.studies.store import ResultStore
 from locopower.studies.sweep import run_sweep
 
 linux_only = pytest.mark.skipif(
-    not Path("/proc/self/stat").exists(), reason="reads process state from /proc"
+    not Path(f"/proc/self/task/{os.getpid()}/children").exists(),
+    reason="reads process state and children from /proc (Linux, CONFIG_PROC_CHILDREN)",
 )
 ROOT = Path(__file__).resolve().parents[2]
 
