@@ -39,6 +39,7 @@ from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.result import SimResult, assemble_result
 from locopower.sim.runner import Runner, check_duration_s, set_initial_state
 from locopower.sim.trajectory import SkatingTrajectory
+from locopower.sim.validity import check_gait_workspace, check_run
 
 __all__ = [
     "SimResult",
@@ -103,6 +104,11 @@ def find_steady_speed(
     If it slows down, the bracket ``(0, estimate)`` is bisected keeping "speeds up" below and
     "slows down" above, which converges on a stable equilibrium speed (where the gait's mean
     thrust balances the resistance). Returns (speed [m/s], number of probes).
+
+    The speed is never negative (the gaits are forward gaits; a robot that cannot propel
+    itself has steady speed 0): every comparison with zero uses the drift tolerance
+    ``max(tol_rel * |v|, tol_abs)``, never exact float equality, because a from-rest probe
+    drifts by float noise (e.g. +4e-4 m/s) on some CPUs.
     """
     v_hi = min(quasi_static_speed_mps, cap_mps)
     if not (v_hi > 0):
@@ -114,20 +120,20 @@ def find_steady_speed(
     lo, hi = 0.0, v_hi
     v_lo_end, dv_lo = runner.speed_drift(0.0, probe_periods)
     probes += 1
-    if dv_lo <= 0 and v_lo_end <= tol_abs:
-        return 0.0, probes  # no propulsion: even from rest it does not speed up
+    if dv_lo <= tol_abs and v_lo_end <= tol_abs:
+        return 0.0, probes  # no propulsion: from rest it does not speed up beyond noise
     lo = max(lo, v_lo_end)
     while probes < max_probes and hi - lo > max(tol_rel * hi, tol_abs):
         mid = 0.5 * (lo + hi)
         v_end, dv = runner.speed_drift(mid, probe_periods)
         probes += 1
         if abs(dv) <= max(tol_rel * abs(v_end), tol_abs):
-            return v_end, probes
+            return max(v_end, 0.0), probes
         if dv > 0:
             lo = max(mid, min(v_end, hi))
         else:
             hi = min(mid, max(v_end, lo)) if v_end > lo else mid
-    return 0.5 * (lo + hi), probes
+    return max(0.5 * (lo + hi), 0.0), probes
 
 
 def simulate_skating(
@@ -176,6 +182,14 @@ def simulate_skating(
     Returns
     -------
     SimResult
+
+    Raises
+    ------
+    ConfigError
+        For parameters outside the robot's workspace or a run too short to average
+        (:func:`locopower.sim.validity.check_gait_workspace`), whatever the validity ranges.
+    NonPhysicalRunError
+        If the run did not skate (:func:`locopower.sim.validity.check_run`).
     """
     cfg = config or RollerWalkerConfig()
     motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
@@ -185,6 +199,7 @@ def simulate_skating(
     if warm_start not in (True, False, "search"):
         raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
     traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
+    check_gait_workspace(d0_m, theta0_rad, omega_radps, phi_rad, duration_s, cfg, settle_s=settle_s)
     runner = Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, mu_t, substeps)
     wall0 = time.perf_counter()
     probes = 0
@@ -232,4 +247,5 @@ def simulate_skating(
     res.metrics["warm_start_probes"] = probes
     res.metrics["sim_time_s"] += probe_time
     res.metrics["real_time_factor"] = res.metrics["sim_time_s"] / wall_s
+    check_run(res, motor, root_quat_wxyz=out["root_q"][:, 3:7])  # raises NonPhysicalRunError
     return res

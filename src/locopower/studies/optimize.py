@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from locopower.errors import ConfigError, LocopowerError
-from locopower.studies.executors import SubmitExecutor, open_executor
+from locopower.studies.executors import SubmitExecutor, check_executor_options, open_executor
 from locopower.studies.grid import point_id
 from locopower.studies.store import ResultStore
 from locopower.studies.sweep import PointFunction, PointRunner, candidate_rows
@@ -40,6 +40,12 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
 METHODS = ("grid", "nelder-mead", "differential-evolution")
+
+
+#: Cap on the evaluations (simulation runs) of one optimisation.
+MAX_EVALS = 10_000
+#: Cap on the coarse grid's points per free parameter.
+MAX_GRID_POINTS = 101
 
 
 @dataclass(frozen=True)
@@ -98,8 +104,16 @@ class OptimizeConfig:
             raise ConfigError(f"parameters {both} are both free (bounds) and fixed; choose one.")
         if self.method not in METHODS:
             raise ConfigError(f"method={self.method!r} is not one of {METHODS}.")
-        if not (isinstance(self.grid_points, int) and self.grid_points >= 3):
-            raise ConfigError(f"grid_points={self.grid_points!r} must be an integer >= 3.")
+        if not (isinstance(self.grid_points, int) and 3 <= self.grid_points <= MAX_GRID_POINTS):
+            raise ConfigError(
+                f"grid_points={self.grid_points!r} must be an integer in [3, {MAX_GRID_POINTS}] "
+                "(CLI: --grid-points)."
+            )
+        if not (isinstance(self.max_evals, int) and self.max_evals <= MAX_EVALS):
+            raise ConfigError(
+                f"max_evals={self.max_evals!r} must be an integer <= {MAX_EVALS} (CLI: "
+                "--max-evals; each evaluation is a simulation run)."
+            )
         need = self.grid_points ** len(clean) if self.method != "differential-evolution" else 1
         if not (isinstance(self.max_evals, int) and self.max_evals >= max(need, 2)):
             raise ConfigError(
@@ -108,8 +122,8 @@ class OptimizeConfig:
             )
         if not (0 < self.xtol < 1):
             raise ConfigError(f"xtol={self.xtol!r} must lie in (0, 1) (a fraction of each range).")
-        if not (isinstance(self.popsize, int) and self.popsize >= 4):
-            raise ConfigError(f"popsize={self.popsize!r} must be an integer >= 4.")
+        if not (isinstance(self.popsize, int) and 4 <= self.popsize <= 1000):
+            raise ConfigError(f"popsize={self.popsize!r} must be an integer in [4, 1000].")
         object.__setattr__(self, "bounds", clean)
         object.__setattr__(self, "fixed", fixed)
 
@@ -355,6 +369,7 @@ def optimize(
     seed: int = 0,
     settings: Mapping[str, Any] | None = None,
     progress: bool = False,
+    mixed_settings: bool = False,
 ) -> OptimizationResult:
     """Minimise ``config.metric`` of ``fn`` over ``config.bounds``.
 
@@ -369,6 +384,9 @@ def optimize(
     executor, workers, scheduler, duration_s, seed, settings, progress
         As for :func:`locopower.studies.sweep.run_sweep`; ``seed`` also seeds differential
         evolution.
+    mixed_settings
+        Allow ``out_path`` to hold evaluations run with other settings (refused by default, see
+        :meth:`locopower.studies.sweep.PointRunner.check_settings`).
 
     Returns
     -------
@@ -380,15 +398,21 @@ def optimize(
     LocopowerError
         If no evaluated point has a finite metric (all failed, or none steady when required).
     """
+    check_executor_options(workers=workers, scheduler=scheduler)
     store = ResultStore(out_path, exclusive=True)
-    runner = PointRunner(
-        fn,
-        duration_s=duration_s,
-        seed=seed,
-        settings=settings,
-        store=store,
-        param_names=[*config.names, *(config.fixed or {})],
-    )
+    try:
+        runner = PointRunner(
+            fn,
+            duration_s=duration_s,
+            seed=seed,
+            settings=settings,
+            store=store,
+            param_names=[*config.names, *(config.fixed or {})],
+        )
+        runner.check_settings(mixed_settings=mixed_settings)
+    except BaseException:
+        store.close()
+        raise
     runner.discard_for_rerun(retry_failed=False)
     try:
         with open_executor(executor=executor, workers=workers, scheduler=scheduler) as ex:
