@@ -7,9 +7,14 @@ import sys
 import click
 
 from locopower.cli._common import emit_json, json_option
+from locopower.report.builder import section_index
+
+_EPILOG = "\b\nSections (--section KEY; the report shows each key beside its title):\n" + "\n".join(
+    f"  {key:15s} {title}" for key, title in section_index()
+)
 
 
-@click.command(name="reproduce")
+@click.command(name="reproduce", epilog=_EPILOG)
 @click.option(
     "--out",
     "out_dir",
@@ -26,7 +31,8 @@ from locopower.cli._common import emit_json, json_option
     "--section",
     "sections",
     multiple=True,
-    help="Only this section (repeatable); see the report's table of contents for the keys.",
+    help="Only this section (repeatable; keys listed below). The other sections already in "
+    "OUT are kept in index.html.",
 )
 @click.option("--no-cache", is_flag=True, help="Recompute every section even if unchanged.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Simulation workers.")

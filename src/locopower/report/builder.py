@@ -38,6 +38,11 @@ SECTION_MODULES: tuple[str, ...] = (
 )
 
 
+def section_index() -> list[tuple[str, str]]:
+    """``(key, title)`` of every report section, in report order (keys for ``--section``)."""
+    return [(mod.KEY, mod.TITLE) for mod in (importlib.import_module(m) for m in SECTION_MODULES)]
+
+
 def _provenance(command: str) -> dict[str, str]:
     versions = {"locopower": __version__, "python": platform.python_version()}
     for mod in ("numpy", "scipy", "pandas", "matplotlib", "mujoco", "dask"):
@@ -120,6 +125,31 @@ def run_section(
     return result, key
 
 
+def _existing_sections(root: Path, settings: ReportSettings) -> dict[str, SectionResult]:
+    """Sections of an earlier build in ``root`` (from report.json) whose files all still exist
+    and that were built in the same mode; empty when there is none or it cannot be read."""
+    try:
+        meta = json.loads((root / "report.json").read_text())
+        old_mode = json.loads(meta["provenance"]["settings"]).get("mode")
+        found = [SectionResult.from_dict(d) for d in meta["sections"]]
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}
+    if old_mode != settings.mode:
+        return {}
+    return {r.key: r for r in found if r.all_exist(root)}
+
+
+def _cached_keys(root: Path, section_keys: Sequence[str]) -> dict[str, str]:
+    """Cache keys of sections already built in ``root`` (those with a readable cache file)."""
+    out = {}
+    for k in section_keys:
+        try:
+            out[k] = json.loads((root / ".cache" / f"{k}.json").read_text())["key"]
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    return out
+
+
 def build_report(
     out_dir: str | Path,
     settings: ReportSettings | None = None,
@@ -146,23 +176,31 @@ def build_report(
     progress
         Called with a status line before each section and after it finishes.
     """
+    from locopower.outdir import ensure_out_dir
+
     settings = settings or ReportSettings()
-    root = Path(out_dir)
-    root.mkdir(parents=True, exist_ok=True)
-    modules = [importlib.import_module(m) for m in SECTION_MODULES]
+    all_modules = [importlib.import_module(m) for m in SECTION_MODULES]
+    modules = all_modules
     if sections is not None:
-        unknown = sorted(set(sections) - {m.KEY for m in modules})
+        unknown = sorted(set(sections) - {m.KEY for m in all_modules})
         if unknown:
             from locopower.errors import ConfigError
 
             raise ConfigError(
                 f"unknown report section(s) {', '.join(unknown)}; choose from "
-                f"{', '.join(m.KEY for m in modules)}."
+                f"{', '.join(m.KEY for m in all_modules)}."
             )
-        modules = [m for m in modules if m.KEY in sections]
+        modules = [m for m in all_modules if m.KEY in sections]
+    root = ensure_out_dir(out_dir, option="--out")
     command = command or " ".join(shlex.quote(a) for a in ["locopower", *sys.argv[1:]])
     results = []
+    # A partial rebuild (sections given) keeps the sections already in the folder: their
+    # results come from report.json, and a section that reads an earlier one's CSVs takes that
+    # section's cache key from its cache file.
+    kept = _existing_sections(root, settings) if sections is not None else {}
     keys: dict[str, str] = {}
+    if sections is not None:
+        keys.update(_cached_keys(root, [m.KEY for m in all_modules if m not in modules]))
     for i, module in enumerate(modules, 1):
         if progress:
             progress(f"[{i}/{len(modules)}] {module.TITLE} ...")
@@ -174,6 +212,11 @@ def build_report(
         if progress:
             how = "cached" if res.cached else f"{time.perf_counter() - t0:.1f} s"
             progress(f"[{i}/{len(modules)}] {module.TITLE}: done ({how})")
+    if kept:
+        fresh = {r.key: r for r in results}
+        results = [
+            fresh.get(m.KEY) or kept[m.KEY] for m in all_modules if m.KEY in fresh or m.KEY in kept
+        ]
     provenance = _provenance(command)
     provenance["settings"] = json.dumps(asdict(settings))
     index = root / "index.html"

@@ -1,0 +1,35 @@
+"""Fixtures of the report tests: run the CLI in-process and check the one-line error contract."""
+
+from __future__ import annotations
+
+import pytest
+
+from locopower.cli.main import main
+
+
+@pytest.fixture
+def run_cli(capsys):
+    """Run ``locopower ARGS``; return ``(exit_code, stdout, stderr)``."""
+
+    def run(*args: object) -> tuple[int, str, str]:
+        code = main([str(a) for a in args])
+        cap = capsys.readouterr()
+        return code, cap.out, cap.err
+
+    return run
+
+
+@pytest.fixture
+def user_error(run_cli):
+    """Exit 2, nothing on stdout, one stderr line starting 'Error:' holding every needle."""
+
+    def check(args: list[object], *needles: str) -> str:
+        code, out, err = run_cli(*args)
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert code == 2 and out == "" and len(lines) == 1, (code, out, err)
+        assert lines[0].startswith("Error:"), err
+        for n in needles:
+            assert n in lines[0], (n, lines[0])
+        return lines[0]
+
+    return check
