@@ -42,3 +42,46 @@ def test_unknown_preset_and_gait():
         study_preset("nope")
     with pytest.raises(ConfigError, match="--gait"):
         point_function("hopping")
+
+
+@pytest.mark.parametrize(
+    ("section", "study", "sweep_name"),
+    [
+        ("skating_map", "map", None),
+        ("skating_sweeps", "omega", "omega"),
+        ("skating_sweeps", "d0", "d0"),
+        ("skating_sweeps", "theta0", "theta0"),
+        ("crawl", "crawl", None),
+    ],
+)
+def test_report_runs_the_sweep_presets(section, study, sweep_name):
+    """One definition per study: the report's default mode runs exactly `sweep --study NAME`,
+    and its full mode the same ranges with every swept axis of n values refined to 2n - 1."""
+    import importlib
+
+    from locopower.report.model import ReportSettings
+
+    mod = importlib.import_module(f"locopower.report.sections.{section}")
+    preset = ParameterGrid.from_specs(study_preset(study).specs).axes
+    for mode, refine in (("default", 1), ("full", 2)):
+        params = mod.params(ReportSettings(mode=mode))
+        axes = params["sweeps"][sweep_name] if sweep_name else params
+        for name, values in preset.items():
+            want = (
+                values
+                if len(values) == 1
+                else [
+                    values[0] + i * (values[-1] - values[0]) / (refine * (len(values) - 1))
+                    for i in range(refine * (len(values) - 1) + 1)
+                ]
+            )
+            assert axes[name] == pytest.approx(want, abs=1e-6), (mode, name)
+
+
+def test_sweep_out_is_required(tmp_path, monkeypatch):
+    """sweep writes many files: without --out it refuses (exit 2) and writes nothing here."""
+    from locopower.cli.main import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", "--d0-m", "0.05", "--no-plots"]) == 2
+    assert list(tmp_path.iterdir()) == []

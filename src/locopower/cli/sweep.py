@@ -88,9 +88,9 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
     "--out",
     "out_dir",
     type=click.Path(file_okay=False),
-    default="locopower-sweep",
-    show_default=True,
-    help="Folder for results.csv (resumable), figures, their CSV data and summary.json.",
+    required=True,
+    help="Folder for results.csv (resumable), figures, their CSV data and summary.json "
+    "(required: a sweep writes many files, so it never picks a folder for you).",
 )
 @workers_option
 @scheduler_option

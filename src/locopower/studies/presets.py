@@ -3,7 +3,10 @@
 Each preset gives value specs (see :func:`locopower.studies.grid.parse_values`) for the swept and
 the fixed parameters; parameters it leaves out take the simulation's defaults
 (:data:`locopower.sim.api.SKATING_DEFAULTS`: d0 = 0.05 m, theta0 = 0.15 rad, omega = pi rad/s,
-phi = pi/2 rad). Ranges the spec leaves open are chosen here and documented.
+phi = pi/2 rad). Ranges the spec leaves open are chosen here and documented. These are the
+only definitions of the studies: ``sweep --study NAME`` and the report
+(:mod:`locopower.report.sections`) both read them (the report's ``--full`` mode refines them
+with :meth:`StudyPreset.axes`).
 """
 
 from __future__ import annotations
@@ -52,6 +55,32 @@ class StudyPreset:
         if bad:
             raise ConfigError(f"preset {self.name!r}: unknown parameters {bad}.")
 
+    def axes(self, refine: int = 1) -> dict[str, tuple[float, ...]]:
+        """The preset's values per parameter (those in ``specs`` only), optionally refined.
+
+        Parameters
+        ----------
+        refine
+            1: the preset as defined (what ``sweep --study NAME`` runs and the report's default
+            mode); 2: every swept axis of ``n`` evenly spaced values becomes ``2 n - 1`` values
+            over the same range (the report's ``--full`` mode: twice as fine).
+        """
+        import numpy as np
+
+        from locopower.studies.grid import ParameterGrid
+
+        if refine not in (1, 2):
+            raise ConfigError(f"refine={refine!r} must be 1 or 2.")
+        axes = ParameterGrid.from_specs(self.specs).axes
+        if refine == 1:
+            return dict(axes)
+        out = {}
+        for k, v in axes.items():
+            if len(v) > 1:
+                v = tuple(float(x) for x in np.linspace(v[0], v[-1], 2 * len(v) - 1))
+            out[k] = v
+        return out
+
 
 _PI = repr(math.pi)
 _HALF_PI = repr(math.pi / 2)
@@ -69,41 +98,41 @@ STUDIES: dict[str, StudyPreset] = {
                 "omega_radps": _PI,
                 "phi_rad": _HALF_PI,
             },
-            "study 2: (d0, theta0) map, d0 0.03-0.08 m x theta0 0.05-0.4 rad, omega pi, phi pi/2",
+            "study 2: (d0, theta0) map, d0 0.03-0.08 m (6) x theta0 0.05-0.4 rad (15), omega pi",
         ),
         StudyPreset(
             "omega",
             "skating",
             {"d0_m": "0.05", "theta0_rad": "0.15", "omega_radps": "1:10:10", "phi_rad": _HALF_PI},
-            "study 3: omega 1-10 rad/s at d0 0.05 m, theta0 0.15 rad (range chosen here)",
+            "study 3: omega 1-10 rad/s (10 values) at d0 0.05 m, theta0 0.15 rad",
         ),
         StudyPreset(
             "d0",
             "skating",
             {
-                "d0_m": "0.01:0.08:8",
+                "d0_m": "0.02:0.08:10",
                 "theta0_rad": "0.15",
                 "omega_radps": "3.14",
                 "phi_rad": _HALF_PI,
             },
-            "study 4: d0 0.01-0.08 m at theta0 0.15 rad, omega 3.14 rad/s",
+            "study 4: d0 0.02-0.08 m (10 values) at theta0 0.15 rad, omega 3.14 rad/s",
         ),
         StudyPreset(
             "theta0",
             "skating",
             {
                 "d0_m": "0.08",
-                "theta0_rad": "0.025:0.4:16",
+                "theta0_rad": "0.05:0.4:10",
                 "omega_radps": "3.14",
                 "phi_rad": _HALF_PI,
             },
-            "study 4: theta0 0.025-0.4 rad at d0 0.08 m, omega 3.14 rad/s",
+            "study 4: theta0 0.05-0.4 rad (10 values) at d0 0.08 m, omega 3.14 rad/s",
         ),
         StudyPreset(
             "crawl",
             "crawl",
             {"speed_mps": "0.01:0.12:12"},
-            "study 5: crawl gait at speeds 0.01-0.12 m/s",
+            "study 5: crawl gait at speeds 0.01-0.12 m/s (12 values)",
         ),
     )
 }

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from locopower.report.model import ReportSettings
@@ -16,17 +15,22 @@ TITLE = "Roller-Walker: crawl gait versus skating (study 5)"
 CODE = ("locopower.sim", "locopower.studies")
 DEPENDS = ("skating_map",)
 
-_SPEEDS = {
-    "fast": np.array([0.06]),
-    "default": np.linspace(0.01, 0.12, 12),
-    "full": np.linspace(0.01, 0.12, 23),
-}
+
+def _speeds(mode: str) -> tuple[float, ...]:
+    """Fast mode: one speed; otherwise the ``sweep --study crawl`` preset (full: twice as fine)."""
+    from locopower.studies.presets import study_preset
+
+    if mode == "fast":
+        return (0.06,)
+    return study_preset("crawl").axes(refine=2 if mode == "full" else 1)["speed_mps"]
+
+
 _DURATION_S = {"fast": None, "default": None, "full": None}
 
 
 def params(settings: ReportSettings) -> dict[str, Any]:
     return {
-        "speed_mps": [round(float(v), 6) for v in _SPEEDS[settings.mode]],
+        "speed_mps": [round(float(v), 6) for v in _speeds(settings.mode)],
         "duration_s": _DURATION_S[settings.mode] or "simulation default",
         "gait": "duty factor 0.75, step 0.18 m, height 0.05 m",
     }
@@ -48,7 +52,7 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         w,
         settings,
         "crawl",
-        {"speed_mps": _SPEEDS[settings.mode]},
+        {"speed_mps": _speeds(settings.mode)},
         gait="crawl",
         duration_s=_DURATION_S[settings.mode],
     )

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from locopower.report.model import ReportSettings
@@ -16,24 +15,31 @@ KEY = "skating_map"
 TITLE = "Roller-Walker: (d0, theta0) maps of specific resistance (study 2)"
 CODE = ("locopower.sim", "locopower.studies")
 
-#: (d0 values, theta0 values) per mode: default = the original 6 x 15 grid (about 2 minutes on
-#: 2 cores), full = a grid twice as fine in each direction.
-_GRID = {
-    "fast": (np.linspace(0.04, 0.08, 2), np.linspace(0.1, 0.3, 2)),
-    "default": (np.linspace(0.03, 0.08, 6), np.linspace(0.05, 0.4, 15)),
-    "full": (np.linspace(0.03, 0.08, 11), np.linspace(0.05, 0.4, 29)),
+#: Tiny grid of the fast (test) mode. The default mode runs the ``sweep --study map`` preset
+#: (the original 6 x 15 grid) and the full mode the same preset twice as fine in each direction.
+_FAST_GRID = {
+    "d0_m": (0.04, 0.08),
+    "theta0_rad": (0.1, 0.3),
+    "omega_radps": (math.pi,),
+    "phi_rad": (math.pi / 2,),
 }
+
+
+def _axes(mode: str) -> dict[str, tuple[float, ...]]:
+    from locopower.studies.presets import study_preset
+
+    if mode == "fast":
+        return dict(_FAST_GRID)
+    return study_preset("map").axes(refine=2 if mode == "full" else 1)
+
+
 _DURATION_S: dict[str, float | None] = {"fast": None, "default": None, "full": None}
 METRICS = ("eps_wh", "eps_j", "eps_e")
 
 
 def params(settings: ReportSettings) -> dict[str, Any]:
-    d0, th = _GRID[settings.mode]
     return {
-        "d0_m": [round(x, 6) for x in d0],
-        "theta0_rad": [round(x, 6) for x in th],
-        "omega_radps": "pi",
-        "phi_rad": "pi/2",
+        **{k: [round(float(x), 6) for x in v] for k, v in _axes(settings.mode).items()},
         "duration_s": _DURATION_S[settings.mode] or "simulation default",
     }
 
@@ -41,14 +47,9 @@ def params(settings: ReportSettings) -> dict[str, Any]:
 def run(w: SectionWriter, settings: ReportSettings) -> None:
     from locopower.sim.contact import MU_T_VINYL
 
-    d0, th = _GRID[settings.mode]
-    result = sweep(
-        w,
-        settings,
-        "map",
-        {"d0_m": d0, "theta0_rad": th, "omega_radps": [math.pi], "phi_rad": [math.pi / 2]},
-        duration_s=_DURATION_S[settings.mode],
-    )
+    axes = _axes(settings.mode)
+    d0, th = axes["d0_m"], axes["theta0_rad"]
+    result = sweep(w, settings, "map", axes, duration_s=_DURATION_S[settings.mode])
     save_sweep_figures(
         w, result, "map", "Specific resistances over (d0, theta0) at omega = pi, phi = pi/2; "
         "the optimum of each is marked.",

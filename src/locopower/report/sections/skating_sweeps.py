@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
 from locopower.report.model import ReportSettings
 from locopower.report.sections._sweeps import save_sweep_figures, sweep
 from locopower.report.writer import SectionWriter
@@ -15,21 +13,26 @@ KEY = "skating_sweeps"
 TITLE = "Roller-Walker: omega, d0 and theta0 sweeps (studies 3 and 4)"
 CODE = ("locopower.sim", "locopower.studies")
 
-_N = {"fast": 2, "default": 10, "full": 20}
 _DURATION_S: dict[str, float | None] = {"fast": None, "default": None, "full": None}
+
+#: Two-point grids of the fast (test) mode; the default mode runs the ``sweep --study`` presets
+#: omega, d0 and theta0, the full mode the same presets twice as fine.
+_FAST = {
+    "omega": {"d0_m": [0.05], "theta0_rad": [0.15], "omega_radps": [1.0, 10.0],
+              "phi_rad": [math.pi / 2]},
+    "d0": {"d0_m": [0.02, 0.08], "theta0_rad": [0.15], "omega_radps": [3.14],
+           "phi_rad": [math.pi / 2]},
+    "theta0": {"d0_m": [0.08], "theta0_rad": [0.05, 0.4], "omega_radps": [3.14],
+               "phi_rad": [math.pi / 2]},
+}  # fmt: skip
 
 
 def _sweeps(mode: str) -> dict[str, dict[str, Any]]:
-    n = _N[mode]
-    half_pi = math.pi / 2
-    return {
-        "omega": {"d0_m": [0.05], "theta0_rad": [0.15],
-                  "omega_radps": np.linspace(1.0, 10.0, n), "phi_rad": [half_pi]},
-        "d0": {"d0_m": np.linspace(0.02, 0.08, n), "theta0_rad": [0.15],
-               "omega_radps": [3.14], "phi_rad": [half_pi]},
-        "theta0": {"d0_m": [0.08], "theta0_rad": np.linspace(0.05, 0.4, n),
-                   "omega_radps": [3.14], "phi_rad": [half_pi]},
-    }  # fmt: skip
+    from locopower.studies.presets import study_preset
+
+    if mode == "fast":
+        return _FAST
+    return {k: study_preset(k).axes(refine=2 if mode == "full" else 1) for k in _FAST}
 
 
 def params(settings: ReportSettings) -> dict[str, Any]:
