@@ -184,7 +184,8 @@ class Reachability:
     reachable
         Whether the plan fits the battery (``False`` already when the lower bound does not).
     status
-        ``"planned"``, ``"pruned by lower bound"`` or the planner's failure status.
+        ``"planned"``, ``"outside the map"``, ``"pruned by lower bound"`` or the planner's
+        failure status.
     """
 
     goal_xy: tuple[float, float]
@@ -210,6 +211,7 @@ def reachable_goals(
     goal_radius_m: float,
     energy_per_metre_min_j: float,
     plan_energy: Callable[[tuple[float, float]], tuple[float | None, str]],
+    bounds_m: Sequence[float] | None = None,
 ) -> list[Reachability]:
     """Which goals the battery reaches, planning only where the lower bound leaves it open.
 
@@ -227,6 +229,9 @@ def reachable_goals(
         ``e_min`` [J/m] of the robot (see :func:`locopower.planning.energy.min_energy_per_metre`).
     plan_energy
         ``plan_energy(goal_xy) -> (energy_j or None, status)``: runs the minimum-energy planner.
+    bounds_m
+        ``(x_min, x_max, y_min, y_max)`` of the map [m]; a goal outside it is reported as
+        ``"outside the map"`` (not reachable, not planned). ``None``: no bounds.
 
     Returns
     -------
@@ -239,6 +244,11 @@ def reachable_goals(
         gxy = (float(g[0]), float(g[1]))
         d = max(0.0, float(np.hypot(gxy[0] - s[0], gxy[1] - s[1])) - goal_radius_m)
         lb = d * energy_per_metre_min_j
+        if bounds_m is not None and not (
+            bounds_m[0] <= gxy[0] <= bounds_m[1] and bounds_m[2] <= gxy[1] <= bounds_m[3]
+        ):
+            out.append(Reachability(gxy, lb, None, False, "outside the map"))
+            continue
         if battery.drawn_j(lb) > battery.available_j:
             out.append(Reachability(gxy, lb, None, False, "pruned by lower bound"))
             continue

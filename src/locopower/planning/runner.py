@@ -352,7 +352,10 @@ def reachable_goals_for(scenario: Scenario, goals_xy, goal_radius_m: float | Non
 
     e_min = XrlEnergyObjective(scenario.model).energy_per_metre_min_j
     start_xy = scenario.start[list(scenario.model.position_dims)]
-    return reachable_goals(scenario.battery, start_xy, goals_xy, r, e_min, plan_energy)
+    bounds = getattr(scenario.world, "bounds_m", None)
+    return reachable_goals(
+        scenario.battery, start_xy, goals_xy, r, e_min, plan_energy, bounds_m=bounds
+    )
 
 
 # --- recharging --------------------------------------------------------------------------------

@@ -119,7 +119,7 @@ def run_section(
                 return result, key
     writer = SectionWriter(root, module.KEY, module.TITLE)
     module.run(writer, settings)
-    result = writer.finish(module.params(settings))
+    result = writer.finish(module.params(settings), settings.mode)
     cache_file.parent.mkdir(parents=True, exist_ok=True)
     cache_file.write_text(json.dumps({"key": key, "result": result.to_dict()}, default=str))
     return result, key

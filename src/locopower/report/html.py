@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import html
+import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from locopower.report.model import SectionResult
@@ -14,27 +16,74 @@ _CSS = """
 body{font-family:system-ui,-apple-system,Segoe UI,Roboto,sans-serif;
 max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}
 h1{margin-bottom:.2em} h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}
+h2 code.key{font-size:.6em;font-weight:normal;vertical-align:middle;color:#555}
 figure{margin:1.2em 0} figure img{max-width:100%;border:1px solid #eee}
-figcaption{font-size:.92em;color:#444} table{border-collapse:collapse;font-size:.88em;margin:.6em 0}
-td,th{border:1px solid #ccc;padding:.2em .5em;text-align:right} th{background:#f4f4f4}
+figcaption{font-size:.92em;color:#444}
+table{border-collapse:collapse;font-size:.85em;margin:.6em 0;max-width:100%}
+td,th{border:1px solid #ccc;padding:.2em .45em;text-align:right} th{background:#f4f4f4}
+td.text{text-align:left;max-width:24em}
 .meta{font-size:.9em;color:#555} code,pre{background:#f6f6f6;padding:.1em .3em}
 pre{padding:.6em;overflow-x:auto}
 .note{background:#fff8e0;border-left:4px solid #e0b000;padding:.4em .8em}
+table.summary td{text-align:left;vertical-align:middle} table.summary img{width:150px}
 """
+
+#: Significant digits of every number shown in the report's tables and settings lines.
+DIGITS = 4
+#: What a table cell shows for a missing value (NaN in the CSV).
+MISSING = "n/a"
 
 
 def _e(text: Any) -> str:
     return html.escape(str(text))
 
 
+def format_value(v: Any, digits: int = DIGITS) -> str:
+    """A value as shown in the report: numbers with ``digits`` significant digits (numeric
+    strings from a CSV included), NaN as ``n/a``, NumPy scalars as plain Python values, lists
+    of numbers in the same style."""
+    if isinstance(v, bool | np.bool_):
+        return str(bool(v))
+    if isinstance(v, int | np.integer):
+        return str(int(v))
+    if isinstance(v, float | np.floating):
+        v = float(v)
+        if math.isnan(v):
+            return MISSING
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return f"{v:.{digits}g}"
+    if isinstance(v, list | tuple | np.ndarray):
+        items = list(v)
+        if len(items) > 4 and all(isinstance(x, int | float | np.number) for x in items):
+            return f"{format_value(items[0])} to {format_value(items[-1])} ({len(items)} values)"
+        return "[" + ", ".join(format_value(x, digits) for x in items) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {format_value(x, digits)}" for k, x in v.items()) + "}"
+    if isinstance(v, str):
+        try:
+            return format_value(float(v), digits)
+        except ValueError:
+            return v
+    return str(v)
+
+
+def _header(name: Any) -> str:
+    """A column header that may break after underscores (long snake_case names)."""
+    return _e(name).replace("_", "_<wbr>")
+
+
 def _table_html(df: pd.DataFrame, max_rows: int = 40) -> str:
     shown = df.head(max_rows)
-    head = "".join(f"<th>{_e(c)}</th>" for c in shown.columns)
+    head = "".join(f"<th>{_header(c)}</th>" for c in shown.columns)
     rows = []
     for _, r in shown.iterrows():
         cells = []
         for v in r:
-            cells.append(f"<td>{_e(f'{v:.4g}' if isinstance(v, float) else v)}</td>")
+            text = format_value(v)
+            numeric = text == MISSING or _is_number(text)
+            cls = "" if numeric or len(text) < 12 else " class='text'"
+            cells.append(f"<td{cls}>{_e(text)}</td>")
         rows.append("<tr>" + "".join(cells) + "</tr>")
     more = (
         f"<p class='meta'>{len(df) - max_rows} more rows in the CSV.</p>"
@@ -42,6 +91,43 @@ def _table_html(df: pd.DataFrame, max_rows: int = 40) -> str:
         else ""
     )
     return f"<table><tr>{head}</tr>{''.join(rows)}</table>{more}"
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+_RESOLUTION = {
+    "fast": "no: fast test grids",
+    "default": "original resolution",
+    "full": "yes: full (2x finer grids)",
+}
+
+
+def _summary_html(sections: list[SectionResult]) -> str:
+    """The one-screen overview: every study, its headline figure, a thumbnail and resolution."""
+    rows = []
+    for s in sections:
+        thumb = (
+            f"<a href='#{_e(s.key)}'><img src='{_e(s.figures[0].image)}' "
+            f"alt='thumbnail of {_e(s.title)}'></a>"
+            if s.figures
+            else ""
+        )
+        rows.append(
+            f"<tr><td><a href='#{_e(s.key)}'>{_e(s.title)}</a><br><code>{_e(s.key)}</code></td>"
+            f"<td>{_e(s.headline or '(see the section)')}</td><td>{thumb}</td>"
+            f"<td>{_e(_RESOLUTION.get(s.mode, s.mode or 'unknown'))}</td></tr>"
+        )
+    head = (
+        "<tr><th>study (--section key)</th><th>headline figure</th><th>figure</th>"
+        "<th>full resolution?</th></tr>"
+    )
+    return f"<table class='summary'>{head}{''.join(rows)}</table>"
 
 
 def render_index(
@@ -53,11 +139,14 @@ def render_index(
     mode: str,
 ) -> str:
     """HTML text of the report; every referenced file is relative to ``root``."""
-    toc = "".join(f"<li><a href='#{_e(s.key)}'>{_e(s.title)}</a></li>" for s in sections)
+    toc = "".join(
+        f"<li><a href='#{_e(s.key)}'>{_e(s.title)}</a> <code>{_e(s.key)}</code></li>"
+        for s in sections
+    )
     prov = "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in provenance.items())
     body = []
     for s in sections:
-        parts = [f"<h2 id='{_e(s.key)}'>{_e(s.title)}</h2>"]
+        parts = [f"<h2 id='{_e(s.key)}'>{_e(s.title)} <code class='key'>{_e(s.key)}</code></h2>"]
         parts += [f"<p>{_e(p)}</p>" for p in s.summary]
         for t in s.tables:
             df = pd.read_csv(root / t.csv)
@@ -70,7 +159,7 @@ def render_index(
                 f"<figure><img src='{_e(f.image)}' alt='{_e(f.caption)}'>"
                 f"<figcaption>{_e(f.caption)} Data: {links}.</figcaption></figure>"
             )
-        settings = ", ".join(f"{k}={v}" for k, v in s.settings.items())
+        settings = ", ".join(f"{k}={format_value(v)}" for k, v in s.settings.items())
         cached = " (reused from cache)" if s.cached else ""
         parts.append(
             f"<p class='meta'>Settings: {_e(settings)}. "
@@ -90,9 +179,13 @@ def render_index(
 <h1>locopower reproduction report</h1>
 <p class="note">{_e(mode_note)} XRL fits use the shipped <b>synthetic</b> logs, labelled so
 throughout.</p>
-<p>Regenerate with: <code>{_e(command)}</code></p>
-<table>{prov}</table>
+<h2 id="summary">Summary</h2>
+{_summary_html(sections)}
+<p>Regenerate with: <code>{_e(command)}</code> (one section: <code>--section KEY</code>, the
+key shown beside each title; the other sections in the folder are kept).</p>
 <h2>Contents</h2><ol>{toc}</ol>
+<h2 id="provenance">Provenance</h2>
+<table>{prov}</table>
 {"".join(body)}
 </body></html>
 """

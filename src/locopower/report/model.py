@@ -71,6 +71,8 @@ class SectionResult:
     settings: dict[str, Any] = field(default_factory=dict)  # the settings that produced it
     elapsed_s: float = 0.0
     cached: bool = False
+    headline: str = ""  # one line for the summary table at the top of the report
+    mode: str = ""  # the report mode it was computed in (fast, default, full)
 
     def files(self) -> list[str]:
         out = [f.image for f in self.figures] + [t.csv for t in self.tables] + self.data_files

@@ -37,6 +37,10 @@ class SectionWriter:
         """Add a paragraph of plain text to the section summary."""
         self.result.summary.append(paragraph)
 
+    def headline(self, text: str) -> None:
+        """Set the section's one-line headline figure (shown in the report's summary table)."""
+        self.result.headline = text
+
     def figure(
         self, fig: Any, name: str, caption: str, data: dict[str, pd.DataFrame] | pd.DataFrame
     ) -> FigureOut:
@@ -86,7 +90,8 @@ class SectionWriter:
         self.result.tables.append(out)
         return out
 
-    def finish(self, settings: dict[str, Any]) -> SectionResult:
+    def finish(self, settings: dict[str, Any], mode: str = "") -> SectionResult:
         self.result.settings = settings
+        self.result.mode = mode
         self.result.elapsed_s = time.perf_counter() - self._t0
         return self.result

@@ -85,7 +85,12 @@ class SimResult:
         ax.axvspan(
             self.window.start_s, self.window.end_s, color="C2", alpha=0.12, label="averaging window"
         )
-        ax.axhline(self.metrics["speed_mps"], color="C2", lw=1)
+        ax.axhline(
+            self.metrics["speed_mps"],
+            color="C2",
+            lw=1,
+            label=f"mean speed in the window ({self.metrics['speed_mps']:.3g} m/s)",
+        )
         ax.set_xlabel("time [s]")
         ax.set_ylabel("forward velocity [m/s]")
         ax.set_title(self.info.get("title", ""), fontsize=9)

@@ -123,6 +123,8 @@ def plot_heatmap(
     cmap: str = "viridis",
     colorbar: bool = True,
     log: bool | None = None,
+    clip_factor: float | None = 5.0,
+    mark_unsteady: bool = True,
 ):
     """Heat map of ``metric`` over the (``x``, ``y``) parameter grid; returns the axes.
 
@@ -131,6 +133,12 @@ def plot_heatmap(
     by a white star whose ``gid`` is ``"optimum"`` and its value and position are added to the
     title. ``log`` selects a logarithmic colour scale; ``None`` (default) chooses it when the
     finite values are all positive and span more than a factor of 10.
+
+    ``clip_factor`` keeps the optimum's neighbourhood readable: the colour scale ends at
+    ``clip_factor`` times the smallest value, cells above it are drawn in the top colour and
+    marked by a small white triangle (``gid="clipped"``), and the colour bar gets an arrow.
+    ``None`` shows the full range. With ``mark_unsteady`` runs that never reached steady state
+    are marked by a black cross (``gid="unsteady"``).
     """
     import matplotlib.pyplot as plt
 
@@ -140,14 +148,38 @@ def plot_heatmap(
     finite = z[np.isfinite(z)]
     if log is None:
         log = bool(finite.size) and finite.min() > 0 and finite.max() > 10 * finite.min()
+    vmin = float(finite.min()) if finite.size else None
+    vmax = float(finite.max()) if finite.size else None
+    clipped = np.zeros(z.shape, dtype=bool)
+    if clip_factor is not None and finite.size and vmin > 0 and vmax > clip_factor * vmin:
+        vmax = clip_factor * vmin
+        clipped = np.isfinite(z) & (z > vmax)
+        log = bool(log) and vmax > 10 * vmin  # a log scale over less than a decade adds nothing
     norm = None
     if log:
         from matplotlib.colors import LogNorm
 
-        norm = LogNorm(vmin=finite.min(), vmax=finite.max())
-    mesh = ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_invalid(z), cmap=cmap, norm=norm)
+        norm = LogNorm(vmin=vmin, vmax=vmax)
+        vmin = vmax = None
+    mesh = ax.pcolormesh(
+        _edges(xs), _edges(ys), np.ma.masked_invalid(z), cmap=cmap, norm=norm, vmin=vmin,
+        vmax=vmax,
+    )  # fmt: skip
     if colorbar:
-        ax.figure.colorbar(mesh, ax=ax, label=_label(metric))
+        ax.figure.colorbar(
+            mesh, ax=ax, label=_label(metric), extend="max" if clipped.any() else "neither"
+        )
+    if clipped.any():
+        jj, ii = np.nonzero(clipped)
+        ax.plot(xs[ii], ys[jj], "^", ms=4, color="white", mec="0.3", mew=0.5,
+                linestyle="none", gid="clipped",
+                label=f"> {clip_factor:g} x min (colour clipped)")  # fmt: skip
+    if mark_unsteady and "steady_state" in df.columns:
+        ok = df[df["status"] == "ok"] if "status" in df.columns else df
+        uns = ok[~ok["steady_state"].fillna(False).astype(bool)]
+        if len(uns):
+            ax.plot(uns[x].astype(float), uns[y].astype(float), "x", ms=6, color="black",
+                    linestyle="none", gid="unsteady", label="not steady")  # fmt: skip
     ax.set_xlabel(_label(x))
     ax.set_ylabel(_label(y))
     title = _label(metric).split(" [")[0]
@@ -164,12 +196,15 @@ def plot_heatmap(
                 markeredgecolor="black",
                 linestyle="none",
                 gid="optimum",
+                label="optimum (steady runs)" if require_steady else "optimum",
             )
             ax.set_title(
                 f"{title}\nmin {float(best[metric]):.4g} at {x.split('_')[0]}="
                 f"{float(best[x]):.4g}, {y.split('_')[0]}={float(best[y]):.4g}",
                 fontsize="medium",
             )
+    if any(not ln.get_label().startswith("_") for ln in ax.get_lines()):
+        ax.legend(loc="lower right", fontsize="x-small", framealpha=0.85)
     return ax
 
 
@@ -269,7 +304,13 @@ def plot_sweep_lines(df: pd.DataFrame, x: str, *, axes=None):
         if lab.startswith("specific") and vals.size and vals.min() > 0:
             if vals.max() > 10 * vals.min():
                 ax.set_yscale("log")
-        if len(cols) > 1:
+        has_open = any(ln.get_gid() == "unsteady" for ln in ax.get_lines())
+        if has_open:
+            from matplotlib.lines import Line2D
+
+            ax.add_line(Line2D([], [], ls="none", marker="o", color="0.4", mfc="white",
+                               label="open marker: not steady"))  # fmt: skip
+        if len(cols) > 1 or has_open:
             ax.legend(fontsize="small")
     axes[-1].set_xlabel(_label(x))
     return axes

@@ -51,15 +51,29 @@ def clock_data(gait: BuehlerGait, *, cycles: float = 2.0, n_points: int = 800) -
 
 
 def plot_clock(gait: BuehlerGait, ax=None, *, cycles: float = 2.0, n_points: int = 800):
-    """Wrapped angle [rad] of the six legs over time; stance drawn thick."""
+    """Wrapped angle [rad] of the six legs over time; stance drawn thick.
+
+    Legs whose angle traces coincide (the legs of one tripod on one side) share one line, named
+    by all of them, so no leg is hidden under another.
+    """
     ax = _axes(ax)
     df = clock_data(gait, cycles=cycles, n_points=n_points)
+    groups: list[tuple[list, pd.DataFrame]] = []
     for leg in LEGS:
         d = df[df["leg"] == leg]
+        for legs, first in groups:
+            if np.allclose(first["angle_rad"].to_numpy(), d["angle_rad"].to_numpy()):
+                legs.append(leg)
+                break
+        else:
+            groups.append(([leg], d))
+    for i, (legs, d) in enumerate(groups):
         a = wrap_angle_rad(d["angle_rad"].to_numpy())
         a[np.abs(np.diff(a, prepend=a[0])) > np.pi] = np.nan  # break the wrap jump
-        (line,) = ax.plot(d["time_s"], a, lw=0.8, label=f"leg {leg} ({d['side'].iloc[0]})")
-        ax.plot(d["time_s"], np.where(d["in_stance"], a, np.nan), lw=2.5, color=line.get_color())
+        name = ("legs " if len(legs) > 1 else "leg ") + ", ".join(str(x) for x in legs)
+        color = f"C{i % 10}"
+        ax.plot(d["time_s"], a, lw=0.8, color=color, label=f"{name} ({d['side'].iloc[0]})")
+        ax.plot(d["time_s"], np.where(d["in_stance"], a, np.nan), lw=2.5, color=color)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("leg angle (wrapped) [rad]")
     ax.set_title(

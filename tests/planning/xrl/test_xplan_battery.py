@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from locopower.errors import ConfigError
@@ -67,3 +68,19 @@ def test_reachable_goals_prunes_by_lower_bound_and_plans_the_rest():
     assert [r.reachable for r in res] == [True, True, False]
     res = reachable_goals(b, (0, 0), [(55.0, 0)], 0.5, 60.0, plan)  # 3597 J plan fits
     assert res[0].reachable and res[0].energy_j == pytest.approx(60 * 1.1 * 54.5)
+
+
+def test_goal_outside_the_map_is_said_so_not_pruned():
+    """A goal outside the map's bounds is 'outside the map' even when the battery also could
+    not reach it; a goal inside is planned as before."""
+    b = Battery(capacity_wh=0.8, usable_fraction=1.0)
+
+    def plan(g):
+        return 60.0 * float(np.hypot(*g)), "found"
+
+    res = reachable_goals(
+        b, (0, 0), [(10.0, 0), (50.0, 0)], 0.5, 60.0, plan, bounds_m=(-5, 40, -5, 40)
+    )
+    assert [r.status for r in res] == ["planned", "outside the map"]
+    assert not res[1].reachable and res[1].energy_j is None
+    assert res[1].lower_bound_j == pytest.approx(60.0 * 49.5)

@@ -103,4 +103,15 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         "Synthetic hardware-style log: battery power and speed, the steady window shaded.",
         measured.to_dataframe(),
     )
-    w.table(data[data["group"] != "literature"], "own_points", "Points this project adds")
+    own_cols = [c for c in ("name", "speed_m_s", "specific_resistance", "power_basis", "status")
+                if c in data]  # fmt: skip
+    w.table(
+        data.loc[data["group"] != "literature", own_cols],
+        "own_points",
+        "Points this project adds (speed [m/s], specific resistance [-]; all columns in "
+        "the chart's CSV)",
+    )
+    w.headline(
+        f"{int((data['placement'] == 'point').sum())} robots on the chart; measured "
+        f"(synthetic) gross eps = {measured.gross:.3f} at {measured.mean_speed_mps:.2f} m/s"
+    )

@@ -83,18 +83,39 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     ax.set_yscale("log")
     ax.set_title("Crawl gait: specific resistance versus speed")
     ax.legend()
+    from locopower.sim.crawl import MARGIN_TOLERANCE_M
+
+    tol_mm = MARGIN_TOLERANCE_M * 1e3
     w.figure(fig, "crawl_eps_vs_speed", "Crawl gait specific resistance versus speed (valid "
-             "runs only: no fall, positive static stability margin).", table)  # fmt: skip
+             f"runs only: no fall, measured stability margin never below -{tol_mm:g} mm).",
+             table)  # fmt: skip
     bad = table[~table["valid"]]
+    margins = table["stability_margin_min_m"].astype(float)
+    strictly = int((margins > 0).sum())
     w.text(
-        f"{len(valid)} of {len(table)} crawl runs were statically stable throughout"
+        f"{len(valid)} of {len(table)} crawl runs were valid: they did not fall and their "
+        "measured stability margin (signed distance of the centre of mass's ground projection "
+        "from the edge of the stance feet's support polygon, positive inside) never went below "
+        f"-{tol_mm:g} mm, the tolerance for feet that are spheres of the wheel radius rather "
+        f"than points. {strictly} of {len(table)} kept a positive margin throughout; the "
+        f"smallest margins range {margins.min() * 1e3:.2f} to {margins.max() * 1e3:.2f} mm. "
+        "With duty factor 0.75 the margin cannot exceed zero at the two diagonal lift-offs, so "
+        "a crawl at the edge of static stability is what this gait is."
         + (
-            f"; not valid (fell or lost the margin, never averaged): "
-            f"{', '.join(f'{v:.3g} m/s' for v in bad['commanded_speed_mps'])}"
+            f" Not valid (fell or left the tolerance, never averaged): "
+            f"{', '.join(f'{v:.3g} m/s' for v in bad['commanded_speed_mps'])}."
             if len(bad)
             else ""
         )
-        + "."
+    )
+    w.headline(
+        f"{len(valid)} of {len(table)} crawl speeds valid (margin >= -{tol_mm:g} mm)"
+        + (
+            f"; eps_e {valid['eps_e_over_skating_optimum'].min():.1f}-"
+            f"{valid['eps_e_over_skating_optimum'].max():.1f} x the skating optimum"
+            if "eps_e_over_skating_optimum" in valid and len(valid)
+            else ""
+        )
     )
     if "eps_e_over_skating_optimum" in valid and len(valid):
         r = valid["eps_e_over_skating_optimum"]

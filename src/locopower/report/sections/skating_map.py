@@ -72,6 +72,15 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
             }
         )
     optima = pd.DataFrame(rows)
+    if "value" in optima and optima["value"].notna().any():
+        e = optima.set_index("metric").loc["eps_e"] if "eps_e" in set(optima["metric"]) else None
+        if e is not None and pd.notna(e.get("value")):
+            w.headline(
+                f"min eps_e = {e['value']:.3g} at d0 = {e['d0_m']:.3g} m, theta0 = "
+                f"{e['theta0_rad']:.3g} rad ({e['speed_mps']:.2f} m/s)"
+            )
+    else:
+        w.headline("no steady run: no optimum")
     w.table(optima, "optima", "Optimum of each specific resistance on the map")
     df = result.to_dataframe()
     n_ok = int((df["status"] == "ok").sum())

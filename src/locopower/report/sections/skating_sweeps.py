@@ -67,6 +67,8 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
                     for m in ("eps_wh", "eps_j", "eps_e")
                     if ok[m].min() > 0
                 }
+                if "eps_j" in spread:
+                    w.headline(f"omega sweep: eps_j max/min = {spread['eps_j']:.2f}")
                 w.text(
                     "Across the omega sweep the max/min ratio of each specific resistance is "
                     + ", ".join(f"{m}: {r:.2f}" for m, r in spread.items())

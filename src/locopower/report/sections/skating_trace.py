@@ -56,6 +56,10 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         }
     )
     w.table(table, "steady_metrics", "Speed, powers and specific resistances")
+    w.headline(
+        f"steady speed {warm['speed_mps']:.3f} m/s (warm start); "
+        f"{rest['speed_mps']:.3f} m/s after {duration:g} s from rest"
+    )
     w.text(
         "The robot accelerates from rest to a steady skating speed; the hardware needed about "
         "50 m of travel. The parameter maps therefore start each run near its steady state "

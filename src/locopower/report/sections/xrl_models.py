@@ -23,7 +23,8 @@ _CAPTIONS = {
     "fit_power_parity": "Predicted versus logged side power, fitting and held-out trials.",
     "fit_torque_vs_radius": "Torque model per side with logged torques and its valid range.",
     "torque_vs_radius": "Torque model per side with its valid radius range.",
-    "buehler_clock": "Buehler clock: leg angles and angular velocities of both tripods.",
+    "buehler_clock": "Buehler clock: leg angles of both tripods over two cycles (thick: "
+    "stance, the slow sweep through the ground; thin: the fast swing back).",
 }
 
 
@@ -77,6 +78,10 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         "validation_errors",
         "Average relative prediction error on the held-out 20 % of trials",
     )
+    err = report.validation_error_pct
+    total = err.get("power", {}).get("total") if isinstance(err.get("power"), dict) else None
+    if total is not None:
+        w.headline(f"held-out error of the fitted total power: {total:.1f} % (synthetic logs)")
     for png in report.plot_all(w.dir / "fit"):
         w.existing(png, "Fit on synthetic logs. " + _CAPTIONS.get(png.stem, png.stem))
 

@@ -66,6 +66,10 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         _row("minimum time", plan_scenario(scen, "time"), straight="limit", tie_break="energy"),
     ]
     w.table(pd.DataFrame(rows), "tradeoff", "Trade-off on scenario E")
+    w.headline(
+        f"minimum energy saves {cmp.energy_saving_pct:.1f} % energy for "
+        f"{cmp.extra_distance_pct:.1f} % extra distance (scenario E)"
+    )
     w.text(
         f"Minimum energy saves {cmp.energy_saving_pct:.1f} % energy for "
         f"{cmp.extra_distance_pct:.1f} % extra distance against the minimum-distance plan whose "
