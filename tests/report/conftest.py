@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from locopower.cli.main import main
+
+
+@pytest.fixture(scope="session")
+def fast_report(tmp_path_factory) -> Path:
+    """The report built once per session in fast mode (tiny grids), shared by the report tests."""
+    from locopower.report.builder import build_report
+    from locopower.report.model import ReportSettings
+
+    out = tmp_path_factory.mktemp("report")
+    build_report(out, ReportSettings(mode="fast", workers=2), command="pytest")
+    return out
 
 
 @pytest.fixture

@@ -12,11 +12,9 @@ from locopower.report.builder import SECTION_MODULES, build_report
 from locopower.report.model import ReportSettings
 
 
-@pytest.fixture(scope="module")
-def report_dir(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("report")
-    build_report(out, ReportSettings(mode="fast", workers=2), command="pytest")
-    return out
+@pytest.fixture
+def report_dir(fast_report) -> Path:
+    return fast_report
 
 
 def test_every_section_present_with_figures(report_dir: Path):
