@@ -204,7 +204,8 @@ def plot_heatmap(
                 fontsize="medium",
             )
     if any(not ln.get_label().startswith("_") for ln in ax.get_lines()):
-        ax.legend(loc="lower right", fontsize="x-small", framealpha=0.85)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, fontsize="x-small",
+                  frameon=False, handletextpad=0.3, columnspacing=0.8)  # fmt: skip
     return ax
 
 

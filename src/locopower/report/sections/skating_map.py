@@ -52,7 +52,11 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     result = sweep(w, settings, "map", axes, duration_s=_DURATION_S[settings.mode])
     save_sweep_figures(
         w, result, "map", "Specific resistances over (d0, theta0) at omega = pi, phi = pi/2; "
-        "the optimum of each is marked.",
+        "the star marks the optimum of each (steady runs only). The colour scale ends at 5 "
+        "times the map's minimum so that the optimum's neighbourhood is visible: cells above it "
+        "(mostly small theta0, where the gait hardly propels) are drawn in the top colour and "
+        "marked by a triangle; crosses mark runs that never reached steady state. The values "
+        "are in the CSV.",
     )  # fmt: skip
     rows = []
     for metric in METRICS:

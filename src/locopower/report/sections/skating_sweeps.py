@@ -52,12 +52,16 @@ _CAPTIONS = {
     "d0": "Sweep of d0 at theta0 = 0.15 rad, omega = 3.14 rad/s.",
     "theta0": "Sweep of theta0 at d0 = 0.08 m, omega = 3.14 rad/s.",
 }
+_MARKERS = (
+    " Filled markers: runs that reached steady state; open markers: runs that did not (their "
+    "averages are less certain; they are never chosen as optima)."
+)
 
 
 def run(w: SectionWriter, settings: ReportSettings) -> None:
     for name, axes in _sweeps(settings.mode).items():
         result = sweep(w, settings, name, axes, duration_s=_DURATION_S[settings.mode])
-        save_sweep_figures(w, result, name, _CAPTIONS[name])
+        save_sweep_figures(w, result, name, _CAPTIONS[name] + _MARKERS)
         if name == "omega":
             df = result.to_dataframe()
             ok = df[df["status"] == "ok"]
