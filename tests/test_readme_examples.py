@@ -9,6 +9,7 @@ their reason. Regenerate the shown outputs with ``python tools/readme_examples.p
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import pytest
@@ -16,6 +17,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("readme_examples", ROOT / "tools/readme_examples.py")
 rx = importlib.util.module_from_spec(_spec)
+sys.modules["readme_examples"] = rx  # dataclasses look their module up there
 _spec.loader.exec_module(rx)
 
 BLOCKS = rx.parse(rx.README.read_text(encoding="utf-8"))

@@ -8,8 +8,8 @@ CONTRIBUTING.md ("README examples"):
 
 - a line holding only ``...`` matches any number of lines (none included);
 - ``...`` inside a line matches any text on that line;
-- a number followed by ``~`` matches a number within 10 % of it (``1.036~``), ``~P%`` sets the
-  relative tolerance (``0.1637~50%``);
+- a number followed by ``~`` matches a number within 10 % of it (relative to the number
+  written: ``1.036~``), ``~P%`` sets the tolerance (``0.1637~50%``);
 - runs of spaces match any run of spaces (column alignment may change).
 
 A comment line ``<!-- readme-test: slow (reason) -->`` just above a block marks it as too slow
@@ -32,7 +32,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import math
 import os
 import re
 import subprocess
@@ -156,8 +155,7 @@ def matches(expected: list[str], actual: str) -> bool:
     if m is None:
         return False
     for (want, tol), got in zip(tolerances, m.groups(), strict=True):
-        got_f = float(got)
-        if not math.isclose(got_f, want, rel_tol=tol, abs_tol=0.0) and got_f != want:
+        if abs(float(got) - want) > tol * abs(want):  # relative to the README's value
             return False
     return True
 

@@ -113,3 +113,17 @@ def test_reproduce_help_lists_every_section_key(run_cli):
     assert code == 0
     for key, title in builder.section_index():
         assert key in out and title[:30] in out
+
+
+def test_read_only_report_folder_is_one_error_line(user_error, tmp_path):
+    import os
+
+    if os.geteuid() == 0:
+        pytest.skip("root ignores folder permissions")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        user_error(["reproduce", "--out", ro, "--section", "xrl_models"], "--out")
+    finally:
+        ro.chmod(0o700)

@@ -26,7 +26,9 @@ _EPILOG = "\b\nSections (--section KEY; the report shows each key beside its tit
 @click.option(
     "--full", is_flag=True, help="Grids twice as fine as the original studies (about 4x longer)."
 )
-@click.option("--fast", is_flag=True, help="Tiny grids and short runs (smoke test, ~1-2 min).")
+@click.option(
+    "--fast", is_flag=True, help="Tiny grids and short runs (smoke test, a few minutes on 2 cores)."
+)
 @click.option(
     "--section",
     "sections",
@@ -55,8 +57,9 @@ def command(
     Roller-Walker velocity trace, (d0, theta0) maps and one-parameter sweeps of the three specific
     resistances, the crawl gait and the Gabrielli-von Karman chart. Writes OUT/index.html with
     every figure's data as CSV beside it. Sections whose inputs did not change are reused from
-    OUT/.cache. The default run uses the original studies' resolution and takes a few minutes on
-    2 cores; --full doubles the grid resolution; --fast is a quick smoke test.
+    OUT/.cache. The default run uses the original studies' resolution (about 200 simulations; see
+    the README's Timings for measured durations); --full doubles the grid resolution;
+    --fast is a quick smoke test.
     """
     from locopower.errors import ConfigError
     from locopower.report.builder import build_report

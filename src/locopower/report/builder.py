@@ -220,14 +220,22 @@ def build_report(
     provenance = _provenance(command)
     provenance["settings"] = json.dumps(asdict(settings))
     index = root / "index.html"
-    index.write_text(
-        render_index(root, results, command=command, provenance=provenance, mode=settings.mode)
-    )
-    (root / "report.json").write_text(
-        json.dumps(
-            {"provenance": provenance, "sections": [r.to_dict() for r in results]},
-            indent=2,
-            default=str,
+    try:
+        index.write_text(
+            render_index(root, results, command=command, provenance=provenance, mode=settings.mode)
         )
-    )
+        (root / "report.json").write_text(
+            json.dumps(
+                {"provenance": provenance, "sections": [r.to_dict() for r in results]},
+                indent=2,
+                default=str,
+            )
+        )
+    except OSError as exc:
+        from locopower.errors import ConfigError
+
+        raise ConfigError(
+            f"cannot write the report into {str(root)!r} ({exc.strerror or exc}); pass a "
+            "writable folder (--out)."
+        ) from None
     return index

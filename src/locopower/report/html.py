@@ -25,7 +25,8 @@ td.text{text-align:left;max-width:24em}
 .meta{font-size:.9em;color:#555} code,pre{background:#f6f6f6;padding:.1em .3em}
 pre{padding:.6em;overflow-x:auto}
 .note{background:#fff8e0;border-left:4px solid #e0b000;padding:.4em .8em}
-table.summary td{text-align:left;vertical-align:middle} table.summary img{width:150px}
+table.summary td,table.summary th{text-align:left;vertical-align:middle;padding:.15em .45em}
+table.summary img{max-width:150px;max-height:70px;display:block}
 """
 
 #: Significant digits of every number shown in the report's tables and settings lines.
@@ -168,8 +169,8 @@ def render_index(
         body.append("\n".join(parts))
     mode_note = {
         "default": "Default mode: the studies at the resolution of the original work (the 6 x 15 "
-        "(d0, theta0) map, 10-point sweeps, 12 crawl speeds); builds in a few minutes on 2 "
-        "cores. Run with --full for grids twice as fine.",
+        "(d0, theta0) map, 10-point sweeps, 12 crawl speeds); about 200 simulations "
+        "(the README's Timings give measured durations). Run with --full for grids twice as fine.",
         "full": "Full mode: grids twice as fine as the original studies in every direction.",
         "fast": "Fast test mode: tiny grids and very short runs; numbers are indicative only.",
     }[mode]

@@ -8,6 +8,7 @@ from typing import Any
 
 import pandas as pd
 
+from locopower.outdir import ensure_out_dir
 from locopower.report.model import FigureOut, SectionResult, TableOut
 
 
@@ -26,7 +27,7 @@ class SectionWriter:
         self.root = Path(root)
         self.key = key
         self.dir = self.root / key
-        self.dir.mkdir(parents=True, exist_ok=True)
+        ensure_out_dir(self.dir, option="--out")
         self.result = SectionResult(key=key, title=title)
         self._t0 = time.perf_counter()
 
