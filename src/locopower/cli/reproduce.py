@@ -7,9 +7,14 @@ import sys
 import click
 
 from locopower.cli._common import emit_json, json_option
+from locopower.report.builder import section_index
+
+_EPILOG = "\b\nSections (--section KEY; the report shows each key beside its title):\n" + "\n".join(
+    f"  {key:15s} {title}" for key, title in section_index()
+)
 
 
-@click.command(name="reproduce")
+@click.command(name="reproduce", epilog=_EPILOG)
 @click.option(
     "--out",
     "out_dir",
@@ -21,12 +26,15 @@ from locopower.cli._common import emit_json, json_option
 @click.option(
     "--full", is_flag=True, help="Grids twice as fine as the original studies (about 4x longer)."
 )
-@click.option("--fast", is_flag=True, help="Tiny grids and short runs (smoke test, ~1-2 min).")
+@click.option(
+    "--fast", is_flag=True, help="Tiny grids and short runs (smoke test, a few minutes on 2 cores)."
+)
 @click.option(
     "--section",
     "sections",
     multiple=True,
-    help="Only this section (repeatable); see the report's table of contents for the keys.",
+    help="Only this section (repeatable; keys listed below). The other sections already in "
+    "OUT are kept in index.html.",
 )
 @click.option("--no-cache", is_flag=True, help="Recompute every section even if unchanged.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Simulation workers.")
@@ -49,8 +57,9 @@ def command(
     Roller-Walker velocity trace, (d0, theta0) maps and one-parameter sweeps of the three specific
     resistances, the crawl gait and the Gabrielli-von Karman chart. Writes OUT/index.html with
     every figure's data as CSV beside it. Sections whose inputs did not change are reused from
-    OUT/.cache. The default run uses the original studies' resolution and takes a few minutes on
-    2 cores; --full doubles the grid resolution; --fast is a quick smoke test.
+    OUT/.cache. The default run uses the original studies' resolution (about 200 simulations; see
+    the README's Timings for measured durations); --full doubles the grid resolution;
+    --fast is a quick smoke test.
     """
     from locopower.errors import ConfigError
     from locopower.report.builder import build_report

@@ -8,6 +8,7 @@ from typing import Any
 
 import pandas as pd
 
+from locopower.outdir import ensure_out_dir
 from locopower.report.model import FigureOut, SectionResult, TableOut
 
 
@@ -26,7 +27,7 @@ class SectionWriter:
         self.root = Path(root)
         self.key = key
         self.dir = self.root / key
-        self.dir.mkdir(parents=True, exist_ok=True)
+        ensure_out_dir(self.dir, option="--out")
         self.result = SectionResult(key=key, title=title)
         self._t0 = time.perf_counter()
 
@@ -36,6 +37,10 @@ class SectionWriter:
     def text(self, paragraph: str) -> None:
         """Add a paragraph of plain text to the section summary."""
         self.result.summary.append(paragraph)
+
+    def headline(self, text: str) -> None:
+        """Set the section's one-line headline figure (shown in the report's summary table)."""
+        self.result.headline = text
 
     def figure(
         self, fig: Any, name: str, caption: str, data: dict[str, pd.DataFrame] | pd.DataFrame
@@ -86,7 +91,8 @@ class SectionWriter:
         self.result.tables.append(out)
         return out
 
-    def finish(self, settings: dict[str, Any]) -> SectionResult:
+    def finish(self, settings: dict[str, Any], mode: str = "") -> SectionResult:
         self.result.settings = settings
+        self.result.mode = mode
         self.result.elapsed_s = time.perf_counter() - self._t0
         return self.result

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 from locopower.report.model import ReportSettings
@@ -16,17 +15,22 @@ TITLE = "Roller-Walker: crawl gait versus skating (study 5)"
 CODE = ("locopower.sim", "locopower.studies")
 DEPENDS = ("skating_map",)
 
-_SPEEDS = {
-    "fast": np.array([0.06]),
-    "default": np.linspace(0.01, 0.12, 12),
-    "full": np.linspace(0.01, 0.12, 23),
-}
+
+def _speeds(mode: str) -> tuple[float, ...]:
+    """Fast mode: one speed; otherwise the ``sweep --study crawl`` preset (full: twice as fine)."""
+    from locopower.studies.presets import study_preset
+
+    if mode == "fast":
+        return (0.06,)
+    return study_preset("crawl").axes(refine=2 if mode == "full" else 1)["speed_mps"]
+
+
 _DURATION_S = {"fast": None, "default": None, "full": None}
 
 
 def params(settings: ReportSettings) -> dict[str, Any]:
     return {
-        "speed_mps": [round(float(v), 6) for v in _SPEEDS[settings.mode]],
+        "speed_mps": [round(float(v), 6) for v in _speeds(settings.mode)],
         "duration_s": _DURATION_S[settings.mode] or "simulation default",
         "gait": "duty factor 0.75, step 0.18 m, height 0.05 m",
     }
@@ -48,7 +52,7 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         w,
         settings,
         "crawl",
-        {"speed_mps": _SPEEDS[settings.mode]},
+        {"speed_mps": _speeds(settings.mode)},
         gait="crawl",
         duration_s=_DURATION_S[settings.mode],
     )
@@ -79,18 +83,39 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     ax.set_yscale("log")
     ax.set_title("Crawl gait: specific resistance versus speed")
     ax.legend()
+    from locopower.sim.crawl import MARGIN_TOLERANCE_M
+
+    tol_mm = MARGIN_TOLERANCE_M * 1e3
     w.figure(fig, "crawl_eps_vs_speed", "Crawl gait specific resistance versus speed (valid "
-             "runs only: no fall, positive static stability margin).", table)  # fmt: skip
+             f"runs only: no fall, measured stability margin never below -{tol_mm:g} mm).",
+             table)  # fmt: skip
     bad = table[~table["valid"]]
+    margins = table["stability_margin_min_m"].astype(float)
+    strictly = int((margins > 0).sum())
     w.text(
-        f"{len(valid)} of {len(table)} crawl runs were statically stable throughout"
+        f"{len(valid)} of {len(table)} crawl runs were valid: they did not fall and their "
+        "measured stability margin (signed distance of the centre of mass's ground projection "
+        "from the edge of the stance feet's support polygon, positive inside) never went below "
+        f"-{tol_mm:g} mm, the tolerance for feet that are spheres of the wheel radius rather "
+        f"than points. {strictly} of {len(table)} kept a positive margin throughout; the "
+        f"smallest margins range {margins.min() * 1e3:.2f} to {margins.max() * 1e3:.2f} mm. "
+        "With duty factor 0.75 the margin cannot exceed zero at the two diagonal lift-offs, so "
+        "a crawl at the edge of static stability is what this gait is."
         + (
-            f"; not valid (fell or lost the margin, never averaged): "
-            f"{', '.join(f'{v:.3g} m/s' for v in bad['commanded_speed_mps'])}"
+            f" Not valid (fell or left the tolerance, never averaged): "
+            f"{', '.join(f'{v:.3g} m/s' for v in bad['commanded_speed_mps'])}."
             if len(bad)
             else ""
         )
-        + "."
+    )
+    w.headline(
+        f"{len(valid)} of {len(table)} crawl speeds valid (margin >= -{tol_mm:g} mm)"
+        + (
+            f"; eps_e {valid['eps_e_over_skating_optimum'].min():.1f}-"
+            f"{valid['eps_e_over_skating_optimum'].max():.1f} x the skating optimum"
+            if "eps_e_over_skating_optimum" in valid and len(valid)
+            else ""
+        )
     )
     if "eps_e_over_skating_optimum" in valid and len(valid):
         r = valid["eps_e_over_skating_optimum"]
