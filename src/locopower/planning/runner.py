@@ -9,6 +9,7 @@ plan_time_s`` (plus ``cost``, ``objective``, ``tie_break``, ``goal_reached``, ``
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -356,8 +357,11 @@ def reachable_goals_for(scenario: Scenario, goals_xy, goal_radius_m: float | Non
 
 
 # --- recharging --------------------------------------------------------------------------------
-def recharge_scenario(scenario: Scenario) -> RechargePlan:
-    """Plan from start to goal through the scenario's stations under its battery (min energy)."""
+def recharge_scenario(scenario: Scenario, backend: str = "auto") -> RechargePlan:
+    """Plan from start to goal through the scenario's stations under its battery (min energy).
+
+    ``backend`` is :attr:`PlannerConfig.backend` of every leg's plan (default ``"auto"``).
+    """
     if scenario.battery is None or not scenario.stations:
         raise ConfigError(
             f"scenario {scenario.name!r} has no battery and stations; add 'battery:' and "
@@ -365,7 +369,7 @@ def recharge_scenario(scenario: Scenario) -> RechargePlan:
         )
     radius = scenario.goal.radius if scenario.goal.radius is not None else 0.0
     goal_xy = tuple(scenario.goal.center[d] for d in scenario.model.position_dims)
-    cfg = planner_config(scenario, "energy")
+    cfg = dataclasses.replace(planner_config(scenario, "energy"), backend=backend)
 
     def plan_leg(state, target_xy, is_goal):
         goal = scenario.goal
