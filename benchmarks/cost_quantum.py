@@ -22,10 +22,10 @@ import math
 import numpy as np
 
 from locopower.planning import GoalRegion, PlannerConfig, Problem, plan
+from locopower.planning.core.objectives import DistanceObjective, TimeObjective
+from locopower.planning.core.samplers import GridSampler
+from locopower.planning.core.world import PlanarWorld
 from locopower.planning.models import Unicycle
-from locopower.planning.objectives import DistanceObjective, TimeObjective
-from locopower.planning.samplers import GridSampler
-from locopower.planning.world import PlanarWorld
 
 T_S = 0.5
 

@@ -41,7 +41,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from locopower.planning import plan
-from locopower.planning.reference import (
+from locopower.planning.scenarios.reference import (
     PROBLEM_A_RESOLUTIONS_M,
     problem_a,
     problem_b,
@@ -79,8 +79,8 @@ def _scenario_case(scenario: str, cost: str) -> Callable:
     """Builder of a built-in scenario's problem (problem E: the XRL hexapod field)."""
 
     def build():
-        from locopower.planning.runner import build_problem, planner_config
-        from locopower.planning.scenario import load_scenario
+        from locopower.planning.scenarios.loading import load_scenario
+        from locopower.planning.scenarios.running import build_problem, planner_config
 
         scen = load_scenario(scenario)
         return build_problem(scen, cost), planner_config(scen, cost)

@@ -43,7 +43,7 @@ def test_package_does_not_import(package, forbidden):
 def test_core_imports_no_plotting_or_cli_at_import_time():
     code = (
         "import sys\n"
-        "import locopower.xrl.model, locopower.xrl.fitting, locopower.planning.runner\n"
+        "import locopower.xrl.model, locopower.xrl.fitting, locopower.planning.scenarios.running\n"
         "import locopower.sim.api, locopower.studies, locopower.literature\n"
         "import locopower.measurement\n"
         "bad = [m for m in ('matplotlib', 'click', 'mujoco', 'dask') if m in sys.modules]\n"

@@ -62,7 +62,7 @@ def _record(result) -> dict:
 
 
 def _reference_cases():
-    from locopower.planning.reference import (
+    from locopower.planning.scenarios.reference import (
         PROBLEM_A_RESOLUTIONS_M,
         problem_a,
         problem_b,
@@ -90,7 +90,7 @@ def _plans_of(case: str, backend: str) -> dict:
             out[f"w={w:g}"] = _record(plan(problem, cfg))
         return out
     if case == "receding C":
-        from locopower.planning.reference import problem_c
+        from locopower.planning.scenarios.reference import problem_c
 
         problem, config = problem_c()
         run = receding_horizon(problem, dataclasses.replace(config, backend=backend), max_steps=60)
@@ -101,8 +101,12 @@ def _plans_of(case: str, backend: str) -> dict:
             "last_state": np.asarray(run.states[-1], float).tolist(),
             "plans": [_record(p) for p in run.plans],
         }
-    from locopower.planning.runner import build_problem, planner_config, recharge_scenario
-    from locopower.planning.scenario import load_scenario
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import (
+        build_problem,
+        planner_config,
+        recharge_scenario,
+    )
 
     if case == "scenario E-recharge":
         rc = recharge_scenario(load_scenario("E-recharge"), backend=backend)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from locopower.errors import ConfigError
-from locopower.planning.world import Polygon
+from locopower.planning.core.world import Polygon
 
 SQUARE = ((4.0, 6.0), (6.0, 6.0), (6.0, 4.0), (4.0, 4.0))
 # just outside the square: 0.1 m above its top edge, 0.1 m left of its left edge, inside, far

@@ -70,14 +70,18 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 def command(
     scenario, cost, tie_break, compare, model_file, straight, no_recharge, out_dir, as_json
 ) -> None:
-    from locopower.planning.runner import compare_scenario, plan_scenario, recharge_scenario
-    from locopower.planning.scenario import load_scenario
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import (
+        compare_scenario,
+        plan_scenario,
+        recharge_scenario,
+    )
 
     scen = _load(scenario, model_file, straight, load_scenario)
     out = ensure_out_dir(out_dir) if out_dir else None
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
     if scen.is_xrl:
-        from locopower.planning.energy import min_energy_per_metre
+        from locopower.planning.energy.objectives import min_energy_per_metre
 
         doc["straight"] = scen.robot.power.straight
         doc["excluded_controls"] = scen.excluded_controls
@@ -102,7 +106,7 @@ def command(
         rc = recharge_scenario(scen)
         doc["recharge"] = rc.to_dict()
         if out is not None and rc.legs:
-            from locopower.planning.runner import plot_recharge
+            from locopower.planning.scenarios.running import plot_recharge
 
             files += _write_csv(rc.to_dataframe(), out / "recharge_legs.csv")
             files += _save_fig(plot_recharge(rc), out / "recharge.png")

@@ -5,15 +5,15 @@ goal region, world, objective, control samples) and the *planner* (implicit grid
 package never imports :mod:`locopower.sim`.
 """
 
-from locopower.planning.interfaces import GoalRegion
-from locopower.planning.problem import Problem
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.result import PlannerStatus, PlanResult
+from locopower.planning.planner import PlannerConfig, SBMPOPlanner, plan
 from locopower.planning.receding import (
     RecedingHorizonController,
     RecedingHorizonResult,
     receding_horizon,
 )
-from locopower.planning.result import PlannerStatus, PlanResult
-from locopower.planning.sbmpo import PlannerConfig, SBMPOPlanner, plan
 
 __all__ = [
     "GoalRegion",

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray
-from locopower.planning.problem import Problem
-from locopower.planning.result import PlanResult
-from locopower.planning.sbmpo import PlannerConfig, SBMPOPlanner
+from locopower.planning.core.interfaces import FloatArray
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.result import PlanResult
+from locopower.planning.planner import PlannerConfig, SBMPOPlanner
 
 Plant = Callable[[FloatArray, FloatArray, float], FloatArray]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -19,7 +19,20 @@ from locopower.errors import ConfigError
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
-    from locopower.studies.results import SweepResult
+
+class SweepTable(Protocol):
+    """What :func:`save_sweep_figures` reads of a sweep (e.g. a
+    :class:`~locopower.studies.results.SweepResult`; this module does not import it, which keeps
+    the results -> plots dependency one way)."""
+
+    @property
+    def varying(self) -> tuple[str, ...]: ...
+
+    @property
+    def metrics(self) -> tuple[str, ...]: ...
+
+    def to_dataframe(self) -> pd.DataFrame: ...
+
 
 #: Axis labels of the known columns.
 LABELS: dict[str, str] = {
@@ -276,7 +289,7 @@ def plot_sweep_lines(df: pd.DataFrame, x: str, *, axes=None):
 
 
 def save_sweep_figures(
-    result: SweepResult, out_dir: Path, *, prefix: str = "sweep", require_steady: bool = True
+    result: SweepTable, out_dir: Path, *, prefix: str = "sweep", require_steady: bool = True
 ) -> list[Path]:
     """Write the figures a sweep supports, each as PNG with its data as CSV beside it.
 

@@ -20,12 +20,15 @@ Conventions used here
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from locopower.errors import ConfigError
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
 
 TurnDirection = Literal["left", "right"]
 Side = Literal["inner", "outer"]
@@ -290,6 +293,33 @@ class BuehlerGait:
 
     def plot(self, ax=None, *, cycles: float = 2.0, n_points: int = 800):
         """Wrapped leg angles over ``cycles`` gait cycles; returns the axes."""
-        from locopower.xrl.plots import plot_clock
-
         return plot_clock(self, ax=ax, cycles=cycles, n_points=n_points)
+
+
+# --- figure (the plot method's; matplotlib imported when drawing) -----------------------------
+def clock_data(gait: BuehlerGait, *, cycles: float = 2.0, n_points: int = 800) -> pd.DataFrame:
+    """Leg angles of ``gait`` over ``cycles`` gait cycles (:meth:`BuehlerGait.to_dataframe`)."""
+    t = np.linspace(0.0, cycles / gait.frequency_hz, n_points)
+    return gait.to_dataframe(t)
+
+
+def plot_clock(gait: BuehlerGait, ax=None, *, cycles: float = 2.0, n_points: int = 800):
+    """Wrapped angle [rad] of the six legs over time; stance drawn thick."""
+    from locopower.xrl._axes import axes_or_new
+
+    ax = axes_or_new(ax)
+    df = clock_data(gait, cycles=cycles, n_points=n_points)
+    for leg in LEGS:
+        d = df[df["leg"] == leg]
+        a = wrap_angle_rad(d["angle_rad"].to_numpy())
+        a[np.abs(np.diff(a, prepend=a[0])) > np.pi] = np.nan  # break the wrap jump
+        (line,) = ax.plot(d["time_s"], a, lw=0.8, label=f"leg {leg} ({d['side'].iloc[0]})")
+        ax.plot(d["time_s"], np.where(d["in_stance"], a, np.nan), lw=2.5, color=line.get_color())
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("leg angle (wrapped) [rad]")
+    ax.set_title(
+        f"Buehler clock: f={gait.frequency_hz:g} Hz, t_g={gait.turn_gain:g}, "
+        f"{gait.turn_direction} turn (thick = stance)"
+    )
+    ax.legend(fontsize=7, ncol=2)
+    return ax

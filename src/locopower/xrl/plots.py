@@ -8,28 +8,30 @@ and :func:`save_fit_figures` write PNGs with a CSV of each figure's data beside 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
-from locopower.xrl.clock import LEGS, BuehlerGait, wrap_angle_rad
+from locopower.xrl._axes import axes_or_new as _axes
+from locopower.xrl.clock import BuehlerGait, clock_data, plot_clock
 from locopower.xrl.kinematics import KinematicModel
 from locopower.xrl.power_model import PowerModel, straight_motion_note
-from locopower.xrl.torque import TorqueModel
+from locopower.xrl.torque import plot_torque_vs_radius, torque_data
 
 if TYPE_CHECKING:  # pragma: no cover
-    from locopower.xrl.fitting import FitReport
     from locopower.xrl.model import XrlModel
 
+#: A :class:`~locopower.xrl.fit_report.FitReport` (not imported: fit_report imports this module,
+#: and the dependency goes one way).
+FitReport = Any
 
-def _axes(ax=None, projection: str | None = None):
-    import matplotlib.pyplot as plt
-
-    if ax is not None:
-        return ax
-    fig = plt.figure(figsize=(6.4, 4.6))
-    return fig.add_subplot(111, projection=projection)
+__all__ = [
+    "clock_data",
+    "plot_clock",
+    "plot_torque_vs_radius",
+    "torque_data",
+]  # re-exported from clock and torque, where the plot methods' figures are drawn
 
 
 def _save(ax_or_fig, path: Path, data: pd.DataFrame) -> Path:
@@ -45,31 +47,6 @@ def _save(ax_or_fig, path: Path, data: pd.DataFrame) -> Path:
 
 
 # --- clock ---------------------------------------------------------------------------------------
-def clock_data(gait: BuehlerGait, *, cycles: float = 2.0, n_points: int = 800) -> pd.DataFrame:
-    t = np.linspace(0.0, cycles / gait.frequency_hz, n_points)
-    return gait.to_dataframe(t)
-
-
-def plot_clock(gait: BuehlerGait, ax=None, *, cycles: float = 2.0, n_points: int = 800):
-    """Wrapped angle [rad] of the six legs over time; stance drawn thick."""
-    ax = _axes(ax)
-    df = clock_data(gait, cycles=cycles, n_points=n_points)
-    for leg in LEGS:
-        d = df[df["leg"] == leg]
-        a = wrap_angle_rad(d["angle_rad"].to_numpy())
-        a[np.abs(np.diff(a, prepend=a[0])) > np.pi] = np.nan  # break the wrap jump
-        (line,) = ax.plot(d["time_s"], a, lw=0.8, label=f"leg {leg} ({d['side'].iloc[0]})")
-        ax.plot(d["time_s"], np.where(d["in_stance"], a, np.nan), lw=2.5, color=line.get_color())
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("leg angle (wrapped) [rad]")
-    ax.set_title(
-        f"Buehler clock: f={gait.frequency_hz:g} Hz, t_g={gait.turn_gain:g}, "
-        f"{gait.turn_direction} turn (thick = stance)"
-    )
-    ax.legend(fontsize=7, ncol=2)
-    return ax
-
-
 # --- power ---------------------------------------------------------------------------------------
 def power_surface_data(power: PowerModel, *, n_speed: int = 25, n_radius: int = 40) -> pd.DataFrame:
     """Power [W] and energy per metre [J/m] on a speed x radius grid inside the validity range."""
@@ -234,39 +211,6 @@ def plot_energy_per_metre(power: PowerModel, ax=None):
 
 
 # --- torque and kinematics -----------------------------------------------------------------------
-def torque_data(torque: TorqueModel, n: int = 80) -> pd.DataFrame:
-    rows = []
-    for side in ("inner", "outer"):
-        rng = getattr(torque, f"{side}_radius_range_m")
-        rho = np.geomspace(*rng, n)
-        t = getattr(torque, side)(rho)
-        rows.append(pd.DataFrame({"side": side, "turn_radius_m": rho, "torque_nm": t}))
-    return pd.concat(rows, ignore_index=True)
-
-
-def plot_torque_vs_radius(torque: TorqueModel, ax=None, *, data=None):
-    """Summed side torque [N m] versus radius over each side's valid range (+ logged points)."""
-    ax = _axes(ax)
-    df = torque_data(torque)
-    for side, d in df.groupby("side"):
-        (line,) = ax.plot(d["turn_radius_m"], d["torque_nm"], label=f"{side} model")
-        if data is not None and f"torque_{side}_nm" in data:
-            ax.scatter(
-                data["turn_radius_m"],
-                data[f"torque_{side}_nm"],
-                s=10,
-                alpha=0.5,
-                color=line.get_color(),
-                label=f"{side} logged",
-            )
-    ax.set_xscale("log")
-    ax.set_xlabel("turn radius [m]")
-    ax.set_ylabel("cycle-mean summed torque [N m]")
-    ax.set_title("Torque model A exp(-B rho) + C (valid ranges only)")
-    ax.legend(fontsize=7)
-    return ax
-
-
 def kinematics_data(kin: KinematicModel, n: int = 60) -> pd.DataFrame:
     f = np.linspace(*kin.frequency_range_hz, n)
     g = np.linspace(*kin.turn_gain_range, n)

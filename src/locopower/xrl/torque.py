@@ -14,7 +14,7 @@ the largest valid radius (``straight="gentlest-arc"``), as for the power model.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -23,6 +23,9 @@ from locopower.errors import ConfigError
 from locopower.xrl.curves import ExpCurve
 from locopower.xrl.kinematics import PUBLISHED_KINEMATICS, check_within
 from locopower.xrl.power_model import STRAIGHT_MODES, StraightMode
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
 
 
 def _check_range(name: str, r: tuple[float, float]) -> tuple[float, float]:
@@ -128,8 +131,6 @@ class TorqueModel:
 
     def plot(self, ax=None, *, data=None):
         """Torque versus radius for both sides (and ``data`` points if given); returns the axes."""
-        from locopower.xrl.plots import plot_torque_vs_radius
-
         return plot_torque_vs_radius(self, ax=ax, data=data)
 
 
@@ -143,3 +144,42 @@ SYNTHETIC_XRL_TORQUE = TorqueModel(
     inner_radius_range_m=(2.14, PUBLISHED_KINEMATICS.radius_range_m[1]),
     outer_radius_range_m=PUBLISHED_KINEMATICS.radius_range_m,
 )
+
+
+# --- figure (the plot method's; matplotlib imported when drawing) -----------------------------
+def torque_data(torque: TorqueModel, n: int = 80) -> pd.DataFrame:
+    """Torque [N m] of each side on ``n`` radii over its valid range (tidy table)."""
+    import pandas as pd
+
+    rows = []
+    for side in ("inner", "outer"):
+        rng = getattr(torque, f"{side}_radius_range_m")
+        rho = np.geomspace(*rng, n)
+        t = getattr(torque, side)(rho)
+        rows.append(pd.DataFrame({"side": side, "turn_radius_m": rho, "torque_nm": t}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def plot_torque_vs_radius(torque: TorqueModel, ax=None, *, data=None):
+    """Summed side torque [N m] versus radius over each side's valid range (+ logged points)."""
+    from locopower.xrl._axes import axes_or_new
+
+    ax = axes_or_new(ax)
+    df = torque_data(torque)
+    for side, d in df.groupby("side"):
+        (line,) = ax.plot(d["turn_radius_m"], d["torque_nm"], label=f"{side} model")
+        if data is not None and f"torque_{side}_nm" in data:
+            ax.scatter(
+                data["turn_radius_m"],
+                data[f"torque_{side}_nm"],
+                s=10,
+                alpha=0.5,
+                color=line.get_color(),
+                label=f"{side} logged",
+            )
+    ax.set_xscale("log")
+    ax.set_xlabel("turn radius [m]")
+    ax.set_ylabel("cycle-mean summed torque [N m]")
+    ax.set_title("Torque model A exp(-B rho) + C (valid ranges only)")
+    ax.legend(fontsize=7)
+    return ax

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from locopower.planning import GoalRegion, PlannerConfig, Problem
-from locopower.planning.objectives import DistanceObjective
-from locopower.planning.samplers import ExplicitSampler
-from locopower.planning.world import PlanarWorld, Polygon
+from locopower.planning.core.objectives import DistanceObjective
+from locopower.planning.core.samplers import ExplicitSampler
+from locopower.planning.core.world import PlanarWorld, Polygon
 
 matplotlib.use("Agg")
 

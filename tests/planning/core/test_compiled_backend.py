@@ -20,13 +20,15 @@ from hypothesis import strategies as st
 
 from locopower.errors import ConfigError
 from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, Problem, plan
-from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
-from locopower.planning.objectives import (
+from locopower.planning.core.objectives import (
     DistanceObjective,
     DoubleIntegratorTimeObjective,
     TimeObjective,
 )
-from locopower.planning.reference import (
+from locopower.planning.core.samplers import GridSampler, StateDependentSampler
+from locopower.planning.core.world import FreeSpace, PlanarWorld, Polygon
+from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
+from locopower.planning.scenarios.reference import (
     PROBLEM_A_LOWER_BOUND_M,
     PROBLEM_A_RESOLUTIONS_M,
     problem_a,
@@ -34,8 +36,6 @@ from locopower.planning.reference import (
     problem_c,
     problem_d,
 )
-from locopower.planning.samplers import GridSampler, StateDependentSampler
-from locopower.planning.world import FreeSpace, PlanarWorld, Polygon
 
 
 def _both(problem, config):
@@ -197,8 +197,8 @@ def test_polygons_agree():
 
 @pytest.mark.parametrize("cost", ["energy", "distance", "time"])
 def test_xrl_field_e_agrees(cost):
-    from locopower.planning.runner import build_problem, planner_config
-    from locopower.planning.scenario import load_scenario
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import build_problem, planner_config
 
     scenario = load_scenario("E")
     problem, config = build_problem(scenario, cost), planner_config(scenario, cost)
@@ -229,8 +229,8 @@ def test_numba_is_not_imported_with_the_package():
     import sys
 
     code = (
-        "import sys, locopower.planning, locopower.planning.compiled, "
-        "locopower.planning.reference; print('numba' in sys.modules)"
+        "import sys, locopower.planning, locopower.planning.backends.compiled.backend, "
+        "locopower.planning.scenarios.reference; print('numba' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
@@ -327,7 +327,7 @@ def test_random_double_integrator_problems_agree(seed):
 
 
 def test_car_automaton_too_large_falls_back(monkeypatch):
-    from locopower.planning import kernel_inputs
+    from locopower.planning.backends.compiled import tables as kernel_inputs
 
     monkeypatch.setattr(kernel_inputs, "MAX_SHAPES", 3)
     problem, config = problem_c()  # a new car: no table cached on it
@@ -347,8 +347,8 @@ def test_car_automaton_too_large_falls_back(monkeypatch):
     a=st.floats(0.1, 3.0),
 )
 def test_kernel_bang_bang_heuristic_is_bit_identical(x0, v0, xc, vc, tx, tv, a):
-    from locopower.planning._kernel_parts import box_min_time
-    from locopower.planning.objectives import min_time_to_box_scalar
+    from locopower.planning.backends.compiled.kernel_parts import box_min_time
+    from locopower.planning.core.objectives import min_time_to_box_scalar
 
     py = min_time_to_box_scalar(x0, v0, (xc - tx, xc + tx), (vc - tv, vc + tv), a)
     nb = box_min_time(x0, v0, xc - tx, xc + tx, vc - tv, vc + tv, a)
@@ -364,7 +364,7 @@ def test_kernel_bang_bang_heuristic_is_bit_identical(x0, v0, xc, vc, tx, tv, a):
     a=st.floats(0.1, 4),
 )
 def test_kernel_speed_aware_heuristic_is_bit_identical(x, y, v, vmax, a):
-    from locopower.planning._kernel_parts import ball_gap, speed_aware_time
+    from locopower.planning.backends.compiled.kernel_parts import ball_gap, speed_aware_time
 
     goal = GoalRegion(center=(3.0, -2.0, 0.0, 0.0, 0.0), radius=0.5)
     obj = TimeObjective(vmax, speed_dim=3, max_accel_mps2=a)
@@ -378,7 +378,7 @@ def test_kernel_speed_aware_heuristic_is_bit_identical(x, y, v, vmax, a):
 def test_occupancy_image_worlds_agree(seed):
     """Random blobs in an image (with bounds, a circle and the body radius) for the unicycle
     (problem A's controls) and the car (problem C's)."""
-    from locopower.planning.world import OccupancyGrid
+    from locopower.planning.core.world import OccupancyGrid
 
     rng = np.random.default_rng(seed)
     occ = np.zeros((60, 80), dtype=bool)
@@ -433,7 +433,7 @@ def test_receding_horizon_car_reuses_its_shape_table():
 
 
 def test_warm_up_takes_the_compile_out_of_plan_time(monkeypatch):
-    from locopower.planning import compiled
+    from locopower.planning.backends.compiled import backend as compiled
 
     monkeypatch.setattr(compiled, "_warm", False)  # as in a fresh process
     assert compiled.warm_up() and compiled._warm
@@ -448,7 +448,7 @@ def test_warm_up_takes_the_compile_out_of_plan_time(monkeypatch):
 
 
 def test_first_plan_excludes_and_reports_the_kernel_load(monkeypatch):
-    from locopower.planning import compiled
+    from locopower.planning.backends.compiled import backend as compiled
 
     monkeypatch.setattr(compiled, "_warm", False)  # as in a fresh process
     problem, config = problem_b()
@@ -460,8 +460,8 @@ def test_first_plan_excludes_and_reports_the_kernel_load(monkeypatch):
 
 
 def test_car_distance_cost_uses_the_exact_length_for_cost_and_tie_break():
-    from locopower.planning.runner import build_problem, planner_config
-    from locopower.planning.scenario import load_scenario
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import build_problem, planner_config
 
     scenario = load_scenario("C")  # tie_break: distance
     problem = build_problem(scenario, "distance")

@@ -19,11 +19,11 @@ from hypothesis import strategies as st
 
 from locopower.errors import ConfigError
 from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, Problem, plan
-from locopower.planning.objectives import DistanceObjective
-from locopower.planning.reference import problem_a, problem_b, problem_c, problem_d
-from locopower.planning.samplers import ExplicitSampler
-from locopower.planning.search_rules import quantized
-from locopower.planning.world import PlanarWorld
+from locopower.planning.core.objectives import DistanceObjective
+from locopower.planning.core.samplers import ExplicitSampler
+from locopower.planning.core.search_rules import quantized
+from locopower.planning.core.world import PlanarWorld
+from locopower.planning.scenarios.reference import problem_a, problem_b, problem_c, problem_d
 
 ROOK_MOVES = np.array([(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)])
 
@@ -128,8 +128,8 @@ def test_rounding_is_admissible_and_consistent(q, h2, steps, slack):
 
 
 def test_scenario_quanta_are_per_cost():
-    from locopower.planning.runner import planner_config
-    from locopower.planning.scenario import load_scenario
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import planner_config
 
     b = load_scenario("B")
     assert planner_config(b).cost_quantum == 0.25  # B's own cost: distance
@@ -141,7 +141,7 @@ def test_scenario_quanta_are_per_cost():
 def test_scenario_rejects_unknown_quantum_cost(tmp_path):
     from importlib import resources
 
-    from locopower.planning.scenario import load_scenario
+    from locopower.planning.scenarios.loading import load_scenario
 
     text = (resources.files("locopower") / "planning" / "scenarios" / "B.yaml").read_text()
     f = tmp_path / "b.yaml"

@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from locopower.planning import GoalRegion, plan
-from locopower.planning.fastpaths import goal_distance_fn, scalar_goal_distance_fn
+from locopower.planning.core.goal_distance import goal_distance_fn, scalar_goal_distance_fn
+from locopower.planning.core.objectives import DoubleIntegratorTimeObjective, TimeObjective
+from locopower.planning.core.world import FreeSpace, OccupancyGrid, PlanarWorld, Polygon
 from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
 from locopower.planning.models.xrl import XrlSystemModel, control_grid
-from locopower.planning.objectives import DoubleIntegratorTimeObjective, TimeObjective
-from locopower.planning.reference import problem_a, problem_b, problem_c, problem_d
-from locopower.planning.world import FreeSpace, OccupancyGrid, PlanarWorld, Polygon
+from locopower.planning.scenarios.reference import problem_a, problem_b, problem_c, problem_d
 
 RNG = np.random.default_rng(7)
 

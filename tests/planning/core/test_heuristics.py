@@ -10,14 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from locopower.planning import GoalRegion, plan
-from locopower.planning.objectives import (
+from locopower.planning.core.objectives import (
     DistanceObjective,
     DoubleIntegratorTimeObjective,
     TimeObjective,
     min_time_double_integrator,
     min_time_to_box,
 )
-from locopower.planning.reference import problem_d
+from locopower.planning.scenarios.reference import problem_d
 
 coord = st.floats(-20, 20, allow_nan=False)
 

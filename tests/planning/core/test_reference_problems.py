@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from locopower.planning import PlannerStatus, plan
-from locopower.planning.reference import (
+from locopower.planning.scenarios.reference import (
     PROBLEM_A_LOWER_BOUND_M,
     PROBLEM_D_OPTIMUM_S,
     problem_a,

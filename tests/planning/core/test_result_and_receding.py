@@ -11,7 +11,7 @@ from locopower.planning import (
     plan,
     receding_horizon,
 )
-from locopower.planning.reference import problem_b
+from locopower.planning.scenarios.reference import problem_b
 
 
 def test_dataframe_and_plot(lattice):

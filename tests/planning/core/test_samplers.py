@@ -9,9 +9,8 @@ import pytest
 
 from locopower.errors import ConfigError
 from locopower.planning import GoalRegion, PlannerConfig, Problem, plan
-from locopower.planning.models import Unicycle
-from locopower.planning.objectives import BatchedObjective, position_gap_m
-from locopower.planning.samplers import (
+from locopower.planning.core.objectives import BatchedObjective, position_gap_m
+from locopower.planning.core.samplers import (
     ExplicitSampler,
     FilteredSampler,
     GridSampler,
@@ -20,6 +19,7 @@ from locopower.planning.samplers import (
     box_extremes,
     step_length_durations,
 )
+from locopower.planning.models import Unicycle
 
 
 def test_grid_sampler_is_cartesian_product():

@@ -67,7 +67,7 @@ def test_weighted_astar_is_bounded_suboptimal(lattice, dijkstra):
 
 def test_goal_distance_hook_matches_heuristic():
     from locopower.planning import GoalRegion
-    from locopower.planning.objectives import DistanceObjective, TimeObjective
+    from locopower.planning.core.objectives import DistanceObjective, TimeObjective
 
     goal = GoalRegion(center=(1.0, 2.0, 0.0), radius=0.4)
     states = np.random.default_rng(0).uniform(-5, 5, (50, 3))

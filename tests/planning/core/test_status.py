@@ -9,8 +9,8 @@ import pytest
 
 from locopower.errors import ConfigError
 from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, plan
-from locopower.planning.reference import problem_a, problem_b
-from locopower.planning.samplers import StateDependentSampler
+from locopower.planning.core.samplers import StateDependentSampler
+from locopower.planning.scenarios.reference import problem_a, problem_b
 
 
 def test_found_with_enough_expansions():

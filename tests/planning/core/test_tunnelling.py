@@ -8,10 +8,10 @@ import math
 import numpy as np
 
 from locopower.planning import GoalRegion, PlannerConfig, Problem, plan
+from locopower.planning.core.objectives import DistanceObjective
+from locopower.planning.core.samplers import GridSampler
+from locopower.planning.core.world import PlanarWorld, Polygon
 from locopower.planning.models import Unicycle
-from locopower.planning.objectives import DistanceObjective
-from locopower.planning.samplers import GridSampler
-from locopower.planning.world import PlanarWorld, Polygon
 
 WALL = Polygon(((0.0, -2.0), (0.02, -2.0), (0.02, 2.0), (0.0, 2.0)))  # 2 cm thick, 4 m long
 

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 from locopower.errors import ConfigError
-from locopower.planning.world import OccupancyGrid, PlanarWorld, Polygon
+from locopower.planning.core.world import OccupancyGrid, PlanarWorld, Polygon
 
 
 def test_circles_and_bounds_with_body_radius():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from locopower.errors import ConfigError
-from locopower.planning.battery import Battery, reachable_goals
+from locopower.planning.energy.battery import Battery, reachable_goals
 
 
 def test_feasible_and_remaining_hand_numbers():

@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from locopower.errors import ConfigError
-from locopower.planning.energy import (
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.energy.objectives import (
     PowerLimits,
     XrlDistanceObjective,
     XrlEnergyObjective,
@@ -20,7 +21,6 @@ from locopower.planning.energy import (
     make_objective,
     min_energy_per_metre,
 )
-from locopower.planning.interfaces import GoalRegion
 from locopower.planning.models.xrl import XrlSystemModel, control_grid
 from locopower.xrl.model import published_model
 
@@ -160,7 +160,7 @@ def test_edge_energies_vectorised():
 
 
 def test_time_heuristic_speed_bound_under_power_limits():
-    from locopower.planning.energy import XrlTimeObjective, max_speed_under_limits
+    from locopower.planning.energy.objectives import XrlTimeObjective, max_speed_under_limits
 
     model = XrlSystemModel()
     lim = PowerLimits(max_total_power_w=20.0)

@@ -7,20 +7,20 @@ import math
 import numpy as np
 import pytest
 
-from locopower.planning.energy import PowerLimits, XrlEnergyObjective
-from locopower.planning.interfaces import GoalRegion
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.world import FreeSpace
+from locopower.planning.energy.objectives import PowerLimits, XrlEnergyObjective
 from locopower.planning.models.xrl import XrlControlSampler
-from locopower.planning.problem import Problem
-from locopower.planning.runner import (
+from locopower.planning.planner import PlannerConfig, plan
+from locopower.planning.scenarios.loading import load_scenario, scenario_from_dict
+from locopower.planning.scenarios.running import (
     build_problem,
     compare_scenario,
     plan_scenario,
     planner_config,
     recharge_scenario,
 )
-from locopower.planning.sbmpo import PlannerConfig, plan
-from locopower.planning.scenario import load_scenario, scenario_from_dict
-from locopower.planning.world import FreeSpace
 
 
 def _check_comparison(cmp):
@@ -98,7 +98,7 @@ def test_heuristic_below_dijkstra_optimum(small_dict):
 def test_every_control_can_appear_in_a_plan(small_dict):
     """No control of E's branch-out set is ever dropped for staying in its parent's cell, each
     one alone can be followed by the planner, and every frequency appears in an optimal plan."""
-    from locopower.planning.samplers import ExplicitSampler
+    from locopower.planning.core.samplers import ExplicitSampler
 
     scen = load_scenario("E")
     prob = build_problem(scen, "time")
@@ -215,7 +215,7 @@ def test_energy_objective_vectorised_matches_scalar():
 
 
 def test_range_query_on_small_map(small_dict):
-    from locopower.planning.runner import max_range_m, reachable_goals_for
+    from locopower.planning.scenarios.running import max_range_m, reachable_goals_for
 
     small_dict["battery"] = {"capacity_wh": 0.15}  # 540 J -> at most 540 / 59.18 = 9.12 m
     scen = scenario_from_dict(small_dict)

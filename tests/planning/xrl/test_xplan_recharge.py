@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from locopower.errors import ConfigError
-from locopower.planning.battery import Battery
-from locopower.planning.recharge import LegPlan, Station, plan_with_recharging
+from locopower.planning.energy.battery import Battery
+from locopower.planning.energy.recharge import LegPlan, Station, plan_with_recharging
 
 JPM = 60.0  # straight-line oracle: every leg costs 60 J/m at 0.1 m/s
 

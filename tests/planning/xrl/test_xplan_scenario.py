@@ -10,16 +10,16 @@ import pytest
 import yaml
 
 from locopower.errors import ConfigError
-from locopower.planning.reference import REFERENCE_PROBLEMS
-from locopower.planning.runner import build_problem, plan_scenario, planner_config
-from locopower.planning.sbmpo import plan
-from locopower.planning.scenario import (
+from locopower.planning.planner import plan
+from locopower.planning.scenarios.loading import (
     builtin_scenario_info,
     builtin_scenarios,
     load_scenario,
     scenario_from_dict,
     scenario_from_yaml,
 )
+from locopower.planning.scenarios.reference import REFERENCE_PROBLEMS
+from locopower.planning.scenarios.running import build_problem, plan_scenario, planner_config
 from locopower.xrl.model import published_model
 
 

@@ -1,11 +1,31 @@
-"""Reference system models for the SBMPO core: unicycle, Ackermann car, double integrator.
+"""System models, one module per robot, each registered by name (:mod:`.registry`).
 
-Each offers ``propagate`` (one control, ``(k+1, n)``), ``propagate_batch`` (all ``b`` controls of
-an expansion at once, ``(b, k+1, n)``) and ``states_valid``.
+Built in: ``xrl`` (:mod:`.xrl`), ``unicycle``, ``ackermann`` and ``double-integrator``. Each offers
+``propagate`` (one control, ``(k+1, n)``), ``propagate_batch`` (all ``b`` controls of an
+expansion at once, ``(b, k+1, n)``) and ``states_valid``. Importing this package registers the
+built-in robots; look them up with :func:`get_robot`.
 """
 
+from locopower.planning.models import xrl as _xrl  # noqa: F401  (registers "xrl")
 from locopower.planning.models.ackermann import AckermannCar
 from locopower.planning.models.double_integrator import DoubleIntegrator
+from locopower.planning.models.registry import (
+    RobotSpec,
+    get_robot,
+    register,
+    robot_names,
+    robot_of,
+)
 from locopower.planning.models.unicycle import Unicycle, wrap_angle
 
-__all__ = ["AckermannCar", "DoubleIntegrator", "Unicycle", "wrap_angle"]
+__all__ = [
+    "AckermannCar",
+    "DoubleIntegrator",
+    "RobotSpec",
+    "Unicycle",
+    "get_robot",
+    "register",
+    "robot_names",
+    "robot_of",
+    "wrap_angle",
+]

@@ -8,9 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray
-from locopower.planning.memo import memo_per_arrays
-from locopower.planning.models.unicycle import speed_reach_m, substep_count
+from locopower.planning.core.interfaces import FloatArray
+from locopower.planning.core.memo import memo_per_arrays
+from locopower.planning.models.registry import RobotSpec, register
+from locopower.planning.models.unicycle import planar_objective, speed_reach_m, substep_count
 
 
 @dataclass(frozen=True)
@@ -235,3 +236,55 @@ class AckermannCar:
             & (np.abs(d) <= self.max_steer_rad + eps)
             & (lat <= self.max_lateral_accel_mps2 + eps)
         )
+
+
+# --- registration ------------------------------------------------------------------------------
+def _from_scenario(rnode, base_dir, robot_override):
+    kw = {
+        "wheelbase_m": rnode.number("wheelbase_m", 1.0, low=0, low_open=True, unit="m"),
+        "max_steer_rad": rnode.number(
+            "max_steer_rad", math.pi / 6, low=0, high=math.pi / 2, low_open=True, unit="rad"
+        ),
+        "max_lateral_accel_mps2": rnode.number(
+            "max_lateral_accel_mps2", 10.0, low=0, low_open=True, unit="m/s^2"
+        ),
+        "check_spacing_m": rnode.number("check_spacing_m", 0.25, low=0, low_open=True),
+    }
+    lim = rnode.numbers("speed_limits_mps", [0.0, 5.0], length=2, unit="m/s")
+    if lim[0] > lim[1]:
+        raise rnode.error(
+            f"{rnode.where('speed_limits_mps')}={lim} needs low <= high", "swap the values"
+        )
+    kw["speed_limits_mps"] = (lim[0], lim[1])
+    return AckermannCar(**kw), None
+
+
+def _objective(model, cost: str, tie_break: str | None, controls):
+    """Distance as for any planar robot; time with the speed-aware bound: the gap covered from
+    the current speed, accelerating at most at the largest sampled dv/dt up to the speed limit
+    (as reference problem C)."""
+    from locopower.planning.core.objectives import TimeObjective
+
+    if cost == "distance":
+        return planar_objective(model, cost, tie_break, controls)
+    return TimeObjective(
+        float(model.speed_limits_mps[1]),
+        model.position_dims,
+        tie_break=tie_break or "distance",
+        speed_dim=3,
+        max_accel_mps2=float(max(np.max(controls[:, 0]), 1e-9)),
+        length_fn=model.edge_lengths_m,
+    )
+
+
+register(
+    RobotSpec(
+        name="ackermann",
+        model_class=AckermannCar,
+        n_states=5,
+        n_controls=2,
+        description="kinematic car: (x, y, yaw, speed, steer), controls (dv/dt, dsteer/dt)",
+        from_scenario=_from_scenario,
+        objective=_objective,
+    )
+)

@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray
-from locopower.planning.memo import memo_per_arrays
+from locopower.planning.core.interfaces import FloatArray
+from locopower.planning.core.memo import memo_per_arrays
+from locopower.planning.models.registry import RobotSpec, register
 from locopower.planning.models.unicycle import speed_reach_m, substep_count
 
 
@@ -100,3 +101,37 @@ class DoubleIntegrator:
     def states_valid(self, states: FloatArray) -> np.ndarray:
         """``|v| <= speed_limit_mps`` for each row of ``states`` (k, 2)."""
         return np.abs(np.asarray(states)[:, 1]) <= self.speed_limit_mps
+
+
+# --- registration ------------------------------------------------------------------------------
+def _from_scenario(rnode, base_dir, robot_override):
+    spacing = rnode.number("check_spacing_m", 0.05, low=0, low_open=True, unit="m")
+    return DoubleIntegrator(check_spacing_m=spacing), None
+
+
+def _objective(model, cost: str, tie_break: str | None, controls):
+    """Distance along x, or time with the bang-bang bound at the largest sampled ``|a|``."""
+    from locopower.planning.core.objectives import (
+        DistanceObjective,
+        DoubleIntegratorTimeObjective,
+    )
+
+    if cost != "time":
+        return DistanceObjective((0,), tie_break=tie_break or "time")
+    return DoubleIntegratorTimeObjective(
+        float(np.max(np.abs(controls[:, 0]))), tie_break=tie_break or "none"
+    )
+
+
+register(
+    RobotSpec(
+        name="double-integrator",
+        model_class=DoubleIntegrator,
+        n_states=2,
+        n_controls=1,
+        description="1-D double integrator x'' = a: (x, v), control a",
+        from_scenario=_from_scenario,
+        objective=_objective,
+        planar=False,
+    )
+)

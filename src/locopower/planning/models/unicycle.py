@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray
-from locopower.planning.memo import memo_per_arrays
+from locopower.planning.core.interfaces import FloatArray
+from locopower.planning.core.memo import memo_per_arrays
+from locopower.planning.models.registry import RobotSpec, register
 
 
 def wrap_angle(angle_rad: FloatArray | float) -> FloatArray:
@@ -150,3 +151,37 @@ class Unicycle:
             return out
 
         return memo_per_arrays(self, "_length_cache", controls, durations_s, lengths)
+
+
+# --- registration ------------------------------------------------------------------------------
+def _from_scenario(rnode, base_dir, robot_override):
+    spacing = rnode.number("check_spacing_m", 0.05, low=0, low_open=True, unit="m")
+    return Unicycle(check_spacing_m=spacing), None
+
+
+def planar_objective(model, cost: str, tie_break: str | None, controls):
+    """Distance (the model's exact edge lengths where it has them) or time at the fastest
+    sampled speed ``|controls[:, 0]|`` (tie-breaks: time, distance by default)."""
+    from locopower.planning.core.objectives import DistanceObjective, TimeObjective
+
+    if cost == "distance":
+        length = getattr(model, "edge_lengths_m", None)
+        return DistanceObjective(
+            model.position_dims, length_fn=length, tie_break=tie_break or "time"
+        )
+    vmax = float(np.max(np.abs(controls[:, 0])))
+    return TimeObjective(vmax, model.position_dims, tie_break=tie_break or "distance")
+
+
+register(
+    RobotSpec(
+        name="unicycle",
+        model_class=Unicycle,
+        n_states=3,
+        n_controls=2,
+        description="differential drive / skid steer: (x, y, yaw), controls (speed, yaw rate)",
+        from_scenario=_from_scenario,
+        objective=planar_objective,
+        step_length_samples=True,
+    )
+)

@@ -22,9 +22,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from locopower.errors import ConfigError, OutOfValidityRangeError
-from locopower.planning.interfaces import FloatArray
-from locopower.planning.memo import memo_per_arrays
-from locopower.planning.samplers import ExplicitSampler
+from locopower.planning.core.interfaces import FloatArray
+from locopower.planning.core.memo import memo_per_arrays
+from locopower.planning.core.samplers import ExplicitSampler
+from locopower.planning.models.registry import RobotSpec, register
 from locopower.xrl.model import XrlModel, published_model
 
 #: Turn directions: right (clockwise, yaw decreasing), straight, left (counter-clockwise).
@@ -376,7 +377,7 @@ class XrlControlSampler(ExplicitSampler):
     Build it with :meth:`fixed_step` (every edge has the same length, so slow, economical gaits
     leave their grid cell exactly like fast ones) or :meth:`fixed_period` (one sampling period
     ``T`` for all controls, as in classic SBMPO). An
-    :class:`~locopower.planning.samplers.ExplicitSampler`, so the planner trusts its shapes.
+    :class:`~locopower.planning.core.samplers.ExplicitSampler`, so the planner trusts its shapes.
 
     Parameters
     ----------
@@ -416,3 +417,78 @@ class XrlControlSampler(ExplicitSampler):
             raise ConfigError(f"duration_s={duration_s!r} must be a finite number > 0 s.")
         u = model.check_controls(controls)
         return cls(u, np.full(u.shape[0], float(duration_s)))
+
+
+# --- registration ------------------------------------------------------------------------------
+def _from_scenario(rnode, base_dir, robot_override):
+    from pathlib import Path
+
+    from locopower.xrl.power_model import STRAIGHT_MODES
+
+    model_file = rnode.string("model_file", None)
+    straight = rnode.string("straight", "limit", choices=STRAIGHT_MODES)
+    extrapolate = rnode.boolean("extrapolate", False)
+    spacing = rnode.number("check_spacing_m", 0.1, low=0, low_open=True, unit="m")
+    if robot_override is not None:
+        robot = robot_override
+    elif model_file is not None:
+        path = Path(model_file)
+        robot = XrlModel.load(path if path.is_absolute() else base_dir / path)
+    else:
+        robot = published_model()
+    robot = robot.with_straight(straight)
+    return XrlSystemModel(robot, sample_spacing_m=spacing, extrapolate=extrapolate), robot
+
+
+def _sampler(s, model, limits):
+    """The ``samples:`` section of an XRL scenario: gait frequencies x turn gains (and straight,
+    both directions), filtered by the power limits; fixed period or fixed step length."""
+    kin = model.robot.kinematics
+    f0, f1 = kin.frequency_range_hz
+    g0, g1 = kin.turn_gain_range
+    ext = model.extrapolate
+    fr = s.numbers(
+        "frequencies_hz", [f0, 0.5 * (f0 + f1), f1], low=-math.inf if ext else f0,
+        high=math.inf if ext else f1, unit="Hz",
+    )  # fmt: skip
+    tg = s.numbers(
+        "turn_gains", [g0, 0.04, 0.2, g1], min_length=0, low=-math.inf if ext else g0,
+        high=math.inf if ext else g1,
+    )  # fmt: skip
+    straight = s.boolean("straight", True)
+    both = s.boolean("both_directions", True)
+    step = s.number("step_length_m", None, low=0, low_open=True, unit="m")
+    dur = s.number("duration_s", None, low=0, low_open=True, unit="s")
+    s.finish()
+    if not fr or (not tg and not straight):
+        raise s.error("'samples' gives no XRL controls", "add frequencies and turn gains")
+    u = control_grid(
+        model.robot, fr, tg, include_straight=straight, both_directions=both, extrapolate=ext
+    )
+    excluded = 0
+    if limits is not None:
+        kept = limits.filter(model, u)
+        excluded = len(u) - len(kept)
+        if len(kept) == 0:
+            raise s.error(
+                "'power_limits' exclude every sampled control",
+                "raise the limits or add slower gaits / gentler turns",
+            )
+        u = kept
+    if dur is not None:
+        return XrlControlSampler.fixed_period(model, u, dur), excluded
+    return XrlControlSampler.fixed_step(model, u, step or 1.0), excluded
+
+
+register(
+    RobotSpec(
+        name="xrl",
+        model_class=XrlSystemModel,
+        n_states=3,
+        n_controls=2,
+        description="XRL hexapod (skid-steered arcs at constant gait) with its power model",
+        from_scenario=_from_scenario,
+        sampler=_sampler,
+        power_model=True,
+    )
+)

@@ -21,7 +21,7 @@ def params(settings: ReportSettings) -> dict[str, Any]:
 
 
 def _row(label: str, outcome: Any, **extra: Any) -> dict[str, Any]:
-    from locopower.planning.runner import SUMMARY_KEYS
+    from locopower.planning.scenarios.running import SUMMARY_KEYS
 
     s = outcome.summary()
     return {"plan": label, **{k: s[k] for k in SUMMARY_KEYS}, **extra}
@@ -30,14 +30,14 @@ def _row(label: str, outcome: Any, **extra: Any) -> dict[str, Any]:
 def run(w: SectionWriter, settings: ReportSettings) -> None:
     import matplotlib.pyplot as plt
 
-    from locopower.planning.runner import (
+    from locopower.planning.scenarios.loading import load_scenario, scenario_from_dict
+    from locopower.planning.scenarios.running import (
         compare_scenario,
         plan_scenario,
         plot_recharge,
         reachable_goals_for,
         recharge_scenario,
     )
-    from locopower.planning.scenario import load_scenario, scenario_from_dict
 
     scen = load_scenario("E")
     w.text(f"Scenario E: {scen.description}")

@@ -1,6 +1,6 @@
-"""Builders for the sections of a scenario file (see :mod:`locopower.planning.scenario`).
+"""Builders for the sections of a scenario file (see :mod:`locopower.planning.scenarios.loading`).
 
-Each takes a :class:`~locopower.planning.scenario_schema.Node` for its section, validates every
+Each takes a :class:`~locopower.planning.scenarios.schema.Node` for its section, validates every
 key and returns the library object (system model, world, goal region, sampler, settings).
 """
 
@@ -14,15 +14,11 @@ from typing import Any
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.energy import PowerLimits
-from locopower.planning.interfaces import GoalRegion
-from locopower.planning.models.xrl import XrlControlSampler, XrlSystemModel, control_grid
-from locopower.planning.recharge import Station
-from locopower.planning.scenario_schema import Node, check_numbers
-from locopower.xrl.model import XrlModel, published_model
-from locopower.xrl.power_model import STRAIGHT_MODES
-
-_CONTROL_DIMS = {"unicycle": 2, "ackermann": 2, "double-integrator": 1}
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.energy.objectives import PowerLimits
+from locopower.planning.energy.recharge import Station
+from locopower.planning.models import get_robot
+from locopower.planning.scenarios.schema import Node, check_numbers
 
 
 @dataclass(frozen=True)
@@ -54,56 +50,19 @@ class PlannerSettings:
 
 
 def build_model(rnode: Node, model_name: str, base_dir: Path, robot_override):
-    from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
-
-    if model_name == "xrl":
-        model_file = rnode.string("model_file", None)
-        straight = rnode.string("straight", "limit", choices=STRAIGHT_MODES)
-        extrapolate = rnode.boolean("extrapolate", False)
-        spacing = rnode.number("check_spacing_m", 0.1, low=0, low_open=True, unit="m")
-        if robot_override is not None:
-            robot = robot_override
-        elif model_file is not None:
-            path = Path(model_file)
-            robot = XrlModel.load(path if path.is_absolute() else base_dir / path)
-        else:
-            robot = published_model()
-        robot = robot.with_straight(straight)
-        return XrlSystemModel(robot, sample_spacing_m=spacing, extrapolate=extrapolate), robot
-    if model_name == "unicycle":
-        spacing = rnode.number("check_spacing_m", 0.05, low=0, low_open=True, unit="m")
-        return Unicycle(check_spacing_m=spacing), None
-    if model_name == "ackermann":
-        kw: dict[str, Any] = {
-            "wheelbase_m": rnode.number("wheelbase_m", 1.0, low=0, low_open=True, unit="m"),
-            "max_steer_rad": rnode.number(
-                "max_steer_rad", math.pi / 6, low=0, high=math.pi / 2, low_open=True, unit="rad"
-            ),
-            "max_lateral_accel_mps2": rnode.number(
-                "max_lateral_accel_mps2", 10.0, low=0, low_open=True, unit="m/s^2"
-            ),
-            "check_spacing_m": rnode.number("check_spacing_m", 0.25, low=0, low_open=True),
-        }
-        lim = rnode.numbers("speed_limits_mps", [0.0, 5.0], length=2, unit="m/s")
-        if lim[0] > lim[1]:
-            raise rnode.error(
-                f"{rnode.where('speed_limits_mps')}={lim} needs low <= high", "swap the values"
-            )
-        kw["speed_limits_mps"] = (lim[0], lim[1])
-        return AckermannCar(**kw), None
-    spacing = rnode.number("check_spacing_m", 0.05, low=0, low_open=True, unit="m")
-    return DoubleIntegrator(check_spacing_m=spacing), None
+    """``(model, power robot or None)`` from the ``robot:`` section, by the registered robot."""
+    return get_robot(model_name).from_scenario(rnode, base_dir, robot_override)
 
 
 def build_world(w: Node, base_dir: Path, model_name: str):
-    from locopower.planning.world import FreeSpace, OccupancyGrid, PlanarWorld, Polygon
+    from locopower.planning.core.world import FreeSpace, OccupancyGrid, PlanarWorld, Polygon
 
     if not w.data:
         w.finish()
         return FreeSpace()
-    if model_name == "double-integrator":
+    if not get_robot(model_name).planar:
         raise w.error(
-            "'world' has obstacles but the double-integrator model is 1-D",
+            f"'world' has obstacles but the {model_name} model is 1-D",
             "remove the world section (free space) or use a planar model",
         )
     bounds = w.numbers("bounds", None, length=4, unit="m")
@@ -211,51 +170,18 @@ def _tolerance_list(v, n: int, path: str, source: str) -> list:
 
 
 def build_sampler(s: Node, model_name: str, model, limits: PowerLimits | None):
-    from locopower.planning.samplers import ExplicitSampler, GridSampler, step_length_durations
+    from locopower.planning.core.samplers import ExplicitSampler, GridSampler, step_length_durations
 
     has_dur, has_step = s.has("duration_s"), s.has("step_length_m")
     if has_dur and has_step:
         raise s.error(
             "'samples' gives both duration_s and step_length_m", "keep only one of the two"
         )
-    if model_name == "xrl":
-        kin = model.robot.kinematics
-        f0, f1 = kin.frequency_range_hz
-        g0, g1 = kin.turn_gain_range
-        ext = model.extrapolate
-        fr = s.numbers(
-            "frequencies_hz", [f0, 0.5 * (f0 + f1), f1], low=-math.inf if ext else f0,
-            high=math.inf if ext else f1, unit="Hz",
-        )  # fmt: skip
-        tg = s.numbers(
-            "turn_gains", [g0, 0.04, 0.2, g1], min_length=0, low=-math.inf if ext else g0,
-            high=math.inf if ext else g1,
-        )  # fmt: skip
-        straight = s.boolean("straight", True)
-        both = s.boolean("both_directions", True)
-        step = s.number("step_length_m", None, low=0, low_open=True, unit="m")
-        dur = s.number("duration_s", None, low=0, low_open=True, unit="s")
-        s.finish()
-        if not fr or (not tg and not straight):
-            raise s.error("'samples' gives no XRL controls", "add frequencies and turn gains")
-        u = control_grid(
-            model.robot, fr, tg, include_straight=straight, both_directions=both, extrapolate=ext
-        )
-        excluded = 0
-        if limits is not None:
-            kept = limits.filter(model, u)
-            excluded = len(u) - len(kept)
-            if len(kept) == 0:
-                raise s.error(
-                    "'power_limits' exclude every sampled control",
-                    "raise the limits or add slower gaits / gentler turns",
-                )
-            u = kept
-        if dur is not None:
-            return XrlControlSampler.fixed_period(model, u, dur), excluded
-        return XrlControlSampler.fixed_step(model, u, step or 1.0), excluded
+    spec = get_robot(model_name)
+    if spec.sampler is not None:
+        return spec.sampler(s, model, limits)
 
-    m = _CONTROL_DIMS[model_name]
+    m = spec.n_controls
     if s.has("grid") == s.has("controls"):
         raise s.error(
             "'samples' needs exactly one of 'grid' (values per control) or 'controls' (a list)",
@@ -281,7 +207,7 @@ def build_sampler(s: Node, model_name: str, model, limits: PowerLimits | None):
         ]
         axes = None
     if has_step:
-        if model_name != "unicycle":
+        if not spec.step_length_samples:
             raise s.error(
                 "'samples.step_length_m' needs a speed control (unicycle)", "use duration_s"
             )
@@ -312,7 +238,7 @@ def build_planner(p: Node, n: int, model_name: str) -> PlannerSettings:
 
 def _cost_quanta(p: Node) -> tuple[tuple[str, float], ...]:
     """``planner.cost_quantum: {distance: 0.25, time: 0.5}`` as sorted pairs."""
-    from locopower.planning.energy import COST_NAMES
+    from locopower.planning.energy.objectives import COST_NAMES
 
     q = p.node("cost_quantum", None)
     if q is None:

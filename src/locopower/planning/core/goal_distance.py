@@ -15,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from locopower.planning.interfaces import FloatArray, GoalRegion
+from locopower.planning.core.interfaces import FloatArray, GoalRegion
 
 ScalarFn = Callable[[list], float]
 

@@ -1,20 +1,20 @@
 """Optional compiled SBMPO backend (numba), used when a problem fits its kernel.
 
-The kernel (:mod:`locopower.planning._sbmpo_kernel`) runs the very search of
-:mod:`locopower.planning.sbmpo` (same ordering, tolerances, gates, limits and partial-result
-rule) in machine code, for problems of this shape:
+The kernel (:mod:`locopower.planning.backends.compiled.kernel`) runs the very search of
+:mod:`locopower.planning.backends.python` (same ordering, tolerances, gates, limits and
+partial-result rule) in machine code, for problems of this shape:
 
 - model: :class:`~locopower.planning.models.Unicycle`,
   :class:`~locopower.planning.models.xrl.XrlSystemModel`,
   :class:`~locopower.planning.models.AckermannCar` or
   :class:`~locopower.planning.models.DoubleIntegrator` (exact classes);
-- sampler: an :class:`~locopower.planning.samplers.ExplicitSampler` whose ``samples`` is the
+- sampler: an :class:`~locopower.planning.core.samplers.ExplicitSampler` whose ``samples`` is the
   fixed one, so everything that depends on the controls only is computed once by the model's
-  own cached routines (:mod:`locopower.planning.kernel_inputs`): the unicycle's body-frame
-  offsets and the car's edge shapes (rotated and translated per expansion inside the
+  own cached routines (:mod:`locopower.planning.backends.compiled.tables`): the unicycle's
+  body-frame offsets and the car's edge shapes (rotated and translated per expansion inside the
   kernel), the XRL's arc terms, the double integrator's accelerations;
-- world: :class:`~locopower.planning.world.PlanarWorld` of bounds, circles, polygons and an
-  occupancy image, or :class:`~locopower.planning.world.FreeSpace`;
+- world: :class:`~locopower.planning.core.world.PlanarWorld` of bounds, circles, polygons and an
+  occupancy image, or :class:`~locopower.planning.core.world.FreeSpace`;
 - goal: a ball on the position ``(x, y)``, or a box with one or two finite tolerances;
 - objective: distance (with the model's exact ``edge_lengths_m``) or time for the unicycle and
   the car (the speed-aware time bound included), the double integrator's bang-bang time, the
@@ -33,9 +33,9 @@ Round-off: the kernel repeats the models' operations in the same order (the car'
 double integrator's bit for bit), but the unicycle's rotation is scalar arithmetic where Python
 uses one matrix product (BLAS), the XRL's sines come from the C library rather than numpy, and
 the car's speed/steering pairs that drift apart in the last bits are merged (see
-:mod:`~locopower.planning.kernel_inputs`); states can then differ in the last bits, so a grid
-key on a cell boundary may flip and the two backends may return different, equally valid paths
-(the tests bound the effect: same status, same cost to 1e-9).
+:mod:`~locopower.planning.backends.compiled.tables`); states can then differ in the last bits,
+so a grid key on a cell boundary may flip and the two backends may return different, equally
+valid paths (the tests bound the effect: same status, same cost to 1e-9).
 """
 
 from __future__ import annotations
@@ -50,8 +50,8 @@ from typing import Any
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.problem import Problem
-from locopower.planning.result import PlannerStatus, PlanResult
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.result import PlannerStatus, PlanResult
 
 _STATUS = (
     PlannerStatus.FOUND,
@@ -83,18 +83,26 @@ def numba_available() -> tuple[bool, str]:
     """Whether numba can be imported, and why not (the first import's time is part of the
     one-time kernel load reported by :func:`solve`)."""
     global _import_s
+    from locopower.planning.backends.compiled import cache
+
     if "numba" in sys.modules:
+        try:
+            cache.install()
+        except ImportError as exc:  # pragma: no cover - a numba without the locator hook
+            return False, str(exc)
         return True, ""
     t = time.perf_counter()
     try:
         import numba  # noqa: F401
+
+        cache.install()  # the kernel's cache keyed by all its sources (see .cache)
     except ImportError as exc:  # pragma: no cover - numba is a dependency
-        return False, f"numba is not installed ({exc})"
+        return False, f"numba is not installed or not usable ({exc})"
     _import_s = time.perf_counter() - t
     return True, ""
 
 
-#: Kernel argument order after the start state (see ``_sbmpo_kernel.search``).
+#: Kernel argument order after the start state (see ``kernel.search``).
 _ARG_ORDER = (
     "mode", "body", "nodes", "arc_r", "straight", "shape_ok", "shape_child", "shape_extra",
     "di_acc", "di_dur", "v_limit", "start_shape", "dyaw_min", "dyaw_max", "reach_m", "c_edge",
@@ -108,29 +116,23 @@ _ARG_ORDER = (
 
 def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``."""
-    from locopower.planning import kernel_inputs as ki
-    from locopower.planning.models.ackermann import AckermannCar
-    from locopower.planning.models.double_integrator import DoubleIntegrator
-    from locopower.planning.models.unicycle import Unicycle
-    from locopower.planning.models.xrl import XrlSystemModel
-    from locopower.planning.samplers import ExplicitSampler
+    from locopower.planning.backends.compiled import tables as ki
+    from locopower.planning.core.samplers import ExplicitSampler
+    from locopower.planning.models import robot_of
 
-    builders = {
-        Unicycle: ki.unicycle_arrays,
-        XrlSystemModel: ki.xrl_arrays,
-        AckermannCar: ki.ackermann_arrays,
-        DoubleIntegrator: ki.double_integrator_arrays,
-    }
     model, sampler = problem.model, problem.sampler
-    build = builders.get(type(model))
+    spec = robot_of(model)
+    build = None if spec is None else ki.TABLE_BUILDERS.get(spec.name)
     if build is None:
-        names = ", ".join(c.__name__ for c in builders)
-        return None, f"model {type(model).__name__} is not one of {names}"
+        what = type(model).__name__ if spec is None else f"robot {spec.name!r}"
+        return None, (
+            f"model {what} has no kernel tables (compiled: {', '.join(ki.TABLE_BUILDERS)})"
+        )
     if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
         ExplicitSampler.samples
     ):
         return None, f"sampler {type(sampler).__name__} is not a fixed ExplicitSampler"
-    expected = (0,) if type(model) is DoubleIntegrator else (0, 1)
+    expected = (0, 1) if spec.planar else (0,)
     if tuple(model.position_dims) != expected:
         return None, f"model position_dims are not {expected}"
     res = np.asarray(config.grid_resolution, dtype=float)
@@ -157,7 +159,7 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     quantum = float(config.cost_quantum)
     weight = float(config.heuristic_weight)
     if quantum > 0:
-        from locopower.planning.search_rules import quantum_violation
+        from locopower.planning.core.search_rules import quantum_violation
 
         bad = quantum_violation(arrays["c_edge"], quantum)
         if bad:
@@ -193,12 +195,12 @@ def warm_up() -> bool:
     ``plan_time_s`` includes it; ``False`` when numba is unavailable. Idempotent."""
     import math
 
-    from locopower.planning.interfaces import GoalRegion
+    from locopower.planning.core.config import PlannerConfig
+    from locopower.planning.core.interfaces import GoalRegion
+    from locopower.planning.core.objectives import DistanceObjective
+    from locopower.planning.core.samplers import ExplicitSampler
+    from locopower.planning.core.world import FreeSpace
     from locopower.planning.models.unicycle import Unicycle
-    from locopower.planning.objectives import DistanceObjective
-    from locopower.planning.samplers import ExplicitSampler
-    from locopower.planning.sbmpo import PlannerConfig
-    from locopower.planning.world import FreeSpace
 
     if _warm:
         return True
@@ -226,15 +228,15 @@ def _kernel_cached(kernel) -> bool:
     folder = Path(kernel.__file__).parent / "__pycache__"
     env = os.environ.get("NUMBA_CACHE_DIR")
     places = [folder] + ([Path(env)] if env else [])
-    return any(next(p.rglob("_sbmpo_kernel.search-*.nbi"), None) for p in places if p.is_dir())
+    return any(next(p.rglob("kernel.search-*.nbi"), None) for p in places if p.is_dir())
 
 
 def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResult:
     """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
     t_setup0 = time.perf_counter()
-    from locopower.planning import _sbmpo_kernel as kernel
-    from locopower.planning.fastpaths import goal_distance_fn
-    from locopower.planning.search_rules import end_vertex, vertex_chain
+    from locopower.planning.backends.compiled import kernel as kernel
+    from locopower.planning.core.goal_distance import goal_distance_fn
+    from locopower.planning.core.search_rules import end_vertex, vertex_chain
 
     model, goal = problem.model, problem.goal
     n, m = problem.n_states, problem.n_controls

@@ -1,7 +1,8 @@
 """Generic objectives with admissible heuristics: distance, time, double-integrator time.
 
 Every objective has a *primary* edge cost (minimised) and a *tie-break* cost that only orders
-paths of equal primary cost (compared lexicographically, see :mod:`locopower.planning.sbmpo`).
+paths of equal primary cost (compared lexicographically, see
+:mod:`locopower.planning.backends.python`).
 Tie-break rules are named (``tie_break_name``) so that reports can state them.
 
 Optional planner hook: ``goal_distance_scale(goal, position_dims) -> float | None``. When it
@@ -10,7 +11,7 @@ returns a number ``s``, the heuristic equals ``s`` times the goal-ball distance
 energy objective with ``h = e_min_j_per_m * distance`` can offer ``e_min_j_per_m``).
 
 Edge functions have the signature ``fn(edges (b, k+1, n), controls (b, m), durations (b,)) ->
-(b,)``; the scalar :class:`~locopower.planning.interfaces.Objective` methods wrap them.
+(b,)``; the scalar :class:`~locopower.planning.core.interfaces.Objective` methods wrap them.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from collections.abc import Callable
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray, GoalRegion
+from locopower.planning.core.interfaces import FloatArray, GoalRegion
 
 EdgeFn = Callable[[FloatArray, FloatArray, FloatArray], FloatArray]
 
@@ -264,7 +265,8 @@ class TimeObjective(BatchedObjective):
 
     def scalar_heuristic_fn(self, goal: GoalRegion):
         """Planner hook: a scalar twin of :meth:`heuristics` for one state (a list of floats),
-        bit-identical to it (same operations, see :mod:`locopower.planning.fastpaths`); offered
+        bit-identical to it (same operations, see :mod:`locopower.planning.core.goal_distance`);
+        offered
         for the speed-aware bound to a ball goal on two position dimensions, else ``None``."""
         if self.speed_dim is None or goal.box_tolerance is not None or goal.radius is None:
             return None

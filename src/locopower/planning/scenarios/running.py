@@ -17,14 +17,15 @@ from typing import Any
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.battery import BatteryCheck
-from locopower.planning.energy import XrlEnergyObjective, make_objective
-from locopower.planning.interfaces import GoalRegion
-from locopower.planning.problem import Problem
-from locopower.planning.recharge import LegPlan, RechargePlan, plan_with_recharging
-from locopower.planning.result import PlanResult
-from locopower.planning.sbmpo import PlannerConfig, plan
-from locopower.planning.scenario import Scenario
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.result import PlanResult
+from locopower.planning.energy.battery import BatteryCheck
+from locopower.planning.energy.objectives import XrlEnergyObjective, make_objective
+from locopower.planning.energy.recharge import LegPlan, RechargePlan, plan_with_recharging
+from locopower.planning.models import get_robot
+from locopower.planning.planner import PlannerConfig, plan
+from locopower.planning.scenarios.loading import Scenario
 
 SUMMARY_KEYS: tuple[str, ...] = (
     "status",
@@ -38,19 +39,17 @@ SUMMARY_KEYS: tuple[str, ...] = (
 
 
 def build_objective(scenario: Scenario, cost: str | None = None, tie_break: str | None = None):
-    """The objective for ``cost`` (default: the scenario's) with the scenario's tie-break rule."""
-    from locopower.planning.objectives import (
-        DistanceObjective,
-        DoubleIntegratorTimeObjective,
-        TimeObjective,
-    )
-
+    """The objective for ``cost`` (default: the scenario's) with the scenario's tie-break rule:
+    the energy objectives for a robot with a power model, else the registered robot's own."""
     cost = cost or scenario.cost
     tb = tie_break or scenario.tie_break
     model = scenario.model
-    if scenario.is_xrl:
+    spec = get_robot(scenario.model_name)
+    if spec.power_model:
         if tb == "none":
-            raise ConfigError("tie_break 'none' is not offered for xrl; use time or energy.")
+            raise ConfigError(
+                f"tie_break 'none' is not offered for {scenario.model_name}; use time or energy."
+            )
         return make_objective(cost, model, tb, scenario.power_limits)
     if cost == "energy":
         raise ConfigError(
@@ -58,28 +57,7 @@ def build_objective(scenario: Scenario, cost: str | None = None, tie_break: str 
             f"{scenario.model_name!r}. Use --cost distance or --cost time."
         )
     controls, _ = scenario.sampler.samples(scenario.start)
-    if scenario.model_name == "double-integrator":
-        if cost != "time":
-            return DistanceObjective((0,), tie_break=tb or "time")
-        return DoubleIntegratorTimeObjective(
-            float(np.max(np.abs(controls[:, 0]))), tie_break=tb or "none"
-        )
-    if cost == "distance":
-        length = getattr(model, "edge_lengths_m", None)
-        return DistanceObjective(model.position_dims, length_fn=length, tie_break=tb or "time")
-    if scenario.model_name == "ackermann":
-        # speed-aware bound: the gap covered from the current speed, accelerating at most at
-        # the largest sampled dv/dt up to the speed limit (as reference problem C)
-        return TimeObjective(
-            float(model.speed_limits_mps[1]),
-            model.position_dims,
-            tie_break=tb or "distance",
-            speed_dim=3,
-            max_accel_mps2=float(max(np.max(controls[:, 0]), 1e-9)),
-            length_fn=model.edge_lengths_m,
-        )
-    vmax = float(np.max(np.abs(controls[:, 0])))
-    return TimeObjective(vmax, model.position_dims, tie_break=tb or "distance")
+    return spec.objective(model, cost, tb, controls)
 
 
 def build_problem(
@@ -129,7 +107,7 @@ class PlanOutcome:
     scenario
         The scenario planned.
     result
-        The planner's :class:`~locopower.planning.result.PlanResult`.
+        The planner's :class:`~locopower.planning.core.result.PlanResult`.
     energy_j
         Motor energy of the path [J] (``None`` without a power model).
     distance_m
@@ -205,7 +183,7 @@ class PlanOutcome:
 
 
 def _edge_lengths(scenario: Scenario, r: PlanResult) -> np.ndarray:
-    if scenario.is_xrl:
+    if scenario.has_power_model:
         return scenario.model.speed_mps(r.controls) * r.durations_s if r.n_edges else np.zeros(0)
     dims = list(scenario.model.position_dims)
     out = []
@@ -222,7 +200,7 @@ def outcome_of(scenario: Scenario, result: PlanResult) -> PlanOutcome:
     duration = float(np.sum(result.durations_s))
     power = left = right = None
     energy = None
-    if scenario.is_xrl:
+    if scenario.has_power_model:
         if result.n_edges:
             power = scenario.model.total_power_w(result.controls)
             left, right = scenario.model.side_powers_w(result.controls)
@@ -308,7 +286,7 @@ class Comparison:
 
 def compare_scenario(scenario: Scenario, tie_break: str | None = None) -> Comparison:
     """Plan minimum energy and minimum distance (``tie_break``, default fastest) on one map."""
-    if not scenario.is_xrl:
+    if not scenario.has_power_model:
         raise ConfigError(
             f"--compare needs a power model; scenario {scenario.name!r} uses robot model "
             f"{scenario.model_name!r} (use a scenario with robot model xrl)."
@@ -323,7 +301,7 @@ def compare_scenario(scenario: Scenario, tie_break: str | None = None) -> Compar
 def max_range_m(scenario: Scenario) -> float | None:
     """Upper bound [m] on the distance the starting charge covers: ``E_avail * eff / e_min``
     (open ground at the cheapest gait); ``None`` without a battery."""
-    if scenario.battery is None or not scenario.is_xrl:
+    if scenario.battery is None or not scenario.has_power_model:
         return None
     e_min = XrlEnergyObjective(scenario.model).energy_per_metre_min_j
     return scenario.battery.range_m(e_min)
@@ -334,11 +312,11 @@ def reachable_goals_for(scenario: Scenario, goals_xy, goal_radius_m: float | Non
 
     Goals whose lower bound ``e_min * distance`` already exceeds the battery are not planned;
     the rest are planned with minimum energy. Returns one
-    :class:`~locopower.planning.battery.Reachability` per goal.
+    :class:`~locopower.planning.energy.battery.Reachability` per goal.
     """
-    from locopower.planning.battery import reachable_goals
+    from locopower.planning.energy.battery import reachable_goals
 
-    if scenario.battery is None or not scenario.is_xrl:
+    if scenario.battery is None or not scenario.has_power_model:
         raise ConfigError(
             f"scenario {scenario.name!r} needs robot model xrl and a 'battery:' section for a "
             "range query."

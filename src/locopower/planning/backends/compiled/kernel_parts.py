@@ -3,8 +3,8 @@
 Array growth, the binary heap of ``(f, h, counter, vertex)`` entries (Python tuple order), the
 open-addressing hash table of grid cells, the polygon test, and the goal distances and
 heuristics the kernel supports. Each goal/heuristic function repeats, operation for
-operation, the scalar twin the Python search uses (:mod:`locopower.planning.fastpaths`,
-:mod:`locopower.planning.objectives`), so both backends compute bit-identical values.
+operation, the scalar twin the Python search uses (:mod:`locopower.planning.core.goal_distance`,
+:mod:`locopower.planning.core.objectives`), so both backends compute bit-identical values.
 """
 
 from __future__ import annotations
@@ -15,6 +15,10 @@ import time
 import numba
 import numpy as np
 from numba import njit
+
+from locopower.planning.backends.compiled import cache
+
+cache.install()  # before the first @njit(cache=True): one stamp for all kernel sources
 
 
 @njit(cache=True)
@@ -148,7 +152,7 @@ def _polygon_hit(x, y, pverts, a0, a1, margin):
     return inside or (margin > 0 and best < margin * margin)
 
 
-# Goal distances (``fastpaths.scalar_goal_distance_fn``) --------------------------------------
+# Goal distances (``core.goal_distance.scalar_goal_distance_fn``) -------------------------------
 
 
 @njit(cache=True, inline="always")

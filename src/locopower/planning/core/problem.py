@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from locopower.planning.interfaces import (
+from locopower.planning.core.interfaces import (
     ControlSampler,
     FloatArray,
     GoalRegion,
@@ -15,8 +15,8 @@ from locopower.planning.interfaces import (
     SystemModel,
     World,
 )
-from locopower.planning.result import PlannerStatus
-from locopower.planning.world import FreeSpace
+from locopower.planning.core.result import PlannerStatus
+from locopower.planning.core.world import FreeSpace
 
 
 @dataclass(frozen=True, eq=False)

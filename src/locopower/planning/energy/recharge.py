@@ -29,7 +29,7 @@ from typing import Any, Literal
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.battery import Battery
+from locopower.planning.energy.battery import Battery
 
 Minimise = Literal["energy", "time"]
 

@@ -1,6 +1,6 @@
 """Numba kernel of the compiled SBMPO backend (imported lazily by :mod:`.compiled` only).
 
-The search semantics are those of :mod:`locopower.planning.sbmpo` (see its docstring). The
+The search semantics are those of :mod:`locopower.planning.backends.python` (see its docstring). The
 kernel knows four edge generators (``mode``):
 
 - ``0`` planar *body-frame offsets* rotated by the parent's heading and translated to its
@@ -14,10 +14,10 @@ kernel knows four edge generators (``mode``):
 - ``3`` the 1-D double integrator, exact (state ``(x, v)``, no world).
 
 Edge and tie-break costs are tables ``(shapes, controls)``; with a cost quantum the heap key
-is rounded as in :mod:`locopower.planning.sbmpo`. Goals: a ball on ``(x, y)``
+is rounded as in :mod:`locopower.planning.backends.python`. Goals: a ball on ``(x, y)``
 (``gmode 0``) or a box on one or two state dimensions (``gmode 1``). Heuristics (``hmode``):
 ``0`` a multiple of the ball gap, ``1`` the speed-aware time bound, ``2`` the double
-integrator's bang-bang time to the box (see :mod:`._kernel_parts`).
+integrator's bang-bang time to the box (see :mod:`.kernel_parts`).
 
 This module imports numba at import time; nothing in the package imports it at import time.
 """
@@ -29,7 +29,8 @@ import math
 import numpy as np
 from numba import njit
 
-from locopower.planning._kernel_parts import (
+from locopower.planning.backends.compiled import cache
+from locopower.planning.backends.compiled.kernel_parts import (
     _find,
     _grow1,
     _grow2,
@@ -44,6 +45,8 @@ from locopower.planning._kernel_parts import (
     box_min_time,
     speed_aware_time,
 )
+
+cache.install()  # (done by kernel_parts already; stated here for this file's own functions)
 
 # Status codes returned by the kernel (mapped to PlannerStatus by the caller).
 FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH, GENERATION_LIMIT = 0, 1, 2, 3, 4

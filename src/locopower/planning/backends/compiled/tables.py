@@ -7,7 +7,7 @@ own (cached) routines, so the kernel repeats their arithmetic rather than re-der
   terms; one "shape", per-control costs;
 - :func:`ackermann_arrays`: the car's speed and steering evolve independently of its pose, so
   the edges from every reachable ``(v, steer)`` pair form a finite automaton the kernel walks
-  (:mod:`locopower.planning.car_shapes`; refused beyond ``MAX_SHAPES`` states);
+  (:mod:`locopower.planning.backends.compiled.car_shapes`; refused beyond ``MAX_SHAPES`` states);
 - :func:`double_integrator_arrays`: accelerations and durations (the kernel integrates
   exactly, in the model's order of operations);
 - :func:`world_arrays`, :func:`goal_arrays`: obstacles (bounds, circles, polygons, an
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from locopower.planning.problem import Problem
+from locopower.planning.core.problem import Problem
 
 #: Most (speed, steering) states of an Ackermann automaton the kernel accepts.
 MAX_SHAPES = 1024
@@ -52,7 +52,7 @@ def _defaults(b: int, n: int) -> Arrays:
 def _invariant_cost_fns(model) -> tuple[Any, ...]:
     """Edge-cost functions whose value depends on the control and the edge's initial speed
     only (not on the pose), so they can be tabulated per shape."""
-    from locopower.planning.objectives import duration_fn, zero_fn
+    from locopower.planning.core.objectives import duration_fn, zero_fn
 
     fns: tuple[Any, ...] = (duration_fn, zero_fn)
     length = getattr(model, "edge_lengths_m", None)
@@ -61,7 +61,7 @@ def _invariant_cost_fns(model) -> tuple[Any, ...]:
 
 def _planar_objective_fits(problem: Problem) -> str:
     """Why a unicycle/Ackermann objective cannot be tabulated ('' when it can)."""
-    from locopower.planning.objectives import DistanceObjective, TimeObjective
+    from locopower.planning.core.objectives import DistanceObjective, TimeObjective
 
     model, obj = problem.model, problem.objective
     fns = _invariant_cost_fns(model)
@@ -103,7 +103,7 @@ def unicycle_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
 
 def xrl_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     """Mode 1: the XRL's closed-form arcs; every XRL edge cost depends on the control only."""
-    from locopower.planning.energy import (
+    from locopower.planning.energy.objectives import (
         XrlDistanceObjective,
         XrlEnergyObjective,
         XrlTimeObjective,
@@ -136,10 +136,10 @@ def xrl_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
 
 def ackermann_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     """Mode 2: the car's edge shapes for every (speed, steering) pair reachable from the
-    start (:class:`~locopower.planning.car_shapes.ShapeTable`, cached on the model per
-    controls, durations and objective, and grown as later starts need)."""
-    from locopower.planning.car_shapes import ShapeTable
-    from locopower.planning.memo import memo_per_arrays
+    start (:class:`~locopower.planning.backends.compiled.car_shapes.ShapeTable`, cached on the
+    model per controls, durations and objective, and grown as later starts need)."""
+    from locopower.planning.backends.compiled.car_shapes import ShapeTable
+    from locopower.planning.core.memo import memo_per_arrays
 
     model, obj = problem.model, problem.objective
     why = _planar_objective_fits(problem)
@@ -161,8 +161,12 @@ def ackermann_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
 
 def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     """Mode 3: accelerations and durations of the 1-D double integrator."""
-    from locopower.planning.objectives import DoubleIntegratorTimeObjective, duration_fn, zero_fn
-    from locopower.planning.world import FreeSpace
+    from locopower.planning.core.objectives import (
+        DoubleIntegratorTimeObjective,
+        duration_fn,
+        zero_fn,
+    )
+    from locopower.planning.core.world import FreeSpace
 
     model, obj = problem.model, problem.objective
     if type(problem.world) is not FreeSpace:
@@ -192,7 +196,7 @@ def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str
 
 def world_arrays(world) -> tuple[Arrays | None, str]:
     """Bounds, inflated circles and polygons of a :class:`PlanarWorld` (or free space)."""
-    from locopower.planning.world import FreeSpace, PlanarWorld
+    from locopower.planning.core.world import FreeSpace, PlanarWorld
 
     if type(world) is FreeSpace:
         return {
@@ -245,7 +249,7 @@ def _no_grid() -> Arrays:
 
 def goal_arrays(problem: Problem, weight: float) -> tuple[Arrays | None, str]:
     """Goal test and heuristic: ball or box gap; scaled gap, speed-aware or bang-bang time."""
-    from locopower.planning.objectives import DoubleIntegratorTimeObjective, TimeObjective
+    from locopower.planning.core.objectives import DoubleIntegratorTimeObjective, TimeObjective
 
     goal, obj, model = problem.goal, problem.objective, problem.model
     out: Arrays = {
@@ -299,3 +303,14 @@ def goal_arrays(problem: Problem, weight: float) -> tuple[Arrays | None, str]:
     h_scale = float(scale) * weight if weight != 1.0 else float(scale)
     out.update(hmode=0, hpar=np.array([h_scale, 1.0]))
     return out, ""
+
+
+#: Kernel-table builders by registered robot name (:mod:`locopower.planning.models.registry`);
+#: each returns ``(arrays, "")`` or ``(None, why the problem does not fit)``. A robot not listed
+#: here is planned by the Python backend.
+TABLE_BUILDERS = {
+    "unicycle": unicycle_arrays,
+    "xrl": xrl_arrays,
+    "ackermann": ackermann_arrays,
+    "double-integrator": double_integrator_arrays,
+}

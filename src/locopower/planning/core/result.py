@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from locopower.planning.interfaces import FloatArray
+from locopower.planning.core.interfaces import FloatArray
 
 
 class PlannerStatus(enum.StrEnum):

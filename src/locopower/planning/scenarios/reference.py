@@ -17,17 +17,17 @@ import math
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import GoalRegion
-from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
-from locopower.planning.objectives import (
+from locopower.planning.core.config import PlannerConfig
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.core.objectives import (
     DistanceObjective,
     DoubleIntegratorTimeObjective,
     TimeObjective,
 )
-from locopower.planning.problem import Problem
-from locopower.planning.samplers import GridSampler
-from locopower.planning.sbmpo import PlannerConfig
-from locopower.planning.world import FreeSpace, PlanarWorld
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.samplers import GridSampler
+from locopower.planning.core.world import FreeSpace, PlanarWorld
+from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
 
 #: Problem A's shortest path to the goal disc [m] (a lower bound no result may beat).
 PROBLEM_A_LOWER_BOUND_M = 14.628

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import minimize, minimize_scalar
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray, GoalRegion
+from locopower.planning.core.interfaces import FloatArray, GoalRegion
 from locopower.planning.models.xrl import XrlSystemModel
 from locopower.xrl.model import XrlModel
 

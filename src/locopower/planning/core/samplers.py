@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from locopower.errors import ConfigError
-from locopower.planning.interfaces import FloatArray
+from locopower.planning.core.interfaces import FloatArray
 
 DurationSpec = float | Sequence[float] | FloatArray | Callable[[FloatArray], FloatArray]
 

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from locopower.errors import ConfigError, DataError
-from locopower.planning.interfaces import FloatArray
+from locopower.planning.core.interfaces import FloatArray
 
 
 def _self_intersects(v: NDArray[np.float64]) -> bool:

@@ -2,7 +2,7 @@
 
 The goal vertex returned once a goal is popped, the partial-result fallback (closest vertex),
 the path trace-back, the result messages of searches that stop early, and the cost quantum's
-rounding and check; see the rules in :mod:`locopower.planning.sbmpo`.
+rounding and check; see the rules in :mod:`locopower.planning.backends.python`.
 """
 
 from __future__ import annotations
@@ -12,10 +12,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from locopower.planning.result import PlannerStatus
+from locopower.planning.core.result import PlannerStatus
 
 if TYPE_CHECKING:
-    from locopower.planning.sbmpo import PlannerConfig
+    from locopower.planning.core.config import PlannerConfig
 
 
 def best_goal_vertex(

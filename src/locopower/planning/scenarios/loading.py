@@ -22,7 +22,7 @@ expressions such as ``"pi/32"``; value lists may be ``{linspace: [a, b, n]}``)::
     start: [x, y, yaw, ...]       # one value per state dimension
     goal: {center: [...], radius: 0.5, tolerance: [...]}   # radius and/or per-dim tolerance
     cost: energy | distance | time     # energy needs the xrl model
-    tie_break: time | energy | distance | none   # optional, see locopower.planning.energy
+    tie_break: time | energy | distance | none   # optional, see planning.energy
     samples:
       # xrl:   frequencies_hz, turn_gains, straight (true), both_directions (true),
       #        step_length_m (default 1.0) or duration_s
@@ -51,12 +51,13 @@ import numpy as np
 import yaml
 
 from locopower.errors import ConfigError
-from locopower.planning.battery import Battery
-from locopower.planning.energy import COST_NAMES, PowerLimits
-from locopower.planning.interfaces import GoalRegion
-from locopower.planning.recharge import Station
-from locopower.planning.scenario_schema import Node
-from locopower.planning.scenario_sections import (
+from locopower.planning.core.interfaces import GoalRegion
+from locopower.planning.energy.battery import Battery
+from locopower.planning.energy.objectives import COST_NAMES, PowerLimits
+from locopower.planning.energy.recharge import Station
+from locopower.planning.models import get_robot, robot_names
+from locopower.planning.scenarios.schema import Node
+from locopower.planning.scenarios.sections import (
     PlannerSettings,
     build_goal,
     build_model,
@@ -68,10 +69,7 @@ from locopower.planning.scenario_sections import (
 )
 from locopower.xrl.model import XrlModel
 
-MODEL_NAMES: tuple[str, ...] = ("xrl", "unicycle", "ackermann", "double-integrator")
 TIE_BREAKS: tuple[str, ...] = ("time", "energy", "distance", "none")
-
-_STATE_DIMS = {"xrl": 3, "unicycle": 3, "ackermann": 5, "double-integrator": 2}
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,7 +81,8 @@ class Scenario:
     name, description, source
         Identity and where it was read from.
     model_name
-        ``"xrl"``, ``"unicycle"``, ``"ackermann"`` or ``"double-integrator"``.
+        A registered robot name (:func:`locopower.planning.models.robot_names`): built in
+        ``"xrl"``, ``"unicycle"``, ``"ackermann"``, ``"double-integrator"``.
     model
         The system model object.
     robot
@@ -128,7 +127,13 @@ class Scenario:
 
     @property
     def is_xrl(self) -> bool:
+        """Whether the robot is the XRL hexapod (a fitted model file and ``straight`` apply)."""
         return self.model_name == "xrl"
+
+    @property
+    def has_power_model(self) -> bool:
+        """Whether the registered robot has a power model (energy cost, battery, recharging)."""
+        return get_robot(self.model_name).power_model
 
     def with_robot(self, robot: XrlModel | None = None, *, straight: str | None = None) -> Scenario:
         """The same scenario with another XRL model (e.g. a fitted one from ``locopower fit``)
@@ -150,7 +155,7 @@ class Scenario:
 
 # --- loading -----------------------------------------------------------------------------------
 def _scenario_dir():
-    return resources.files("locopower.planning") / "scenarios"
+    return resources.files("locopower.planning.scenarios")
 
 
 def builtin_scenario_info() -> list[dict[str, str]]:
@@ -253,27 +258,28 @@ def _build(
     name = root.string("name", Path(source).stem)
     description = root.string("description", "")
     rnode = root.node("robot")
-    model_name = rnode.string("model", choices=MODEL_NAMES)
+    model_name = rnode.string("model", choices=robot_names())
+    spec = get_robot(model_name)
     model, robot = build_model(rnode, model_name, base_dir, robot_override)
     rnode.finish()
-    n = _STATE_DIMS[model_name]
+    n = spec.n_states
 
     world = build_world(root.node("world", {}), base_dir, model_name)
     start = np.asarray(root.numbers("start", length=n))
     goal = build_goal(root.node("goal"), n, model)
-    cost = root.string("cost", "energy" if model_name == "xrl" else "distance", choices=COST_NAMES)
-    if cost == "energy" and model_name != "xrl":
+    cost = root.string("cost", "energy" if spec.power_model else "distance", choices=COST_NAMES)
+    if cost == "energy" and not spec.power_model:
         raise root.error(
             f"'cost'='energy' needs a power model, but robot model is {model_name!r}",
             "use cost distance or time, or robot model xrl",
         )
     tie_break = root.string("tie_break", None, choices=TIE_BREAKS)
-    if tie_break == "energy" and model_name != "xrl":
+    if tie_break == "energy" and not spec.power_model:
         raise root.error("'tie_break'='energy' needs robot model xrl", "use time or distance")
 
     limits = None
     if root.has("power_limits"):
-        if model_name != "xrl":
+        if not spec.power_model:
             raise root.error("'power_limits' needs robot model xrl", "remove the section")
         pl = root.node("power_limits")
         limits = PowerLimits(
@@ -301,7 +307,7 @@ def _build(
             efficiency=b.number("efficiency", 1.0, low=0, high=1, low_open=True),
         )
         b.finish()
-        if model_name != "xrl":
+        if not spec.power_model:
             raise root.error("'battery' needs robot model xrl (energy)", "remove the section")
     stations = build_stations(root, world, battery)
     minimise = "energy"

@@ -224,7 +224,8 @@ def reachable_goals(
     goal_radius_m
         Goal radius used for each candidate [m].
     energy_per_metre_min_j
-        ``e_min`` [J/m] of the robot (see :func:`locopower.planning.energy.min_energy_per_metre`).
+        ``e_min`` [J/m] of the robot (see
+        :func:`locopower.planning.energy.objectives.min_energy_per_metre`).
     plan_energy
         ``plan_energy(goal_xy) -> (energy_j or None, status)``: runs the minimum-energy planner.
 

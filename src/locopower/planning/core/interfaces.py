@@ -30,7 +30,7 @@ the search is unchanged; the bundled models, worlds and objectives implement the
   multiple of the ball-goal distance ``max(|p - c| - radius, 0)``.
 - ``Objective.scalar_heuristic_fn(goal) -> fn | None``: ``fn(state as list of floats) ->
   float`` returning bit-identical values to ``heuristics`` (see
-  :mod:`locopower.planning.fastpaths`).
+  :mod:`locopower.planning.core.goal_distance`).
 """
 
 from __future__ import annotations

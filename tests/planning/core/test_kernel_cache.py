@@ -1,0 +1,77 @@
+"""The compiled kernel's disk cache is invalidated by a change to ANY of its sources.
+
+numba alone stamps a cached function with its defining file only, so editing a helper in
+``kernel_parts.py`` (inlined into ``kernel.search``) kept the stale kernel running. The test
+copies the package to a temporary folder (with the kernel cache of this checkout, so that the
+first run there loads rather than compiles: the stamp is the sources' content, not their
+path), plans a small problem on the compiled backend, edits the goal-ball helper in the copy
+(1 m more goal radius) and plans again in a fresh process: the result must change, as the
+edited arithmetic says.
+
+It compiles the kernel once (the edited copy), about 12-15 s on 2 cores; kept in the fast set
+because a stale kernel silently gives old results.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[3] / "src"
+
+SCRIPT = """
+import json, math, numpy as np, locopower
+from locopower.planning import GoalRegion, PlannerConfig, Problem, plan
+from locopower.planning.core.objectives import DistanceObjective
+from locopower.planning.core.samplers import GridSampler
+from locopower.planning.core.world import FreeSpace
+from locopower.planning.models import Unicycle
+from locopower.planning.backends.compiled import cache
+
+model = Unicycle()
+problem = Problem(
+    model=model, start=np.zeros(3), goal=GoalRegion(center=(5.0, 0.0, 0.0), radius=0.5),
+    world=FreeSpace(), objective=DistanceObjective((0, 1), length_fn=model.edge_lengths_m),
+    sampler=GridSampler([[1.0], [-0.5, 0.0, 0.5]], durations_s=0.5),
+)
+r = plan(problem, PlannerConfig(grid_resolution=(0.25, 0.25, math.pi / 16), backend="compiled"))
+print(json.dumps({"file": locopower.__file__, "backend": r.backend, "status": r.status.value,
+                  "cost": r.cost, "edges": r.n_edges, "digest": cache.sources_digest()}))
+"""
+
+
+def _run(root: Path) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-c", SCRIPT],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"},
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_editing_a_kernel_helper_recompiles_and_changes_the_result(tmp_path):
+    root = tmp_path / "src"
+    shutil.copytree(SRC / "locopower", root / "locopower", ignore=shutil.ignore_patterns("*.pyc"))
+    before = _run(root)
+    assert before["file"].startswith(str(root)), before  # the copy ran, not this checkout
+    assert (before["backend"], before["status"], before["edges"]) == ("compiled", "found", 9)
+    assert before["cost"] == pytest.approx(4.5)  # 9 edges of 0.5 m to the 0.5 m goal ball
+
+    parts = root / "locopower/planning/backends/compiled/kernel_parts.py"
+    text = parts.read_text()
+    old = "g = math.sqrt(di * di + dj * dj) - r\n"
+    assert text.count(old) == 1
+    parts.write_text(text.replace(old, "g = math.sqrt(di * di + dj * dj) - r - 1.0\n"))
+    after = _run(root)
+    assert after["digest"] != before["digest"]
+    # The edited kernel runs: a goal ball 1 m larger is reached 2 edges (1 m) earlier.
+    assert (after["backend"], after["status"], after["edges"]) == ("compiled", "found", 7)
+    assert after["cost"] == pytest.approx(3.5)
