@@ -12,7 +12,7 @@ figure a user waits for, interpreter start and teardown included. One warm-up ru
 may compile the kernel or write ``.pyc`` files), then the median, best and worst of ``--runs``.
 The environment is inherited (``PYTHONDONTWRITEBYTECODE=1`` makes every run recompile every
 source; the script says whether it is set). The ``backend`` line says which kernel the planner
-used (``LOCOPOWER_KERNEL`` in the child's JSON ``backend_note``), read from one extra run.
+used (``backend`` and ``backend_note`` of the JSON summary), read from one extra run.
 """
 
 from __future__ import annotations
@@ -20,23 +20,35 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
 import time
 
 
-def _time(cmd: list[str]) -> float:
+def _time(cmd: list[str]) -> tuple[float, float]:
+    """Wall time and CPU time (user + system, of the child) [s] of one run."""
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - t
+    wall = time.perf_counter() - t
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def measure(cmd: list[str], runs: int) -> dict:
-    """Median, best and worst wall time [s] of ``runs`` fresh processes after one warm-up."""
+    """Median, best and worst wall time [s] of ``runs`` fresh processes after one warm-up, and
+    the median CPU time (less sensitive than wall time to other load on a shared machine)."""
     _time(cmd)
-    times = [_time(cmd) for _ in range(runs)]
-    return {"median_s": statistics.median(times), "best_s": min(times), "worst_s": max(times)}
+    runs_ = [_time(cmd) for _ in range(runs)]
+    times = [w for w, _ in runs_]
+    return {
+        "median_s": statistics.median(times),
+        "best_s": min(times),
+        "worst_s": max(times),
+        "cpu_s": statistics.median(c for _, c in runs_),
+    }
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -63,9 +75,12 @@ def main(argv: list[str] | None = None) -> None:
         pass
     print(f"PYTHONDONTWRITEBYTECODE={os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}, "
           f"{os.cpu_count()} CPUs, {args.runs} runs after one warm-up")  # fmt: skip
-    print(f"{'command':32s} {'median s':>9s} {'best s':>7s} {'worst s':>8s}")
+    print(f"{'command':32s} {'median s':>9s} {'best s':>7s} {'worst s':>8s} {'cpu s':>6s}")
     for name, r in rows:
-        print(f"{name:32s} {r['median_s']:9.3f} {r['best_s']:7.3f} {r['worst_s']:8.3f}")
+        print(
+            f"{name:32s} {r['median_s']:9.3f} {r['best_s']:7.3f} {r['worst_s']:8.3f} "
+            f"{r['cpu_s']:6.3f}"
+        )
     print(f"backend: {backend}")
 
 

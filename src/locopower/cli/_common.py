@@ -11,7 +11,6 @@ import numpy as np
 
 from locopower.jsonio import to_json
 from locopower.outdir import ensure_out_dir
-from locopower.studies.grid import parse_values
 
 __all__ = [
     "echo_table",
@@ -51,3 +50,11 @@ def echo_table(rows: Iterable[dict[str, Any]], columns: Sequence[str] | None = N
 json_option = click.option(
     "--json", "as_json", is_flag=True, help="Print one JSON document on stdout and nothing else."
 )
+
+
+def parse_values(*args, **kwargs):
+    """:func:`locopower.studies.grid.parse_values` (imported when called, so that commands
+    which never parse value lists do not import the ``studies`` package at start-up)."""
+    from locopower.studies.grid import parse_values as parse
+
+    return parse(*args, **kwargs)

@@ -7,12 +7,13 @@ exposes a ``click.Command`` named ``command``.
 
 from __future__ import annotations
 
+import gc
 import importlib
+import importlib.util
 import sys
 
 import click
 
-from locopower import __version__
 from locopower.errors import LocopowerError
 
 #: command name -> (module path, one-line help shown by ``locopower --help``)
@@ -59,7 +60,7 @@ def _module_exists(module_name: str) -> bool:
 
 
 @click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
-@click.version_option(__version__, prog_name="locopower")
+@click.version_option(package_name="locopower", prog_name="locopower")
 def cli() -> None:
     """locopower: energetics of legged and leg-wheel robots.
 
@@ -72,6 +73,16 @@ def cli() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the CLI; user errors print one clear line on stderr and exit with status 2."""
+    try:
+        return _run(argv)
+    finally:
+        # Everything alive now lives until exit: move it out of the collector's reach, so that
+        # the interpreter's final collection skips the ~100k objects of the imported modules
+        # (0.1-0.2 s of a short command). atexit handlers and stream flushing still run.
+        gc.freeze()
+
+
+def _run(argv: list[str] | None) -> int:
     try:
         cli.main(args=argv, prog_name="locopower", standalone_mode=False)
     except click.exceptions.Abort:

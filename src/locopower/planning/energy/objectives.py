@@ -25,7 +25,6 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize, minimize_scalar
 
 from locopower.errors import ConfigError
 from locopower.planning.core.interfaces import FloatArray, GoalRegion
@@ -137,6 +136,10 @@ _MIN_JPM_CACHE: dict[tuple, EnergyPerMetreMinimum] = {}
 
 
 def _min_energy_per_metre(robot: XrlModel, n_grid: int) -> EnergyPerMetreMinimum:
+    # scipy.optimize (~0.4 s to import) only here: a plan that never asks for this bound does
+    # not pay for it at start-up.
+    from scipy.optimize import minimize, minimize_scalar
+
     kin, pw = robot.kinematics, robot.power
     f0, f1 = kin.frequency_range_hz
     g0, g1 = kin.turn_gain_range

@@ -132,7 +132,8 @@ class PlanOutcome:
 
     def summary(self) -> dict[str, Any]:
         """``status, energy_j, distance_m, duration_s, expansions, vertices, plan_time_s`` and
-        ``cost, objective, tie_break, goal_reached, edges, message``."""
+        ``cost, objective, tie_break, goal_reached, edges, message, backend, backend_note``
+        (the search implementation that ran, and why Python or how long the kernel load took)."""
         r = self.result
         out = {
             "status": r.status.value,
@@ -148,6 +149,8 @@ class PlanOutcome:
             "goal_reached": r.goal_reached,
             "edges": r.n_edges,
             "message": r.message,
+            "backend": r.backend,
+            "backend_note": r.backend_note,
         }
         if self.battery is not None:
             out["battery"] = self.battery.to_dict()
