@@ -12,7 +12,6 @@ in ``shared/spec/sbmpo.md``.
 
 from __future__ import annotations
 
-import dataclasses
 import gc
 import time
 
@@ -20,7 +19,7 @@ from locopower.errors import LocopowerError
 from locopower.planning.backends.python import search as python_search
 from locopower.planning.core.config import BACKENDS, PlannerConfig
 from locopower.planning.core.problem import Problem
-from locopower.planning.core.result import PlannerStatus, PlanResult
+from locopower.planning.core.result import PlannerStatus, PlanResult, SearchOutcome
 
 __all__ = ["BACKENDS", "PlannerConfig", "PlannerStatus", "SBMPOPlanner", "plan"]
 
@@ -81,7 +80,7 @@ class SBMPOPlanner:
             except LocopowerError as exc:  # e.g. the model refuses a control: Python reports it
                 inputs, note = None, f"the kernel inputs could not be built ({exc})"
             if inputs is not None:
-                return compiled.solve(problem, cfg, inputs, t0)
+                return plan_result(problem, compiled.solve(problem, cfg, inputs, t0))
             if cfg.backend == "compiled":
                 return fail(
                     PlannerStatus.INVALID_PARAMETERS,
@@ -96,8 +95,7 @@ class SBMPOPlanner:
         gc_was_enabled = gc.isenabled()
         gc.disable()
         try:
-            result = python_search(problem, cfg, t0)
-            return dataclasses.replace(result, backend_note=note) if note else result
+            return plan_result(problem, python_search(problem, cfg, t0), note)
         except LocopowerError as exc:  # e.g. a model refusing a control or state mid-search
             return fail(
                 PlannerStatus.INVALID_PARAMETERS,
@@ -107,6 +105,37 @@ class SBMPOPlanner:
         finally:
             if gc_was_enabled:
                 gc.enable()
+
+
+def plan_result(problem: Problem, outcome: SearchOutcome, note: str = "") -> PlanResult:
+    """The :class:`PlanResult` of a backend's search (the one place either backend's result is
+    built): the outcome plus the problem's names and ``note`` (why Python ran), else the
+    outcome's own load note."""
+    model, objective = problem.model, problem.objective
+    o = outcome
+    return PlanResult(
+        status=o.status,
+        states=o.states,
+        controls=o.controls,
+        durations_s=o.durations_s,
+        edge_costs=o.edge_costs,
+        cost=o.cost,
+        tie_break_cost=o.tie_break_cost,
+        expansions=o.expansions,
+        vertices=o.vertices,
+        generations=o.generations,
+        plan_time_s=o.plan_time_s,
+        goal_reached=o.goal_reached,
+        goal_distance=o.goal_distance,
+        message=o.message,
+        state_names=tuple(model.state_names),
+        control_names=tuple(model.control_names),
+        objective_name=getattr(objective, "name", ""),
+        tie_break_name=getattr(objective, "tie_break_name", ""),
+        edges=o.edges,
+        backend=o.backend,
+        backend_note=note or o.load_note,
+    )
 
 
 def plan(problem: Problem, config: PlannerConfig) -> PlanResult:

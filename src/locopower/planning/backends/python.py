@@ -55,6 +55,8 @@ from __future__ import annotations
 import heapq
 import math
 import time
+from dataclasses import dataclass
+from operator import attrgetter
 
 import numpy as np
 
@@ -66,7 +68,7 @@ from locopower.planning.core.goal_distance import (
     scalar_goal_distance_fn,
 )
 from locopower.planning.core.problem import Problem
-from locopower.planning.core.result import PlannerStatus, PlanResult
+from locopower.planning.core.result import PlannerStatus, SearchOutcome
 from locopower.planning.core.samplers import ExplicitSampler
 from locopower.planning.core.search_rules import (
     end_vertex,
@@ -78,16 +80,41 @@ from locopower.planning.core.search_rules import (
 __all__ = ["search"]
 
 
+@dataclass(slots=True, eq=False)
+class _Vertex:
+    """One search vertex (a slotted record: named fields, read and written as fast as a list's
+    slots; never compared: heap entries carry unique counters before it).
+
+    ``gate`` is ``g + tol`` while open and ``-inf`` once closed: a child costlier than the gate
+    can never replace the vertex, which rejects most children with one comparison (the
+    parent's own cell included: the parent is closed when its children arrive).
+    """
+
+    state: np.ndarray  # (n,) the real propagated state of the best incoming edge
+    g: float  # primary cost from the start
+    tie_g: float  # tie-break cost from the start
+    parent: int  # index of the parent vertex (-1: the start)
+    edge: tuple | None  # (batch controls, batch durations, row) of the incoming edge
+    edge_cost: float  # primary cost of the incoming edge
+    depth: int  # generation (edges from the start)
+    closed: bool
+    in_goal: bool
+    counter: int  # heap counter of the vertex's latest (only live) heap entry
+    key: bytes  # grid cell key
+    gate: float
+    index: int  # position in the vertex table
+
+
 class _Column:
-    """``column[w]`` reads field ``i`` of vertex record ``w`` (a view, no copy)."""
+    """``column[w]``: field ``name`` of vertex ``w`` (a view, no copy), for the search rules."""
 
-    __slots__ = ("i", "rows")
+    __slots__ = ("get", "rows")
 
-    def __init__(self, rows: list, i: int) -> None:
-        self.rows, self.i = rows, i
+    def __init__(self, rows: list[_Vertex], name: str) -> None:
+        self.rows, self.get = rows, attrgetter(name)
 
     def __getitem__(self, w: int):
-        return self.rows[w][self.i]
+        return self.get(self.rows[w])
 
 
 def _batch_propagate(model):
@@ -129,7 +156,7 @@ def _batch_objective(obj):
 
 
 # The search loop is deliberately one function with local bindings: it is the hot path.
-def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
+def search(problem: Problem, cfg: PlannerConfig, t0: float) -> SearchOutcome:
     """The Python SBMPO search of a validated ``problem`` (see the module docstring).
 
     ``t0`` is the ``time.perf_counter()`` reading the plan time counts from.
@@ -204,15 +231,9 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
                 return w_h * base_scalar(s)
 
     scalar_pass = gd_scalar is not None and (h_scale is not None or h_scalar is not None)
-    # One record per vertex (a list, for speed):
-    # [state, g, tie-break g, parent index, (batch controls, batch durations, index),
-    #  edge cost, depth, closed, in goal, latest heap counter, cell key, gate, index]
-    # ``gate`` is ``g + tol`` while open and ``-inf`` once closed: a child costlier than the
-    # gate can never replace the vertex, which rejects most children with one comparison
-    # (the parent's own cell included: the parent is closed when its children arrive).
-    start_rec = [start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0, 0.0, 0]
-    start_rec[11] = rtol
-    V: list[list] = [start_rec]
+    # One _Vertex per vertex, in the table V (its index) and the grid (its cell key).
+    start_rec = _Vertex(start, 0.0, 0.0, -1, None, 0.0, 0, False, d0 <= 0.0, 0, key0, rtol, 0)
+    V: list[_Vertex] = [start_rec]
     grid = {key0: start_rec}
 
     def f_of(g: float, h: float) -> float:  # the heap key with a cost quantum
@@ -243,21 +264,21 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
             status = PlannerStatus.TIME_LIMIT
             break
         _, _, cnt, rec = pop(heap)
-        if rec[7] or rec[9] != cnt:
+        if rec.closed or rec.counter != cnt:
             continue  # stale entry
-        if rec[8]:
-            found = rec[12]
+        if rec.in_goal:
+            found = rec.index
             status = PlannerStatus.FOUND
             break
-        rec[7] = True
-        rec[11] = neg_inf
+        rec.closed = True
+        rec.gate = neg_inf
         expansions += 1
-        depth = rec[6]
+        depth = rec.depth
         if depth >= max_gen:
             pruned_by_generation = True
             continue
-        state = rec[0]
-        vid = rec[12]
+        state = rec.state
+        vid = rec.index
         u, d = sampler.samples(state)
         if not trusted:
             u = np.asarray(u, dtype=float)
@@ -310,9 +331,9 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
             c_arr = np.asarray(c_arr)[idx]
             tb_arr = np.asarray(tb_arr)[idx]
         keys_l = cell_keys(child)
-        g_l = (rec[1] + c_arr).tolist()
+        g_l = (rec.g + c_arr).tolist()
         c_l = c_arr.tolist()
-        tb_l = (rec[2] + tb_arr).tolist()
+        tb_l = (rec.tie_g + tb_arr).tolist()
         cdepth = depth + 1
         if cdepth > max_depth:
             max_depth = cdepth
@@ -324,24 +345,32 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
             r = grid_get(key)
             if r is None:
                 counter += 1
-                r = [child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
-                     c_l[i], cdepth, False, False, counter, key,
-                     gj + rtol * (gj if gj > 1.0 else 1.0), len(V)]  # fmt: skip
+                r = _Vertex(child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
+                            c_l[i], cdepth, False, False, counter, key,
+                            gj + rtol * (gj if gj > 1.0 else 1.0), len(V))  # fmt: skip
                 grid[key] = r
                 append(r)
-            elif gj > r[11]:
+            elif gj > r.gate:
                 continue  # closed (the parent's own cell included), or not cheaper
             else:
-                if r[7]:
+                if r.closed:
                     continue  # closed: never reopened
-                gw = r[1]
+                gw = r.g
                 tol = rtol * (gw if gw > 1.0 else 1.0)
-                if not (gj < gw - tol or (gj <= gw + tol and tb_l[i] < r[2])):
+                if not (gj < gw - tol or (gj <= gw + tol and tb_l[i] < r.tie_g)):
                     continue
                 counter += 1
-                r[0:12] = [child[i], gj, tb_l[i], vid, (u, d, i if jmap is None else jmap[i]),
-                           c_l[i], cdepth, False, False, counter, key,
-                           gj + rtol * (gj if gj > 1.0 else 1.0)]  # fmt: skip
+                # a cheaper (or equally cheap, better tie-break) state for the open cell
+                r.state = child[i]
+                r.g = gj
+                r.tie_g = tb_l[i]
+                r.parent = vid
+                r.edge = (u, d, i if jmap is None else jmap[i])
+                r.edge_cost = c_l[i]
+                r.depth = cdepth
+                r.in_goal = False
+                r.counter = counter
+                r.gate = gj + rtol * (gj if gj > 1.0 else 1.0)
             kept.append(i)
             kept.append(r)
             kept.append(counter)
@@ -364,10 +393,10 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
                 fj = g_l[i] + hj if quantum == 0 else f_of(g_l[i], hj)
                 push(heap, (fj, hj, kept[q + 2], r))
                 if gd <= 0.0:
-                    r[8] = True
-                    goal_list.append(r[12])
+                    r.in_goal = True
+                    goal_list.append(r.index)
                 else:
-                    r[8] = False
+                    r.in_goal = False
         else:
             sel = child[kept[0::3]]
             gd = goal_distance(sel)
@@ -384,49 +413,46 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> PlanResult:
                 gj = g_l[kept[q]]
                 push(heap, (gj + hj if quantum == 0 else f_of(gj, hj), hj, kept[q + 2], r))
                 if gd_l[q // 3] <= 0.0:
-                    r[8] = True
-                    goal_list.append(r[12])
+                    r.in_goal = True
+                    goal_list.append(r.index)
                 else:
-                    r[8] = False
+                    r.in_goal = False
 
     if status is PlannerStatus.NO_PATH and pruned_by_generation:
         status = PlannerStatus.GENERATION_LIMIT
     end, best_d, message = end_vertex(
-        status, cfg, expansions, found, goal_list, _Column(V, 8), _Column(V, 1),
-        _Column(V, 2),
-        lambda: goal_distance(np.array([r[0] for r in V]).reshape(len(V), n)),
-        lambda: np.array([r[1] for r in V]),
+        status, cfg, expansions, found, goal_list, _Column(V, "in_goal"),
+        _Column(V, "g"), _Column(V, "tie_g"),
+        lambda: goal_distance(np.array([r.state for r in V]).reshape(len(V), n)),
+        lambda: np.array([r.g for r in V]),
     )  # fmt: skip
 
     # Path extraction. Each edge is re-propagated from its parent with the very batch it
     # came from, so the dense states are those checked and end exactly at the child state.
-    chain = vertex_chain(end, _Column(V, 3))
-    states = np.array([V[w][0] for w in chain]).reshape(len(chain), n)
+    chain = vertex_chain(end, _Column(V, "parent"))
+    states = np.array([V[w].state for w in chain]).reshape(len(chain), n)
     controls, durations, dense = [], [], []
     for w in chain[1:]:
-        ub, db, j = V[w][4]
+        ub, db, j = V[w].edge
         controls.append(ub[j])
         durations.append(db[j])
-        dense.append(prop(V[V[w][3]][0], ub, db)[j].copy())
+        dense.append(prop(V[V[w].parent].state, ub, db)[j].copy())
     rec = V[end]
-    return PlanResult(
+    return SearchOutcome(
         status=status,
         states=states,
         controls=np.array(controls, dtype=float).reshape(len(controls), m),
         durations_s=np.array(durations, dtype=float),
-        edge_costs=np.array([V[w][5] for w in chain[1:]], dtype=float),
-        cost=float(rec[1]),
-        tie_break_cost=float(rec[2]),
+        edge_costs=np.array([V[w].edge_cost for w in chain[1:]], dtype=float),
+        cost=float(rec.g),
+        tie_break_cost=float(rec.tie_g),
         expansions=expansions,
         vertices=len(V),
         generations=max_depth,
         plan_time_s=time.perf_counter() - t0,
-        goal_reached=bool(rec[8]),
+        goal_reached=bool(rec.in_goal),
         goal_distance=best_d,
         message=message,
-        state_names=tuple(model.state_names),
-        control_names=tuple(model.control_names),
-        objective_name=getattr(problem.objective, "name", ""),
-        tie_break_name=getattr(problem.objective, "tie_break_name", ""),
         edges=tuple(dense),
+        backend="python",
     )

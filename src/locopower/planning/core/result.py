@@ -201,3 +201,32 @@ class PlanResult:
         ax.set_xlabel(f"{(self.state_names or ('x',) * 2)[i]}")
         ax.set_ylabel(f"{(self.state_names or ('x', 'y'))[j]}")
         return ax
+
+
+@dataclass(frozen=True, eq=False)
+class SearchOutcome:
+    """What a backend's search returns (the search's own part of a :class:`PlanResult`).
+
+    :func:`locopower.planning.planner.plan` adds what every result shares (state, control and
+    objective names, the backend note) and builds the :class:`PlanResult`, in one place for
+    both backends. Fields as in :class:`PlanResult`; ``plan_time_s`` is measured by the
+    backend (the compiled one excludes its one-time kernel load, stated in ``load_note``).
+    """
+
+    status: PlannerStatus
+    states: FloatArray
+    controls: FloatArray
+    durations_s: FloatArray
+    edge_costs: FloatArray
+    cost: float
+    tie_break_cost: float
+    expansions: int
+    vertices: int
+    generations: int
+    plan_time_s: float
+    goal_reached: bool
+    goal_distance: float
+    message: str
+    edges: tuple[FloatArray, ...]
+    backend: str
+    load_note: str = ""

@@ -51,7 +51,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.core.problem import Problem
-from locopower.planning.core.result import PlannerStatus, PlanResult
+from locopower.planning.core.result import PlannerStatus, SearchOutcome
 
 _STATUS = (
     PlannerStatus.FOUND,
@@ -231,8 +231,8 @@ def _kernel_cached(kernel) -> bool:
     return any(next(p.rglob("kernel.search-*.nbi"), None) for p in places if p.is_dir())
 
 
-def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResult:
-    """Run the kernel on ``inputs`` (from :func:`fit`) and build the :class:`PlanResult`."""
+def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOutcome:
+    """Run the kernel on ``inputs`` (from :func:`fit`): the search's :class:`SearchOutcome`."""
     t_setup0 = time.perf_counter()
     from locopower.planning.backends.compiled import kernel as kernel
     from locopower.planning.core.goal_distance import goal_distance_fn
@@ -271,7 +271,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
     u, d = inputs.controls, inputs.durations_s
     idx = np.asarray([int(vctl[w]) for w in chain[1:]], dtype=np.int64)
     dense = tuple(model.propagate_batch(vs[int(vpar[w])], u, d)[int(vctl[w])] for w in chain[1:])
-    return PlanResult(
+    return SearchOutcome(
         status=status,
         states=vs[chain].reshape(len(chain), n),
         controls=np.asarray(u, dtype=float)[idx].reshape(len(idx), m),
@@ -286,13 +286,9 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> PlanResu
         goal_reached=bool(vgoal[end]),
         goal_distance=best_d,
         message=message,
-        state_names=tuple(model.state_names),
-        control_names=tuple(model.control_names),
-        objective_name=getattr(problem.objective, "name", ""),
-        tie_break_name=getattr(problem.objective, "tie_break_name", ""),
         edges=dense,
         backend="compiled",
-        backend_note=(
+        load_note=(
             f"the compiled kernel was loaded in {setup_s:.1f} s (first use in this process; "
             "not counted in plan_time_s)"
             if setup_s
