@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from locopower.planning.energy import min_energy_per_metre
-from locopower.planning.energy_bound import energy_per_metre_bound, xrl_energy_per_metre_bound
+from locopower.planning.energy.bound import energy_per_metre_bound, xrl_energy_per_metre_bound
 from locopower.xrl.curves import ExpCurve
 from locopower.xrl.fitting import fit_xrl_models
 from locopower.xrl.model import XrlModel, published_model

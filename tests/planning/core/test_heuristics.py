@@ -10,45 +10,57 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from locopower.planning import GoalRegion, plan
-from locopower.planning.objectives import (
+from locopower.planning.core.objectives import (
     DistanceObjective,
     DoubleIntegratorTimeObjective,
     TimeObjective,
     min_time_double_integrator,
     min_time_to_box,
 )
-from locopower.planning.reference import problem_d
+from locopower.planning.scenarios.reference import problem_d
 
 coord = st.floats(-20, 20, allow_nan=False)
 
 
-def _reachable(x0, v0, x1, v1, t):
+def _x_extreme(x0, v0, v1, t, sign):
+    """Largest (sign +1: accelerate then brake) or smallest (sign -1) position reachable at
+    time t with final velocity v1 and |a| <= 1: the two bang-bang profiles."""
+    t1 = 0.5 * (t + sign * (v1 - v0))
+    t2 = t - t1
+    return x0 + v0 * t1 + sign * 0.5 * t1**2 + (v0 + sign * t1) * t2 - sign * 0.5 * t2**2
+
+
+def _reachable(x0, v0, x1, v1, t, tol=1e-12):
     """Independent oracle: is (x1, v1) reachable at exactly time t with |a| <= 1?
 
     The reachable set at time t is convex; for a final velocity v1 (|v1 - v0| <= t) its
     position extremes come from +1-then-(-1) (max) and -1-then-(+1) (min) bang-bang profiles.
     """
-    if abs(v1 - v0) > t + 1e-12:
+    if abs(v1 - v0) > t + tol:
         return False
-    t1 = 0.5 * (t + v1 - v0)
-    t2 = t - t1
-    x_hi = x0 + v0 * t1 + 0.5 * t1**2 + (v0 + t1) * t2 - 0.5 * t2**2
-    t1 = 0.5 * (t - v1 + v0)
-    t2 = t - t1
-    x_lo = x0 + v0 * t1 - 0.5 * t1**2 + (v0 - t1) * t2 + 0.5 * t2**2
-    return x_lo - 1e-12 <= x1 <= x_hi + 1e-12
+    return _x_extreme(x0, v0, v1, t, -1) - tol <= x1 <= _x_extreme(x0, v0, v1, t, +1) + tol
 
 
 def _min_time_oracle(x0, v0, x1, v1):
-    """First time the target becomes reachable: coarse scan then bisection."""
-    ts = np.linspace(0, 60, 6001)
-    for i, t in enumerate(ts):
-        if _reachable(x0, v0, x1, v1, t):
-            lo, hi = (ts[i - 1] if i else 0.0), t
-            for _ in range(50):
-                mid = 0.5 * (lo + hi)
-                lo, hi = (lo, mid) if _reachable(x0, v0, x1, v1, mid) else (mid, hi)
-            return hi
+    """First time the target becomes reachable, exactly.
+
+    The set of times at which (x1, v1) is reachable is not one interval (a target just ahead
+    with a lower speed is reachable briefly, then overshot, then reachable again), so a scan
+    can miss a short first window. Its endpoints are where a position extreme passes x1 (each
+    extreme is a quadratic in t, found here from three exact samples) or where t = |v1 - v0|;
+    the minimum time is the first such candidate at which the target is reachable.
+    """
+    dv = abs(v1 - v0)
+    cands = [dv]
+    ts = np.array([dv, dv + 1.0, dv + 2.0])
+    for sign in (+1, -1):
+        coeffs = np.polyfit(ts, [_x_extreme(x0, v0, v1, t, sign) - x1 for t in ts], 2)
+        for r in np.roots(coeffs):
+            if abs(r.imag) < 1e-9 and r.real >= dv:
+                cands.append(float(r.real))
+    for c in sorted(cands):
+        if _reachable(x0, v0, x1, v1, c, tol=1e-9):
+            return c
     return math.inf
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from locopower.errors import ConfigError
-from locopower.planning.battery import Battery, reachable_goals
+from locopower.planning.energy.battery import Battery, reachable_goals
 
 
 def test_feasible_and_remaining_hand_numbers():

@@ -8,7 +8,7 @@ region and ``e_min`` the minimum energy per metre ``P / v`` over the *whole* adm
 box (every frequency and turn gain in the model's tested ranges, and straight motion), not only
 over the sampled controls. Every edge costs ``(P / v) * arc length >= e_min * chord``, so the
 heuristic is admissible and consistent. ``e_min`` is the certified lower bound of
-:mod:`locopower.planning.energy_bound` (branch-and-bound on the closed form
+:mod:`locopower.planning.energy.bound` (branch-and-bound on the closed form
 ``a(rho) + b(rho) / v``, a proof rather than a sample: a minimum over sampled points would err
 high and make the heuristic inadmissible); :func:`min_energy_per_metre` also reports where the
 minimum is, found by dense evaluation and bounded optimisation. For the published model it is at
@@ -28,11 +28,10 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize, minimize_scalar
 
 from locopower.errors import ConfigError
-from locopower.planning.energy_bound import xrl_energy_per_metre_bound
-from locopower.planning.interfaces import FloatArray, GoalRegion
+from locopower.planning.core.interfaces import FloatArray, GoalRegion
+from locopower.planning.energy.bound import xrl_energy_per_metre_bound
 from locopower.planning.models.xrl import XrlSystemModel
 from locopower.xrl.model import XrlModel
 
@@ -128,7 +127,7 @@ def min_energy_per_metre(robot: XrlModel, *, n_grid: int = 121) -> EnergyPerMetr
     ``rho``, so its minimum over ``v`` lies at a speed limit) locate the minimum (``f_hz``,
     ``turn_gain``, the ``*_min_j_per_m`` fields: values attained, so they may err high).
     ``energy_per_metre_j``, which the heuristic uses, is the certified lower bound of
-    :func:`locopower.planning.energy_bound.xrl_energy_per_metre_bound` (never above the true
+    :func:`locopower.planning.energy.bound.xrl_energy_per_metre_bound` (never above the true
     minimum; within 1e-9 of it).
     """
     if n_grid < 3:
@@ -144,6 +143,10 @@ _MIN_JPM_CACHE: dict[tuple, EnergyPerMetreMinimum] = {}
 
 
 def _min_energy_per_metre(robot: XrlModel, n_grid: int) -> EnergyPerMetreMinimum:
+    # scipy.optimize (~0.4 s to import) only here: a plan that never asks for this bound does
+    # not pay for it at start-up.
+    from scipy.optimize import minimize, minimize_scalar
+
     kin, pw = robot.kinematics, robot.power
     f0, f1 = kin.frequency_range_hz
     g0, g1 = kin.turn_gain_range
