@@ -101,3 +101,23 @@ def test_run_crawl_point_contract_and_cli(capsys):
     assert main(["simulate", "--gait", "crawl", "--speed-mps", "0.12", "--json"]) == 0
     assert '"stability_margin_min_m"' in capsys.readouterr().out
     assert main(["simulate", "--gait", "crawl", "--speed-mps", "0.3"]) == 2
+
+
+def test_electrical_power_breakdown_per_joint_type(walk):
+    mt = walk.metrics
+    parts = sum(mt[f"power_e_{j}_w"] for j in ("yaw", "hip", "knee"))
+    assert parts == pytest.approx(mt["power_e_count_w"], rel=1e-9)
+    for j in ("yaw", "hip", "knee"):
+        assert 0.0 <= mt[f"power_i2r_{j}_w"]
+    assert 0.0 < mt["i2r_share"] <= 1.0
+    assert mt["gear_model"] == "coulomb"
+
+
+def test_self_locking_gear_draws_less_holding_current_than_constant(walk):
+    """The hips mostly hold the body: a self-locking drive holds it without current, the
+    constant-efficiency model charges the full lifting current."""
+    from locopower.sim.params import SimParams
+
+    const = simulate_crawl(0.06, params=SimParams(gear_model="constant")).metrics
+    assert walk.metrics["power_e_hip_w"] < 0.8 * const["power_e_hip_w"]
+    assert const["i2r_share_hip"] > 0.7

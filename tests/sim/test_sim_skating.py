@@ -1,5 +1,7 @@
-"""Whole-robot skating checks: direction, no propulsion without steering, symmetry, scaling,
-energy balance, substep invariance, and the quasi-static speed oracle v ~ d0 omega / theta0."""
+"""Whole-robot skating checks under the ``rigid`` lateral law (MuJoCo's Coulomb cone, no sideways
+slip below it): direction, no propulsion without steering, symmetry, scaling, energy balance,
+substep invariance, and the no-slip speed oracle v ~ d0 omega / theta0, which holds for that law
+only (the slipping laws are tested in test_sim_lateral.py)."""
 
 from __future__ import annotations
 
@@ -9,9 +11,15 @@ import numpy as np
 import pytest
 
 from locopower.sim.contact import MU_T_VINYL
-from locopower.sim.skating import simulate_skating
+from locopower.sim.params import SimParams
+from locopower.sim.skating import simulate_skating as _simulate
 
 PI = math.pi
+RIGID = SimParams(lateral_law="rigid")
+
+
+def simulate_skating(*args, **kwargs):
+    return _simulate(*args, params=RIGID, **kwargs)
 
 
 @pytest.fixture(scope="module")
@@ -45,9 +53,9 @@ def test_wheel_specific_resistance_close_to_mu_t(base):
 
 def test_energy_balance_joint_work_equals_contact_dissipation(base):
     """Conservation: in a periodic steady state the net actuator power is dissipated at the
-    contacts (rolling resistance, friction of slip, the soft normal contact)."""
+    contacts (rolling resistance, MuJoCo's friction work, the soft normal contact)."""
     mt = base.metrics
-    dissipated = mt["power_wh_w"] + mt["power_contact_normal_w"]
+    dissipated = mt["power_roll_w"] + mt["power_contact_friction_w"] + mt["power_contact_normal_w"]
     assert mt["power_j_net_w"] == pytest.approx(dissipated, rel=0.02)
     # P_j counts only positive joint power, P_e adds copper and loss-resistor heat
     assert mt["power_j_w"] >= mt["power_j_net_w"]

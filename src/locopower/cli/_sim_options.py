@@ -30,3 +30,110 @@ scheduler_option = click.option(
     metavar="ADDRESS",
     help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of local processes.",
 )
+
+
+def sim_params_options(command):
+    """Add the simulation-physics options (``--params FILE`` plus one option per field of
+    :class:`locopower.sim.params.SimParams`) to a click command.
+
+    The wrapped command receives one ``sim_params`` keyword: the parameters of ``--params FILE``
+    (default: the built-in calibrated defaults) with every option given on the command line
+    applied over them.
+    """
+    import functools
+
+    options = [
+        click.option(
+            "--params",
+            "params_file",
+            type=click.Path(dir_okay=False),
+            default=None,
+            help="JSON parameter file (written by `locopower calibrate`); options below override "
+            "it. Default: the built-in parameters calibrated to the shipped hardware run.",
+        ),
+        click.option(
+            "--lateral-law",
+            type=click.Choice(["slip-angle", "fds", "rigid"]),
+            default=None,
+            help="Sideways (axle-direction) wheel contact law: slip-angle (cornering stiffness, "
+            "default), fds (ODE force-dependent slip) or rigid (MuJoCo's Coulomb cone, no slip "
+            "below it).",
+        ),
+        click.option(
+            "--cornering-stiffness-per-rad",
+            type=float,
+            default=None,
+            help="slip-angle law: lateral force per unit wheel load per radian of slip angle "
+            "[1/rad] (default: calibrated).",
+        ),
+        click.option(
+            "--fds-k-mps-per-n",
+            type=float,
+            default=None,
+            help="fds law: sideways slip speed per newton of lateral force [m/s/N] "
+            "(default 0.001, the original simulator's).",
+        ),
+        click.option(
+            "--slip-v-min-mps",
+            type=float,
+            default=None,
+            help="slip-angle law: rolling speed floor of the slip angle [m/s] (default 0.1).",
+        ),
+        click.option(
+            "--gear-model",
+            type=click.Choice(["coulomb", "constant"]),
+            default=None,
+            help="Gear efficiency model: coulomb (forward eta_f, back-drive max(0, 2 - 1/eta_f): "
+            "self-locking at 0.5; default) or constant (eta_g both ways, the spec's).",
+        ),
+        click.option(
+            "--eta-forward",
+            type=float,
+            default=None,
+            help="Gear efficiency when the motor drives the load [-] (default 0.5).",
+        ),
+        click.option(
+            "--eta-back",
+            type=float,
+            default=None,
+            help="coulomb gear: back-drive efficiency [-] (default max(0, 2 - 1/eta_forward)).",
+        ),
+        click.option(
+            "--rotor-inertia-kgm2",
+            type=float,
+            default=None,
+            help="Motor rotor inertia [kg m^2]; joint armature = J xi_g^2 (default: calibrated).",
+        ),
+        click.option(
+            "--timestep-s",
+            type=float,
+            default=None,
+            help="Physics time step [s] (default 0.001; range [1e-5, 0.0025]).",
+        ),
+        click.option(
+            "--integrator",
+            type=click.Choice(["implicitfast", "implicit", "Euler"]),
+            default=None,
+            help="MuJoCo integrator (default implicitfast).",
+        ),
+    ]
+    names = (
+        "lateral_law cornering_stiffness_per_rad fds_k_mps_per_n slip_v_min_mps gear_model "
+        "eta_forward eta_back rotor_inertia_kgm2 timestep_s integrator"
+    ).split()
+
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        from locopower.sim.params import SimParams, load_params_file
+
+        params_file = kwargs.pop("params_file")
+        given = {n: kwargs.pop(n) for n in names}
+        base = load_params_file(params_file) if params_file else SimParams()
+        kwargs["sim_params"] = SimParams.from_mapping(
+            {k: v for k, v in given.items() if v is not None}, base=base
+        )
+        return command(*args, **kwargs)
+
+    for opt in reversed(options):
+        wrapper = opt(wrapper)
+    return wrapper

@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "scenarios": ("locopower.cli.scenarios", "List the built-in planning scenarios."),
     "simulate": ("locopower.cli.simulate", "Simulate the Roller-Walker in MuJoCo (one run)."),
     "sweep": ("locopower.cli.sweep", "Sweep gait parameters and map specific resistance."),
+    "calibrate": ("locopower.cli.calibrate", "Fit simulation parameters to measured runs."),
     "optimize": ("locopower.cli.optimize", "Find gait parameters minimising specific resistance."),
     "measure": ("locopower.cli.measure", "Specific resistance from a logged battery/velocity run."),
     "chart": ("locopower.cli.chart", "Draw the Gabrielli-von Karman specific-resistance chart."),

@@ -11,6 +11,7 @@ from locopower.cli._sim_options import (
     duration_option,
     negative_power_option,
     scheduler_option,
+    sim_params_options,
     workers_option,
 )
 from locopower.studies.optimize import METHODS
@@ -82,6 +83,7 @@ _SPEC = "'low:high' to optimise it within bounds, or a number to hold it fixed"
     default=None,
     help="Folder for evaluations.csv (resumable), optimum.json, history.png and history.csv.",
 )
+@sim_params_options
 @json_option
 def command(
     metric: str,
@@ -101,6 +103,7 @@ def command(
     scheduler: str | None,
     out_dir: str | None,
     as_json: bool,
+    sim_params,
 ) -> None:
     from locopower.errors import ConfigError
     from locopower.jsonio import to_json
@@ -155,14 +158,14 @@ def command(
     )
     out = ensure_out_dir(out_dir) if out_dir else None
     res = optimize(
-        point_function("skating", negative_power=negative_power),
+        point_function("skating", negative_power=negative_power, params=sim_params),
         cfg,
         out_path=None if out is None else out / "evaluations.csv",
         workers=workers,
         scheduler=scheduler,
         duration_s=duration_s,
         seed=seed,
-        settings={"gait": "skating"},
+        settings={"gait": "skating", "sim_params": sim_params.to_dict()},
         progress=not as_json and sys.stderr.isatty(),
     )
     doc = res.to_dict()

@@ -7,6 +7,7 @@ import math
 import click
 
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._sim_options import sim_params_options
 from locopower.sim.api import (
     METRIC_KEYS,
     SKATING_BOUNDS,
@@ -91,6 +92,19 @@ def _bounds(name: str) -> str:
 )
 @click.option("--extrapolate", is_flag=True, help="Allow parameters outside their ranges.")
 @click.option(
+    "--lateral-reach-m",
+    type=float,
+    default=None,
+    help="Crawl posture: sideways distance from the hip yaw axis to the foot [m] (default 0.30).",
+)
+@click.option(
+    "--ride-height-m",
+    type=float,
+    default=None,
+    help="Crawl posture: height of the hip pitch axes above the floor [m] (default 0.2025).",
+)
+@sim_params_options
+@click.option(
     "--out",
     "out_dir",
     type=click.Path(file_okay=False),
@@ -109,8 +123,11 @@ def command(
     negative_power: str,
     from_rest: bool,
     extrapolate: bool,
+    lateral_reach_m: float | None,
+    ride_height_m: float | None,
     out_dir: str | None,
     as_json: bool,
+    sim_params,
 ) -> None:
     from locopower.sim.skating import simulate_skating
 
@@ -123,8 +140,14 @@ def command(
             out_dir,
             as_json,
             skate_options=(d0_m, theta0_rad, omega_radps, phi_rad, from_rest),
+            sim_params=sim_params,
+            posture=(lateral_reach_m, ride_height_m),
         )
         return
+    if lateral_reach_m is not None or ride_height_m is not None:
+        from locopower.errors import ConfigError
+
+        raise ConfigError("--lateral-reach-m/--ride-height-m apply to --gait crawl only.")
     if speed_mps is not None:
         from locopower.errors import ConfigError
 
@@ -152,6 +175,7 @@ def command(
         duration_s=duration_s,
         negative_power=negative_power,  # type: ignore[arg-type]
         warm_start=False if from_rest else "search",
+        params=sim_params,
     )
     metrics = {k: res.metrics[k] for k in METRIC_KEYS}
     extras = {
@@ -159,7 +183,12 @@ def command(
         for k in (
             "power_roll_w",
             "power_slip_w",
+            "slip_speed_mean_mps",
+            "friction_limit_share",
+            "speed_over_v_qs",
+            "eps_wh_identity",
             "quasi_static_speed_mps",
+            *_DRIVE_KEYS,
             "lateral_drift_m",
             "duration_s",
             "wall_time_s",
@@ -171,6 +200,7 @@ def command(
         "params": p,
         "metrics": metrics,
         "extras": extras,
+        "sim_params": sim_params.to_dict(),
         "negative_power": negative_power,
         "start": "rest" if from_rest else "warm",
     }
@@ -184,10 +214,32 @@ def command(
     )
 
 
-def _crawl(speed_mps, duration_s, negative_power, extrapolate, out_dir, as_json, skate_options):
+#: Electrical power, its armature Joule heat and that heat's share, per joint type.
+_DRIVE_KEYS = tuple(
+    key
+    for j in ("yaw", "hip", "knee")
+    for key in (f"power_e_{j}_w", f"power_i2r_{j}_w", f"i2r_share_{j}")
+)
+
+
+def _crawl(
+    speed_mps,
+    duration_s,
+    negative_power,
+    extrapolate,
+    out_dir,
+    as_json,
+    skate_options,
+    sim_params,
+    posture,
+):
+    from dataclasses import replace
+
     from locopower.errors import ConfigError
     from locopower.sim.api import CRAWL_BOUNDS, CRAWL_EXTRA_KEYS
+    from locopower.sim.crawl import CrawlGait
     from locopower.sim.crawl_sim import simulate_crawl
+    from locopower.sim.model import RollerWalkerConfig
 
     if any(v is not None for v in skate_options[:4]) or skate_options[4]:
         raise ConfigError(
@@ -204,7 +256,21 @@ def _crawl(speed_mps, duration_s, negative_power, extrapolate, out_dir, as_json,
             f"--speed-mps={v:g} m/s is outside the crawl's validity range [{lo:g}, {hi:g}] m/s; "
             "choose a speed inside it or pass --extrapolate."
         )
-    res = simulate_crawl(v, duration_s=duration_s, negative_power=negative_power)  # type: ignore[arg-type]
+    reach, height = posture
+    cfg = (
+        RollerWalkerConfig()
+        if height is None
+        else replace(RollerWalkerConfig(), ride_height_m=height)
+    )
+    gait = CrawlGait(v) if reach is None else CrawlGait(v, lateral_reach_m=reach)
+    res = simulate_crawl(
+        v,
+        duration_s=duration_s,
+        negative_power=negative_power,  # type: ignore[arg-type]
+        config=cfg,
+        params=sim_params,
+        gait=gait,
+    )
     keys = list(METRIC_KEYS) + list(CRAWL_EXTRA_KEYS)
     metrics = {k: res.metrics[k] for k in keys}
     extras = {
@@ -214,6 +280,11 @@ def _crawl(speed_mps, duration_s, negative_power, extrapolate, out_dir, as_json,
             "margin_lost",
             "planned_margin_min_m",
             "stability_margin_mean_m",
+            "lateral_reach_m",
+            "ride_height_m",
+            *_DRIVE_KEYS,
+            "power_i2r_w",
+            "i2r_share",
             "period_s",
             "duration_s",
             "wall_time_s",
@@ -225,6 +296,7 @@ def _crawl(speed_mps, duration_s, negative_power, extrapolate, out_dir, as_json,
         "params": {"speed_mps": v},
         "metrics": metrics,
         "extras": extras,
+        "sim_params": sim_params.to_dict(),
         "negative_power": negative_power,
     }
     _report(

@@ -12,6 +12,7 @@ from locopower.cli._sim_options import (
     duration_option,
     negative_power_option,
     scheduler_option,
+    sim_params_options,
     workers_option,
 )
 from locopower.studies.presets import SKATING_PARAMS, STUDIES
@@ -41,6 +42,8 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
             from locopower.sim.contact import MU_T_VINYL
 
             out[m]["eps_wh_over_mu_t"] = best[m] / MU_T_VINYL
+            if "eps_wh_identity" in best:
+                out[m]["eps_wh_identity"] = best["eps_wh_identity"]
     return out
 
 
@@ -101,6 +104,19 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
     help="Let runs that did not reach steady state be optima (default: steady runs only).",
 )
 @click.option("--no-plots", is_flag=True, help="Do not draw figures.")
+@click.option(
+    "--lateral-reach-m",
+    type=float,
+    default=None,
+    help="Crawl posture: sideways distance from the hip yaw axis to the foot [m] (default 0.30).",
+)
+@click.option(
+    "--ride-height-m",
+    type=float,
+    default=None,
+    help="Crawl posture: height of the hip pitch axes above the floor [m] (default 0.2025).",
+)
+@sim_params_options
 @json_option
 def command(
     study: str | None,
@@ -120,7 +136,10 @@ def command(
     retry_failed: bool,
     allow_unsteady: bool,
     no_plots: bool,
+    lateral_reach_m: float | None,
+    ride_height_m: float | None,
     as_json: bool,
+    sim_params,
 ) -> None:
     from locopower.errors import ConfigError
     from locopower.studies.grid import ParameterGrid, check_bounds
@@ -150,7 +169,16 @@ def command(
     if wrong:
         opts = ", ".join("--" + k.replace("_", "-") for k in wrong)
         raise ConfigError(f"{opts} does not apply to the {gait} gait; leave it out.")
-    fn = point_function(gait, negative_power=negative_power, extrapolate=extrapolate)
+    posture = {"lateral_reach_m": lateral_reach_m, "ride_height_m": ride_height_m}
+    if gait == "skating" and any(v is not None for v in posture.values()):
+        raise ConfigError("--lateral-reach-m/--ride-height-m apply to the crawl gait only.")
+    fn = point_function(
+        gait,
+        negative_power=negative_power,
+        extrapolate=extrapolate,
+        params=sim_params,
+        **({k: v for k, v in posture.items() if v is not None} if gait == "crawl" else {}),
+    )
     defaults = parameter_defaults(gait)
     specs: dict[str, str] = {}
     for n in names:
@@ -174,7 +202,7 @@ def command(
         scheduler=scheduler,
         duration_s=duration_s,
         seed=seed,
-        settings={"gait": gait},
+        settings={"gait": gait, "sim_params": sim_params.to_dict()},
         retry_failed=retry_failed,
         progress=not as_json and sys.stderr.isatty(),
     )

@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 from locopower.errors import ConfigError, OutOfValidityRangeError
 from locopower.sim.motor import NEGATIVE_POWER_CHOICES, NegativePower
+
+if TYPE_CHECKING:
+    from locopower.sim.params import SimParams
 
 #: Default skating parameters (spec study 1 and the centre of studies 3 and 4).
 SKATING_DEFAULTS: dict[str, float] = {
@@ -100,6 +104,7 @@ def run_skating_point(
     negative_power: NegativePower = "count",
     extrapolate: bool = False,
     warm_start: bool = True,
+    params: SimParams | None = None,
 ) -> dict[str, float | bool]:
     """Simulate straight skating once and return its metrics.
 
@@ -123,6 +128,9 @@ def run_skating_point(
         Start near the steady state found by
         :func:`locopower.sim.skating.find_steady_speed` (default; its probes add to
         ``sim_time_s``) or from rest (then give a long ``duration_s``).
+    params
+        Lateral contact law, gear model, rotor inertia, time step, integrator
+        (:class:`locopower.sim.params.SimParams`; default: the calibrated defaults).
 
     Returns
     -------
@@ -154,6 +162,7 @@ def run_skating_point(
         duration_s=float(duration_s),
         negative_power=negative_power,
         warm_start="search" if warm_start else False,
+        params=params,
     )
     out: dict[str, float | bool] = {k: result.metrics[k] for k in METRIC_KEYS}
     for k, v in result.metrics.items():
@@ -177,6 +186,9 @@ def run_crawl_point(
     seed: int = 0,
     negative_power: NegativePower = "count",
     extrapolate: bool = False,
+    params: SimParams | None = None,
+    lateral_reach_m: float | None = None,
+    ride_height_m: float | None = None,
 ) -> dict[str, float | bool]:
     """Simulate the statically stable crawl (wheels as soles) once and return its metrics.
 
@@ -188,8 +200,14 @@ def run_crawl_point(
         Simulated time [s] (default 4 gait periods, the first one excluded from averaging).
     seed
         Recorded only (the simulation is deterministic).
-    negative_power, extrapolate
+    negative_power, extrapolate, params
         As in :func:`run_skating_point`.
+    lateral_reach_m
+        Crawl posture: neutral sideways distance from the hip yaw axis to the foot [m]
+        (default :class:`locopower.sim.crawl.CrawlGait`'s 0.30 m).
+    ride_height_m
+        Crawl posture: height of the hip pitch axes above the floor [m] (default the
+        robot's 0.2025 m).
 
     Returns
     -------
@@ -221,7 +239,25 @@ def run_crawl_point(
         raise ConfigError(
             f"negative_power={negative_power!r} must be one of {NEGATIVE_POWER_CHOICES}."
         )
-    res = simulate_crawl(v, duration_s=duration_s, negative_power=negative_power)
+    from dataclasses import replace
+
+    from locopower.sim.crawl import CrawlGait
+    from locopower.sim.model import RollerWalkerConfig
+
+    cfg = RollerWalkerConfig()
+    if ride_height_m is not None:
+        cfg = replace(cfg, ride_height_m=float(ride_height_m))
+    gait = (
+        CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
+    )
+    res = simulate_crawl(
+        v,
+        duration_s=duration_s,
+        negative_power=negative_power,
+        config=cfg,
+        params=params,
+        gait=gait,
+    )
     out: dict[str, float | bool] = {k: res.metrics[k] for k in METRIC_KEYS + CRAWL_EXTRA_KEYS}
     for k, val in res.metrics.items():
         if k not in out and isinstance(val, bool | int | float):

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -20,8 +21,9 @@ from locopower.errors import ConfigError
 from locopower.sim.crawl import MARGIN_TOLERANCE_M, CrawlGait, support_margin_m
 from locopower.sim.model import RollerWalkerConfig
 from locopower.sim.motor import MotorParameters, NegativePower
-from locopower.sim.result import SimResult, assemble_result
-from locopower.sim.runner import Runner, check_duration_s
+from locopower.sim.params import SimParams
+from locopower.sim.result import RunContext, SimResult, assemble_result
+from locopower.sim.runner import Runner, RunRecord, check_duration_s
 
 #: The body counts as fallen below this drop from the ride height [m] or beyond this tilt [rad].
 FALL_DROP_M = 0.05
@@ -38,6 +40,7 @@ def simulate_crawl(
     *,
     duration_s: float | None = None,
     config: RollerWalkerConfig | None = None,
+    params: SimParams | None = None,
     motor: MotorParameters | None = None,
     gait: CrawlGait | None = None,
     substeps: int = 5,
@@ -51,8 +54,11 @@ def simulate_crawl(
         Commanded body speed [m/s] (sets the period ``S / (beta v)``).
     duration_s
         Simulated time [s] (default :func:`default_crawl_duration_s`).
-    config, motor
-        Robot and motor models.
+    config, params, motor
+        Robot geometry (its ride height is the crawl's; its hip spacing and reach set the
+        posture), simulation parameters (gear model, rotor inertia, step; the wheels are locked
+        so the lateral law plays no part) and motor model, as in
+        :func:`locopower.sim.skating.simulate_skating`.
     gait
         Gait settings (default ``CrawlGait(speed_mps)``: duty 0.75, stroke 0.18 m, height
         0.05 m); its speed must equal ``speed_mps``.
@@ -68,8 +74,11 @@ def simulate_crawl(
         ``margin_lost``. A run that fell or lost its margin has NaN speed, powers and
         epsilons and ``steady_state`` False: it is never averaged.
     """
+    from locopower.sim.skating import motor_for, sim_param_metrics
+
     cfg = config or RollerWalkerConfig()
-    motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
+    params = params or SimParams()
+    motor = motor or motor_for(params, cfg)
     gait = gait or CrawlGait(speed_mps)
     if not math.isclose(gait.speed_mps, speed_mps):
         raise ConfigError(f"gait.speed_mps={gait.speed_mps} differs from speed_mps={speed_mps}.")
@@ -78,7 +87,13 @@ def simulate_crawl(
         duration_s = 4.0 * period
     duration_s = check_duration_s(duration_s)
     runner = Runner(
-        lambda t: gait.joint_targets(t, cfg), period, cfg, 0.0, substeps, lock_wheels=True
+        lambda t: gait.joint_targets(t, cfg),
+        period,
+        cfg,
+        params,
+        mu_t=0.0,
+        substeps=substeps,
+        lock_wheels=True,
     )
     h = 1e-4
     _, _, body = gait.plan(np.array([0.0, h]), cfg)
@@ -86,49 +101,54 @@ def simulate_crawl(
     runner.root_vxy0 = (body[1] - body[0]) / h - np.array([speed_mps, 0.0])
     wall0 = time.perf_counter()
     n_blocks = max(1, round(duration_s / runner.block_s))
-    out = runner.run(speed_mps, n_blocks)
+    rec = runner.run(speed_mps, n_blocks)
     wall_s = time.perf_counter() - wall0
-    res = assemble_result(
-        {"speed_mps": float(speed_mps)},
-        period,
-        float(speed_mps),
-        cfg,
-        motor,
-        out["t"],
-        out["root_q"],
-        out["root_v"],
-        out["sens"],
-        out["tau"],
-        runner.ix,
+    ctx = RunContext(
+        params={"speed_mps": float(speed_mps)},
+        period_s=period,
+        reference_speed_mps=float(speed_mps),
+        cfg=runner.cfg,
+        motor=motor,
+        ix=runner.ix,
+        lateral_law="rigid",
+        mu_t=0.0,
         negative_power=negative_power,
         settle_s=min(period, 0.4 * duration_s),
         wall_s=wall_s,
         duration_s=duration_s,
+        sim_time_s=float(rec.t_s[-1]),
         substeps=substeps,
         total_mass_kg=float(np.sum(runner.m.body_mass)),
         min_periods=2,
+        extra_metrics={
+            **sim_param_metrics(params),
+            "lateral_law": "locked wheels",
+            "lateral_reach_m": gait.lateral_reach_m,
+            "ride_height_m": cfg.ride_height_m,
+        },
     )
-    _add_stability(res, gait, cfg, out, runner)
-    return res
+    return _with_stability(assemble_result(rec, ctx), gait, cfg, rec, runner)
 
 
-def _add_stability(res: SimResult, gait: CrawlGait, cfg, out, runner) -> None:
+def _with_stability(
+    res: SimResult, gait: CrawlGait, cfg: RollerWalkerConfig, rec: RunRecord, runner: Runner
+) -> SimResult:
+    """``res`` with the measured stability margin and the fall verdict (a new result)."""
     ix = runner.ix
-    t = out["t"]
-    sens = out["sens"]
+    t = rec.t_s
+    sens = rec.sensordata
     _, stance, _ = gait.plan(t, cfg)
     hubs = np.stack([sens[:, a : a + 2] for a in ix.hub_position_adr], axis=1)  # (n, 4, 2)
     com = sens[:, ix.com_adr : ix.com_adr + 2]
     margin = np.array(
         [support_margin_m(hubs[k, stance[k]], com[k]) for k in range(t.size)], dtype=float
     )
-    res.series["stability_margin_m"] = margin
-    quat = out["root_q"][:, 3:7]
+    quat = rec.root_q[:, 3:7]
     w, x, y, z = quat.T
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
     fell = bool(
-        out["root_q"][:, 2].min() < cfg.ride_height_m - FALL_DROP_M
+        rec.root_q[:, 2].min() < cfg.ride_height_m - FALL_DROP_M
         or np.abs(roll).max() > FALL_TILT_RAD
         or np.abs(pitch).max() > FALL_TILT_RAD
     )
@@ -137,7 +157,7 @@ def _add_stability(res: SimResult, gait: CrawlGait, cfg, out, runner) -> None:
     margin_min = float(margin[sel].min()) if sel.any() else math.nan
     planned = gait.planned_margins(t[sel], cfg) if sel.any() else np.array([math.nan])
     lost = not (margin_min >= -MARGIN_TOLERANCE_M)
-    mt = res.metrics
+    mt = dict(res.metrics)
     v_cmd = gait.speed_mps
     mt.update(
         {
@@ -156,5 +176,11 @@ def _add_stability(res: SimResult, gait: CrawlGait, cfg, out, runner) -> None:
         for k in ("speed_mps", "power_wh_w", "power_j_w", "power_e_w", "eps_wh", "eps_j", "eps_e"):
             mt[k] = math.nan
         mt["steady_state"] = False
-    mt.pop("quasi_static_speed_mps", None)
-    res.info["title"] = f"crawl at {v_cmd:.3g} m/s (period {gait.period_s:.3g} s)"
+    for k in ("quasi_static_speed_mps", "speed_over_v_qs", "eps_wh_identity"):
+        mt.pop(k, None)
+    return replace(
+        res,
+        series={**res.series, "stability_margin_m": margin},
+        metrics=mt,
+        info={**res.info, "title": f"crawl at {v_cmd:.3g} m/s (period {gait.period_s:.3g} s)"},
+    )

@@ -91,6 +91,8 @@ class RollerWalkerConfig:
         MuJoCo soft-contact parameters (see ``notes/mujoco-passive-wheels.md``).
     timestep_s
         Integration step [s]; the contact time constant must stay >= 2 steps.
+    integrator
+        MuJoCo integrator (``"implicitfast"``, ``"implicit"``, ``"Euler"``).
     contact_cone
         ``"elliptic"`` (true Coulomb cone, default) or ``"pyramidal"`` (the original ODE
         simulator's approximation; about 20 % faster here).
@@ -121,6 +123,7 @@ class RollerWalkerConfig:
     contact_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
     timestep_s: float = 0.001
     contact_cone: str = "elliptic"
+    integrator: str = "implicitfast"
 
     def __post_init__(self) -> None:
         scalars = (
@@ -142,6 +145,10 @@ class RollerWalkerConfig:
         if self.contact_cone not in ("elliptic", "pyramidal"):
             raise ConfigError(
                 f"contact_cone={self.contact_cone!r} must be 'elliptic' or 'pyramidal'."
+            )
+        if self.integrator not in _INTEGRATORS:
+            raise ConfigError(
+                f"integrator={self.integrator!r} must be one of {sorted(_INTEGRATORS)}."
             )
         if self.contact_solref[0] < 2 * self.timestep_s:
             raise ConfigError(
@@ -196,6 +203,13 @@ class RollerWalkerConfig:
         return asdict(self)
 
 
+_INTEGRATORS = {
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "Euler": mujoco.mjtIntegrator.mjINT_EULER,
+}
+
+
 def _leg_hip_position(cfg: RollerWalkerConfig, leg: str) -> list[float]:
     x = cfg.hip_x_m if LEG_FRONT[leg] else -cfg.hip_x_m
     return [x, LEG_SIDE[leg] * cfg.hip_y_m, 0.0]
@@ -207,11 +221,22 @@ def default_mjcf() -> str:
     return resources.files("locopower.sim").joinpath("assets/roller_walker.xml").read_text()
 
 
-def build_spec(cfg: RollerWalkerConfig | None = None) -> mujoco.MjSpec:
-    """MjSpec of the Roller-Walker with every configurable value patched from ``cfg``."""
+def build_spec(
+    cfg: RollerWalkerConfig | None = None, *, explicit_lateral: bool = False
+) -> mujoco.MjSpec:
+    """MjSpec of the Roller-Walker with every configurable value patched from ``cfg``.
+
+    With ``explicit_lateral`` the tyres are the geometry of the explicit lateral contact laws
+    (:mod:`locopower.sim.lateral`): a capsule of the wheel radius along the axle, excluded from
+    default collisions, in one ``<pair>`` with the floor whose friction is ``mu_n`` in the rolling
+    direction and ~0 along the axle; otherwise a sphere colliding by default (``rigid`` law).
+    """
+    from locopower.sim.lateral import CAPSULE_HALF_LENGTH_M, PAIR_AXLE_FRICTION
+
     cfg = cfg or RollerWalkerConfig()
     spec = mujoco.MjSpec.from_string(default_mjcf())
     spec.option.timestep = cfg.timestep_s
+    spec.option.integrator = _INTEGRATORS[cfg.integrator]
     spec.option.cone = (
         mujoco.mjtCone.mjCONE_ELLIPTIC
         if cfg.contact_cone == "elliptic"
@@ -249,6 +274,22 @@ def build_spec(cfg: RollerWalkerConfig | None = None) -> mujoco.MjSpec:
         tyre.friction = [cfg.mu_n, 0.0, 0.0]
         tyre.solref = list(cfg.contact_solref)
         tyre.solimp = [*cfg.contact_solimp, 0.5, 2.0]
+        if explicit_lateral:
+            h = CAPSULE_HALF_LENGTH_M
+            tyre.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+            tyre.fromto = [-h, 0.0, 0.0, h, 0.0, 0.0]
+            tyre.contype = 0
+            tyre.conaffinity = 0
+            # plane-capsule contacts: tangent 1 = capsule axis (the axle), tangent 2 = rolling
+            spec.add_pair(
+                name=f"tyre_pair_{leg}",
+                geomname1="floor",
+                geomname2=f"tyre_{leg}",
+                condim=3,
+                friction=[PAIR_AXLE_FRICTION, cfg.mu_n, 0.0, 0.0, 0.0],
+                solref=list(cfg.contact_solref),
+                solimp=[*cfg.contact_solimp, 0.5, 2.0],
+            )
         for k, jname in enumerate(LEG_JOINTS):
             spec.joint(f"{jname}_{leg}").armature = arm[k]
             kp, kv = cfg.servo_kp_nm_per_rad[k], cfg.servo_kv_nms_per_rad[k]
@@ -261,15 +302,18 @@ def build_spec(cfg: RollerWalkerConfig | None = None) -> mujoco.MjSpec:
     return spec
 
 
-def load_model(cfg: RollerWalkerConfig | None = None) -> mujoco.MjModel:
-    """Compile the Roller-Walker MuJoCo model for ``cfg`` (defaults: :class:`RollerWalkerConfig`).
+def load_model(
+    cfg: RollerWalkerConfig | None = None, *, explicit_lateral: bool = False
+) -> mujoco.MjModel:
+    """Compile the Roller-Walker MuJoCo model for ``cfg`` (defaults: :class:`RollerWalkerConfig`;
+    ``explicit_lateral`` as in :func:`build_spec`).
 
     Returns
     -------
     mujoco.MjModel
         The model; use :class:`ModelIndex` to find joints, actuators and sensors by name.
     """
-    return build_spec(cfg).compile()
+    return build_spec(cfg, explicit_lateral=explicit_lateral).compile()
 
 
 @dataclass(frozen=True)
@@ -297,6 +341,8 @@ class ModelIndex:
     axle_adr: np.ndarray
     wheel_speed_adr: np.ndarray
     hub_position_adr: np.ndarray
+    hub_angvel_adr: np.ndarray
+    wheel_body: np.ndarray
     com_adr: int
     wheel_lock_eq: np.ndarray
     joint_torque_adr: np.ndarray
@@ -338,6 +384,8 @@ class ModelIndex:
             axle_adr=np.array([sadr(f"axle_{leg}") for leg in LEGS]),
             wheel_speed_adr=np.array([sadr(f"wheelvel_{leg}") for leg in LEGS]),
             hub_position_adr=np.array([sadr(f"hubpos_{leg}") for leg in LEGS]),
+            hub_angvel_adr=np.array([sadr(f"hubangvel_{leg}") for leg in LEGS]),
+            wheel_body=np.array([m.body(f"wheel_{leg}").id for leg in LEGS]),
             com_adr=sadr("com"),
             wheel_lock_eq=np.array([m.equality(f"lock_{leg}").id for leg in LEGS]),
             joint_torque_adr=np.array([sadr(f"tau_{n}") for n in names]),

@@ -9,11 +9,24 @@ parallel with the ideal motor stands for iron, friction and other losses::
     i_a = tau_m / K + K * omega_m / R_h
     R_h = 4 * eta_max * R_a / (1 - eta_max)**2
 
-The gear efficiency ``eta_g`` is a constant that divides the joint torque in both power
-directions, as in the original analysis. Electrical power ``V_a * i_a`` turns negative when the
-joint is back-driven hard enough to regenerate; :func:`electrical_power_w` either counts that
-(``negative="count"``: an ideal drive recovers it) or clips it to zero (``"clip"``: the servo
-driver burns it).
+Two gear models give ``tau_m`` (``MotorParameters.gear_model``):
+
+* ``"constant"`` (the spec's and the original analysis's): ``tau_m = tau_j / (eta_g xi_g)`` in
+  every case, so a back-driven or standing joint draws the full lifting current;
+* ``"coulomb"`` (gear friction as a Coulomb torque at the teeth): when the motor drives the load
+  (``tau_j omega_j > 0``) ``tau_m = tau_j / (eta_f xi_g)``; when the load drives the motor
+  (``tau_j omega_j < 0``) friction opposes the motion and helps hold the load,
+  ``tau_m = tau_j eta_b / xi_g`` with the back-drive efficiency
+  ``eta_b = max(0, 2 - 1/eta_f)`` (the standard Coulomb-friction relation between the two
+  directions; ``eta_b = 0`` at ``eta_f <= 0.5``: self-locking). **Standing joint**
+  (``omega_j = 0``): static friction holds at least as much as sliding friction, so the least
+  motor torque that holds the load is the back-drive value ``tau_j eta_b / xi_g`` (zero for a
+  self-locking drive); that is the rule used (``tau_j omega_j <= 0`` takes the back-drive
+  branch).
+
+Electrical power ``V_a * i_a`` turns negative when the joint is back-driven hard enough to
+regenerate; :func:`electrical_power_w` either counts that (``negative="count"``: an ideal drive
+recovers it) or clips it to zero (``"clip"``: the servo driver burns it).
 """
 
 from __future__ import annotations
@@ -29,6 +42,7 @@ from locopower.errors import ConfigError
 
 NegativePower = Literal["count", "clip"]
 NEGATIVE_POWER_CHOICES: tuple[str, ...] = ("count", "clip")
+GEAR_MODEL_CHOICES: tuple[str, ...] = ("constant", "coulomb")
 
 
 def loss_resistance_ohm(eta_max: float, r_a_ohm: float) -> float:
@@ -60,7 +74,13 @@ class MotorParameters:
     gear_ratios
         Reduction ratios ``xi_g`` of joints 1, 2, 3 of a leg (yaw, hip, knee).
     eta_g
-        Constant reduction efficiency (0, 1].
+        Reduction efficiency (0, 1]: the constant efficiency of the ``constant`` model, the
+        forward (motor drives load) efficiency ``eta_f`` of the ``coulomb`` model.
+    gear_model
+        ``"constant"`` (default here: the spec's model) or ``"coulomb"``. Simulations take the
+        model from :class:`locopower.sim.params.SimParams` (default ``coulomb``).
+    eta_back
+        Back-drive efficiency of the ``coulomb`` model; ``None``: ``max(0, 2 - 1/eta_g)``.
     """
 
     r_a_ohm: float = 2.27
@@ -68,6 +88,8 @@ class MotorParameters:
     k_nm_per_a: float = 0.0118
     gear_ratios: tuple[float, float, float] = (693.0, 863.0, 551.0)
     eta_g: float = 0.50
+    gear_model: str = "constant"
+    eta_back: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("r_a_ohm", "r_h_ohm", "k_nm_per_a"):
@@ -76,6 +98,12 @@ class MotorParameters:
                 raise ConfigError(f"{name}={v!r} must be a finite number > 0.")
         if not (0 < self.eta_g <= 1):
             raise ConfigError(f"eta_g={self.eta_g!r} must lie in (0, 1].")
+        if self.gear_model not in GEAR_MODEL_CHOICES:
+            raise ConfigError(
+                f"gear_model={self.gear_model!r} must be one of {GEAR_MODEL_CHOICES}."
+            )
+        if self.eta_back is not None and not (0 <= self.eta_back <= 1):
+            raise ConfigError(f"eta_back={self.eta_back!r} must lie in [0, 1] (or be None).")
         if len(self.gear_ratios) != 3 or any(not (g > 0) for g in self.gear_ratios):
             raise ConfigError(f"gear_ratios={self.gear_ratios!r} must be three numbers > 0.")
 
@@ -84,6 +112,13 @@ class MotorParameters:
         """Parameters with ``R_h`` computed from the maximum efficiency ``eta_max``."""
         r_a = float(kwargs.pop("r_a_ohm", cls.r_a_ohm))
         return cls(r_a_ohm=r_a, r_h_ohm=loss_resistance_ohm(eta_max, r_a), **kwargs)
+
+    @property
+    def eta_back_effective(self) -> float:
+        """Back-drive efficiency of the ``coulomb`` model (``eta_back`` or ``2 - 1/eta_g``)."""
+        if self.eta_back is not None:
+            return float(self.eta_back)
+        return max(0.0, 2.0 - 1.0 / self.eta_g)
 
     @property
     def eta_max(self) -> float:
@@ -98,6 +133,22 @@ class MotorParameters:
 def motor_torque_nm(joint_torque_nm: ArrayLike, gear: ArrayLike, eta_g: float) -> NDArray:
     """Motor torque ``tau_m = tau_j / (eta_g xi_g)`` [N m]."""
     return np.asarray(joint_torque_nm, dtype=float) / (eta_g * np.asarray(gear, dtype=float))
+
+
+def gear_motor_torque_nm(
+    joint_torque_nm: ArrayLike, joint_speed_radps: ArrayLike, gear: ArrayLike, p: MotorParameters
+) -> NDArray:
+    """Motor torque [N m] of the gear model of ``p`` (see the module docstring for the rule).
+
+    ``constant``: ``tau_j / (eta_g xi)``. ``coulomb``: ``tau_j / (eta_f xi)`` while the motor
+    drives (``tau_j omega_j > 0``), ``tau_j eta_b / xi`` while back-driven or standing.
+    """
+    tau = np.asarray(joint_torque_nm, dtype=float)
+    g = np.asarray(gear, dtype=float)
+    if p.gear_model == "constant":
+        return tau / (p.eta_g * g)
+    driving = tau * np.asarray(joint_speed_radps, dtype=float) > 0
+    return np.where(driving, tau / (p.eta_g * g), tau * p.eta_back_effective / g)
 
 
 def motor_speed_radps(joint_speed_radps: ArrayLike, gear: ArrayLike) -> NDArray:
@@ -149,9 +200,18 @@ def electrical_power_w(
             f"negative={negative!r} is not one of {NEGATIVE_POWER_CHOICES}: choose 'count' "
             "(regenerated power is recovered) or 'clip' (it is dissipated)."
         )
-    tau_m = motor_torque_nm(joint_torque_nm, gear, p.eta_g)
-    w_m = motor_speed_radps(joint_speed_radps, gear)
-    power = armature_voltage_v(tau_m, w_m, p) * armature_current_a(tau_m, w_m, p)
+    power, _ = electrical_power_and_copper_loss_w(joint_torque_nm, joint_speed_radps, gear, p)
     if negative == "clip":
         power = np.maximum(power, 0.0)
     return power
+
+
+def electrical_power_and_copper_loss_w(
+    joint_torque_nm: ArrayLike, joint_speed_radps: ArrayLike, gear: ArrayLike, p: MotorParameters
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Electrical power ``V_a i_a`` [W] (negative when regenerating) and the armature's Joule
+    heat ``R_a i_a^2`` [W] of each joint drive, under the gear model of ``p``."""
+    tau_m = gear_motor_torque_nm(joint_torque_nm, joint_speed_radps, gear, p)
+    w_m = motor_speed_radps(joint_speed_radps, gear)
+    i_a = armature_current_a(tau_m, w_m, p)
+    return armature_voltage_v(tau_m, w_m, p) * i_a, p.r_a_ohm * i_a**2

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,11 +15,14 @@ from locopower.sim.metrics import (
     specific_resistances,
     steady_window,
 )
-from locopower.sim.model import LEG_JOINTS, LEGS
-from locopower.sim.motor import electrical_power_w
+from locopower.sim.model import LEG_JOINTS, LEGS, ModelIndex, RollerWalkerConfig
+from locopower.sim.motor import MotorParameters, electrical_power_and_copper_loss_w
+
+if TYPE_CHECKING:
+    from locopower.sim.runner import RunRecord
 
 
-@dataclass
+@dataclass(frozen=True)
 class SimResult:
     """One simulated run: sampled time series, the averaging window and the metrics.
 
@@ -39,9 +42,14 @@ class SimResult:
         Averaging window and steady-state verdict.
     metrics
         ``speed_mps, power_wh_w, power_j_w, power_e_w, eps_wh, eps_j, eps_e, steady_state``
-        plus extras (``power_roll_w, power_slip_w, power_contact_normal_w, power_j_net_w,
-        lateral_drift_m, yaw_drift_rad, quasi_static_speed_mps, duration_s, sim_time_s,
-        wall_time_s, real_time_factor``).
+        plus extras: the contact (``power_roll_w``, ``power_slip_w`` the lateral slip work of
+        the law, ``slip_speed_mean_mps``, ``friction_limit_share``, ``speed_over_v_qs``,
+        ``eps_wh_identity`` = ``mu_t v_qs / v``, ``wheel_load_std_n``,
+        ``power_contact_normal_w``, ``power_contact_friction_w``), the drives
+        (``power_j_net_w``, ``power_e_<yaw|hip|knee>_w``, ``power_i2r_<type>_w``,
+        ``i2r_share_<type>``), bookkeeping (``lateral_drift_m, yaw_drift_rad,
+        quasi_static_speed_mps, duration_s, sim_time_s, wall_time_s, real_time_factor``) and
+        the simulation parameters (``lateral_law``, ``gear_model``, ...).
     info
         ``period_s`` (gait period [s]) and ``title`` (for plots).
     """
@@ -93,6 +101,59 @@ class SimResult:
         return ax
 
 
+@dataclass(frozen=True)
+class RunContext:
+    """What :func:`assemble_result` needs besides the samples of a run.
+
+    Attributes
+    ----------
+    params
+        Gait parameters (reported in the result).
+    period_s
+        Gait period [s].
+    reference_speed_mps
+        Skating: the no-slip speed ``d0 omega / theta0``; crawl: the commanded speed [m/s].
+    cfg, motor, ix
+        Robot configuration, motor model, model addresses.
+    lateral_law
+        The lateral contact law of the run.
+    mu_t
+        Rolling-resistance coefficient (for the identity ``mu_t v_qs / v``).
+    negative_power
+        ``"count"`` or ``"clip"``.
+    settle_s
+        Time excluded before averaging [s] (None: 2 periods, >= 2 s, <= 40 % of the run).
+    wall_s, duration_s, sim_time_s
+        Wall time [s], simulated time of the measured run [s], all simulated time (probes
+        included) [s].
+    substeps, total_mass_kg, min_periods
+        Steps per sample, robot mass [kg], least periods for a steady verdict.
+    extra_metrics
+        Further metrics to report as they are (warm-start speed, probes, simulation params).
+    """
+
+    params: dict[str, float]
+    period_s: float
+    reference_speed_mps: float
+    cfg: RollerWalkerConfig
+    motor: MotorParameters
+    ix: ModelIndex
+    lateral_law: str
+    mu_t: float
+    negative_power: str
+    settle_s: float | None
+    wall_s: float
+    duration_s: float
+    sim_time_s: float
+    substeps: int
+    total_mass_kg: float
+    min_periods: int = 4
+    extra_metrics: dict[str, Any] = field(default_factory=dict)
+
+
+JOINT_TYPES: tuple[str, ...] = LEG_JOINTS
+
+
 def _mean(x: NDArray[np.float64], sel: NDArray[np.bool_]) -> float:
     return float(x[sel].mean()) if sel.any() else math.nan
 
@@ -102,30 +163,13 @@ def _yaw(quat: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
-def assemble_result(
-    params: dict[str, float],
-    period_s: float,
-    reference_speed_mps: float,
-    cfg,
-    motor,
-    t,
-    root_q,
-    root_v,
-    sens,
-    tau_roll,
-    ix,
-    *,
-    negative_power,
-    settle_s,
-    wall_s,
-    duration_s,
-    substeps,
-    total_mass_kg,
-    min_periods: int = 4,
-) -> SimResult:
+def assemble_result(rec: RunRecord, ctx: RunContext) -> SimResult:
     """Series, averaging window and metrics of one run from its per-block samples (internal to
-    :mod:`locopower.sim`; ``reference_speed_mps`` is reported as ``quasi_static_speed_mps``)."""
-    period = period_s
+    :mod:`locopower.sim`)."""
+    t, root_q, root_v, sens = rec.t_s, rec.root_q, rec.root_v, rec.sensordata
+    cfg, ix, motor = ctx.cfg, ctx.ix, ctx.motor
+    period = ctx.period_s
+    settle_s = ctx.settle_s
     if settle_s is None:
         settle_s = min(max(2.0 * period, 2.0), 0.4 * float(t[-1]))
     r = cfg.wheel_radius_m
@@ -133,7 +177,7 @@ def assemble_result(
     def per_wheel(adr: NDArray[np.int_]) -> NDArray[np.float64]:
         return np.stack([sens[:, a : a + 3] for a in adr], axis=1)  # (n, 4, 3)
 
-    force = per_wheel(ix.load_sensor_adr)  # force of the floor on each tyre, world frame
+    force = per_wheel(ix.load_sensor_adr)  # MuJoCo's contact force on each tyre, world frame
     hub_v = per_wheel(ix.hub_velocity_adr)
     axle = per_wheel(ix.axle_adr)
     wheel_w = sens[:, ix.wheel_speed_adr]
@@ -143,20 +187,60 @@ def assemble_result(
     # contact-point velocity: hub velocity plus the spin's r * w * (z x a)
     z_x_a = np.stack([-axle[..., 1], axle[..., 0], np.zeros_like(loads)], axis=-1)
     v_contact = hub_v + r * wheel_w[..., None] * z_x_a
-    p_slip_wheel = -(force[..., :2] * v_contact[..., :2]).sum(axis=-1)  # (n, 4)
+    # MuJoCo's own friction work -F.v (sideways under 'rigid'; rolling direction otherwise):
+    # its mean is a discretisation residue of soft friction when nothing slides (can be < 0)
+    p_friction_mj = -(force[..., :2] * v_contact[..., :2]).sum(axis=-1).sum(axis=1)
     p_normal = -(force[..., 2] * v_contact[..., 2]).sum(axis=-1)
+    a_h = axle[..., :2] / np.maximum(np.linalg.norm(axle[..., :2], axis=-1, keepdims=True), 1e-12)
     slip = np.einsum("nwk,nwk->nw", hub_v, axle)
     roll_dir = z_x_a / np.linalg.norm(z_x_a, axis=-1, keepdims=True)
     v_roll = -np.einsum("nwk,nwk->nw", hub_v, roll_dir)
-    p_roll = np.abs(tau_roll * wheel_w).sum(axis=1)
-    p_slip = p_slip_wheel.sum(axis=1)
-    p_wh = p_roll + p_slip
+    p_roll = rec.roll_power_w.sum(axis=1)
+    loaded = loads > 0
+    if ctx.lateral_law == "rigid":
+        p_slip = p_friction_mj
+        v_axle = np.einsum("nwk,nwk->nw", v_contact[..., :2], a_h)
+        f_lat = np.abs(np.einsum("nwk,nwk->nw", force[..., :2], a_h))
+        at_limit = loaded & (f_lat >= 0.98 * cfg.mu_n * np.maximum(loads, 0.0))
+        abs_slip_w = np.where(loaded, np.abs(v_axle), np.nan)
+        limit_w = at_limit.astype(float)
+        weight_w = loaded.astype(float)
+    else:
+        p_slip = rec.slip_power_w.sum(axis=1)
+        abs_slip_w = rec.abs_slip_speed_mps
+        limit_w = rec.at_limit_fraction * rec.loaded_fraction
+        weight_w = rec.loaded_fraction
     p_j = positive_joint_power_w(act_f, act_v)
     gears = motor.joint_gears()
-    p_e_joint = electrical_power_w(act_f, act_v, gears, motor, negative="count")
+    p_e_joint, p_i2r_joint = electrical_power_and_copper_loss_w(act_f, act_v, gears, motor)
     p_e_count = p_e_joint.sum(axis=1)
     p_e_clip = np.maximum(p_e_joint, 0.0).sum(axis=1)
-    p_e = p_e_clip if negative_power == "clip" else p_e_count
+    p_e = p_e_clip if ctx.negative_power == "clip" else p_e_count
+    win = steady_window(t, root_q[:, 0], period, settle_s=settle_s, min_periods=ctx.min_periods)
+    sel = (t > win.start_s) & (t <= win.end_s)
+    if win.n_periods >= 1:
+        x_a, x_b = np.interp([win.start_s, win.end_s], t, root_q[:, 0])
+        speed = float((x_b - x_a) / (win.end_s - win.start_s))
+    else:
+        speed = math.nan
+    # lateral slip work of the law: never negative. Under 'rigid' the mean of MuJoCo's
+    # constraint work is ~0 +- a discretisation residue; a negative residue is no dissipation
+    slip_mean = _mean(p_slip, sel)
+    if ctx.lateral_law == "rigid" and math.isfinite(slip_mean):
+        slip_mean = max(slip_mean, 0.0)
+    roll_mean = _mean(p_roll, sel)
+    p_wh_series = p_roll + (np.maximum(p_slip, 0.0) if ctx.lateral_law == "rigid" else p_slip)
+    powers = {"wh": roll_mean + slip_mean, "j": _mean(p_j, sel), "e": _mean(p_e, sel)}
+    eps = specific_resistances(powers, ctx.total_mass_kg, speed)
+    w_sel = weight_w[sel]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        slip_speed_mean = (
+            float(np.nansum(abs_slip_w[sel] * w_sel) / w_sel.sum()) if w_sel.sum() > 0 else math.nan
+        )
+        limit_share = float(limit_w[sel].sum() / w_sel.sum()) if w_sel.sum() > 0 else math.nan
+    v_ref = ctx.reference_speed_mps
+    speed_ratio = speed / v_ref if v_ref > 0 else math.nan
+    identity = ctx.mu_t * v_ref / speed if speed > 0 and v_ref > 0 else math.nan
     series = {
         "x_m": root_q[:, 0],
         "y_m": root_q[:, 1],
@@ -168,28 +252,27 @@ def assemble_result(
         "joint_speed_radps": act_v,
         "wheel_load_n": loads,
         "wheel_speed_radps": wheel_w,
-        "rolling_torque_nm": tau_roll,
+        "rolling_torque_nm": rec.rolling_torque_nm,
         "slip_speed_mps": slip,
         "rolling_speed_mps": v_roll,
-        "power_wh_w": p_wh,
+        "power_wh_w": p_wh_series,
+        "power_slip_w": p_slip,
         "power_j_w": p_j,
         "power_e_w": p_e,
         "power_contact_normal_w": p_normal,
     }
-    win = steady_window(t, root_q[:, 0], period, settle_s=settle_s, min_periods=min_periods)
-    sel = (t > win.start_s) & (t <= win.end_s)
-    if win.n_periods >= 1:
-        x_a, x_b = np.interp([win.start_s, win.end_s], t, root_q[:, 0])
-        speed = float((x_b - x_a) / (win.end_s - win.start_s))
-    else:
-        speed = math.nan
-    powers = {
-        "wh": _mean(p_wh, sel),
-        "j": _mean(p_j, sel),
-        "e": _mean(p_e, sel),
-    }
-    eps = specific_resistances(powers, total_mass_kg, speed)
-    sim_time = float(t[-1])
+    drives: dict[str, float] = {}
+    p_e_mean_joint = p_e_joint[sel].mean(axis=0) if sel.any() else np.full(12, math.nan)
+    p_i2r_mean_joint = p_i2r_joint[sel].mean(axis=0) if sel.any() else np.full(12, math.nan)
+    for k, jt in enumerate(JOINT_TYPES):
+        pe = float(p_e_mean_joint[k::3].sum())
+        pr = float(p_i2r_mean_joint[k::3].sum())
+        drives[f"power_e_{jt}_w"] = pe
+        drives[f"power_i2r_{jt}_w"] = pr
+        drives[f"i2r_share_{jt}"] = pr / pe if pe > 0 else math.nan
+    drives["power_i2r_w"] = float(p_i2r_mean_joint.sum())
+    drives["i2r_share"] = drives["power_i2r_w"] / powers["e"] if powers["e"] > 0 else math.nan
+    wall_s = ctx.wall_s
     metrics: dict[str, Any] = {
         "speed_mps": speed,
         "power_wh_w": powers["wh"],
@@ -199,28 +282,36 @@ def assemble_result(
         "steady_state": bool(win.steady and speed > 0),
         "power_e_count_w": _mean(p_e_count, sel),
         "power_e_clip_w": _mean(p_e_clip, sel),
-        "power_roll_w": _mean(p_roll, sel),
-        "power_slip_w": _mean(p_slip, sel),
+        "power_roll_w": roll_mean,
+        "power_slip_w": slip_mean,
+        "slip_speed_mean_mps": slip_speed_mean,
+        "friction_limit_share": limit_share,
+        "speed_over_v_qs": speed_ratio,
+        "eps_wh_identity": identity,
+        "wheel_load_std_n": float(loads[sel].std(axis=0).mean()) if sel.any() else math.nan,
         "power_contact_normal_w": _mean(p_normal, sel),
+        "power_contact_friction_w": _mean(p_friction_mj, sel),
         "power_j_net_w": _mean((act_f * act_v).sum(axis=1), sel),
+        **drives,
         "speed_drift_mps": win.drift_mps,
         "lateral_drift_m": float(root_q[-1, 1] - root_q[0, 1]),
         "yaw_drift_rad": float(_yaw(root_q[-1:, 3:7])[0] - _yaw(root_q[:1, 3:7])[0]),
         "min_body_height_m": float(root_q[:, 2].min()),
-        "quasi_static_speed_mps": reference_speed_mps,
+        "quasi_static_speed_mps": v_ref,
         "window_start_s": win.start_s,
         "window_periods": win.n_periods,
-        "duration_s": duration_s,
-        "sim_time_s": sim_time,
+        "duration_s": ctx.duration_s,
+        "sim_time_s": ctx.sim_time_s,
         "wall_time_s": wall_s,
-        "real_time_factor": sim_time / wall_s if wall_s > 0 else math.inf,
-        "substeps": substeps,
-        "mass_kg": total_mass_kg,
-        "negative_power": negative_power,
+        "real_time_factor": ctx.sim_time_s / wall_s if wall_s > 0 else math.inf,
+        "substeps": ctx.substeps,
+        "mass_kg": ctx.total_mass_kg,
+        "negative_power": ctx.negative_power,
+        **ctx.extra_metrics,
     }
-    title = ", ".join(f"{k}={v:.3g}" for k, v in params.items())
+    title = ", ".join(f"{k}={v:.3g}" for k, v in ctx.params.items())
     return SimResult(
-        params=dict(params),
+        params=dict(ctx.params),
         t_s=t,
         series=series,
         window=win,

@@ -1,17 +1,25 @@
-"""Integration of the Roller-Walker model for any joint-target function (shared by the gaits)."""
+"""Integration of the Roller-Walker model for any joint-target function (shared by the gaits).
+
+Every physics step runs ``mj_step1``, the rolling-resistance torques and the lateral contact law
+(:mod:`locopower.sim.lateral`), then ``mj_step2``, inside compiled code; the joint servo targets
+change slope once per block of ``substeps`` steps, and each block end is one sample.
+"""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from locopower.errors import ConfigError, LocopowerError
-from locopower.sim.contact import OMEGA_SMOOTH_RADPS
+from locopower.sim.contact import MU_T_VINYL, OMEGA_SMOOTH_RADPS
+from locopower.sim.lateral import LAW_CODES, step_kernel
 from locopower.sim.model import ModelIndex, RollerWalkerConfig, load_model
+from locopower.sim.params import SimParams
 
 #: ``targets(t) -> (q, qd)``: joint targets [rad] and rates [rad/s], shape (n, 12).
 TargetFunction = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]]
@@ -88,6 +96,45 @@ def set_initial_state(
     mujoco.mj_forward(m, d)
 
 
+@dataclass(frozen=True)
+class RunRecord:
+    """Per-block samples of one integration (:meth:`Runner.run`), each row one block end.
+
+    Attributes
+    ----------
+    t_s
+        Sample times [s], shape (n,).
+    root_q, root_v
+        Free-joint position (x, y, z, quaternion) and velocity (linear, angular), (n, 7), (n, 6).
+    sensordata
+        Every sensor at the block end, shape (n, nsensordata).
+    rolling_torque_nm
+        Block-mean rolling-resistance torque of each wheel [N m], (n, 4).
+    roll_power_w
+        Block-mean rolling-resistance dissipation ``-tau omega`` of each wheel [W], (n, 4).
+    slip_power_w
+        Block-mean work rate of the explicit lateral law, ``-F v_axle >= 0`` [W], (n, 4) (zero
+        for the ``rigid`` law, whose slip is measured from the contact forces instead).
+    abs_slip_speed_mps
+        Block-mean ``|v_axle|`` over the steps the wheel is loaded [m/s] (NaN if never), (n, 4).
+    at_limit_fraction
+        Share of the block's loaded steps the lateral force is at ``mu_n F_z``, (n, 4).
+    loaded_fraction
+        Share of the block's steps the wheel carries load, (n, 4).
+    """
+
+    t_s: NDArray[np.float64]
+    root_q: NDArray[np.float64]
+    root_v: NDArray[np.float64]
+    sensordata: NDArray[np.float64]
+    rolling_torque_nm: NDArray[np.float64]
+    roll_power_w: NDArray[np.float64]
+    slip_power_w: NDArray[np.float64]
+    abs_slip_speed_mps: NDArray[np.float64]
+    at_limit_fraction: NDArray[np.float64]
+    loaded_fraction: NDArray[np.float64]
+
+
 class Runner:
     """One compiled model plus the servo-target table of a gait; integrates runs.
 
@@ -97,8 +144,15 @@ class Runner:
         ``targets(t) -> (q, qd)``: joint targets and rates at times ``t`` (shape (n, 12)).
     period_s
         Gait period [s].
-    cfg, mu_t, substeps
-        Robot configuration, rolling-resistance coefficient, steps per update.
+    cfg
+        Robot configuration (its rotor inertia, time step and integrator are taken from
+        ``params``).
+    params
+        Contact law, rotor inertia and integration settings (default: the calibrated defaults).
+    mu_t
+        Rolling-resistance coefficient of the wheels.
+    substeps
+        Physics steps per control update and per sample.
     lock_wheels
         Lock every wheel hinge (wheels used as soles).
     """
@@ -108,25 +162,53 @@ class Runner:
         targets: TargetFunction,
         period_s: float,
         cfg: RollerWalkerConfig,
-        mu_t: float,
-        substeps: int,
+        params: SimParams | None = None,
         *,
+        mu_t: float = MU_T_VINYL,
+        substeps: int = 5,
         lock_wheels: bool = False,
     ) -> None:
+        self.params = params = params or SimParams()
+        cfg = configure(cfg, params)
         self.targets, self.period_s, self.cfg, self.substeps = targets, period_s, cfg, substeps
-        self.m = load_model(cfg)
+        self.law = "rigid" if lock_wheels else params.lateral_law
+        self.m = load_model(cfg, explicit_lateral=self.law != "rigid")
         self.ix = ModelIndex.from_model(self.m)
         self.lock_wheels = lock_wheels
         if lock_wheels:
             self.m.eq_active0[self.ix.wheel_lock_eq] = 1
         self.d = mujoco.MjData(self.m)
         self.block_s = self.m.opt.timestep * substeps
-        self.coef = mu_t * cfg.wheel_radius_m
+        self.mu_t = 0.0 if lock_wheels else mu_t
         self.ctrl = np.zeros((0, self.m.nu))
         q0, qd0 = targets(np.zeros(1))
         self.q0, self.qd0 = q0[0], qd0[0]
         self.root_xy0 = np.zeros(2)
         self.root_vxy0 = np.zeros(2)
+        ix = self.ix
+        self._prm = np.array(
+            [
+                self.mu_t * cfg.wheel_radius_m,
+                1.0 / OMEGA_SMOOTH_RADPS,
+                cfg.mu_n,
+                params.cornering_stiffness_per_rad,
+                params.fds_k_mps_per_n,
+                params.slip_v_min_mps,
+                cfg.wheel_radius_m,
+            ]
+        )
+        self._idx = np.stack(
+            [
+                ix.load_sensor_adr + 2,
+                ix.wheel_speed_adr,
+                ix.hub_velocity_adr,
+                ix.axle_adr,
+                ix.hub_angvel_adr,
+                ix.hub_position_adr,
+                ix.wheel_dof,
+                ix.wheel_body,
+            ]
+        ).astype(np.int64)
 
     def _extend_ctrl(self, n_blocks: int) -> None:
         # piecewise-linear joint angle and rate targets through the trajectory's values at
@@ -140,7 +222,7 @@ class Runner:
         ctrl[:, self.ix.vel_actuator] = np.diff(qd_knots, axis=0) / self.block_s
         self.ctrl = ctrl
 
-    def run(self, speed_mps: float, n_blocks: int) -> dict[str, NDArray[np.float64]]:
+    def run(self, speed_mps: float, n_blocks: int) -> RunRecord:
         """Start at ``speed_mps`` and integrate ``n_blocks`` blocks; one sample per block."""
         self._extend_ctrl(n_blocks)
         m, d, ix = self.m, self.d, self.ix
@@ -156,17 +238,12 @@ class Runner:
             root_xy=self.root_xy0,
             root_vxy=self.root_vxy0,
         )
-        n = n_blocks
-        # preallocated buffers: everything a metric needs is a sensor, so one copy per block
-        t_rec = np.empty(n)
-        root_q = np.empty((n, 7))
-        root_v = np.empty((n, 6))
-        sens = np.empty((n, m.nsensordata))
-        tau_roll = np.empty((n, 4))
+        d.xfrc_applied[:] = 0.0
+        d.qfrc_applied[:] = 0.0
         previous_handler = mujoco.get_mju_user_warning()
         mujoco.set_mju_user_warning(lambda msg: None)  # reported below as one error instead
         try:
-            self._integrate(n, t_rec, root_q, root_v, sens, tau_roll)
+            rec = self._integrate(n_blocks)
         finally:
             mujoco.set_mju_user_warning(previous_handler)
         bad = d.warning[_BADQACC]
@@ -175,41 +252,52 @@ class Runner:
                 f"the MuJoCo simulation diverged (NaN/Inf or huge accelerations at DOF "
                 f"{bad.lastinfo}, {bad.number} time(s)), so its averages would be "
                 "meaningless; use gait parameters inside their validity ranges (drop "
-                "--extrapolate) or lower the frequency omega_radps."
+                "--extrapolate), lower the frequency omega_radps, or use a smaller time step."
             )
-        return {"t": t_rec, "root_q": root_q, "root_v": root_v, "sens": sens, "tau": tau_roll}
+        return rec
 
-    def _integrate(
-        self,
-        n: int,
-        t_rec: NDArray[np.float64],
-        root_q: NDArray[np.float64],
-        root_v: NDArray[np.float64],
-        sens: NDArray[np.float64],
-        tau_roll: NDArray[np.float64],
-    ) -> None:
-        """Step ``n`` blocks from the current state, filling the record buffers in place."""
-        m, d, ix = self.m, self.d, self.ix
-        load_z = ix.load_sensor_adr + 2
-        wheel_w = ix.wheel_speed_adr
-        wheel_dof = ix.wheel_dof
-        coef, substeps, ctrl = self.coef, self.substeps, self.ctrl
-        inv_smooth = 1.0 / OMEGA_SMOOTH_RADPS
-        step = mujoco.mj_step
-        tanh, maximum = np.tanh, np.maximum
-        qvel, qpos, sdata, qfrc, dctrl = d.qvel, d.qpos, d.sensordata, d.qfrc_applied, d.ctrl
+    def _integrate(self, n: int) -> RunRecord:
+        """Step ``n`` blocks from the current state and return their samples."""
+        m, d = self.m, self.d
+        advance = step_kernel()
+        m_addr, d_addr = m._address, d._address
+        law = LAW_CODES[self.law]
+        prm, idx = self._prm, self._idx
+        substeps, ctrl = self.substeps, self.ctrl
+        qpos, qvel, sdata, dctrl = d.qpos, d.qvel, d.sensordata, d.ctrl
+        qfrc, xfrc, xipos = d.qfrc_applied, d.xfrc_applied, d.xipos
+        t_rec = np.empty(n)
+        root_q = np.empty((n, 7))
+        root_v = np.empty((n, 6))
+        sens = np.empty((n, m.nsensordata))
+        acc_rec = np.empty((n, 4, 6))
+        acc = np.zeros((4, 6))
         for i in range(n):
             dctrl[:] = ctrl[i]
-            # rolling resistance (contact.rolling_resistance_torque_nm, inlined for speed) from
-            # the last sample of wheel load and speed, held for the block
-            tau = -tanh(sdata[wheel_w] * inv_smooth) * coef * maximum(sdata[load_z], 0.0)
-            qfrc[wheel_dof] = tau
-            step(m, d, substeps)
+            acc[:] = 0.0
+            advance(m_addr, d_addr, substeps, law, prm, idx, sdata, qfrc, xfrc, xipos, acc)
             t_rec[i] = d.time
             root_q[i] = qpos[:7]
             root_v[i] = qvel[:6]
             sens[i] = sdata
-            tau_roll[i] = tau
+            acc_rec[i] = acc
+        k = float(substeps)
+        loaded = acc_rec[..., 4]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            abs_slip = np.where(loaded > 0, acc_rec[..., 2] / loaded, np.nan)
+            at_limit = np.where(loaded > 0, acc_rec[..., 3] / loaded, 0.0)
+        return RunRecord(
+            t_s=t_rec,
+            root_q=root_q,
+            root_v=root_v,
+            sensordata=sens,
+            rolling_torque_nm=acc_rec[..., 5] / k,
+            roll_power_w=acc_rec[..., 0] / k,
+            slip_power_w=acc_rec[..., 1] / k,
+            abs_slip_speed_mps=abs_slip,
+            at_limit_fraction=at_limit,
+            loaded_fraction=loaded / k,
+        )
 
     def speed_drift(self, speed_mps: float, n_periods: int) -> tuple[float, float]:
         """Start at ``speed_mps``; return (last-period mean speed, its change over the last
@@ -217,8 +305,20 @@ class Runner:
         period = self.period_s
         n = max(2, round(n_periods * period / self.block_s))
         out = self.run(speed_mps, n)
-        t, x = out["t"], out["root_q"][:, 0]
+        t, x = out.t_s, out.root_q[:, 0]
         ends = t[-1] - period * np.array([2.0, 1.0, 0.0])
         xb = np.interp(ends, t, x)
         v = np.diff(xb) / period
         return float(v[1]), float(v[1] - v[0])
+
+
+def configure(cfg: RollerWalkerConfig, params: SimParams) -> RollerWalkerConfig:
+    """``cfg`` with the rotor inertia, time step and integrator of ``params``."""
+    from dataclasses import replace
+
+    return replace(
+        cfg,
+        rotor_inertia_kgm2=params.rotor_inertia_kgm2,
+        timestep_s=params.timestep_s,
+        integrator=params.integrator,
+    )

@@ -5,19 +5,22 @@ How a run goes (:func:`simulate_skating`):
 1. **Warm start** (default ``warm_start="search"``): the robot starts in the trajectory's
    posture at ``t = 0``, joints moving at the trajectory's rates, the body moving forward at a
    starting speed and each wheel spinning at ``v / r``. The starting speed is found by
-   :func:`find_steady_speed`: the no-slip speed ``d0 omega / theta0`` (capped at 4 m/s) if the
-   robot sustains it (one 3-period probe, the usual case for theta0 >~ 0.12 rad), otherwise a
+   :func:`find_steady_speed`: the first guess :func:`expected_speed_mps` (the no-slip speed
+   ``d0 omega / theta0`` for the rigid law, the slip estimate otherwise; capped at 4 m/s) if
+   the robot sustains it (one 3-period probe, the usual case for theta0 >~ 0.12 rad), or a
    bisection on the per-period speed change between rest and that estimate. From rest the robot
    may need tens of seconds (up to minutes near the propulsion threshold) to reach its steady
    speed. ``warm_start=True`` starts at a given speed, ``False`` from rest.
-2. **Integration**: 1 ms MuJoCo steps in blocks of ``substeps`` (``mj_step(m, d, nstep=k)``,
-   default 5). The joint servos (PD with rate feed-forward on the inverse kinematics of
-   ``d(t), theta(t)``) get new target slopes once per block; their targets are actuator
-   activations that integrate those slopes, so they move continuously (piecewise-linear through
-   the trajectory). The rolling-resistance torques (from the last sampled wheel loads and
-   speeds) are held over the block. Every block end is one sample of the time series; all
-   sampled quantities are sensors evaluated in the same MuJoCo stage. A test shows that
-   ``substeps=5`` gives the metrics of ``substeps=1`` within 0.5 %.
+2. **Integration**: MuJoCo steps (``SimParams.timestep_s``, default 1 ms) in blocks of
+   ``substeps`` (default 5), each step ``mj_step1`` / contact forces / ``mj_step2`` in
+   compiled code (:mod:`locopower.sim.lateral`). The joint servos (PD with rate feed-forward
+   on the inverse kinematics of ``d(t), theta(t)``) get new target slopes once per block;
+   their targets are actuator activations that integrate those slopes, so they move
+   continuously (piecewise-linear through the trajectory). The rolling-resistance torque and
+   the lateral force of the contact law are recomputed every step (wheel load of the previous
+   step). Every block end is one sample of the time series; all sampled quantities are
+   sensors evaluated in the same MuJoCo stage. A test shows that ``substeps=5`` gives the
+   metrics of ``substeps=1`` within 0.5 %.
 3. **Averaging**: the last half of the whole gait periods after ``settle_s``
    (:func:`locopower.sim.metrics.steady_window`); the speed is the body's forward displacement
    over that window divided by its length, the powers are sample means over it.
@@ -36,7 +39,8 @@ from locopower.sim.contact import MU_T_VINYL
 from locopower.sim.kinematics import leg_ik
 from locopower.sim.model import LEG_FRONT, LEG_JOINTS, LEG_SIDE, LEGS, RollerWalkerConfig
 from locopower.sim.motor import MotorParameters, NegativePower
-from locopower.sim.result import SimResult, assemble_result
+from locopower.sim.params import SimParams
+from locopower.sim.result import RunContext, SimResult, assemble_result
 from locopower.sim.runner import Runner, check_duration_s, set_initial_state
 from locopower.sim.trajectory import SkatingTrajectory
 
@@ -83,6 +87,25 @@ def joint_targets(
             q[:, 3 * i + k] = out[0][k]
             qd[:, 3 * i + k] = (out[1][k] - out[2][k]) / (2 * h)
     return q, qd
+
+
+def expected_speed_mps(
+    traj: SkatingTrajectory, params: SimParams, cfg: RollerWalkerConfig, mu_t: float
+) -> float:
+    """First guess of the steady speed [m/s] for the warm start.
+
+    The no-slip speed ``v_qs = d0 omega / theta0`` for the ``rigid`` law; with lateral slip the
+    thrust balance of small steering angles gives ``v / v_qs ~ 1 / (1 + 2 mu_t / (theta0^2
+    c_a))`` (``notes/wheel-lateral-slip.md``), with ``c_a = v_qs / (k m g / 4)`` for ``fds``.
+    """
+    v_qs = traj.quasi_static_speed_mps
+    if params.lateral_law == "rigid" or traj.theta0_rad <= 0 or not (v_qs > 0):
+        return v_qs
+    if params.lateral_law == "slip-angle":
+        c_a = params.cornering_stiffness_per_rad
+    else:
+        c_a = v_qs / (params.fds_k_mps_per_n * cfg.total_mass_kg * 9.80665 / 4)
+    return v_qs / (1.0 + 2.0 * mu_t / (traj.theta0_rad**2 * c_a))
 
 
 def find_steady_speed(
@@ -138,6 +161,7 @@ def simulate_skating(
     *,
     duration_s: float = 30.0,
     config: RollerWalkerConfig | None = None,
+    params: SimParams | None = None,
     motor: MotorParameters | None = None,
     mu_t: float = MU_T_VINYL,
     warm_start: bool | str = "search",
@@ -155,12 +179,19 @@ def simulate_skating(
     duration_s
         Simulated time of the measured run [s] (its settling time included; the probes of the
         warm-start search come on top and are counted in ``sim_time_s``).
-    config, motor
-        Robot and motor models (defaults: spec values).
+    config
+        Robot geometry (default: :class:`RollerWalkerConfig`); its rotor inertia, time step and
+        integrator come from ``params``.
+    params
+        Lateral contact law, gear model, rotor inertia, time step and integrator (default: the
+        calibrated defaults, :class:`~locopower.sim.params.SimParams`).
+    motor
+        Electrical motor model (default: spec values with the gear model of ``params``).
     mu_t
         Rolling-resistance coefficient of the wheels.
     warm_start
-        ``"search"`` (default): start at the speed found by :func:`find_steady_speed`;
+        ``"search"`` (default): start at the speed found by :func:`find_steady_speed` from the
+        first guess :func:`expected_speed_mps`;
         ``True``: start at ``warm_speed_mps`` (default the no-slip estimate, capped);
         ``False``: start from rest.
     warm_speed_mps
@@ -178,58 +209,82 @@ def simulate_skating(
     SimResult
     """
     cfg = config or RollerWalkerConfig()
-    motor = motor or MotorParameters(gear_ratios=cfg.gear_ratios)
+    params = params or SimParams()
+    motor = motor or motor_for(params, cfg)
     if not (isinstance(substeps, int) and substeps >= 1):
         raise ConfigError(f"substeps={substeps!r} must be an integer >= 1.")
     duration_s = check_duration_s(duration_s)
     if warm_start not in (True, False, "search"):
         raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
     traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
-    runner = Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, mu_t, substeps)
+    runner = Runner(
+        lambda t: joint_targets(traj, cfg, t),
+        traj.period_s,
+        cfg,
+        params,
+        mu_t=mu_t,
+        substeps=substeps,
+    )
     wall0 = time.perf_counter()
     probes = 0
     probe_time = 0.0
+    guess = expected_speed_mps(traj, params, cfg, mu_t)
     if warm_start == "search":
-        v0, probes = find_steady_speed(
-            runner, traj.quasi_static_speed_mps, cap_mps=WARM_SPEED_CAP_MPS
-        )
+        v0, probes = find_steady_speed(runner, guess, cap_mps=WARM_SPEED_CAP_MPS)
         probe_time = probes * max(2, round(3 * traj.period_s / runner.block_s)) * runner.block_s
     elif warm_start:
         v0 = warm_speed_mps
         if v0 is None:
-            v0 = min(traj.quasi_static_speed_mps, WARM_SPEED_CAP_MPS)
+            v0 = min(guess, WARM_SPEED_CAP_MPS)
     else:
         v0 = 0.0
     n_blocks = max(1, round(duration_s / runner.block_s))
-    out = runner.run(float(v0), n_blocks)
+    rec = runner.run(float(v0), n_blocks)
     wall_s = time.perf_counter() - wall0
-    params = {
+    gait = {
         "d0_m": traj.d0_m,
         "theta0_rad": traj.theta0_rad,
         "omega_radps": traj.omega_radps,
         "phi_rad": traj.phi_rad,
     }
-    res = assemble_result(
-        params,
-        traj.period_s,
-        traj.quasi_static_speed_mps,
-        cfg,
-        motor,
-        out["t"],
-        out["root_q"],
-        out["root_v"],
-        out["sens"],
-        out["tau"],
-        runner.ix,
+    ctx = RunContext(
+        params=gait,
+        period_s=traj.period_s,
+        reference_speed_mps=traj.quasi_static_speed_mps,
+        cfg=runner.cfg,
+        motor=motor,
+        ix=runner.ix,
+        lateral_law=runner.law,
+        mu_t=mu_t,
         negative_power=negative_power,
         settle_s=settle_s,
         wall_s=wall_s,
         duration_s=duration_s,
+        sim_time_s=float(rec.t_s[-1]) + probe_time,
         substeps=substeps,
         total_mass_kg=float(np.sum(runner.m.body_mass)),
+        extra_metrics={
+            "start_speed_mps": float(v0),
+            "expected_speed_mps": float(guess),
+            "warm_start_probes": probes,
+            **sim_param_metrics(params),
+        },
     )
-    res.metrics["start_speed_mps"] = float(v0)
-    res.metrics["warm_start_probes"] = probes
-    res.metrics["sim_time_s"] += probe_time
-    res.metrics["real_time_factor"] = res.metrics["sim_time_s"] / wall_s
-    return res
+    return assemble_result(rec, ctx)
+
+
+def motor_for(params: SimParams, cfg: RollerWalkerConfig) -> MotorParameters:
+    """The spec's motor with the gear ratios of ``cfg`` and the gear model of ``params``."""
+    return MotorParameters(
+        gear_ratios=cfg.gear_ratios,
+        eta_g=params.eta_forward,
+        gear_model=params.gear_model,
+        eta_back=params.eta_back,
+    )
+
+
+def sim_param_metrics(params: SimParams) -> dict[str, float | str]:
+    """The simulation parameters as flat result metrics (``eta_back`` as used)."""
+    out: dict[str, float | str] = {k: v for k, v in params.to_dict().items() if k != "eta_back"}
+    out["eta_back"] = params.eta_back_effective
+    return out

@@ -120,7 +120,12 @@ def study_preset(name: str) -> StudyPreset:
 
 
 def point_function(
-    gait: str = "skating", *, negative_power: str = "count", extrapolate: bool = False
+    gait: str = "skating",
+    *,
+    negative_power: str = "count",
+    extrapolate: bool = False,
+    params=None,
+    **gait_options: float,
 ):
     """The simulation's point function for ``gait``, with options bound (picklable).
 
@@ -133,6 +138,12 @@ def point_function(
         Regenerated electrical power counted (``"count"``) or clipped (``"clip"``).
     extrapolate
         Allow parameters outside the simulation's validity range.
+    params
+        :class:`locopower.sim.params.SimParams` of every run (``None``: the built-in defaults).
+        Bound into the returned partial, so it is part of a sweep's settings hash.
+    gait_options
+        Further keywords of the crawl's point function (``lateral_reach_m``,
+        ``ride_height_m``); ``None`` values are left out.
 
     Raises
     ------
@@ -142,13 +153,14 @@ def point_function(
     import functools
 
     from locopower.sim import api
+    from locopower.sim.params import SimParams
 
+    bound = {"negative_power": negative_power, "extrapolate": extrapolate}
+    bound["params"] = params if params is not None else SimParams()
     if gait == "skating":
-        if negative_power == "count" and not extrapolate:
-            return api.run_skating_point
-        return functools.partial(
-            api.run_skating_point, negative_power=negative_power, extrapolate=extrapolate
-        )
+        if gait_options:
+            raise ConfigError(f"options {sorted(gait_options)} apply to the crawl gait only.")
+        return functools.partial(api.run_skating_point, **bound)
     if gait == "crawl":
         fn = getattr(api, "run_crawl_point", None)
         if fn is None:
@@ -156,9 +168,8 @@ def point_function(
                 "--gait crawl: this build's simulation has no crawl gait yet "
                 "(locopower.sim.api.run_crawl_point is missing); use --gait skating."
             )
-        if negative_power == "count" and not extrapolate:
-            return fn
-        return functools.partial(fn, negative_power=negative_power, extrapolate=extrapolate)
+        extra = {k: float(v) for k, v in gait_options.items() if v is not None}
+        return functools.partial(fn, **bound, **extra)
     raise ConfigError(f"--gait {gait!r} is not one of 'skating', 'crawl'.")
 
 

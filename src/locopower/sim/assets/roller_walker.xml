@@ -219,6 +219,10 @@
     <jointvel name="qd_yaw_HR" joint="yaw_HR"/>
     <jointvel name="qd_hip_HR" joint="hip_HR"/>
     <jointvel name="qd_knee_HR" joint="knee_HR"/>
+    <frameangvel name="hubangvel_FL" objtype="site" objname="hub_FL"/>
+    <frameangvel name="hubangvel_FR" objtype="site" objname="hub_FR"/>
+    <frameangvel name="hubangvel_HL" objtype="site" objname="hub_HL"/>
+    <frameangvel name="hubangvel_HR" objtype="site" objname="hub_HR"/>
     <framepos name="hubpos_FL" objtype="site" objname="hub_FL"/>
     <framepos name="hubpos_FR" objtype="site" objname="hub_FR"/>
     <framepos name="hubpos_HL" objtype="site" objname="hub_HL"/>

@@ -1,0 +1,189 @@
+"""The simulation's uncertain physics in one frozen, picklable object: :class:`SimParams`.
+
+A :class:`SimParams` holds what the spec does not fix and a user may want to change or calibrate:
+the wheel's lateral (axle-direction) contact law and its parameters, the gear model of the joint
+drives, the motor rotor inertia, the integration step and the integrator. Its defaults are the
+values calibrated to the shipped hardware measurement (``locopower/data/
+roller_walker_calibrated.json``, written by ``locopower calibrate``, with its provenance);
+:func:`load_params_file` reads the same format (``--params FILE`` on the CLI).
+
+Lateral laws (``lateral_law``), applied along the horizontal axle direction at the floor point
+under each hub (see :mod:`locopower.sim.lateral`):
+
+* ``"slip-angle"`` (default): cornering stiffness per unit load,
+  ``F = -clip(c_a F_z v_axle / max(|v_roll|, v_min), +-mu_n F_z)``; rate-independent like
+  Coulomb friction (``c_a`` in 1/rad);
+* ``"fds"``: ODE's force-dependent slip, ``F = -clip(v_axle / k, +-mu_n F_z)`` (``k`` in m/s per
+  N, 0.001 in the original simulator);
+* ``"rigid"``: MuJoCo's elliptic Coulomb cone on a sphere tyre, laterally rigid below the cone
+  (the model before these laws; kept for comparison).
+
+Gear models (``gear_model``, see :mod:`locopower.sim.motor`): ``"coulomb"`` (default; forward
+efficiency ``eta_forward``, back-drive efficiency ``eta_back = max(0, 2 - 1/eta_forward)`` unless
+given) or ``"constant"`` (the spec's constant efficiency in both directions).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from locopower.errors import ConfigError
+
+LATERAL_LAWS: tuple[str, ...] = ("slip-angle", "fds", "rigid")
+GEAR_MODELS: tuple[str, ...] = ("coulomb", "constant")
+#: Integrators usable with the split ``mj_step1`` / force / ``mj_step2`` loop (not RK4).
+INTEGRATORS: tuple[str, ...] = ("implicitfast", "implicit", "Euler")
+
+#: Package data file holding the calibrated defaults and their provenance.
+CALIBRATED_FILE = "roller_walker_calibrated.json"
+
+
+def _read_calibrated() -> dict[str, Any]:
+    text = resources.files("locopower").joinpath(f"data/{CALIBRATED_FILE}").read_text()
+    return json.loads(text)
+
+
+_CAL = _read_calibrated()["params"]
+
+
+def _finite_positive(name: str, value: float, unit: str) -> None:
+    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        raise ConfigError(f"{name}={value!r} {unit} must be a finite number > 0.")
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """Contact law, gear model, rotor inertia and integration settings of a simulation.
+
+    Parameters
+    ----------
+    lateral_law
+        ``"slip-angle"``, ``"fds"`` or ``"rigid"`` (see the module docstring).
+    cornering_stiffness_per_rad
+        ``c_a`` of the slip-angle law [1/rad]: lateral force per unit load per radian of slip
+        angle, below saturation.
+    fds_k_mps_per_n
+        ``k`` of the FDS law [m/s per N]: sideways slip speed per newton of lateral force.
+    slip_v_min_mps
+        Rolling speed below which the slip-angle law uses ``v_min`` instead of ``|v_roll|``
+        [m/s] (keeps the law finite for a wheel at rest).
+    gear_model
+        ``"coulomb"`` or ``"constant"``.
+    eta_forward
+        Gear efficiency when the motor drives the load (the spec's eta_g = 0.5).
+    eta_back
+        Back-drive efficiency of the ``coulomb`` model; ``None``: ``max(0, 2 - 1/eta_forward)``.
+    rotor_inertia_kgm2
+        Motor rotor inertia [kg m^2]; the joint armature is ``rotor_inertia_kgm2 * xi_g**2``.
+    timestep_s
+        Integration step [s].
+    integrator
+        MuJoCo integrator: ``"implicitfast"``, ``"implicit"`` or ``"Euler"``.
+    """
+
+    lateral_law: str = _CAL["lateral_law"]
+    cornering_stiffness_per_rad: float = _CAL["cornering_stiffness_per_rad"]
+    fds_k_mps_per_n: float = _CAL["fds_k_mps_per_n"]
+    slip_v_min_mps: float = _CAL["slip_v_min_mps"]
+    gear_model: str = _CAL["gear_model"]
+    eta_forward: float = _CAL["eta_forward"]
+    eta_back: float | None = _CAL["eta_back"]
+    rotor_inertia_kgm2: float = _CAL["rotor_inertia_kgm2"]
+    timestep_s: float = _CAL["timestep_s"]
+    integrator: str = _CAL["integrator"]
+
+    def __post_init__(self) -> None:
+        if self.lateral_law not in LATERAL_LAWS:
+            raise ConfigError(
+                f"lateral_law={self.lateral_law!r} is not one of {LATERAL_LAWS} (--lateral-law)."
+            )
+        if self.gear_model not in GEAR_MODELS:
+            raise ConfigError(
+                f"gear_model={self.gear_model!r} is not one of {GEAR_MODELS} (--gear-model)."
+            )
+        if self.integrator not in INTEGRATORS:
+            raise ConfigError(
+                f"integrator={self.integrator!r} is not one of {INTEGRATORS} (--integrator); "
+                "RK4 cannot run the split step that applies the lateral force."
+            )
+        _finite_positive("cornering_stiffness_per_rad", self.cornering_stiffness_per_rad, "1/rad")
+        _finite_positive("fds_k_mps_per_n", self.fds_k_mps_per_n, "m/s/N")
+        _finite_positive("slip_v_min_mps", self.slip_v_min_mps, "m/s")
+        _finite_positive("rotor_inertia_kgm2", self.rotor_inertia_kgm2, "kg m^2")
+        if not (isinstance(self.eta_forward, int | float) and 0 < self.eta_forward <= 1):
+            raise ConfigError(f"eta_forward={self.eta_forward!r} must lie in (0, 1].")
+        if self.eta_back is not None and not (
+            isinstance(self.eta_back, int | float) and 0 <= self.eta_back <= 1
+        ):
+            raise ConfigError(f"eta_back={self.eta_back!r} must lie in [0, 1] (or be None).")
+        if not (isinstance(self.timestep_s, int | float) and 1e-5 <= self.timestep_s <= 0.0025):
+            raise ConfigError(
+                f"timestep_s={self.timestep_s!r} s must lie in [1e-05, 0.0025] s (--timestep-s); "
+                "the contact time constant 0.005 s needs at least 2 steps."
+            )
+
+    @property
+    def eta_back_effective(self) -> float:
+        """Back-drive efficiency used by the ``coulomb`` gear model."""
+        if self.eta_back is not None:
+            return float(self.eta_back)
+        return max(0.0, 2.0 - 1.0 / self.eta_forward)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dict (JSON-ready) of every field."""
+        return asdict(self)
+
+    def with_(self, **changes: Any) -> SimParams:
+        """A copy with some fields changed (validated)."""
+        return replace(self, **changes)
+
+    @classmethod
+    def from_mapping(cls, values: dict[str, Any], *, base: SimParams | None = None) -> SimParams:
+        """Parameters from a mapping of field names to values over ``base`` (default: the
+        calibrated defaults); unknown names raise :class:`ConfigError`."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - names)
+        if unknown:
+            raise ConfigError(
+                f"unknown simulation parameter(s) {unknown}; expected a subset of {sorted(names)}."
+            )
+        return replace(base or cls(), **values)
+
+
+def load_params_file(path: str | Path, *, base: SimParams | None = None) -> SimParams:
+    """Read a parameter file written by ``locopower calibrate`` (or by hand).
+
+    The file is JSON: either ``{"params": {...}, ...}`` (calibrate's format, with provenance
+    beside) or a flat ``{name: value}`` object of :class:`SimParams` fields.
+
+    Raises
+    ------
+    ConfigError
+        When the file is missing, not JSON, or holds unknown or invalid values.
+    """
+    p = Path(path)
+    try:
+        doc = json.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(
+            f"--params {p}: no such file; give a file written by calibrate."
+        ) from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"--params {p}: cannot read it as JSON ({exc}).") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"--params {p}: expected a JSON object, got {type(doc).__name__}.")
+    values = doc.get("params", doc)
+    if not isinstance(values, dict):
+        raise ConfigError(f"--params {p}: 'params' must be a JSON object of parameter values.")
+    return SimParams.from_mapping(values, base=base)
+
+
+def calibrated_provenance() -> dict[str, Any]:
+    """Provenance of the built-in defaults (measurement, fit, residuals), from the data file."""
+    doc = _read_calibrated()
+    return {k: v for k, v in doc.items() if k != "params"}

@@ -1,0 +1,388 @@
+"""Calibration of the simulation's uncertain parameters to measured runs (``locopower calibrate``).
+
+A measurement file (CSV, ``#`` comment lines allowed) has one row per measured steady run::
+
+    gait, d0_m, theta0_rad, omega_radps, phi_rad, mass_kg, speed_mps, power_total_w, power_basal_w
+
+(``gait`` ``skating``; a ``crawl`` row gives the commanded speed in ``crawl_speed_mps`` and
+leaves the skating columns empty). The simulated counterpart of a row is its steady speed and its
+electrical joint power ``P_e``; the measured joint power is ``power_total_w - power_basal_w``
+(the basal power, drawn with the legs off the ground, is not simulated).
+
+The fit is weighted least squares (:func:`scipy.optimize.least_squares`) in the logarithm of the
+parameters, residuals ``(simulated - measured) / sigma`` with ``sigma`` a relative measurement
+uncertainty of the speed and of the net power (options: the hardware data state none; the
+defaults 2 % and 5 % are this project's assumption, said so in every result). Uncertainties are
+the linearised covariance ``(J^T J)^-1`` of the fitted log-parameters (so relative standard
+deviations), scaled by the reduced chi-square when there are more residuals than parameters. A
+parameter whose Jacobian column is (numerically) zero or collinear with the others is reported
+as not identifiable, and with as many residuals as parameters the fit is exactly determined:
+its residuals are ~0 by construction and say nothing about the model's adequacy.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from locopower.errors import ConfigError, DataError
+from locopower.sim.params import SimParams
+
+#: Parameters ``calibrate`` can fit (all positive; fitted in log space).
+FITTABLE: tuple[str, ...] = (
+    "cornering_stiffness_per_rad",
+    "fds_k_mps_per_n",
+    "rotor_inertia_kgm2",
+    "eta_forward",
+)
+SKATING_COLUMNS: tuple[str, ...] = ("d0_m", "theta0_rad", "omega_radps", "phi_rad")
+REQUIRED_COLUMNS: tuple[str, ...] = (
+    "gait",
+    "mass_kg",
+    "speed_mps",
+    "power_total_w",
+    "power_basal_w",
+)
+
+
+def shipped_measurement() -> Path:
+    """Path of the shipped Roller-Walker hardware measurement (``locopower/data/
+    roller_walker_hardware.csv``; source in its header: the seed paper's experiments)."""
+    from importlib import resources
+
+    return Path(str(resources.files("locopower").joinpath("data/roller_walker_hardware.csv")))
+
+
+def load_measurements(path: str | Path) -> pd.DataFrame:
+    """Read and check a measurement file (see the module docstring).
+
+    Raises
+    ------
+    DataError
+        For a missing file or column, an unknown gait, or a non-positive speed or power.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise DataError(f"measurement file {p} does not exist; give a CSV of measured runs.")
+    try:
+        df = pd.read_csv(p, comment="#")
+    except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
+        raise DataError(f"{p}: cannot read it as CSV ({exc}).") from None
+    missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
+    if missing:
+        raise DataError(
+            f"{p}: missing column(s) {missing}; a measured run needs {list(REQUIRED_COLUMNS)} "
+            f"plus {list(SKATING_COLUMNS)} (skating) or crawl_speed_mps (crawl)."
+        )
+    if df.empty:
+        raise DataError(f"{p}: no measured runs (the file has a header only).")
+    for i, row in df.iterrows():
+        gait = row["gait"]
+        if gait == "skating":
+            need = SKATING_COLUMNS
+        elif gait == "crawl":
+            need = ("crawl_speed_mps",)
+        else:
+            raise DataError(f"{p} row {i}: gait={gait!r} must be 'skating' or 'crawl'.")
+        for c in need:
+            if c not in df.columns or not np.isfinite(pd.to_numeric(row[c], errors="coerce")):
+                raise DataError(f"{p} row {i}: {gait} needs a number in column {c!r}.")
+        net = float(row["power_total_w"]) - float(row["power_basal_w"])
+        if not (float(row["speed_mps"]) > 0 and net > 0):
+            raise DataError(
+                f"{p} row {i}: speed_mps={row['speed_mps']} and power_total_w - "
+                f"power_basal_w={net:g} W must both be > 0."
+            )
+    return df
+
+
+def _simulate_row(
+    row: pd.Series, params: SimParams, duration_s: float | None, negative_power: str
+) -> dict[str, Any]:
+    from locopower.sim.api import run_crawl_point, run_skating_point
+
+    if row["gait"] == "crawl":
+        return run_crawl_point(
+            {"speed_mps": float(row["crawl_speed_mps"])},
+            duration_s=duration_s,
+            negative_power=negative_power,  # type: ignore[arg-type]
+            params=params,
+        )
+    point = {k: float(row[k]) for k in SKATING_COLUMNS}
+    return run_skating_point(
+        point,
+        duration_s=duration_s,
+        negative_power=negative_power,  # type: ignore[arg-type]
+        params=params,
+    )
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """Fitted parameters, their uncertainty, and the per-run residuals.
+
+    Attributes
+    ----------
+    params
+        The calibrated :class:`~locopower.sim.params.SimParams` (start values for the rest).
+    fitted
+        Fitted value of each parameter, by name.
+    rel_std
+        Relative standard deviation of each fitted value (linearised; NaN if not identifiable).
+    identifiable
+        Whether the data determine each parameter.
+    runs
+        One row per measured run: measured and simulated speed [m/s] and net power [W], their
+        residuals (simulated - measured) absolute and in sigmas.
+    dof
+        Residuals minus fitted parameters (0: exactly determined).
+    n_evals, converged, message
+        Simulations of the whole data set, solver verdict and its message.
+    notes
+        Plain-language statements about the fit (assumed sigmas, determinacy, identifiability).
+    settings
+        What produced the fit (file, sigmas, duration, start parameters).
+    """
+
+    params: SimParams
+    fitted: dict[str, float]
+    rel_std: dict[str, float]
+    identifiable: dict[str, bool]
+    runs: pd.DataFrame
+    dof: int
+    n_evals: int
+    converged: bool
+    message: str
+    notes: tuple[str, ...] = ()
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The per-run table (measured, simulated, residuals)."""
+        return self.runs.copy()
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (the parameter-file format of :meth:`write_params_file`)."""
+        return {
+            "params": self.params.to_dict(),
+            "fit": {
+                "fitted": self.fitted,
+                "rel_std": self.rel_std,
+                "identifiable": self.identifiable,
+                "dof": self.dof,
+                "n_evals": self.n_evals,
+                "converged": self.converged,
+                "message": self.message,
+                "notes": list(self.notes),
+                "runs": self.runs.to_dict(orient="records"),
+            },
+            "provenance": {
+                **self.settings,
+                "created_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            },
+        }
+
+    def write_params_file(self, path: str | Path) -> Path:
+        """Write the parameter file that ``--params FILE`` reads (with the fit's provenance)."""
+        from locopower.jsonio import to_json
+
+        p = Path(path)
+        p.write_text(to_json(self.to_dict()) + "\n", encoding="utf-8")
+        return p
+
+    def plot(self, ax=None):
+        """Measured versus simulated speed and net power of every run (relative to measured)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 3.5))
+        n = len(self.runs)
+        x = np.arange(n)
+        speed_ratio = self.runs["speed_sim_mps"] / self.runs["speed_meas_mps"]
+        ax.bar(x - 0.2, speed_ratio, 0.4, label="speed")
+        ax.bar(
+            x + 0.2, self.runs["power_sim_w"] / self.runs["power_meas_w"], 0.4, label="net power"
+        )
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.set_xticks(x, [f"run {i}" for i in range(n)])
+        ax.set_ylabel("simulated / measured")
+        ax.set_title("calibration: " + ", ".join(f"{k}={v:.3g}" for k, v in self.fitted.items()))
+        ax.legend(fontsize=8)
+        return ax
+
+
+def calibrate(
+    measurements: pd.DataFrame,
+    *,
+    fit: Sequence[str] = ("cornering_stiffness_per_rad", "rotor_inertia_kgm2"),
+    start: SimParams | None = None,
+    speed_sigma_rel: float = 0.02,
+    power_sigma_rel: float = 0.05,
+    duration_s: float | None = None,
+    negative_power: str = "count",
+    max_evals: int = 40,
+    simulate: Callable[..., dict[str, Any]] | None = None,
+    source: str = "",
+) -> CalibrationResult:
+    """Fit the parameters ``fit`` of the simulation to measured runs.
+
+    Parameters
+    ----------
+    measurements
+        Table of :func:`load_measurements`.
+    fit
+        Names of :class:`~locopower.sim.params.SimParams` fields to fit (:data:`FITTABLE`).
+    start
+        Start values and every other parameter (default: the built-in defaults).
+    speed_sigma_rel, power_sigma_rel
+        Assumed relative measurement uncertainty of the speed and of the net power.
+    duration_s
+        Simulated time per run [s] (default: the simulation's).
+    negative_power
+        ``"count"`` or ``"clip"`` regenerated power in the simulated ``P_e``.
+    max_evals
+        Budget of simulations of the whole data set.
+    simulate
+        ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo).
+    source
+        Name of the measurement file (provenance).
+
+    Returns
+    -------
+    CalibrationResult
+    """
+    from scipy.optimize import least_squares
+
+    fit = tuple(fit)
+    bad = [f for f in fit if f not in FITTABLE]
+    if not fit or bad:
+        raise ConfigError(f"--fit {list(fit)}: choose one or more of {list(FITTABLE)}.")
+    if len(set(fit)) != len(fit):
+        raise ConfigError(f"--fit {list(fit)} names a parameter twice.")
+    for name, s in (("speed_sigma_rel", speed_sigma_rel), ("power_sigma_rel", power_sigma_rel)):
+        if not (math.isfinite(s) and 0 < s < 1):
+            raise ConfigError(f"{name}={s!r} must lie in (0, 1) (a relative uncertainty).")
+    if max_evals < len(fit) + 1:
+        raise ConfigError(f"max_evals={max_evals} must be at least {len(fit) + 1}.")
+    start = start or SimParams()
+    sim = simulate or _simulate_row
+    rows = [r for _, r in measurements.iterrows()]
+    from locopower.sim.model import RollerWalkerConfig
+
+    robot_kg = RollerWalkerConfig().total_mass_kg
+    for i, r in enumerate(rows):
+        if not math.isclose(float(r["mass_kg"]), robot_kg, rel_tol=0.01):
+            raise DataError(
+                f"measured run {i}: mass_kg={r['mass_kg']} differs from the simulated robot's "
+                f"{robot_kg} kg by more than 1 %; calibrate against runs of this robot."
+            )
+    v_meas = np.array([float(r["speed_mps"]) for r in rows])
+    p_meas = np.array([float(r["power_total_w"]) - float(r["power_basal_w"]) for r in rows])
+    sig = np.concatenate([speed_sigma_rel * v_meas, power_sigma_rel * p_meas])
+    cache: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray]] = {}
+
+    def params_at(u: np.ndarray) -> SimParams:
+        return start.with_(**{n: float(math.exp(x)) for n, x in zip(fit, u, strict=True)})
+
+    def model(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = tuple(np.round(u, 12))
+        if key not in cache:
+            p = params_at(u)
+            out = [sim(r, p, duration_s, negative_power) for r in rows]
+            cache[key] = (
+                np.array([float(o["speed_mps"]) for o in out]),
+                np.array([float(o["power_e_w"]) for o in out]),
+            )
+        return cache[key]
+
+    def residuals(u: np.ndarray) -> np.ndarray:
+        v, pe = model(u)
+        r = np.concatenate([v - v_meas, pe - p_meas]) / sig
+        return np.where(np.isfinite(r), r, 1e3)  # a failed run (NaN) is a very bad fit
+
+    u0 = np.log([getattr(start, n) for n in fit])
+    sol = least_squares(
+        residuals, u0, diff_step=0.03, x_scale=1.0, max_nfev=max_evals, method="trf"
+    )
+    u = sol.x
+    jac = sol.jac
+    n_res, n_par = jac.shape
+    dof = n_res - n_par
+    notes = [
+        f"assumed measurement uncertainty: speed {100 * speed_sigma_rel:g} %, net electrical "
+        f"power {100 * power_sigma_rel:g} % (the data give none)."
+    ]
+    sv = np.linalg.svd(jac, compute_uv=False)
+    col_norm = np.linalg.norm(jac, axis=0)
+    identifiable = {n: bool(col_norm[k] > 1e-3) for k, n in enumerate(fit)}
+    rel_std: dict[str, float] = {}
+    if sv.size and sv.min() > 1e-6 * max(sv.max(), 1e-300) and all(identifiable.values()):
+        cov = np.linalg.inv(jac.T @ jac)
+        if dof > 0:
+            cov *= float(np.sum(sol.fun**2)) / dof
+        for k, n in enumerate(fit):
+            rel_std[n] = float(math.sqrt(max(cov[k, k], 0.0)))
+    else:
+        for n in fit:
+            identifiable[n] = False
+            rel_std[n] = math.nan
+        notes.append(
+            "the data do not determine the fitted parameters jointly (singular Jacobian): "
+            "measure more runs (other theta0, omega) or fit fewer parameters."
+        )
+    if dof == 0:
+        notes.append(
+            "exactly determined: as many measured quantities as parameters, so the residuals "
+            "are ~0 by construction and do not test the model; the uncertainties only "
+            "propagate the assumed measurement errors."
+        )
+    elif dof < 0:
+        notes.append(
+            f"under-determined: {n_res} measured quantities for {n_par} parameters; the "
+            "values are one solution among many."
+        )
+    v, pe = model(u)
+    runs = pd.DataFrame(
+        {
+            "gait": [r["gait"] for r in rows],
+            "speed_meas_mps": v_meas,
+            "speed_sim_mps": v,
+            "speed_residual_mps": v - v_meas,
+            "speed_residual_sigma": (v - v_meas) / sig[: len(rows)],
+            "power_meas_w": p_meas,
+            "power_sim_w": pe,
+            "power_residual_w": pe - p_meas,
+            "power_residual_sigma": (pe - p_meas) / sig[len(rows) :],
+        }
+    )
+    for c in SKATING_COLUMNS:
+        if c in measurements.columns:
+            runs[c] = measurements[c].to_numpy()
+    best = params_at(u)
+    return CalibrationResult(
+        params=best,
+        fitted={n: float(getattr(best, n)) for n in fit},
+        rel_std=rel_std,
+        identifiable=identifiable,
+        runs=runs,
+        dof=dof,
+        n_evals=len(cache),
+        converged=bool(sol.success),
+        message=str(sol.message),
+        notes=tuple(notes),
+        settings={
+            "measurements": source,
+            "fit": list(fit),
+            "start": start.to_dict(),
+            "speed_sigma_rel": speed_sigma_rel,
+            "power_sigma_rel": power_sigma_rel,
+            "duration_s": duration_s,
+            "negative_power": negative_power,
+        },
+    )

@@ -1,0 +1,226 @@
+"""Lateral (axle-direction) contact laws: the laws themselves, the compiled loop that applies
+them, and what they do to the skating robot (slip, the energy identity, omega independence,
+step convergence, wheel-load chatter)."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from locopower.errors import ConfigError
+from locopower.sim.contact import MU_T_VINYL
+from locopower.sim.lateral import LAW_CODES, lateral_force_n, step_kernel
+from locopower.sim.model import RollerWalkerConfig
+from locopower.sim.params import SimParams
+from locopower.sim.runner import Runner
+from locopower.sim.skating import joint_targets, simulate_skating
+from locopower.sim.trajectory import SkatingTrajectory
+
+PI = math.pi
+MU_N = 0.417
+LAWS = ("slip-angle", "fds")
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_force_opposes_slip_and_saturates_at_mu_n_fz(law):
+    v = np.array([-2.0, -0.01, -1e-4, 1e-4, 0.01, 2.0])
+    f, lim = lateral_force_n(law, v, 1.0, 100.0, mu_n=MU_N)
+    assert np.all(f * v < 0)
+    assert np.all(np.abs(f) <= MU_N * 100.0 + 1e-12)
+    # the fast slips are saturated exactly at the Coulomb limit
+    assert f[0] == pytest.approx(MU_N * 100.0) and f[-1] == pytest.approx(-MU_N * 100.0)
+    assert lim[0] and lim[-1] and not lim[2]
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_no_force_without_load(law):
+    f, lim = lateral_force_n(law, [0.3, -0.3], 1.0, [0.0, -5.0], mu_n=MU_N)
+    assert np.all(f == 0.0) and not lim.any()
+
+
+def test_fds_slip_speed_is_k_times_force_below_saturation():
+    k = 0.001
+    v = np.array([-0.02, 0.005, 0.03])
+    f, lim = lateral_force_n("fds", v, 1.0, 100.0, mu_n=MU_N, fds_k_mps_per_n=k)
+    assert not lim.any()
+    np.testing.assert_allclose(-k * f, v, rtol=1e-12)
+
+
+def test_slip_angle_force_depends_on_the_slip_angle_only():
+    """Scaling every velocity leaves the force unchanged: the law is rate-independent."""
+    v_ax = np.array([0.01, -0.05, 0.2])
+    v_roll = np.array([1.0, 2.0, 3.0])
+    f1, _ = lateral_force_n("slip-angle", v_ax, v_roll, 90.0, mu_n=MU_N)
+    for s in (0.5, 3.0, 10.0):
+        f2, _ = lateral_force_n("slip-angle", s * v_ax, s * v_roll, 90.0, mu_n=MU_N)
+        np.testing.assert_allclose(f2, f1, rtol=1e-12)
+    # below saturation it is c_a F_z tan(slip angle)
+    f, _ = lateral_force_n(
+        "slip-angle", 0.02, 2.0, 90.0, mu_n=MU_N, cornering_stiffness_per_rad=4.0
+    )
+    assert f == pytest.approx(-4.0 * 90.0 * 0.01)
+    # a wheel rolling slower than v_min uses v_min
+    f, _ = lateral_force_n("slip-angle", 0.001, 0.0, 90.0, mu_n=MU_N, slip_v_min_mps=0.1)
+    assert f == pytest.approx(-5.0 * 90.0 * 0.01)
+
+
+def test_params_validate_and_name_the_option():
+    with pytest.raises(ConfigError, match="lateral_law"):
+        SimParams(lateral_law="sticky")
+    with pytest.raises(ConfigError, match="cornering_stiffness_per_rad"):
+        SimParams(cornering_stiffness_per_rad=-1.0)
+    with pytest.raises(ConfigError, match="timestep_s"):
+        SimParams(timestep_s=0.01)
+    with pytest.raises(ConfigError, match="integrator"):
+        SimParams(integrator="RK4")
+
+
+@pytest.mark.parametrize("law", LAWS)
+def test_compiled_loop_applies_the_reference_law(law):
+    """One step of the compiled loop writes the force of :func:`lateral_force_n` (evaluated on
+    the same sensor values) at the floor point under each hub, along the horizontal axle."""
+    cfg = RollerWalkerConfig()
+    params = SimParams(lateral_law=law, cornering_stiffness_per_rad=3.0, fds_k_mps_per_n=2e-3)
+    traj = SkatingTrajectory(0.08, 0.15, 2 * PI, PI / 2, d_offset_m=cfg.d_offset_m)
+    runner = Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, params)
+    runner.run(2.0, 300)  # moving, slipping state
+    m, d, ix = runner.m, runner.d, runner.ix
+    load = d.sensordata[ix.load_sensor_adr + 2].copy()  # the load the next step uses
+    acc = np.zeros((4, 6))
+    step_kernel()(
+        m._address,
+        d._address,
+        1,
+        LAW_CODES[law],
+        runner._prm,
+        runner._idx,
+        d.sensordata,
+        d.qfrc_applied,
+        d.xfrc_applied,
+        d.xipos,
+        acc,
+    )
+    s = d.sensordata  # position/velocity sensors are those the step's forces used
+    r = cfg.wheel_radius_m
+    for w in range(4):
+        a = s[ix.axle_adr[w] : ix.axle_adr[w] + 2]
+        a_h = a / np.linalg.norm(a)
+        hv = s[ix.hub_velocity_adr[w] : ix.hub_velocity_adr[w] + 2]
+        om = s[ix.hub_angvel_adr[w] : ix.hub_angvel_adr[w] + 2]
+        v_ax = hv @ a_h - r * (-om[0] * a_h[1] + om[1] * a_h[0])
+        v_roll = abs(s[ix.wheel_speed_adr[w]]) * r
+        f, _ = lateral_force_n(
+            law,
+            v_ax,
+            v_roll,
+            load[w],
+            mu_n=cfg.mu_n,
+            cornering_stiffness_per_rad=3.0,
+            fds_k_mps_per_n=2e-3,
+        )
+        xf = d.xfrc_applied[ix.wheel_body[w]]
+        np.testing.assert_allclose(xf[:2], f * a_h, rtol=1e-9, atol=1e-9)
+        assert xf[2] == 0.0
+        # its work is the slip power the loop reports, never negative
+        assert acc[w, 1] == pytest.approx(-float(f) * v_ax, rel=1e-9, abs=1e-12)
+        assert acc[w, 1] >= 0.0
+    # the rolling torque went onto the wheel hinges
+    assert np.all(d.qfrc_applied[ix.wheel_dof] * s[ix.wheel_speed_adr] <= 0)
+
+
+def test_no_global_callback_is_installed():
+    """The laws run in the step loop, not through MuJoCo's process-global callbacks."""
+    simulate_skating(0.05, 0.15, 2 * PI, PI / 2, duration_s=1.0, warm_start=True)
+    assert mujoco.get_mjcb_passive() is None
+    assert mujoco.get_mjcb_control() is None
+
+
+@pytest.fixture(scope="module")
+def pair():
+    """Slip-angle (default) and rigid runs of the same gait (d0 0.08 m, theta0 0.15 rad, 2 pi)."""
+    kw = {"duration_s": 8.0}
+    slip = simulate_skating(0.08, 0.15, 2 * PI, PI / 2, **kw)
+    rigid = simulate_skating(
+        0.08, 0.15, 2 * PI, PI / 2, params=SimParams(lateral_law="rigid"), **kw
+    )
+    return slip, rigid
+
+
+def test_default_law_slips_below_the_no_slip_speed(pair):
+    slip, rigid = pair
+    ms, mr = slip.metrics, rigid.metrics
+    assert ms["lateral_law"] == "slip-angle"
+    assert 0.5 < ms["speed_over_v_qs"] < 0.95
+    assert mr["speed_over_v_qs"] == pytest.approx(1.0, abs=0.02)
+    assert ms["slip_speed_mean_mps"] > 5 * mr["slip_speed_mean_mps"]
+    assert ms["power_slip_w"] > 0.0 and mr["power_slip_w"] >= 0.0
+    # the thrust-balance estimate of the warm start is within a few % of the result
+    assert ms["expected_speed_mps"] == pytest.approx(ms["speed_mps"], rel=0.05)
+
+
+def test_energy_identity_fast(pair):
+    """epsilon_wh ~= mu_t v_qs / v (notes/wheel-lateral-slip.md section 2), within 5 %."""
+    ms = pair[0].metrics
+    assert ms["eps_wh_identity"] == pytest.approx(MU_T_VINYL / ms["speed_over_v_qs"], rel=1e-9)
+    assert ms["eps_wh"] == pytest.approx(ms["eps_wh_identity"], rel=0.05)
+
+
+def test_energy_balance_with_the_explicit_law(pair):
+    """The net joint power goes into rolling resistance, the law's slip work, MuJoCo's
+    rolling-direction friction and the soft normal contact."""
+    ms = pair[0].metrics
+    dissipated = (
+        ms["power_roll_w"]
+        + ms["power_slip_w"]
+        + ms["power_contact_friction_w"]
+        + ms["power_contact_normal_w"]
+    )
+    assert ms["power_j_net_w"] == pytest.approx(dissipated, rel=0.03)
+
+
+def test_lower_wheel_load_chatter_than_rigid(pair):
+    slip, rigid = pair
+    assert slip.metrics["wheel_load_std_n"] < 0.85 * rigid.metrics["wheel_load_std_n"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("theta0", [0.12, 0.15, 0.2])
+def test_energy_identity_slow(theta0):
+    mt = simulate_skating(0.08, theta0, PI, PI / 2, duration_s=24.0).metrics
+    assert mt["steady_state"]
+    assert mt["eps_wh"] == pytest.approx(mt["eps_wh_identity"], rel=0.05)
+
+
+@pytest.mark.slow
+def test_eps_wh_does_not_depend_on_omega_slow():
+    a = simulate_skating(0.05, 0.15, PI, PI / 2, duration_s=24.0).metrics
+    b = simulate_skating(0.05, 0.15, 2 * PI, PI / 2, duration_s=16.0).metrics
+    assert a["steady_state"] and b["steady_state"]
+    assert b["eps_wh"] == pytest.approx(a["eps_wh"], rel=0.02)
+    assert b["speed_mps"] / a["speed_mps"] == pytest.approx(2.0, rel=0.03)
+
+
+@pytest.mark.slow
+def test_eps_wh_rises_below_theta0_0p1_slow():
+    eps = {
+        th: simulate_skating(0.08, th, PI, PI / 2, duration_s=30.0).metrics["eps_wh"]
+        for th in (0.06, 0.1, 0.2)
+    }
+    assert eps[0.06] > 1.5 * eps[0.1]
+    assert eps[0.1] > eps[0.2]
+
+
+@pytest.mark.slow
+def test_step_convergence_slow():
+    """Default law: 1 ms and 0.5 ms agree (speed 0.5 %, every epsilon 5 %)."""
+    kw = {"duration_s": 16.0}
+    coarse = simulate_skating(0.08, 0.15, 2 * PI, PI / 2, **kw).metrics
+    fine = simulate_skating(
+        0.08, 0.15, 2 * PI, PI / 2, params=SimParams(timestep_s=0.0005), substeps=10, **kw
+    ).metrics
+    assert fine["speed_mps"] == pytest.approx(coarse["speed_mps"], rel=0.005)
+    for key in ("eps_wh", "eps_j", "eps_e"):
+        assert fine[key] == pytest.approx(coarse[key], rel=0.05), key
