@@ -92,3 +92,35 @@ def test_cli_bad_value_exits_2(capsys):
     assert main(["simulate", "--d0-m", "0.2"]) == 2
     err = capsys.readouterr().err
     assert "d0_m=0.2" in err and "Traceback" not in err
+
+
+def test_cli_physics_options_and_params_file(tmp_path, capsys):
+    import json
+
+    f = tmp_path / "p.json"
+    f.write_text(json.dumps({"params": {"lateral_law": "fds", "fds_k_mps_per_n": 0.002}}))
+    rc = main(["simulate", "--duration-s", "3", "--params", str(f), "--gear-model", "constant",
+               "--json"])  # fmt: skip
+    assert rc == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["sim_params"]["lateral_law"] == "fds"
+    assert doc["sim_params"]["fds_k_mps_per_n"] == 0.002
+    assert doc["sim_params"]["gear_model"] == "constant"
+    for key in ("power_slip_w", "slip_speed_mean_mps", "friction_limit_share", "speed_over_v_qs",
+                "eps_wh_identity", "power_e_hip_w", "i2r_share_hip"):  # fmt: skip
+        assert key in doc["extras"]
+    assert main(["simulate", "--params", str(tmp_path / "none.json")]) == 2
+    assert main(["simulate", "--cornering-stiffness-per-rad", "-1"]) == 2
+    assert "Error:" in capsys.readouterr().err
+
+
+def test_sweep_rows_depend_on_the_simulation_parameters():
+    from locopower.sim.params import SimParams
+    from locopower.studies.presets import point_function
+    from locopower.studies.sweep import settings_hash
+
+    a = settings_hash(point_function("skating"), duration_s=None, seed=0)
+    b = settings_hash(
+        point_function("skating", params=SimParams(lateral_law="rigid")), duration_s=None, seed=0
+    )
+    assert a != b

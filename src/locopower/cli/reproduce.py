@@ -7,6 +7,7 @@ import sys
 import click
 
 from locopower.cli._common import emit_json, json_option
+from locopower.cli._sim_options import sim_params_options
 
 
 @click.command(name="reproduce")
@@ -31,6 +32,7 @@ from locopower.cli._common import emit_json, json_option
 @click.option("--no-cache", is_flag=True, help="Recompute every section even if unchanged.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Simulation workers.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed for synthetic data.")
+@sim_params_options
 @json_option
 def command(
     out_dir: str,
@@ -41,6 +43,7 @@ def command(
     workers: int | None,
     seed: int,
     as_json: bool,
+    sim_params,
 ) -> None:
     """Regenerate every figure and table of the original work and this project's extensions.
 
@@ -60,7 +63,11 @@ def command(
         raise ConfigError("--full and --fast exclude each other; pass at most one.")
     mode = "full" if full else ("fast" if fast else "default")
     settings = ReportSettings(
-        mode=mode, seed=seed, workers=workers, progress=not as_json and sys.stderr.isatty()
+        mode=mode,
+        seed=seed,
+        workers=workers,
+        progress=not as_json and sys.stderr.isatty(),
+        sim_params=sim_params,
     )
 
     def progress(line: str) -> None:

@@ -234,7 +234,11 @@ def command(
         emit_json(result.records())
         return
     cols = [*grid.names, *(c for c in ("speed_mps", "measured_speed_mps") if c in result.metrics)]
-    cols += [c for c in ("eps_wh", "eps_j", "eps_e", "steady_state") if c in result.metrics]
+    cols += [
+        c
+        for c in ("speed_over_v_qs", "eps_wh", "eps_wh_identity", "eps_j", "eps_e", "steady_state")
+        if c in result.metrics
+    ]
     echo_table(result.records(), [*cols, "status"])
     click.echo(
         f"\n{len(result.rows)} points: {result.n_run} run now, {result.n_reused} reused from "

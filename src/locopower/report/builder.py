@@ -33,6 +33,7 @@ SECTION_MODULES: tuple[str, ...] = (
     "locopower.report.sections.skating_trace",
     "locopower.report.sections.skating_map",
     "locopower.report.sections.skating_sweeps",
+    "locopower.report.sections.calibration",
     "locopower.report.sections.crawl",
     "locopower.report.sections.chart",
 )
@@ -75,6 +76,7 @@ def _cache_key(module: ModuleType, settings: ReportSettings, upstream: dict[str,
         "code": code_hash(getattr(module, "CODE", ())),
         "params": module.params(settings),
         "depends": {k: upstream[k] for k in getattr(module, "DEPENDS", ())},
+        "sim_params": None if settings.sim_params is None else settings.sim_params.to_dict(),
         "version": __version__,
         "source": hashlib.sha256(inspect.getsource(module).encode()).hexdigest(),
     }

@@ -27,12 +27,16 @@ class ReportSettings:
         Worker processes for the simulation studies (``None``: one per core).
     progress
         Show progress bars of long sweeps on stderr (no effect on results or caching).
+    sim_params
+        Simulation parameters of every Roller-Walker run
+        (:class:`locopower.sim.params.SimParams`; ``None``: the built-in calibrated defaults).
     """
 
     mode: Mode = "default"
     seed: int = 0
     workers: int | None = None
     progress: bool = False
+    sim_params: Any = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:

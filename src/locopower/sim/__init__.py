@@ -4,11 +4,13 @@ Single runs: :func:`locopower.sim.api.run_skating_point` and :func:`run_crawl_po
 dicts of metrics, picklable, for studies), or :func:`locopower.sim.skating.simulate_skating`
 and :func:`locopower.sim.crawl_sim.simulate_crawl` (a full ``SimResult`` with time series).
 
-Submodules: ``model`` (geometry, MJCF loading), ``trajectory`` (skating d(t), theta(t)),
-``kinematics`` (leg IK), ``contact`` (rolling resistance, wheel loads), ``motor`` (DC motor
-model), ``metrics`` (powers, epsilons, steady state), ``runner`` (integration loop), ``result``
-(SimResult), ``skating`` (one skating run), ``crawl``
-(crawl gait, support polygon), ``crawl_sim`` (one crawl run).
+Submodules: ``params`` (SimParams: lateral contact law, gear model, rotor inertia, step,
+integrator; calibrated defaults), ``model`` (geometry, MJCF loading), ``trajectory`` (skating
+d(t), theta(t)), ``kinematics`` (leg IK), ``contact`` (rolling resistance, wheel loads),
+``lateral`` (lateral contact laws and the compiled step loop), ``motor`` (DC motor and gear
+models), ``metrics`` (powers, epsilons, steady state), ``runner`` (integration loop, RunRecord),
+``result`` (SimResult), ``skating`` (one skating run), ``crawl`` (crawl gait, support polygon),
+``crawl_sim`` (one crawl run).
 
 Importing this package does not import MuJoCo; the submodules do.
 """

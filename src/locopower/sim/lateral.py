@@ -41,9 +41,12 @@ from numpy.typing import ArrayLike, NDArray
 
 #: Code of each law inside the compiled loop.
 LAW_CODES: dict[str, int] = {"rigid": 0, "fds": 1, "slip-angle": 2}
-#: Axle-direction friction coefficient of the capsule pair under an explicit law (~0: the law
-#: supplies the lateral force; MuJoCo needs a positive value).
-PAIR_AXLE_FRICTION = 1e-5
+#: Axle-direction friction coefficient of the capsule pair under an explicit law: ~0, the law
+#: supplies the lateral force. 1e-3 (0.24 % of mu_n; a Coulomb residue of at most 1e-3 F_z,
+#: ~0.09 N, beside law forces of several N) rather than 1e-5: the flatter cone made MuJoCo's
+#: Newton solver take 4x the iterations and 20x the line-search steps, for a 0.05 % change in
+#: speed. Its work is in ``power_contact_friction_w`` (MuJoCo's friction rows), not in P_wh.
+PAIR_AXLE_FRICTION = 1e-3
 #: Half-length of the capsule tyre of the explicit laws [m].
 CAPSULE_HALF_LENGTH_M = 0.001
 #: Accumulator columns of the compiled loop, per wheel (sums over the steps of a block).

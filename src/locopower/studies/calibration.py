@@ -14,7 +14,8 @@ parameters, residuals ``(simulated - measured) / sigma`` with ``sigma`` a relati
 uncertainty of the speed and of the net power (options: the hardware data state none; the
 defaults 2 % and 5 % are this project's assumption, said so in every result). Uncertainties are
 the linearised covariance ``(J^T J)^-1`` of the fitted log-parameters (so relative standard
-deviations), scaled by the reduced chi-square when there are more residuals than parameters. A
+deviations), scaled by the reduced chi-square (if above 1) when there are more residuals than
+parameters. A
 parameter whose Jacobian column is (numerically) zero or collinear with the others is reported
 as not identifiable, and with as many residuals as parameters the fit is exactly determined:
 its residuals are ~0 by construction and say nothing about the model's adequacy.
@@ -287,8 +288,12 @@ def calibrate(
     sig = np.concatenate([speed_sigma_rel * v_meas, power_sigma_rel * p_meas])
     cache: dict[tuple[float, ...], tuple[np.ndarray, np.ndarray]] = {}
 
+    p0 = np.array([float(getattr(start, n)) for n in fit])
+
     def params_at(u: np.ndarray) -> SimParams:
-        return start.with_(**{n: float(math.exp(x)) for n, x in zip(fit, u, strict=True)})
+        # u = ln(p / p_start): unit-free, 0 at the start, so relative steps are equal
+        values = p0 * np.exp(u)
+        return start.with_(**{n: float(v) for n, v in zip(fit, values, strict=True)})
 
     def model(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         key = tuple(np.round(u, 12))
@@ -306,9 +311,13 @@ def calibrate(
         r = np.concatenate([v - v_meas, pe - p_meas]) / sig
         return np.where(np.isfinite(r), r, 1e3)  # a failed run (NaN) is a very bad fit
 
-    u0 = np.log([getattr(start, n) for n in fit])
     sol = least_squares(
-        residuals, u0, diff_step=0.03, x_scale=1.0, max_nfev=max_evals, method="trf"
+        residuals,
+        np.zeros(len(fit)),
+        diff_step=0.03,
+        x_scale=1.0,
+        max_nfev=max_evals,
+        method="trf",
     )
     u = sol.x
     jac = sol.jac
@@ -318,24 +327,30 @@ def calibrate(
         f"assumed measurement uncertainty: speed {100 * speed_sigma_rel:g} %, net electrical "
         f"power {100 * power_sigma_rel:g} % (the data give none)."
     ]
-    sv = np.linalg.svd(jac, compute_uv=False)
     col_norm = np.linalg.norm(jac, axis=0)
-    identifiable = {n: bool(col_norm[k] > 1e-3) for k, n in enumerate(fit)}
-    rel_std: dict[str, float] = {}
-    if sv.size and sv.min() > 1e-6 * max(sv.max(), 1e-300) and all(identifiable.values()):
-        cov = np.linalg.inv(jac.T @ jac)
-        if dof > 0:
-            cov *= float(np.sum(sol.fun**2)) / dof
-        for k, n in enumerate(fit):
-            rel_std[n] = float(math.sqrt(max(cov[k, k], 0.0)))
-    else:
-        for n in fit:
-            identifiable[n] = False
-            rel_std[n] = math.nan
+    # a parameter whose residuals do not move (over a 3 % step) is not seen by the data
+    seen = col_norm > max(1e-6, 1e-3 * float(col_norm.max(initial=0.0)))
+    identifiable = {n: bool(seen[k]) for k, n in enumerate(fit)}
+    rel_std = {n: math.nan for n in fit}
+    sub = jac[:, seen]
+    sv = np.linalg.svd(sub, compute_uv=False) if sub.size else np.zeros(0)
+    if sv.size and sv.min() > 1e-6 * sv.max():
+        cov = np.linalg.inv(sub.T @ sub)
+        dof_seen = n_res - sub.shape[1]
+        if dof_seen > 0:
+            cov *= max(float(np.sum(sol.fun**2)) / dof_seen, 1.0)
+        for j, k in enumerate(np.flatnonzero(seen)):
+            rel_std[fit[k]] = float(math.sqrt(max(cov[j, j], 0.0)))
+    elif sub.size:
+        for k in np.flatnonzero(seen):
+            identifiable[fit[k]] = False
         notes.append(
-            "the data do not determine the fitted parameters jointly (singular Jacobian): "
+            "the data do not determine the fitted parameters jointly (collinear effects): "
             "measure more runs (other theta0, omega) or fit fewer parameters."
         )
+    for n, ok in identifiable.items():
+        if not ok:
+            notes.append(f"{n} is not identifiable from these data: its value is the start value.")
     if dof == 0:
         notes.append(
             "exactly determined: as many measured quantities as parameters, so the residuals "

@@ -32,7 +32,7 @@ def sweep(
     grid = ParameterGrid({k: tuple(float(v) for v in vs) for k, vs in axes.items()})
     result = run_sweep(
         grid,
-        point_function(gait),
+        point_function(gait, params=settings.sim_params),
         w.dir / f"{name}_runs.csv",
         workers=settings.workers,
         duration_s=duration_s,

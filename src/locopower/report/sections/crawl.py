@@ -62,8 +62,12 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     skating = _skating_optima(w)
     for m, value in skating.items():
         df[f"{m}_over_skating_optimum"] = df[m] / value
+    drives = [f"{q}_{j}" for j in ("yaw", "hip", "knee")
+              for q in ("power_e", "i2r_share")]  # fmt: skip
+    drives = [d + "_w" if d.startswith("power") else d for d in drives]
     cols = [c for c in ("commanded_speed_mps", "speed_mps", "period_s", "eps_j", "eps_e",
                         "eps_e_over_skating_optimum", "eps_j_over_skating_optimum",
+                        "power_e_w", *drives, "i2r_share", "gear_model",
                         "stability_margin_min_m", "fell", "valid", "steady_state", "status")
             if c in df]  # fmt: skip
     table = df[cols]
@@ -92,6 +96,17 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         )
         + "."
     )
+    if "power_e_hip_w" in valid and len(valid):
+        mid = valid.iloc[len(valid) // 2]
+        parts = ", ".join(
+            f"{j} {mid[f'power_e_{j}_w']:.0f} W (I^2 R {100 * mid[f'i2r_share_{j}']:.0f} %)"
+            for j in ("yaw", "hip", "knee")
+        )
+        w.text(
+            f"Electrical power by joint type at {mid['speed_mps']:.3g} m/s "
+            f"({mid.get('gear_model', '')} gear model): {parts}; total "
+            f"{mid['power_e_w']:.0f} W."
+        )
     if "eps_e_over_skating_optimum" in valid and len(valid):
         r = valid["eps_e_over_skating_optimum"]
         w.text(f"The crawl's epsilon_e is {r.min():.1f}-{r.max():.1f} times the skating optimum.")
