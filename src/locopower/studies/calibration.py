@@ -9,10 +9,11 @@ leaves the skating columns empty). The simulated counterpart of a row is its ste
 electrical joint power ``P_e``; the measured joint power is ``power_total_w - power_basal_w``
 (the basal power, drawn with the legs off the ground, is not simulated).
 
-The fit is weighted least squares (:func:`scipy.optimize.least_squares`) in the logarithm of the
-parameters, residuals ``(simulated - measured) / sigma`` with ``sigma`` a relative measurement
-uncertainty of the speed and of the net power (options: the hardware data state none; the
-defaults 2 % and 5 % are this project's assumption, said so in every result). Uncertainties are
+The fit is weighted least squares (damped Gauss-Newton, :func:`levenberg_marquardt`) in the
+logarithm of the parameters, residuals ``(simulated - measured) / sigma`` with ``sigma`` a
+relative measurement uncertainty of the speed and of the net power (options: the hardware
+data state none; the defaults 2 % and 5 % are this project's assumption, said so in every
+result). Uncertainties are
 the linearised covariance ``(J^T J)^-1`` of the fitted log-parameters (so relative standard
 deviations), scaled by the reduced chi-square (if above 1) when there are more residuals than
 parameters. A
@@ -218,6 +219,65 @@ class CalibrationResult:
         return ax
 
 
+def levenberg_marquardt(
+    residuals: Callable[[np.ndarray], np.ndarray],
+    n: int,
+    *,
+    step: float,
+    max_evals: int,
+    xtol: float = 1e-3,
+    ftol: float = 1e-6,
+    max_iter: int = 30,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, str]:
+    """Minimise ``sum(residuals(u)**2)`` from ``u = 0`` by damped Gauss-Newton.
+
+    The Jacobian comes from central differences of half-width ``step`` (a wide, noise-robust
+    step: the residuals of a simulation are slightly non-smooth in its parameters, which made
+    SciPy's default narrow differences stall). Returns ``(u, residuals, jacobian at u,
+    converged, message)``; ``residuals`` caches nothing itself (the caller's does).
+    """
+    u = np.zeros(n)
+    r = residuals(u)
+    cost = float(r @ r)
+    evals = 1
+    lam = 1e-3
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        cols = []
+        for k in range(n):
+            e = np.zeros(n)
+            e[k] = step
+            cols.append((residuals(x + e) - residuals(x - e)) / (2 * step))
+        return np.stack(cols, axis=1)
+
+    jac = jacobian(u)
+    evals += 2 * n
+    for _ in range(max_iter):
+        if evals + 1 > max_evals:
+            return u, r, jac, False, f"stopped after {evals} evaluations (max_evals)"
+        g = jac.T @ r
+        a = jac.T @ jac
+        delta = np.linalg.solve(a + lam * np.diag(np.maximum(np.diag(a), 1e-12)), -g)
+        r_new = residuals(u + delta)
+        evals += 1
+        cost_new = float(r_new @ r_new)
+        if cost_new < cost:
+            small = np.max(np.abs(delta)) < xtol or cost - cost_new <= ftol * max(cost, 1e-300)
+            u, r, cost = u + delta, r_new, cost_new
+            lam = max(lam / 10.0, 1e-9)
+            if evals + 2 * n > max_evals:
+                return u, r, jac, False, f"stopped after {evals} evaluations (max_evals)"
+            jac = jacobian(u)
+            evals += 2 * n
+            if small or cost <= ftol:
+                return u, r, jac, True, "converged (step or cost change below tolerance)"
+        else:
+            lam *= 10.0
+            if lam > 1e8:
+                return u, r, jac, True, "converged (no step lowers the cost)"
+    return u, r, jac, False, f"stopped after {max_iter} iterations"
+
+
 def calibrate(
     measurements: pd.DataFrame,
     *,
@@ -230,6 +290,7 @@ def calibrate(
     max_evals: int = 40,
     simulate: Callable[..., dict[str, Any]] | None = None,
     source: str = "",
+    diff_step: float = 0.1,
 ) -> CalibrationResult:
     """Fit the parameters ``fit`` of the simulation to measured runs.
 
@@ -253,13 +314,14 @@ def calibrate(
         ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo).
     source
         Name of the measurement file (provenance).
+    diff_step
+        Step of the central finite differences in the log-parameters (0.1: +-10 %, wide
+        enough that the simulation's small non-smoothness does not swamp the derivative).
 
     Returns
     -------
     CalibrationResult
     """
-    from scipy.optimize import least_squares
-
     fit = tuple(fit)
     bad = [f for f in fit if f not in FITTABLE]
     if not fit or bad:
@@ -311,16 +373,9 @@ def calibrate(
         r = np.concatenate([v - v_meas, pe - p_meas]) / sig
         return np.where(np.isfinite(r), r, 1e3)  # a failed run (NaN) is a very bad fit
 
-    sol = least_squares(
-        residuals,
-        np.zeros(len(fit)),
-        diff_step=0.03,
-        x_scale=1.0,
-        max_nfev=max_evals,
-        method="trf",
+    u, fun, jac, converged, message = levenberg_marquardt(
+        residuals, len(fit), step=diff_step, max_evals=max_evals
     )
-    u = sol.x
-    jac = sol.jac
     n_res, n_par = jac.shape
     dof = n_res - n_par
     notes = [
@@ -338,7 +393,7 @@ def calibrate(
         cov = np.linalg.inv(sub.T @ sub)
         dof_seen = n_res - sub.shape[1]
         if dof_seen > 0:
-            cov *= max(float(np.sum(sol.fun**2)) / dof_seen, 1.0)
+            cov *= max(float(np.sum(fun**2)) / dof_seen, 1.0)
         for j, k in enumerate(np.flatnonzero(seen)):
             rel_std[fit[k]] = float(math.sqrt(max(cov[j, j], 0.0)))
     elif sub.size:
@@ -351,7 +406,13 @@ def calibrate(
     for n, ok in identifiable.items():
         if not ok:
             notes.append(f"{n} is not identifiable from these data: its value is the start value.")
-    if dof == 0:
+    worst = float(np.max(np.abs(fun))) if fun.size else 0.0
+    if worst > 1.0:
+        notes.append(
+            f"the best fit leaves a residual of {worst:.2g} sigma: within the start point's "
+            "other parameters the model cannot match every measured quantity."
+        )
+    if dof == 0 and worst <= 1.0:
         notes.append(
             "exactly determined: as many measured quantities as parameters, so the residuals "
             "are ~0 by construction and do not test the model; the uncertainties only "
@@ -388,8 +449,8 @@ def calibrate(
         runs=runs,
         dof=dof,
         n_evals=len(cache),
-        converged=bool(sol.success),
-        message=str(sol.message),
+        converged=converged,
+        message=message,
         notes=tuple(notes),
         settings={
             "measurements": source,
