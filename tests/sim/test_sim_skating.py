@@ -66,7 +66,10 @@ def test_energy_balance_joint_work_equals_contact_dissipation(base):
 def test_no_propulsion_without_steering():
     mt = simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=8.0, warm_start=False).metrics
     assert abs(mt["speed_mps"]) < 0.01
-    assert math.isnan(mt["eps_wh"]) and mt["steady_state"] is False
+    assert mt["steady_state"] is False
+    # the body creeps by a fraction of a mm/s either way (numerical drift): its specific
+    # resistance is undefined (NaN, speed <= 0) or absurd, never a plausible value
+    assert math.isnan(mt["eps_wh"]) or mt["eps_wh"] > 100 * MU_T_VINYL
 
 
 def test_speed_scales_with_omega(base):
