@@ -137,8 +137,10 @@ def find_steady_speed(
     lo, hi = 0.0, v_hi
     v_lo_end, dv_lo = runner.speed_drift(0.0, probe_periods)
     probes += 1
-    if dv_lo <= 0 and v_lo_end <= tol_abs:
-        return 0.0, probes  # no propulsion: even from rest it does not speed up
+    if dv_lo <= tol_abs and v_lo_end <= tol_abs:
+        # no propulsion: from rest it does not speed up beyond a numerical creep of a fraction
+        # of a mm/s per period (the same tolerance as the convergence test)
+        return 0.0, probes
     lo = max(lo, v_lo_end)
     while probes < max_probes and hi - lo > max(tol_rel * hi, tol_abs):
         mid = 0.5 * (lo + hi)
