@@ -12,6 +12,7 @@ from locopower.report.builder import section_index
 _EPILOG = "\b\nSections (--section KEY; the report shows each key beside its title):\n" + "\n".join(
     f"  {key:15s} {title}" for key, title in section_index()
 )
+from locopower.cli._sim_options import sim_params_options
 
 
 @click.command(name="reproduce", epilog=_EPILOG)
@@ -39,6 +40,7 @@ _EPILOG = "\b\nSections (--section KEY; the report shows each key beside its tit
 @click.option("--no-cache", is_flag=True, help="Recompute every section even if unchanged.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Simulation workers.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed for synthetic data.")
+@sim_params_options
 @json_option
 def command(
     out_dir: str,
@@ -49,6 +51,7 @@ def command(
     workers: int | None,
     seed: int,
     as_json: bool,
+    sim_params,
 ) -> None:
     """Regenerate every figure and table of the original work and this project's extensions.
 
@@ -69,7 +72,11 @@ def command(
         raise ConfigError("--full and --fast exclude each other; pass at most one.")
     mode = "full" if full else ("fast" if fast else "default")
     settings = ReportSettings(
-        mode=mode, seed=seed, workers=workers, progress=not as_json and sys.stderr.isatty()
+        mode=mode,
+        seed=seed,
+        workers=workers,
+        progress=not as_json and sys.stderr.isatty(),
+        sim_params=sim_params,
     )
 
     def progress(line: str) -> None:
