@@ -1,0 +1,339 @@
+"""Bi-criteria label-setting search over the planner's lattice (constrained plans, Pareto front).
+
+The lattice is the planner's own: the same model propagation (each control for its own
+duration), the same validity rule (every intermediate state of an edge checked against the
+model's limits and the world), the same implicit grid ``floor(x_i / r_i)`` and the same rule
+that a child landing in its parent's cell is dropped. What changes is what a cell keeps:
+
+- **Labels.** A label is a path to a state with two accumulated costs ``(a, b)`` (e.g. energy
+  [J] and time [s]). A cell keeps every label that no other label of the cell dominates
+  (``a' <= a`` and ``b' <= b``, relative tolerance ``rel_tolerance``); the planner keeps one
+  vertex per cell (the cheapest in its single cost). Labels in one cell hold different real
+  states (merging), so, as in the planner, dominance inside a cell is the lattice's
+  approximation: the search is exact for the lattice *with this merging rule*, and equal to
+  brute-force enumeration where cells hold one state (tested).
+- **Order.** Labels are popped in lexicographic order of ``(a + h_a, b + h_b)`` with
+  admissible, consistent heuristics ``h_a``, ``h_b`` (the objectives' own); stale labels
+  (dominated since they were pushed) are skipped; goal labels are terminal (any extension of a
+  goal label is dominated by it, costs being non-negative).
+- **Constrained** (``mode="first"``): labels with ``b + h_b > bound_b`` are pruned; the first
+  goal label popped is the minimum-``a`` plan with ``b <= bound_b`` (ties: smaller ``b``).
+- **Front** (``mode="front"``): every goal label popped whose ``b`` is below the last one found
+  is a front point; a label whose ``b + h_b`` is not below it is pruned (it is dominated by
+  that point, whose ``a`` is not larger). The front comes out ordered by increasing ``a``,
+  decreasing ``b``.
+"""
+
+from __future__ import annotations
+
+import heapq
+from bisect import bisect_left, bisect_right
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.core.goal_distance import goal_distance_fn, index_of
+from locopower.planning.core.problem import Problem
+from locopower.planning.core.result import PlannerStatus, PlanResult
+
+__all__ = ["LabelSearchConfig", "LabelSearchOutput", "label_search"]
+
+
+@dataclass(frozen=True)
+class LabelSearchConfig:
+    """Settings of :func:`label_search`.
+
+    Parameters
+    ----------
+    grid_resolution
+        The planner's cell size per state dimension (``0``: not gridded).
+    max_expansions
+        Labels expanded at most (status ``ITERATION_LIMIT`` beyond).
+    max_time_s
+        Wall time [s] at most (status ``TIME_LIMIT`` beyond).
+    rel_tolerance
+        Relative tolerance of cost comparisons (dominance, bounds).
+    """
+
+    grid_resolution: tuple[float, ...]
+    max_expansions: int = 2_000_000
+    max_time_s: float = 120.0
+    rel_tolerance: float = 1e-9
+
+    def __post_init__(self) -> None:
+        res = tuple(float(r) for r in self.grid_resolution)
+        if not res or any(not (r >= 0 and math.isfinite(r)) for r in res) or max(res) <= 0:
+            raise ConfigError(
+                f"grid_resolution={self.grid_resolution!r} must be finite cell sizes >= 0 with at "
+                "least one > 0 (the planner's resolution)."
+            )
+        object.__setattr__(self, "grid_resolution", res)
+        if not (int(self.max_expansions) >= 1):
+            raise ConfigError(f"max_expansions={self.max_expansions!r} must be >= 1.")
+        if not (self.max_time_s > 0):
+            raise ConfigError(f"max_time_s={self.max_time_s!r} must be > 0 [s].")
+        if not (0 <= self.rel_tolerance < 1e-3):
+            raise ConfigError(f"rel_tolerance={self.rel_tolerance!r} must lie in [0, 1e-3).")
+
+
+@dataclass(frozen=True, eq=False)
+class LabelSearchOutput:
+    """Goal plans found (one for ``mode="first"``, the front for ``"front"``) and statistics.
+
+    ``status``: ``FOUND`` (at least one plan, and the search completed), ``NO_PATH`` (queue
+    exhausted without a plan), or the limit that stopped it (plans found so far are kept).
+    ``pruned_by_bound``: whether some label was dropped only because of ``bound_b``.
+    """
+
+    status: PlannerStatus
+    plans: tuple[PlanResult, ...]
+    costs_a: tuple[float, ...]
+    costs_b: tuple[float, ...]
+    expansions: int
+    labels: int
+    search_time_s: float
+    pruned_by_bound: bool
+
+
+def _propagate_fn(model):
+    fn = getattr(model, "propagate_batch", None)
+    if fn is not None:
+        return fn
+
+    def fallback(state, controls, durations):
+        edges = [np.asarray(model.propagate(state, u, d), float) for u, d in zip(controls, durations)]  # noqa: B905
+        k = max(e.shape[0] for e in edges)
+        out = np.empty((len(edges), k, state.shape[0]))
+        for i, e in enumerate(edges):
+            out[i, : e.shape[0]] = e
+            out[i, e.shape[0] :] = e[-1]
+        return out
+
+    return fallback
+
+
+def _batch(obj):
+    if hasattr(obj, "edge_costs") and hasattr(obj, "heuristics"):
+        return obj.edge_costs, obj.heuristics
+
+    def costs(edges, u, d):
+        return np.array([obj.edge_cost(e, ui, di) for e, ui, di in zip(edges, u, d)])  # noqa: B905
+
+    def heur(states, goal):
+        return np.array([obj.heuristic(s, goal) for s in states])
+
+    return costs, heur
+
+
+def label_search(
+    problem: Problem,
+    objective_a,
+    objective_b,
+    config: LabelSearchConfig,
+    *,
+    mode: str = "first",
+    bound_b: float = math.inf,
+) -> LabelSearchOutput:
+    """Minimum-``a`` plan with ``b <= bound_b`` (``mode="first"``) or the ``(a, b)`` Pareto
+    front (``mode="front"``) of ``problem`` on its lattice; see the module docstring.
+
+    ``objective_a`` and ``objective_b`` are planner objectives (``edge_costs`` /
+    ``heuristics`` or their scalar forms) of the problem's model; ``problem.objective`` is not
+    used. The problem must have been validated (:meth:`Problem.validate`).
+    """
+    if mode not in ("first", "front"):
+        raise ConfigError(f"mode={mode!r} must be 'first' or 'front'.")
+    if not (bound_b >= 0):
+        raise ConfigError(f"bound_b={bound_b!r} must be >= 0 (or inf).")
+    t0 = time.perf_counter()
+    model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
+    n = problem.n_states
+    if len(config.grid_resolution) != n:
+        raise ConfigError(
+            f"grid_resolution has {len(config.grid_resolution)} entries; the state has {n}."
+        )
+    pos = index_of(model.position_dims)
+    prop = _propagate_fn(model)
+    cost_a, heur_a = _batch(objective_a)
+    cost_b, heur_b = _batch(objective_b)
+    states_valid = None if getattr(model, "always_valid", False) else model.states_valid
+    local_check = getattr(world, "local_check", None)
+    reach = getattr(model, "reach_m", None)
+    gdist = goal_distance_fn(goal, tuple(model.position_dims))
+    gdims = [i for i, r in enumerate(config.grid_resolution) if r > 0]
+    inv_res = 1.0 / np.asarray([config.grid_resolution[i] for i in gdims])
+    rtol = config.rel_tolerance
+    first = mode == "first"
+
+    def keys_of(states):
+        return [tuple(k) for k in np.floor(states[:, gdims] * inv_res).astype(np.int64).tolist()]
+
+    start = problem.start.copy()
+    # label: [state, a, b, parent, (u, d, j), key, alive, edge cost a]
+    labels: list[list] = [[start, 0.0, 0.0, -1, None, keys_of(start[None])[0], True, 0.0]]
+    # cell key -> (a values, b values, label ids) of its non-dominated labels
+    cells: dict[tuple, tuple[list, list, list]] = {labels[0][5]: ([0.0], [0.0], [0])}
+    ha0 = float(heur_a(start[None], goal)[0])
+    hb0 = float(heur_b(start[None], goal)[0])
+    heap = [(ha0, hb0, 0, 0)]
+    is_goal0 = float(gdist(start[None])[0]) <= 0.0
+    goal_ids: list[int] = []
+    best_b = math.inf  # smallest b of a front point so far
+    status = PlannerStatus.NO_PATH
+    expansions = 0
+    pruned_by_bound = False
+    goal_flag = {0: is_goal0}
+    counter = 0
+    perf = time.perf_counter
+
+    def tol(x: float) -> float:
+        return rtol * (x if x > 1.0 else 1.0)
+
+    while heap:
+        if expansions >= config.max_expansions:
+            status = PlannerStatus.ITERATION_LIMIT
+            break
+        if perf() - t0 > config.max_time_s:
+            status = PlannerStatus.TIME_LIMIT
+            break
+        fa, fb, _, li = heapq.heappop(heap)
+        lab = labels[li]
+        if not lab[6]:
+            continue
+        if not first and fb >= best_b - tol(best_b):
+            continue  # dominated by a front point found already
+        if goal_flag.get(li, False):
+            goal_ids.append(li)
+            if first:
+                status = PlannerStatus.FOUND
+                break
+            best_b = lab[2]
+            continue
+        expansions += 1
+        state = lab[0]
+        u, d = sampler.samples(state)
+        u = np.asarray(u, dtype=float)
+        d = np.asarray(d, dtype=float)
+        if u.shape[0] == 0:
+            continue
+        edges = prop(state, u, d)
+        flat = edges.reshape(-1, n)
+        if local_check is not None and reach is not None:
+            check = local_check(state[pos], (1.0 + 1e-9) * reach(state, u, d))
+            ok = None if check is None else np.asarray(check(flat[:, pos]), bool)
+        else:
+            ok = np.asarray(world.positions_free(flat[:, pos]), bool)
+        if states_valid is not None:
+            mv = np.asarray(states_valid(flat), bool)
+            ok = mv if ok is None else ok & mv
+        ca = np.asarray(cost_a(edges, u, d), dtype=float)
+        cb = np.asarray(cost_b(edges, u, d), dtype=float)
+        good = np.isfinite(ca) & np.isfinite(cb)
+        if ok is not None:
+            good &= ok.reshape(u.shape[0], -1).all(axis=1)
+        idx = np.flatnonzero(good)
+        if not idx.size:
+            continue
+        child = edges[idx, -1]
+        keys = keys_of(child)
+        ga = lab[1] + ca[idx]
+        gb = lab[2] + cb[idx]
+        ha = np.asarray(heur_a(child, goal), dtype=float)
+        hb = np.asarray(heur_b(child, goal), dtype=float)
+        gd = np.asarray(gdist(child), dtype=float)
+        pkey = lab[5]
+        for q, j in enumerate(idx.tolist()):
+            key = keys[q]
+            if key == pkey:
+                continue  # lands in its parent's cell: dropped (the planner's rule)
+            a, b = float(ga[q]), float(gb[q])
+            f_b = b + float(hb[q])
+            if f_b > bound_b + tol(bound_b if math.isfinite(bound_b) else 1.0):
+                pruned_by_bound = True
+                continue
+            if not first and f_b >= best_b - tol(best_b):
+                continue
+            cell = cells.get(key)
+            if cell is None:
+                cell = cells[key] = ([], [], [])
+            ca_l, cb_l, ids = cell  # non-dominated: a ascending, b descending
+            p = bisect_right(ca_l, a + tol(a))
+            if p and cb_l[p - 1] <= b + tol(b):
+                continue  # dominated: a label of the cell is no worse in a and b
+            # Labels the newcomer dominates: a >= a_new (from bisect_left) with b >= b_new, a
+            # contiguous run (b descends).
+            lo = bisect_left(ca_l, a)
+            hi = lo
+            while hi < len(ca_l) and cb_l[hi] >= b:
+                labels[ids[hi]][6] = False  # its heap entry goes stale
+                hi += 1
+            nid = len(labels)
+            labels.append([child[q], a, b, li, (u, d, j), key, True, float(ca[j])])
+            ca_l[lo:hi] = [a]
+            cb_l[lo:hi] = [b]
+            ids[lo:hi] = [nid]
+            goal_flag[nid] = bool(gd[q] <= 0.0)
+            counter += 1
+            heapq.heappush(heap, (a + float(ha[q]), f_b, counter, nid))
+    if goal_ids and status is PlannerStatus.NO_PATH:
+        status = PlannerStatus.FOUND
+    if first and is_goal0 and not goal_ids:
+        goal_ids = [0]
+        status = PlannerStatus.FOUND
+    plans = tuple(
+        _plan_result(problem, labels, w, prop, objective_a, objective_b, expansions, len(labels),
+                     perf() - t0)  # fmt: skip
+        for w in goal_ids
+    )
+    return LabelSearchOutput(
+        status=status,
+        plans=plans,
+        costs_a=tuple(float(labels[w][1]) for w in goal_ids),
+        costs_b=tuple(float(labels[w][2]) for w in goal_ids),
+        expansions=expansions,
+        labels=len(labels),
+        search_time_s=perf() - t0,
+        pruned_by_bound=pruned_by_bound,
+    )
+
+
+def _plan_result(problem, labels, end, prop, obj_a, obj_b, expansions, n_labels, elapsed):
+    chain = []
+    w = end
+    while w >= 0:
+        chain.append(w)
+        w = labels[w][3]
+    chain.reverse()
+    n, m = problem.n_states, problem.n_controls
+    model = problem.model
+    controls, durations, dense = [], [], []
+    for w in chain[1:]:
+        ub, db, j = labels[w][4]
+        controls.append(ub[j])
+        durations.append(db[j])
+        dense.append(prop(labels[labels[w][3]][0], ub, db)[j].copy())
+    lab = labels[end]
+    return PlanResult(
+        status=PlannerStatus.FOUND,
+        states=np.array([labels[w][0] for w in chain]).reshape(len(chain), n),
+        controls=np.array(controls, dtype=float).reshape(len(controls), m),
+        durations_s=np.array(durations, dtype=float),
+        edge_costs=np.array([labels[w][7] for w in chain[1:]], dtype=float),
+        cost=float(lab[1]),
+        tie_break_cost=float(lab[2]),
+        expansions=expansions,
+        vertices=n_labels,
+        generations=len(chain) - 1,
+        plan_time_s=elapsed,
+        goal_reached=True,
+        goal_distance=0.0,
+        message=f"goal reached; labels expanded: {expansions}",
+        state_names=tuple(model.state_names),
+        control_names=tuple(model.control_names),
+        objective_name=getattr(obj_a, "name", ""),
+        tie_break_name=getattr(obj_b, "name", ""),
+        edges=tuple(dense),
+    )

@@ -1,0 +1,274 @@
+"""Energy-time trade-off of a scenario: constrained plans (deadline, energy budget) and the
+energy-time Pareto front, on the planner's lattice (:mod:`.labels`).
+
+- :func:`plan_within_duration`: the minimum-cost plan (energy with a power model, else the
+  scenario's cost) that arrives within ``max_duration_s``.
+- :func:`plan_within_energy`: the fastest plan whose motor energy is at most ``max_energy_j``
+  (or the scenario battery's available energy).
+- :func:`pareto_front`: every non-dominated (duration, energy) plan, fastest first.
+
+No plan meeting a constraint is a *status* (``infeasible``), not an exception.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from locopower.errors import ConfigError
+from locopower.planning.core.result import PlannerStatus
+from locopower.planning.scenarios.loading import Scenario
+from locopower.planning.scenarios.running import (
+    PlanOutcome,
+    build_objective,
+    build_problem,
+    outcome_of,
+    plot_outcomes,
+)
+from locopower.planning.tradeoff.bound import lower_bound
+from locopower.planning.tradeoff.labels import LabelSearchConfig, LabelSearchOutput, label_search
+
+__all__ = [
+    "ConstrainedOutcome",
+    "ParetoFront",
+    "label_config",
+    "pareto_front",
+    "plan_within_duration",
+    "plan_within_energy",
+]
+
+
+def label_config(scenario: Scenario, max_time_s: float = 300.0) -> LabelSearchConfig:
+    """The label search on the scenario's grid; its expansion limit is 40 x the planner's."""
+    p = scenario.planner
+    max_exp = 40 * p.max_expansions if p.max_expansions is not None else 2_000_000
+    return LabelSearchConfig(
+        grid_resolution=tuple(p.resolution), max_expansions=max_exp, max_time_s=max_time_s
+    )
+
+
+def _status_of(out: LabelSearchOutput) -> str:
+    if out.plans:
+        return "found"
+    if out.status is PlannerStatus.NO_PATH:
+        return "infeasible" if out.pruned_by_bound else "no_path"
+    return out.status.value
+
+
+@dataclass(frozen=True, eq=False)
+class ConstrainedOutcome:
+    """A constrained plan: ``status`` is ``found``, ``infeasible`` (no plan on the lattice meets
+    the constraint), ``no_path`` (no plan at all) or a search limit; ``plan`` is ``None``
+    unless found."""
+
+    scenario: Scenario
+    constraint: str
+    limit: float
+    minimised: str
+    status: str
+    plan: PlanOutcome | None
+    search: LabelSearchOutput
+
+    @property
+    def message(self) -> str:
+        unit = "s" if self.constraint == "max_duration_s" else "J"
+        if self.status == "found":
+            return (
+                f"minimum-{self.minimised} plan with {self.constraint} <= {self.limit:g} {unit} "
+                f"(exact on the lattice; {self.search.expansions} labels expanded)"
+            )
+        if self.status == "infeasible":
+            return (
+                f"infeasible: no plan on this lattice meets {self.constraint} <= {self.limit:g} "
+                f"{unit}; relax the limit (see `locopower plan {self.scenario.name} --pareto` "
+                "for the achievable trade-off)."
+            )
+        if self.status == "no_path":
+            return "no path to the goal on this control set and grid, whatever the limit."
+        return f"search stopped: {self.status} before a plan was confirmed."
+
+    def summary(self) -> dict[str, Any]:
+        """Status, constraint, limit, and the plan's summary keys (``None`` when not found)."""
+        doc: dict[str, Any] = {
+            "status": self.status,
+            "constraint": self.constraint,
+            "limit": self.limit,
+            "minimised": self.minimised,
+            "labels_expanded": self.search.expansions,
+            "labels": self.search.labels,
+            "search_time_s": self.search.search_time_s,
+            "message": self.message,
+        }
+        if self.plan is not None:
+            s = self.plan.summary()
+            for k in ("energy_j", "distance_m", "duration_s", "edges", "cost", "objective"):
+                doc[k] = s[k]
+            doc["bound"] = lower_bound(self.scenario, self.minimised, self.plan)
+            if "battery" in s:
+                doc["battery"] = s["battery"]
+        else:
+            for k in ("energy_j", "distance_m", "duration_s", "edges", "cost"):
+                doc[k] = None
+        return doc
+
+
+def _time_objective(scenario: Scenario):
+    return build_objective(scenario, "time")
+
+
+def plan_within_duration(
+    scenario: Scenario, max_duration_s: float, cost: str | None = None, **search_kw
+) -> ConstrainedOutcome:
+    """Minimum-``cost`` plan (default: energy with a power model, else the scenario's cost)
+    whose duration is at most ``max_duration_s`` [s]."""
+    if not (max_duration_s > 0 and math.isfinite(max_duration_s)):
+        raise ConfigError(
+            f"max_duration_s={max_duration_s!r} must be a positive finite duration [s]."
+        )
+    cost = cost or ("energy" if scenario.has_power_model else scenario.cost)
+    if cost == "time":
+        raise ConfigError(
+            "a deadline on a minimum-time plan is a plain `plan --cost time`; pick --cost energy "
+            "or distance with --max-duration-s."
+        )
+    problem = build_problem(scenario, cost)
+    _check(problem)
+    out = label_search(
+        problem, problem.objective, _time_objective(scenario), label_config(scenario, **search_kw),
+        mode="first", bound_b=float(max_duration_s),
+    )  # fmt: skip
+    return _constrained(scenario, "max_duration_s", max_duration_s, cost, out)
+
+
+def plan_within_energy(
+    scenario: Scenario, max_energy_j: float | None = None, **search_kw
+) -> ConstrainedOutcome:
+    """Fastest plan whose motor energy is at most ``max_energy_j`` [J] (``None``: the scenario
+    battery's available energy, :attr:`Battery.available_j`)."""
+    if not scenario.has_power_model:
+        raise ConfigError(
+            f"an energy budget needs a power model; scenario {scenario.name!r} uses robot model "
+            f"{scenario.model_name!r}. Use a scenario with robot model xrl."
+        )
+    if max_energy_j is None:
+        if scenario.battery is None:
+            raise ConfigError(
+                f"scenario {scenario.name!r} has no battery; give --max-energy-j E [J]."
+            )
+        max_energy_j = float(scenario.battery.available_j)
+    if not (max_energy_j > 0 and math.isfinite(max_energy_j)):
+        raise ConfigError(f"max_energy_j={max_energy_j!r} must be a positive finite energy [J].")
+    problem = build_problem(scenario, "time")
+    _check(problem)
+    out = label_search(
+        problem, problem.objective, build_objective(scenario, "energy"),
+        label_config(scenario, **search_kw), mode="first", bound_b=float(max_energy_j),
+    )  # fmt: skip
+    return _constrained(scenario, "max_energy_j", max_energy_j, "time", out)
+
+
+def _check(problem) -> None:
+    status, msg = problem.validate()
+    if status is not None:
+        raise ConfigError(f"scenario {problem.name!r}: planner status {status.value}: {msg}")
+
+
+def _constrained(scenario, constraint, limit, minimised, out) -> ConstrainedOutcome:
+    plan = outcome_of(scenario, out.plans[0]) if out.plans else None
+    return ConstrainedOutcome(
+        scenario, constraint, float(limit), minimised, _status_of(out), plan, out
+    )
+
+
+# --- Pareto front ------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ParetoFront:
+    """Non-dominated (duration, energy) plans of a scenario, fastest first (cheapest last)."""
+
+    scenario: Scenario
+    status: str
+    points: tuple[PlanOutcome, ...]
+    search: LabelSearchOutput
+
+    def to_dataframe(self):
+        """One row per front point: ``point, duration_s, energy_j, distance_m, edges``."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {
+                "point": np.arange(len(self.points)),
+                "duration_s": [p.duration_s for p in self.points],
+                "energy_j": [p.energy_j for p in self.points],
+                "distance_m": [p.distance_m for p in self.points],
+                "edges": [p.result.n_edges for p in self.points],
+            }
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "status": self.status,
+            "points": self.to_dataframe().to_dict(orient="records"),
+            "labels_expanded": self.search.expansions,
+            "labels": self.search.labels,
+            "search_time_s": self.search.search_time_s,
+        }
+
+    def pick(self, k: int = 3) -> list[int]:
+        """Indices of ``k`` front points spread from fastest to cheapest (ends included)."""
+        n = len(self.points)
+        if n == 0:
+            return []
+        return sorted({int(round(i)) for i in np.linspace(0, n - 1, min(k, n))})
+
+    def plot(self, ax=None):
+        """Energy [J] against duration [s] of the front points (a staircase)."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 4))
+        df = self.to_dataframe()
+        ax.step(df["duration_s"], df["energy_j"], where="post", color="0.6", lw=1)
+        ax.plot(df["duration_s"], df["energy_j"], "o", ms=4, label="Pareto-optimal plans")
+        for i in self.pick():
+            ax.annotate(str(i), (df["duration_s"][i], df["energy_j"][i]),
+                        textcoords="offset points", xytext=(4, 4), fontsize=8)  # fmt: skip
+        ax.set_xlabel("duration [s]")
+        ax.set_ylabel("motor energy [J]")
+        ax.set_title(f"scenario {self.scenario.name}: energy-time front ({len(df)} plans)")
+        ax.legend(fontsize=8)
+        return ax
+
+    def plot_map(self, ax=None, k: int = 3):
+        """A map with ``k`` front plans (fastest, ..., cheapest) coloured by power."""
+        idx = self.pick(k)
+        if not idx:
+            raise ConfigError("the front is empty: no plan to draw.")
+        labels = [
+            f"#{i}: {self.points[i].duration_s:.4g} s, {self.points[i].energy_j:.4g} J"
+            for i in idx
+        ]
+        return plot_outcomes([self.points[i] for i in idx], ax=ax, labels=labels,
+                             styles=["-", "--", ":", "-."][: len(idx)] * 2)  # fmt: skip
+
+
+def pareto_front(scenario: Scenario, **search_kw) -> ParetoFront:
+    """The energy-time Pareto front of ``scenario`` on its lattice (see :mod:`.labels`)."""
+    if not scenario.has_power_model:
+        raise ConfigError(
+            f"the energy-time front needs a power model; scenario {scenario.name!r} uses robot "
+            f"model {scenario.model_name!r}. Use a scenario with robot model xrl."
+        )
+    problem = build_problem(scenario, "time")
+    _check(problem)
+    out = label_search(
+        problem, problem.objective, build_objective(scenario, "energy"),
+        label_config(scenario, **search_kw), mode="front",
+    )  # fmt: skip
+    points = tuple(outcome_of(scenario, r) for r in out.plans)
+    status = "found" if out.status is PlannerStatus.FOUND else out.status.value
+    if not points and out.status is PlannerStatus.NO_PATH:
+        status = "no_path"
+    return ParetoFront(scenario, status, points, out)

@@ -1,0 +1,165 @@
+"""Label search against an independent dynamic programme on an exact lattice.
+
+A point moves one cell (1 m) per edge, 4-connected, either fast (1 m/s: 1 s, 3 J) or slow
+(0.5 m/s: 2 s, 1 J). Cell centres are reached exactly (sums of 1.0), so each cell holds one
+state and the lattice's merging is exact: the label search must equal the oracle, a dynamic
+programme over (cell, whole seconds elapsed) that minimises energy for every arrival time.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from locopower.planning import GoalRegion, Problem
+from locopower.planning.core.samplers import ExplicitSampler
+from locopower.planning.core.world import PlanarWorld
+from locopower.planning.tradeoff.labels import LabelSearchConfig, label_search
+from locopower.planning.core.world import Polygon
+
+
+class PointMover:
+    """A point moving in a straight line at velocity ``u`` [m/s] (scalar API only)."""
+
+    state_names = ("x_m", "y_m")
+    control_names = ("vx_mps", "vy_mps")
+    position_dims = (0, 1)
+
+    def propagate(self, state, control, duration_s):
+        s = np.linspace(0.0, 1.0, 21)[:, None]
+        return np.asarray(state) + s * np.asarray(control) * duration_s
+
+    def states_valid(self, states):
+        return np.ones(len(states), dtype=bool)
+
+
+def blocked_cell_polygons(blocked):
+    """Squares (inset 0.1 m) for the blocked cells of a unit grid."""
+    out = []
+    for i, j in zip(*np.nonzero(blocked), strict=True):
+        out.append(Polygon(((i + 0.1, j + 0.1), (i + 0.9, j + 0.1), (i + 0.9, j + 0.9),
+                            (i + 0.1, j + 0.9))))  # fmt: skip
+    return tuple(out)
+
+MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1)], dtype=float)
+FAST_J, SLOW_J = 3.0, 1.0
+
+
+class _Obj:
+    """Energy (``which='energy'``) or time of an edge; heuristic: distance x cheapest rate."""
+
+    def __init__(self, which: str) -> None:
+        self.which = which
+        self.name = which
+
+    def edge_cost(self, states, control, duration_s):
+        if self.which == "time":
+            return float(duration_s)
+        return FAST_J if float(np.hypot(*control)) > 0.75 else SLOW_J
+
+    def heuristic(self, state, goal):
+        d = max(math.dist(state[:2], goal.center[:2]) - goal.radius, 0.0)
+        return d * 1.0  # 1 J/m slow, 1 s/m fast: both the cheapest rates
+
+
+def _problem(blocked, start, goal):
+    nx, ny = blocked.shape
+    world = PlanarWorld(
+        bounds_m=(0.0, float(nx), 0.0, float(ny)), polygons=blocked_cell_polygons(blocked)
+    )
+    controls = np.vstack([MOVES * 1.0, MOVES * 0.5])
+    durations = np.array([1.0] * 4 + [2.0] * 4)
+    return Problem(
+        model=PointMover(),
+        start=np.array(start, float) + 0.5,
+        goal=GoalRegion(center=tuple(np.array(goal, float) + 0.5), radius=0.1),
+        world=world,
+        objective=_Obj("energy"),
+        sampler=ExplicitSampler(controls, durations_s=durations),
+    )
+
+
+def _oracle(blocked, start, goal, t_max=40):
+    """``best[t]``: minimum energy arriving at ``goal`` at exactly ``t`` s (inf: never)."""
+    nx, ny = blocked.shape
+    inf = math.inf
+    e = {(tuple(start), 0): 0.0}
+    best = [inf] * (t_max + 1)
+    for t in range(t_max + 1):
+        for (cell, tt), ej in list(e.items()):
+            if tt != t:
+                continue
+            if cell == tuple(goal):
+                best[t] = min(best[t], ej)
+                continue  # goal is terminal
+            for dx, dy in MOVES.astype(int):
+                c = (cell[0] + dx, cell[1] + dy)
+                if not (0 <= c[0] < nx and 0 <= c[1] < ny) or blocked[c]:
+                    continue
+                for dt, de in ((1, FAST_J), (2, SLOW_J)):
+                    if t + dt <= t_max:
+                        k = (c, t + dt)
+                        e[k] = min(e.get(k, inf), ej + de)
+    return best
+
+
+def _front_of(best):
+    pts, e_min = [], math.inf
+    for t, e in enumerate(best):
+        if e < e_min:
+            pts.append((float(t), e))
+            e_min = e
+    return pts
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_front_and_deadlines_equal_the_dynamic_programme(seed):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((5, 4)) < 0.25
+    blocked[0, 0] = blocked[4, 3] = False
+    start, goal = (0, 0), (4, 3)
+    best = _oracle(blocked, start, goal)
+    front = _front_of(best)
+    problem = _problem(blocked, start, goal)
+    cfg = LabelSearchConfig(grid_resolution=(1.0, 1.0))
+    out = label_search(problem, _Obj("time"), _Obj("energy"), cfg, mode="front")
+    got = list(zip(out.costs_a, out.costs_b, strict=True))
+    if not front:
+        assert not got
+        return
+    # Sums of whole numbers: exact up to rounding.
+    assert np.asarray(got) == pytest.approx(np.asarray(front), rel=1e-12)
+    # Every point non-dominated by any other.
+    for i, (ti, ei) in enumerate(got):
+        for j, (tj, ej) in enumerate(got):
+            assert i == j or not (tj <= ti and ej <= ei)
+    # Each plan re-costed edge by edge gives its front costs.
+    for plan, t, e in zip(out.plans, out.costs_a, out.costs_b, strict=True):
+        assert plan.durations_s.sum() == pytest.approx(t)
+        assert sum(_Obj("energy").edge_cost(None, u, 0) for u in plan.controls) == pytest.approx(e)
+    # Deadlines: between two front points the cheaper feasible one; before the first: infeasible.
+    for t_deadline in [front[0][0] - 0.5, *(p[0] + 0.5 for p in front)]:
+        feas = [e for t, e in enumerate(best) if t <= t_deadline]
+        want = min(feas) if feas else math.inf
+        r = label_search(problem, _Obj("energy"), _Obj("time"), cfg, bound_b=t_deadline)
+        if math.isinf(want):
+            assert not r.plans and r.pruned_by_bound
+        else:
+            assert r.costs_a[0] == pytest.approx(want)
+            assert r.costs_b[0] <= t_deadline
+    # Energy budgets: the fastest plan within each front energy.
+    for t_i, e_i in front:
+        r = label_search(problem, _Obj("time"), _Obj("energy"), cfg, bound_b=e_i)
+        assert r.costs_a[0] == pytest.approx(t_i)
+
+
+def test_no_plan_meets_the_deadline_is_a_status():
+    blocked = np.zeros((4, 1), dtype=bool)
+    problem = _problem(blocked, (0, 0), (3, 0))
+    cfg = LabelSearchConfig(grid_resolution=(1.0, 1.0))
+    r = label_search(problem, _Obj("energy"), _Obj("time"), cfg, bound_b=2.5)  # fastest: 3 s
+    assert not r.plans and r.pruned_by_bound
+    r = label_search(problem, _Obj("energy"), _Obj("time"), cfg, bound_b=3.0)
+    assert r.costs_a[0] == pytest.approx(9.0)  # three fast moves
