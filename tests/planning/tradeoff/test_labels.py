@@ -15,9 +15,8 @@ import pytest
 
 from locopower.planning import GoalRegion, Problem
 from locopower.planning.core.samplers import ExplicitSampler
-from locopower.planning.core.world import PlanarWorld
+from locopower.planning.core.world import PlanarWorld, Polygon
 from locopower.planning.tradeoff.labels import LabelSearchConfig, label_search
-from locopower.planning.core.world import Polygon
 
 
 class PointMover:
@@ -42,6 +41,7 @@ def blocked_cell_polygons(blocked):
         out.append(Polygon(((i + 0.1, j + 0.1), (i + 0.9, j + 0.1), (i + 0.9, j + 0.9),
                             (i + 0.1, j + 0.9))))  # fmt: skip
     return tuple(out)
+
 
 MOVES = np.array([(1, 0), (-1, 0), (0, 1), (0, -1)], dtype=float)
 FAST_J, SLOW_J = 3.0, 1.0

@@ -27,9 +27,9 @@ that a child landing in its parent's cell is dropped. What changes is what a cel
 from __future__ import annotations
 
 import heapq
-from bisect import bisect_left, bisect_right
 import math
 import time
+from bisect import bisect_left, bisect_right
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,7 +104,10 @@ def _propagate_fn(model):
         return fn
 
     def fallback(state, controls, durations):
-        edges = [np.asarray(model.propagate(state, u, d), float) for u, d in zip(controls, durations)]  # noqa: B905
+        edges = [
+            np.asarray(model.propagate(state, u, d), float)
+            for u, d in zip(controls, durations, strict=True)
+        ]
         k = max(e.shape[0] for e in edges)
         out = np.empty((len(edges), k, state.shape[0]))
         for i, e in enumerate(edges):
@@ -182,15 +185,15 @@ def label_search(
     is_goal0 = float(gdist(start[None])[0]) <= 0.0
     goal_ids: list[int] = []
     best_b = math.inf  # smallest b of a front point so far
+    best_lim = math.inf  # labels with b + h_b >= best_lim are dominated by that point
     status = PlannerStatus.NO_PATH
     expansions = 0
     pruned_by_bound = False
     goal_flag = {0: is_goal0}
     counter = 0
     perf = time.perf_counter
-
-    def tol(x: float) -> float:
-        return rtol * (x if x > 1.0 else 1.0)
+    push = heapq.heappush
+    bound_lim = bound_b + rtol * (max(bound_b, 1.0) if math.isfinite(bound_b) else 0.0)
 
     while heap:
         if expansions >= config.max_expansions:
@@ -203,7 +206,7 @@ def label_search(
         lab = labels[li]
         if not lab[6]:
             continue
-        if not first and fb >= best_b - tol(best_b):
+        if not first and fb >= best_lim:
             continue  # dominated by a front point found already
         if goal_flag.get(li, False):
             goal_ids.append(li)
@@ -211,6 +214,7 @@ def label_search(
                 status = PlannerStatus.FOUND
                 break
             best_b = lab[2]
+            best_lim = best_b - rtol * max(best_b, 1.0)
             continue
         expansions += 1
         state = lab[0]
@@ -238,54 +242,69 @@ def label_search(
         if not idx.size:
             continue
         child = edges[idx, -1]
-        keys = keys_of(child)
         ga = lab[1] + ca[idx]
         gb = lab[2] + cb[idx]
-        ha = np.asarray(heur_a(child, goal), dtype=float)
-        hb = np.asarray(heur_b(child, goal), dtype=float)
-        gd = np.asarray(gdist(child), dtype=float)
+        fb = gb + np.asarray(heur_b(child, goal), dtype=float)
+        keep = fb <= bound_lim
+        if not keep.all():
+            pruned_by_bound = True
+        if not first:
+            keep &= fb < best_lim
+        if not keep.all():
+            sel = np.flatnonzero(keep)
+            if not sel.size:
+                continue
+            idx, child, ga, gb, fb = idx[sel], child[sel], ga[sel], gb[sel], fb[sel]
+        fa = ga + np.asarray(heur_a(child, goal), dtype=float)
+        in_goal = (np.asarray(gdist(child), dtype=float) <= 0.0).tolist()
+        keys = keys_of(child)
         pkey = lab[5]
-        for q, j in enumerate(idx.tolist()):
-            key = keys[q]
+        ga_l, gb_l, fa_l, fb_l, j_l = (
+            ga.tolist(),
+            gb.tolist(),
+            fa.tolist(),
+            fb.tolist(),
+            idx.tolist(),
+        )
+        for q, key in enumerate(keys):
             if key == pkey:
                 continue  # lands in its parent's cell: dropped (the planner's rule)
-            a, b = float(ga[q]), float(gb[q])
-            f_b = b + float(hb[q])
-            if f_b > bound_b + tol(bound_b if math.isfinite(bound_b) else 1.0):
-                pruned_by_bound = True
-                continue
-            if not first and f_b >= best_b - tol(best_b):
-                continue
+            a = ga_l[q]
+            b = gb_l[q]
             cell = cells.get(key)
             if cell is None:
                 cell = cells[key] = ([], [], [])
             ca_l, cb_l, ids = cell  # non-dominated: a ascending, b descending
-            p = bisect_right(ca_l, a + tol(a))
-            if p and cb_l[p - 1] <= b + tol(b):
+            p = bisect_right(ca_l, a + rtol * (a if a > 1.0 else 1.0))
+            if p and cb_l[p - 1] <= b + rtol * (b if b > 1.0 else 1.0):
                 continue  # dominated: a label of the cell is no worse in a and b
             # Labels the newcomer dominates: a >= a_new (from bisect_left) with b >= b_new, a
             # contiguous run (b descends).
             lo = bisect_left(ca_l, a)
             hi = lo
-            while hi < len(ca_l) and cb_l[hi] >= b:
+            n_cell = len(ca_l)
+            while hi < n_cell and cb_l[hi] >= b:
                 labels[ids[hi]][6] = False  # its heap entry goes stale
                 hi += 1
             nid = len(labels)
+            j = j_l[q]
             labels.append([child[q], a, b, li, (u, d, j), key, True, float(ca[j])])
             ca_l[lo:hi] = [a]
             cb_l[lo:hi] = [b]
             ids[lo:hi] = [nid]
-            goal_flag[nid] = bool(gd[q] <= 0.0)
+            if in_goal[q]:
+                goal_flag[nid] = True
             counter += 1
-            heapq.heappush(heap, (a + float(ha[q]), f_b, counter, nid))
+            push(heap, (fa_l[q], fb_l[q], counter, nid))
     if goal_ids and status is PlannerStatus.NO_PATH:
         status = PlannerStatus.FOUND
     if first and is_goal0 and not goal_ids:
         goal_ids = [0]
         status = PlannerStatus.FOUND
     plans = tuple(
-        _plan_result(problem, labels, w, prop, objective_a, objective_b, expansions, len(labels),
-                     perf() - t0)  # fmt: skip
+        _plan_result(
+            problem, labels, w, prop, objective_a, objective_b, expansions, len(labels), perf() - t0
+        )
         for w in goal_ids
     )
     return LabelSearchOutput(

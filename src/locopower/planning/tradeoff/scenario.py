@@ -221,7 +221,7 @@ class ParetoFront:
         n = len(self.points)
         if n == 0:
             return []
-        return sorted({int(round(i)) for i in np.linspace(0, n - 1, min(k, n))})
+        return sorted({round(i) for i in np.linspace(0, n - 1, min(k, n))})
 
     def plot(self, ax=None):
         """Energy [J] against duration [s] of the front points (a staircase)."""
@@ -247,8 +247,7 @@ class ParetoFront:
         if not idx:
             raise ConfigError("the front is empty: no plan to draw.")
         labels = [
-            f"#{i}: {self.points[i].duration_s:.4g} s, {self.points[i].energy_j:.4g} J"
-            for i in idx
+            f"#{i}: {self.points[i].duration_s:.4g} s, {self.points[i].energy_j:.4g} J" for i in idx
         ]
         return plot_outcomes([self.points[i] for i in idx], ax=ax, labels=labels,
                              styles=["-", "--", ":", "-."][: len(idx)] * 2)  # fmt: skip
