@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._plan_tradeoff import TRADEOFF_HELP, print_bound, run_tradeoff, wants_tradeoff
 
 _HELP = """Plan a path for SCENARIO (a built-in name, see `locopower scenarios`, or a YAML file).
 
@@ -31,7 +32,7 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 """
 
 
-@click.command("plan", help=_HELP)
+@click.command("plan", help=_HELP + TRADEOFF_HELP)
 @click.argument("scenario")
 @click.option(
     "--cost",
@@ -64,21 +65,49 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
     "tested arc (default: the scenario's).",
 )
 @click.option("--no-recharge", is_flag=True, help="Skip planning through charging stations.")
+@click.option(
+    "--max-duration-s",
+    type=float,
+    default=None,
+    help="Minimum-energy plan arriving within this duration [s] (exact on the lattice).",
+)
+@click.option(
+    "--max-energy-j",
+    type=float,
+    default=None,
+    help="Fastest plan drawing at most this motor energy [J] (exact on the lattice).",
+)
+@click.option(
+    "--within-battery",
+    is_flag=True,
+    help="Fastest plan within the scenario battery's available energy.",
+)
+@click.option(
+    "--pareto",
+    is_flag=True,
+    help="Energy-time Pareto front (non-dominated plans, fastest to cheapest).",
+)
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None,
               help="Folder for path CSV(s), figure(s) and summary.json.")  # fmt: skip
 @json_option
 def command(
-    scenario, cost, tie_break, compare, model_file, straight, no_recharge, out_dir, as_json
-) -> None:
+    scenario, cost, tie_break, compare, model_file, straight, no_recharge, max_duration_s,
+    max_energy_j, within_battery, pareto, out_dir, as_json
+) -> None:  # fmt: skip
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import (
         compare_scenario,
         plan_scenario,
         recharge_scenario,
     )
+    from locopower.planning.tradeoff.bound import lower_bound
 
     scen = _load(scenario, model_file, straight, load_scenario)
     out = ensure_out_dir(out_dir) if out_dir else None
+    if wants_tradeoff(max_duration_s, max_energy_j, within_battery, pareto):
+        run_tradeoff(scen, cost, max_duration_s, max_energy_j, within_battery, pareto, out,
+                     as_json, _write_csv, _save_fig)  # fmt: skip
+        return
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
     if scen.is_xrl:
         from locopower.planning.energy.objectives import min_energy_per_metre
@@ -91,6 +120,8 @@ def command(
         cmp = compare_scenario(scen, tie_break)
         _refuse_invalid(scen.name, cmp.energy.summary(), cmp.distance.summary())
         doc.update(cmp.to_dict())
+        doc["energy"]["bound"] = lower_bound(scen, "energy", cmp.energy)
+        doc["distance"]["bound"] = lower_bound(scen, "distance", cmp.distance)
         if out is not None:
             files += _write_csv(cmp.energy.to_dataframe(), out / "path_energy.csv")
             files += _write_csv(cmp.distance.to_dataframe(), out / "path_distance.csv")
@@ -99,6 +130,7 @@ def command(
         outcome = plan_scenario(scen, cost, tie_break)
         _refuse_invalid(scen.name, outcome.summary())
         doc.update(outcome.summary())
+        doc["bound"] = lower_bound(scen, cost or scen.cost, outcome)
         if out is not None:
             files += _write_csv(outcome.to_dataframe(), out / "path.csv")
             files += _save_fig(outcome.plot(), out / "plan.png")
@@ -210,11 +242,14 @@ def _print_human(doc: dict, compare: bool) -> None:
             else "ratios unavailable (a plan failed)"
         )
         for which in ("energy", "distance"):
+            print_bound(doc[which].get("bound"))
+        for which in ("energy", "distance"):
             if "battery" in doc[which]:
                 _print_battery(f"min {which}", doc[which]["battery"])
     else:
         echo_table([{k: _fmt(doc[k]) for k in ("objective", *keys)}])
         click.echo(doc["message"])
+        print_bound(doc.get("bound"))
         if "battery" in doc:
             _print_battery("plan", doc["battery"])
     if "recharge" in doc:
