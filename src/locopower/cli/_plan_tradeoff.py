@@ -92,3 +92,31 @@ def print_bound(b: dict | None) -> None:
     click.echo(
         f"lower bound ({b['cost']}): {b['bound']:.4g} [{b['method']}]; gap {b['gap_pct']:.1f} %"
     )
+
+
+def refine_into(doc: dict, scen, outcome, cost, time_budget_s: float):
+    """Refine ``outcome`` (``plan --refine``): the refined plan's summary keys replace the
+    lattice plan's in ``doc`` and ``doc["refined"]`` says what changed; returns the outcome."""
+    from locopower.planning.tradeoff.scenario import refine_outcome
+
+    refined, info = refine_outcome(scen, outcome, cost, time_budget_s)
+    if info["improved"]:
+        for k in ("energy_j", "distance_m", "duration_s", "cost", "edges"):
+            doc[k] = refined.summary()[k]
+        if "battery" in doc:
+            doc["battery"] = refined.summary()["battery"]
+    doc["refined"] = info
+    return refined
+
+
+def print_refined(info: dict | None) -> None:
+    """One line on the refinement (lattice vs refined cost, gaps)."""
+    if not info:
+        return
+    gap0, gap1 = info["lattice_gap_pct"], info["refined_gap_pct"]
+    gaps = "" if gap0 is None else f"; gap to bound {gap0:.1f} % -> {gap1:.1f} %"
+    click.echo(
+        f"refined ({info['cost']}): {info['lattice_cost']:.6g} -> {info['refined_cost']:.6g} "
+        f"({info['improvement_pct']:.2f} % better{gaps}) in {info['refine_time_s']:.3g} s; "
+        f"{info['message']}"
+    )

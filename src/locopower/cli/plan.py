@@ -5,7 +5,14 @@ from __future__ import annotations
 import click
 
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
-from locopower.cli._plan_tradeoff import TRADEOFF_HELP, print_bound, run_tradeoff, wants_tradeoff
+from locopower.cli._plan_tradeoff import (
+    TRADEOFF_HELP,
+    print_bound,
+    print_refined,
+    refine_into,
+    run_tradeoff,
+    wants_tradeoff,
+)
 
 _HELP = """Plan a path for SCENARIO (a built-in name, see `locopower scenarios`, or a YAML file).
 
@@ -83,6 +90,16 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
     help="Fastest plan within the scenario battery's available energy.",
 )
 @click.option(
+    "--refine", is_flag=True, help="Refine the lattice plan continuously (controls, durations)."
+)
+@click.option(
+    "--refine-time-s",
+    type=float,
+    default=0.5,
+    show_default=True,
+    help="Time budget of --refine [s] (anytime: the best valid plan found so far).",
+)
+@click.option(
     "--pareto",
     is_flag=True,
     help="Energy-time Pareto front (non-dominated plans, fastest to cheapest).",
@@ -92,7 +109,7 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 @json_option
 def command(
     scenario, cost, tie_break, compare, model_file, straight, no_recharge, max_duration_s,
-    max_energy_j, within_battery, pareto, out_dir, as_json
+    max_energy_j, within_battery, refine, refine_time_s, pareto, out_dir, as_json
 ) -> None:  # fmt: skip
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import (
@@ -131,6 +148,8 @@ def command(
         _refuse_invalid(scen.name, outcome.summary())
         doc.update(outcome.summary())
         doc["bound"] = lower_bound(scen, cost or scen.cost, outcome)
+        if refine:
+            outcome = refine_into(doc, scen, outcome, cost, refine_time_s)
         if out is not None:
             files += _write_csv(outcome.to_dataframe(), out / "path.csv")
             files += _save_fig(outcome.plot(), out / "plan.png")
@@ -250,6 +269,7 @@ def _print_human(doc: dict, compare: bool) -> None:
         echo_table([{k: _fmt(doc[k]) for k in ("objective", *keys)}])
         click.echo(doc["message"])
         print_bound(doc.get("bound"))
+        print_refined(doc.get("refined"))
         if "battery" in doc:
             _print_battery("plan", doc["battery"])
     if "recharge" in doc:

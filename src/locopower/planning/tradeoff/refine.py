@@ -259,7 +259,8 @@ def refine_plan(
         if key not in cache:
             if time.perf_counter() - t0 > time_budget_s:
                 raise _Out
-            cache.clear()
+            if len(cache) > 512:  # the objective and constraint share each rollout
+                cache.clear()
             u, d = unpack(np.clip(z, 0.0, 1.0))
             cache[key] = consider(u, d)
         return cache[key]

@@ -38,6 +38,7 @@ __all__ = [
     "pareto_front",
     "plan_within_duration",
     "plan_within_energy",
+    "refine_outcome",
 ]
 
 
@@ -194,16 +195,23 @@ class ParetoFront:
     search: LabelSearchOutput
 
     def to_dataframe(self):
-        """One row per front point: ``point, duration_s, energy_j, distance_m, edges``."""
+        """One row per front point: ``point, duration_s, energy_j, distance_m, edges`` and the
+        gaps [%] of its energy and duration to their lower bounds (:mod:`.bound`)."""
         import pandas as pd
 
+        e_lb = lower_bound(self.scenario, "energy")["bound"]
+        t_lb = lower_bound(self.scenario, "time")["bound"]
+        e = np.array([p.energy_j for p in self.points], dtype=float)
+        t = np.array([p.duration_s for p in self.points], dtype=float)
         return pd.DataFrame(
             {
                 "point": np.arange(len(self.points)),
-                "duration_s": [p.duration_s for p in self.points],
-                "energy_j": [p.energy_j for p in self.points],
+                "duration_s": t,
+                "energy_j": e,
                 "distance_m": [p.distance_m for p in self.points],
                 "edges": [p.result.n_edges for p in self.points],
+                "energy_gap_pct": 100.0 * (e - e_lb) / e_lb if e_lb > 0 else np.nan,
+                "duration_gap_pct": 100.0 * (t - t_lb) / t_lb if t_lb > 0 else np.nan,
             }
         )
 
@@ -271,3 +279,36 @@ def pareto_front(scenario: Scenario, **search_kw) -> ParetoFront:
     if not points and out.status is PlannerStatus.NO_PATH:
         status = "no_path"
     return ParetoFront(scenario, status, points, out)
+
+
+# --- refinement --------------------------------------------------------------------------------
+def refine_outcome(scenario: Scenario, outcome: PlanOutcome, cost: str | None = None,
+                   time_budget_s: float = 0.5):  # fmt: skip
+    """Refine a scenario plan (:func:`.refine.refine_plan`); returns ``(PlanOutcome, summary)``.
+
+    The summary holds the lattice and refined cost, the improvement [%], the lower bound and
+    the gaps [%] of both plans, the evaluations and the time used.
+    """
+    from locopower.planning.tradeoff.refine import refine_plan
+
+    cost = cost or scenario.cost
+    problem = build_problem(scenario, cost)
+    r = refine_plan(problem, outcome.result, time_budget_s=time_budget_s, cost_name=cost)
+    refined = outcome_of(scenario, r.plan) if r.improved else outcome
+    b0 = lower_bound(scenario, cost, outcome)
+    b1 = lower_bound(scenario, cost, refined)
+    summary = {
+        "cost": cost,
+        "lattice_cost": r.lattice_cost,
+        "refined_cost": r.cost,
+        "improved": r.improved,
+        "improvement_pct": r.improvement_pct,
+        "bound": b1["bound"],
+        "bound_method": b1["method"],
+        "lattice_gap_pct": b0["gap_pct"],
+        "refined_gap_pct": b1["gap_pct"],
+        "evaluations": r.evaluations,
+        "refine_time_s": r.time_s,
+        "message": r.message,
+    }
+    return refined, summary
