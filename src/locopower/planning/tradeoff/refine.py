@@ -13,6 +13,9 @@ bounds, exact) and valid for the model.
 and the cheapest valid one is kept; the optimiser is stopped at ``time_budget_s``. The result is
 never worse than the lattice plan (which is returned unchanged when nothing better is found).
 
+Stage for every model and cost: the last segment is shortened (bisection on its duration) to
+end on the goal region's rim, the rest kept (all built-in costs grow with the duration).
+
 For the XRL (turn radius a function of the turn gain only) a first, exact stage re-times each
 segment: its arc (length and radius) is kept and the gait frequency is the one with the least
 cost per metre on that arc (energy: a bounded scalar minimisation of ``P(f, t_g) / v(f)``;
@@ -27,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, LocopowerError
 from locopower.planning.core.goal_distance import goal_distance_fn
 from locopower.planning.core.problem import Problem
 from locopower.planning.core.result import PlanResult
@@ -184,6 +187,39 @@ def _xrl_retime(problem, controls, durations, low, high, cost_name):
     return u, d
 
 
+def _trim_last(problem, best, gdist, low, high, steps: int = 30) -> None:
+    """Stage for every model: the shortest duration of the last segment that still ends in the
+    goal region (bisection; the prefix is kept), accepted when valid and cheaper."""
+    u, d = best["u"], best["d"]
+    prev = best["edges"][-2][-1] if len(best["edges"]) > 1 else problem.start
+    model, obj = problem.model, problem.objective
+    lo, hi = 0.0, float(d[-1])
+
+    def ends_in_goal(t: float) -> bool:
+        e = np.asarray(model.propagate(prev, u[-1], t), dtype=float)
+        return bool(gdist(e[-1:])[0] <= 0.0)
+
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        if mid <= 0.0:
+            break
+        if ends_in_goal(mid):
+            hi = mid
+        else:
+            lo = mid
+    if not hi < d[-1]:
+        return
+    e = np.asarray(model.propagate(prev, u[-1], hi), dtype=float)
+    d2 = d.copy()
+    d2[-1] = hi
+    edges = [*best["edges"][:-1], e]
+    costs = best["costs"].copy()
+    costs[-1] = float(obj.edge_cost(e, u[-1], hi))
+    c = float(costs.sum())
+    if c < best["cost"] and _valid(problem, edges, u, d2, low, high, gdist):
+        best.update(cost=c, u=u.copy(), d=d2, edges=edges, costs=costs)
+
+
 def refine_plan(
     problem: Problem,
     plan: PlanResult,
@@ -227,6 +263,7 @@ def refine_plan(
     if is_xrl:
         u1, d1 = _xrl_retime(problem, u0, d0, low, high, cost_name)
         consider(u1, d1)
+    _trim_last(problem, best, gdist, low, high)
     # SLSQP stage: free variables = continuous control components + durations, scaled to [0, 1].
     u_start, d_start = best["u"], best["d"]
     free = np.tile(high > low, (u_start.shape[0], 1))
@@ -262,16 +299,25 @@ def refine_plan(
             if len(cache) > 512:  # the objective and constraint share each rollout
                 cache.clear()
             u, d = unpack(np.clip(z, 0.0, 1.0))
-            cache[key] = consider(u, d)
+            try:
+                cache[key] = consider(u, d)
+            except LocopowerError:  # the model refuses these controls: an infeasible point
+                cache[key] = None
         return cache[key]
 
     scale = max(best["cost"], 1e-9)
 
+    n_cons = 1 + (u_start.shape[0] if clear is not None and len(pos) == 2 else 0)
+
     def fun(z):
-        return float(roll(z)[1].sum()) / scale
+        r = roll(z)
+        return 1e3 if r is None else float(r[1].sum()) / scale
 
     def cons(z):
-        ed, _ = roll(z)
+        r = roll(z)
+        if r is None:
+            return -np.ones(n_cons)
+        ed, _ = r
         end = ed[-1][-1]
         c_goal = -float(gdist(end[None])[0])
         if goal.radius is not None and goal.box_tolerance is None:
