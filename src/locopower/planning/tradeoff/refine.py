@@ -157,8 +157,9 @@ def _result(problem, base: PlanResult, controls, durations, edges, costs, t) -> 
     )
 
 
-def _xrl_retime(problem, controls, durations, low, high, cost_name):
-    """XRL stage 1: per segment, the frequency with the least cost per metre on its arc."""
+def _xrl_retime(problem, controls, durations, low, high, cost_name, deadline=math.inf):
+    """XRL stage 1: per segment, the frequency with the least cost per metre on its arc
+    (segments left when ``time.perf_counter()`` passes ``deadline`` keep theirs)."""
     from scipy.optimize import minimize_scalar
 
     model = problem.model
@@ -167,6 +168,8 @@ def _xrl_retime(problem, controls, durations, low, high, cost_name):
     d = durations.copy()
     length = model.speed_mps(u) * d
     for i in range(u.shape[0]):
+        if time.perf_counter() > deadline:
+            break
         if cost_name == "time":
             f_best = high[0]
         elif cost_name == "energy":
@@ -261,7 +264,7 @@ def refine_plan(
 
     is_xrl = tuple(problem.model.control_names) == ("f_hz", "turn_gain", "turn_dir")
     if is_xrl:
-        u1, d1 = _xrl_retime(problem, u0, d0, low, high, cost_name)
+        u1, d1 = _xrl_retime(problem, u0, d0, low, high, cost_name, t0 + time_budget_s)
         consider(u1, d1)
     _trim_last(problem, best, gdist, low, high)
     # SLSQP stage: free variables = continuous control components + durations, scaled to [0, 1].
