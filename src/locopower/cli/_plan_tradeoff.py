@@ -26,7 +26,7 @@ def wants_tradeoff(max_duration_s, max_energy_j, within_battery, pareto) -> bool
 
 
 def run_tradeoff(scen, cost, max_duration_s, max_energy_j, within_battery, pareto, out,
-                 as_json, write_csv, save_fig) -> None:  # fmt: skip
+                 as_json, write_csv, save_fig, time_limit_s=300.0) -> None:  # fmt: skip
     """Run the requested trade-off query on ``scen`` and print / write its results."""
     from locopower.errors import ConfigError
     from locopower.planning.tradeoff import scenario as tr
@@ -40,7 +40,7 @@ def run_tradeoff(scen, cost, max_duration_s, max_energy_j, within_battery, paret
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
     files: list[str] = []
     if pareto:
-        front = tr.pareto_front(scen)
+        front = tr.pareto_front(scen, max_time_s=time_limit_s)
         doc["pareto"] = front.to_dict()
         if out is not None and front.points:
             files += write_csv(front.to_dataframe(), out / "pareto.csv")
@@ -50,9 +50,11 @@ def run_tradeoff(scen, cost, max_duration_s, max_energy_j, within_battery, paret
                 files += write_csv(front.points[i].to_dataframe(), out / f"pareto_plan_{i}.csv")
     else:
         if max_duration_s is not None:
-            res = tr.plan_within_duration(scen, max_duration_s, cost)
+            res = tr.plan_within_duration(scen, max_duration_s, cost, max_time_s=time_limit_s)
         else:
-            res = tr.plan_within_energy(scen, None if within_battery else max_energy_j)
+            res = tr.plan_within_energy(
+                scen, None if within_battery else max_energy_j, max_time_s=time_limit_s
+            )
         doc.update(res.summary())
         if out is not None and res.plan is not None:
             files += write_csv(res.plan.to_dataframe(), out / "path.csv")

@@ -90,6 +90,14 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
     help="Fastest plan within the scenario battery's available energy.",
 )
 @click.option(
+    "--tradeoff-time-s",
+    type=float,
+    default=300.0,
+    show_default=True,
+    help="Wall-time limit of the trade-off search [s]; then status time_limit with the plans "
+    "found so far.",
+)
+@click.option(
     "--refine", is_flag=True, help="Refine the lattice plan continuously (controls, durations)."
 )
 @click.option(
@@ -109,7 +117,8 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 @json_option
 def command(
     scenario, cost, tie_break, compare, model_file, straight, no_recharge, max_duration_s,
-    max_energy_j, within_battery, refine, refine_time_s, pareto, out_dir, as_json
+    max_energy_j, within_battery, tradeoff_time_s, refine, refine_time_s, pareto, out_dir,
+    as_json
 ) -> None:  # fmt: skip
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import (
@@ -123,7 +132,7 @@ def command(
     out = ensure_out_dir(out_dir) if out_dir else None
     if wants_tradeoff(max_duration_s, max_energy_j, within_battery, pareto):
         run_tradeoff(scen, cost, max_duration_s, max_energy_j, within_battery, pareto, out,
-                     as_json, _write_csv, _save_fig)  # fmt: skip
+                     as_json, _write_csv, _save_fig, tradeoff_time_s)  # fmt: skip
         return
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
     if scen.is_xrl:

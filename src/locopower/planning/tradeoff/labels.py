@@ -74,7 +74,10 @@ class LabelSearchConfig:
         if not (int(self.max_expansions) >= 1):
             raise ConfigError(f"max_expansions={self.max_expansions!r} must be >= 1.")
         if not (self.max_time_s > 0):
-            raise ConfigError(f"max_time_s={self.max_time_s!r} must be > 0 [s].")
+            raise ConfigError(
+                f"max_time_s={self.max_time_s!r} must be > 0 [s] (the label search's wall-time "
+                "limit; --tradeoff-time-s on the command line)."
+            )
         if not (0 <= self.rel_tolerance < 1e-3):
             raise ConfigError(f"rel_tolerance={self.rel_tolerance!r} must lie in [0, 1e-3).")
 

@@ -237,7 +237,10 @@ def refine_plan(
     XRL's re-timing); the SLSQP stage uses ``problem.objective`` for every model and cost.
     """
     if not (time_budget_s > 0 and math.isfinite(time_budget_s)):
-        raise ConfigError(f"time_budget_s={time_budget_s!r} must be a positive duration [s].")
+        raise ConfigError(
+            f"time_budget_s={time_budget_s!r} must be a positive finite duration [s] "
+            "(--refine-time-s on the command line)."
+        )
     t0 = time.perf_counter()
     if not plan.found or plan.n_edges == 0:
         return RefineResult(plan, plan.cost, plan.cost, False, 0, 0.0,
