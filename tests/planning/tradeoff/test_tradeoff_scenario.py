@@ -89,6 +89,8 @@ def test_deadlines_and_budgets_between_front_points(scen, front):
     r = plan_within_duration(scen, 0.9 * t[0])
     assert r.status == "infeasible" and r.plan is None
     assert r.summary()["energy_j"] is None and "infeasible" in r.message
+    assert r.to_dataframe().empty
+    assert r.plot() is not None
 
 
 def test_battery_budget_and_bad_limits(scen):

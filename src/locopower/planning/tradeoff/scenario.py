@@ -91,6 +91,25 @@ class ConstrainedOutcome:
             return "no path to the goal on this control set and grid, whatever the limit."
         return f"search stopped: {self.status} before a plan was confirmed."
 
+    def to_dataframe(self):
+        """The plan's table (:meth:`PlanOutcome.to_dataframe`); empty when not found."""
+        import pandas as pd
+
+        return pd.DataFrame() if self.plan is None else self.plan.to_dataframe()
+
+    def plot(self, ax=None):
+        """The plan on the map (the map alone when not found)."""
+        if self.plan is not None:
+            return self.plan.plot(ax=ax, label=f"{self.constraint} <= {self.limit:g}")
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        if hasattr(self.scenario.world, "plot"):
+            self.scenario.world.plot(ax)
+        ax.set_title(f"scenario {self.scenario.name}: {self.status}")
+        return ax
+
     def summary(self) -> dict[str, Any]:
         """Status, constraint, limit, and the plan's summary keys (``None`` when not found)."""
         doc: dict[str, Any] = {
