@@ -7,12 +7,12 @@ import sys
 import click
 
 from locopower.cli._common import emit_json, json_option
+from locopower.cli._sim_options import sim_params_options
 from locopower.report.builder import section_index
 
 _EPILOG = "\b\nSections (--section KEY; the report shows each key beside its title):\n" + "\n".join(
     f"  {key:15s} {title}" for key, title in section_index()
 )
-from locopower.cli._sim_options import sim_params_options
 
 
 @click.command(name="reproduce", epilog=_EPILOG)

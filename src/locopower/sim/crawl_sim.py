@@ -131,7 +131,8 @@ def simulate_crawl(
     )
     res = _with_stability(assemble_result(rec, ctx), gait, cfg, rec, runner)
     if not res.metrics["fell"]:  # a fall is reported by its own flag (NaN averages)
-        check_run(res, motor, gait="crawl")  # raises NonPhysicalRunError (e.g. beyond the actuators)
+        # raises NonPhysicalRunError (e.g. beyond the actuators)
+        check_run(res, motor, gait="crawl")
     return res
 
 
