@@ -17,6 +17,7 @@ EXPECTED_COMMANDS = (
     "simulate",
     "sweep",
     "optimize",
+    "calibrate",
     "measure",
     "chart",
     "reproduce",

@@ -99,7 +99,7 @@ def test_cli_physics_options_and_params_file(tmp_path, capsys):
 
     f = tmp_path / "p.json"
     f.write_text(json.dumps({"params": {"lateral_law": "fds", "fds_k_mps_per_n": 0.002}}))
-    rc = main(["simulate", "--duration-s", "3", "--params", str(f), "--gear-model", "constant",
+    rc = main(["simulate", "--duration-s", "4", "--params", str(f), "--gear-model", "constant",
                "--json"])  # fmt: skip
     assert rc == 0
     doc = json.loads(capsys.readouterr().out)

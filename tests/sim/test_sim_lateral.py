@@ -133,7 +133,7 @@ def test_compiled_loop_applies_the_reference_law(law):
 
 def test_no_global_callback_is_installed():
     """The laws run in the step loop, not through MuJoCo's process-global callbacks."""
-    simulate_skating(0.05, 0.15, 2 * PI, PI / 2, duration_s=1.0, warm_start=True)
+    simulate_skating(0.05, 0.15, 2 * PI, PI / 2, duration_s=2.0, warm_start=True)
     assert mujoco.get_mjcb_passive() is None
     assert mujoco.get_mjcb_control() is None
 

@@ -86,3 +86,9 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     )
     for note in fit.get("notes", []):
         w.text(note)
+    r0 = runs.iloc[0]
+    w.headline(
+        f"c_a {p.cornering_stiffness_per_rad:.3g} /rad, J_rotor {p.rotor_inertia_kgm2:.3g} "
+        f"kg m^2: speed {r0['speed_simulated_mps']:.3g} vs {r0['speed_measured_mps']:.3g} m/s, "
+        f"net power {r0['power_e_simulated_w']:.0f} vs {r0['power_net_measured_w']:.0f} W"
+    )

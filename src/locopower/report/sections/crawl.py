@@ -71,11 +71,18 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     drives = [d + "_w" if d.startswith("power") else d for d in drives]
     cols = [c for c in ("commanded_speed_mps", "speed_mps", "period_s", "eps_j", "eps_e",
                         "eps_e_over_skating_optimum", "eps_j_over_skating_optimum",
-                        "power_e_w", *drives, "i2r_share", "gear_model",
-                        "stability_margin_min_m", "fell", "valid", "steady_state", "status")
+                        "power_e_w", "stability_margin_min_m", "fell", "valid",
+                        "steady_state", "status")
             if c in df]  # fmt: skip
     table = df[cols]
     w.table(table, "crawl", "Crawl gait at each commanded speed")
+    # the per-joint-type breakdown in a table of its own (one table would overflow the page)
+    drive_cols = [c for c in ("commanded_speed_mps", "power_e_w", *drives, "i2r_share",
+                              "gear_model") if c in df]  # fmt: skip
+    if len(drive_cols) > 2:
+        w.table(df[drive_cols], "crawl_drives",
+                "Crawl electrical power per joint type and its I^2 R share")  # fmt: skip
+    table = table.assign(**{c: df[c] for c in drive_cols if c not in table})
     valid = table[table["valid"]]
     fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
     ax.plot(valid["speed_mps"], valid["eps_e"], "o-", label="epsilon_e (electrical)")
