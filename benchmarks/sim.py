@@ -60,7 +60,7 @@ def main() -> None:
     ap.add_argument("--duration-s", type=float, default=20.0)
     args = ap.parse_args()
     print(f"CPU cores visible: {os.cpu_count()}, load average: {os.getloadavg()[0]:.2f}")
-    simulate_skating(0.05, 0.15, math.pi, duration_s=0.5)  # compile the step loop once
+    simulate_skating(0.05, 0.15, math.pi, duration_s=3.4)  # compile the step loop once
     default_law = SimParams().lateral_law
     results = {}
     for law in LATERAL_LAWS:

@@ -41,7 +41,10 @@ def lower_bound(scenario, cost: str, outcome=None) -> dict[str, Any]:
 
         e_min = XrlEnergyObjective(scenario.model).energy_per_metre_min_j
         bound = length * e_min
-        method = f"straight-line {length:.4g} m x e_min {e_min:.4g} J/m (certified minimum over the control box)"
+        method = (
+            f"straight-line {length:.4g} m x e_min {e_min:.4g} J/m "
+            "(certified minimum over the control box)"
+        )
     elif cost == "distance":
         bound = length
         method = f"straight-line {length:.4g} m (obstacles ignored)"
