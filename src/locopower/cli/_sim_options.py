@@ -143,3 +143,20 @@ def sim_params_options(command):
     for opt in reversed(options):
         wrapper = opt(wrapper)
     return wrapper
+
+
+def crawl_posture_options(command):
+    """Add the crawl posture options ``--lateral-reach-m`` and ``--ride-height-m`` [m]."""
+    command = click.option(
+        "--ride-height-m",
+        type=float,
+        default=None,
+        help="Crawl posture: height of the hip pitch axes above the floor [m] (default 0.2025).",
+    )(command)
+    return click.option(
+        "--lateral-reach-m",
+        type=float,
+        default=None,
+        help="Crawl posture: sideways distance from the hip yaw axis to the foot [m] "
+        "(default 0.30).",
+    )(command)

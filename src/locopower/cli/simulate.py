@@ -7,7 +7,7 @@ import math
 import click
 
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
-from locopower.cli._sim_options import sim_params_options
+from locopower.cli._sim_options import crawl_posture_options, sim_params_options
 from locopower.sim.api import (
     METRIC_KEYS,
     SKATING_BOUNDS,
@@ -91,18 +91,7 @@ def _bounds(name: str) -> str:
     help="Start at rest instead of near the steady state (study 1: velocity from rest).",
 )
 @click.option("--extrapolate", is_flag=True, help="Allow parameters outside their ranges.")
-@click.option(
-    "--lateral-reach-m",
-    type=float,
-    default=None,
-    help="Crawl posture: sideways distance from the hip yaw axis to the foot [m] (default 0.30).",
-)
-@click.option(
-    "--ride-height-m",
-    type=float,
-    default=None,
-    help="Crawl posture: height of the hip pitch axes above the floor [m] (default 0.2025).",
-)
+@crawl_posture_options
 @sim_params_options
 @click.option(
     "--out",

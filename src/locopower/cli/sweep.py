@@ -9,6 +9,7 @@ import click
 
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
+    crawl_posture_options,
     duration_option,
     mixed_settings_option,
     negative_power_option,
@@ -106,18 +107,7 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
     help="Let runs that did not reach steady state be optima (default: steady runs only).",
 )
 @click.option("--no-plots", is_flag=True, help="Do not draw figures.")
-@click.option(
-    "--lateral-reach-m",
-    type=float,
-    default=None,
-    help="Crawl posture: sideways distance from the hip yaw axis to the foot [m] (default 0.30).",
-)
-@click.option(
-    "--ride-height-m",
-    type=float,
-    default=None,
-    help="Crawl posture: height of the hip pitch axes above the floor [m] (default 0.2025).",
-)
+@crawl_posture_options
 @sim_params_options
 @json_option
 def command(
