@@ -6,8 +6,6 @@ from pathlib import Path
 
 import pytest
 
-from locopower.cli.main import main
-
 
 @pytest.fixture(scope="session")
 def fast_report(tmp_path_factory) -> Path:
@@ -18,18 +16,6 @@ def fast_report(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("report")
     build_report(out, ReportSettings(mode="fast", workers=2), command="pytest")
     return out
-
-
-@pytest.fixture
-def run_cli(capsys):
-    """Run ``locopower ARGS``; return ``(exit_code, stdout, stderr)``."""
-
-    def run(*args: object) -> tuple[int, str, str]:
-        code = main([str(a) for a in args])
-        cap = capsys.readouterr()
-        return code, cap.out, cap.err
-
-    return run
 
 
 @pytest.fixture

@@ -146,14 +146,7 @@ def command(
         sample_rate_hz=sample_rate_hz,
         cycles=cycles,
     )
-    result = {
-        "synthetic": True,
-        "kind": kind,
-        "seed": seed,
-        "files": {k: str(v) for k, v in paths.items() if k != "resistance_ohm"},
-    }
-    if "resistance_ohm" in paths:
-        result["resistance_ohm"] = paths["resistance_ohm"]
+    result = _result_doc(kind, seed, paths)
     if as_json:
         emit_json(result)
         return
@@ -191,14 +184,7 @@ def _write_bag(kind, fmt, out_dir, seed, given, as_json, *, noise, design_kwargs
     paths = write_synthetic_bag(
         out_dir, kind, fmt, seed=seed, xrl_kwargs={"noise": noise, "design": design, **raw}
     )
-    result = {
-        "synthetic": True,
-        "kind": kind,
-        "seed": seed,
-        "files": {k: str(v) for k, v in paths.items() if k != "resistance_ohm"},
-    }
-    if "resistance_ohm" in paths:
-        result["resistance_ohm"] = paths["resistance_ohm"]
+    result = _result_doc(kind, seed, paths)
     if as_json:
         emit_json(result)
         return
@@ -207,3 +193,16 @@ def _write_bag(kind, fmt, out_dir, seed, given, as_json, *, noise, design_kwargs
         click.echo(f"  {k}: {v}")
     if "resistance_ohm" in result:
         click.echo(f"  motor resistance for `locopower fit`: {result['resistance_ohm']} ohm")
+
+
+def _result_doc(kind: str, seed: int, paths: dict) -> dict:
+    """What a synth-logs run wrote (the --json document): files by role, the motor resistance."""
+    result = {
+        "synthetic": True,
+        "kind": kind,
+        "seed": seed,
+        "files": {k: str(v) for k, v in paths.items() if k != "resistance_ohm"},
+    }
+    if "resistance_ohm" in paths:
+        result["resistance_ohm"] = paths["resistance_ohm"]
+    return result

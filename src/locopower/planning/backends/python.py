@@ -67,6 +67,7 @@ from locopower.planning.core.goal_distance import (
     index_of,
     scalar_goal_distance_fn,
 )
+from locopower.planning.core.interfaces import batch_propagator
 from locopower.planning.core.problem import Problem
 from locopower.planning.core.result import PlannerStatus, SearchOutcome
 from locopower.planning.core.samplers import ExplicitSampler
@@ -117,26 +118,6 @@ class _Column:
         return self.get(self.rows[w])
 
 
-def _batch_propagate(model):
-    fn = getattr(model, "propagate_batch", None)
-    if fn is not None:
-        return fn
-
-    def fallback(state, controls, durations):
-        edges = [
-            np.asarray(model.propagate(state, u, d), float)
-            for u, d in zip(controls, durations, strict=True)
-        ]
-        k = max(e.shape[0] for e in edges)
-        out = np.empty((len(edges), k, state.shape[0]))
-        for i, e in enumerate(edges):
-            out[i, : e.shape[0]] = e
-            out[i, e.shape[0] :] = e[-1]  # pad by repeating the final state
-        return out
-
-    return fallback
-
-
 def _batch_objective(obj):
     if all(hasattr(obj, a) for a in ("edge_costs", "tie_break_costs", "heuristics")):
         return obj.edge_costs, obj.tie_break_costs, obj.heuristics
@@ -164,7 +145,7 @@ def search(problem: Problem, cfg: PlannerConfig, t0: float) -> SearchOutcome:
     model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
     n, m = problem.n_states, problem.n_controls
     pos = index_of(model.position_dims)
-    prop = _batch_propagate(model)
+    prop = batch_propagator(model)
     edge_costs, tie_costs, heuristics = _batch_objective(problem.objective)
     states_valid = None if getattr(model, "always_valid", False) else model.states_valid
     # The model's cached form of the same check on the rows of propagate_batch, if any.

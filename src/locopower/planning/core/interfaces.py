@@ -217,3 +217,28 @@ class GoalRegion:
         """
         e = self._excess(states, position_dims)
         return np.hypot(e[:, 0], e[:, 1])
+
+
+def batch_propagator(model):
+    """``f(state, controls, durations) -> (m, k, n)`` edges of ``model`` for m controls.
+
+    The model's own ``propagate_batch`` where it has one; otherwise one ``propagate`` call per
+    control, the shorter edges padded by repeating their final state.
+    """
+    fn = getattr(model, "propagate_batch", None)
+    if fn is not None:
+        return fn
+
+    def fallback(state, controls, durations):
+        edges = [
+            np.asarray(model.propagate(state, u, d), float)
+            for u, d in zip(controls, durations, strict=True)
+        ]
+        k = max(e.shape[0] for e in edges)
+        out = np.empty((len(edges), k, state.shape[0]))
+        for i, e in enumerate(edges):
+            out[i, : e.shape[0]] = e
+            out[i, e.shape[0] :] = e[-1]  # pad by repeating the final state
+        return out
+
+    return fallback

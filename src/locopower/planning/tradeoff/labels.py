@@ -36,6 +36,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.core.goal_distance import goal_distance_fn, index_of
+from locopower.planning.core.interfaces import batch_propagator
 from locopower.planning.core.problem import Problem
 from locopower.planning.core.result import PlannerStatus, PlanResult
 
@@ -101,26 +102,6 @@ class LabelSearchOutput:
     pruned_by_bound: bool
 
 
-def _propagate_fn(model):
-    fn = getattr(model, "propagate_batch", None)
-    if fn is not None:
-        return fn
-
-    def fallback(state, controls, durations):
-        edges = [
-            np.asarray(model.propagate(state, u, d), float)
-            for u, d in zip(controls, durations, strict=True)
-        ]
-        k = max(e.shape[0] for e in edges)
-        out = np.empty((len(edges), k, state.shape[0]))
-        for i, e in enumerate(edges):
-            out[i, : e.shape[0]] = e
-            out[i, e.shape[0] :] = e[-1]
-        return out
-
-    return fallback
-
-
 def _batch(obj):
     if hasattr(obj, "edge_costs") and hasattr(obj, "heuristics"):
         return obj.edge_costs, obj.heuristics
@@ -162,7 +143,7 @@ def label_search(
             f"grid_resolution has {len(config.grid_resolution)} entries; the state has {n}."
         )
     pos = index_of(model.position_dims)
-    prop = _propagate_fn(model)
+    prop = batch_propagator(model)
     cost_a, heur_a = _batch(objective_a)
     cost_b, heur_b = _batch(objective_b)
     states_valid = None if getattr(model, "always_valid", False) else model.states_valid
