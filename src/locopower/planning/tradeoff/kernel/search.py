@@ -39,11 +39,11 @@ install()  # before the first @njit(cache=True): one stamp for all the label ker
 from locopower.planning.tradeoff.kernel.bounds import (  # noqa: E402
     dist_lb,
     hull,
-    polygon_hit,
     stair_dominated,
 )
 from locopower.planning.tradeoff.kernel.cells import find, rehash  # noqa: E402
 from locopower.planning.tradeoff.kernel.heap import grow1, grow2, pop_fix, push  # noqa: E402
+from locopower.planning.tradeoff.kernel.successors import VALID, successors  # noqa: E402
 
 FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH = 0, 1, 2, 3
 
@@ -96,10 +96,8 @@ def label_kernel(
     t0,
 ):
     b = ca.shape[0]
-    K = body.shape[1]
     nc = circles.shape[0]
     npoly = pbounds.shape[0]
-    two_pi = 2.0 * math.pi
     finite_b = math.isfinite(bound_b)
     bound_lim = bound_b + rtol * (bound_b if bound_b > 1.0 else 1.0) if finite_b else math.inf
     inc_lim = inc_a + rtol * (inc_a if inc_a > 1.0 else 1.0) if math.isfinite(inc_a) else math.inf
@@ -169,8 +167,22 @@ def label_kernel(
 
     near = np.empty(nc, np.int64)
     near_p = np.empty(npoly, np.int64)
-    cs = np.empty((b, 3))
-    ok = np.empty(b, np.bool_)
+    # The successor cache (see :mod:`.successors`): per cell the state it was computed for
+    # and the offset of its block of ``b`` successors (-1: none yet).
+    mcells = n_cells0
+    mstate = np.empty((mcells, 3))
+    mbase = np.full(mcells, -1, np.int64)
+    mcap = 64 * b
+    sx = np.empty(mcap)
+    sy = np.empty(mcap)
+    sw = np.empty(mcap)
+    sflag = np.empty(mcap, np.int8)
+    skey = np.empty((mcap, 3), np.int64)
+    scell = np.empty(mcap, np.int64)
+    sgoal = np.empty(mcap, np.bool_)
+    sdist = np.empty(mcap)
+    nmemo = 0
+    reused = 0
 
     while hsize > 0:
         if expansions >= max_exp:
@@ -200,100 +212,48 @@ def label_kernel(
             continue
         expansions += 1
         px, py, pyaw = ls[li, 0], ls[li, 1], ls[li, 2]
-        c0 = math.cos(pyaw)
-        s0 = math.sin(pyaw)
-        lim = (1.0 + 1e-9) * reach + clear_tol * (1.0 + abs(px) + abs(py))
-        chk_bounds = False
-        if use_bounds:
-            m = min(px - bounds[0], bounds[1] - px, py - bounds[2], bounds[3] - py)
-            chk_bounds = m - body_r <= lim
-        nn = 0
-        for q in range(nc):
-            if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
-                near[nn] = q
-                nn += 1
-        npn = 0
-        for q in range(npoly):
-            if math.hypot(px - discs[nc + q, 0], py - discs[nc + q, 1]) - discs[nc + q, 2] <= lim:
-                near_p[npn] = q
-                npn += 1
-        check = chk_bounds or nn > 0 or npn > 0
-        for j in range(b):
-            good = True
-            x = px
-            y = py
-            w = pyaw
-            for t in range(1 if check else K - 1, K):
-                if mode == 0:
-                    dx = body[j, t, 0]
-                    dy = body[j, t, 1]
-                    x = dx * c0 + dy * (-s0) + px
-                    y = dx * s0 + dy * c0 + py
-                    w = pyaw + body[j, t, 2]
-                else:
-                    w = pyaw + body[j, t, 0]
-                    if straight[j]:
-                        dd = body[j, t, 1]
-                        x = px + dd * c0
-                        y = py + dd * s0
-                    else:
-                        x = px + arc_r[j, 0] * (math.sin(w) - s0)
-                        y = py + arc_r[j, 1] * (math.cos(w) - c0)
-                if not check:
-                    break
-                if chk_bounds:
-                    if not (
-                        x >= bounds[0] + body_r
-                        and x <= bounds[1] - body_r
-                        and y >= bounds[2] + body_r
-                        and y <= bounds[3] - body_r
-                    ):
-                        good = False
-                        break
-                for qq in range(nn):
-                    q = near[qq]
-                    ex = x - circles[q, 0]
-                    ey = y - circles[q, 1]
-                    if not (ex * ex + ey * ey >= circles[q, 2]):
-                        good = False
-                        break
-                if not good:
-                    break
-                for qq in range(npn):
-                    q = near_p[qq]
-                    ex = x - pbounds[q, 0]
-                    ey = y - pbounds[q, 1]
-                    if ex * ex + ey * ey <= pbounds[q, 2] and polygon_hit(
-                        x, y, pverts, poff[q], poff[q + 1], body_r
-                    ):
-                        good = False
-                        break
-                if not good:
-                    break
-            ok[j] = good
-            if good:
-                cs[j, 0] = x
-                cs[j, 1] = y
-                cs[j, 2] = np.remainder(w + math.pi, two_pi) - math.pi
-        pkey0 = ckey[lcell[li], 0]
-        pkey1 = ckey[lcell[li], 1]
-        pkey2 = ckey[lcell[li], 2]
+        r0 = lcell[li]
+        if r0 >= mstate.shape[0]:
+            mstate = grow2(mstate, r0 + 1)
+            mbase = grow1(mbase, r0 + 1)
+            mbase[mcells:] = -1
+            mcells = mbase.shape[0]
+        base = mbase[r0]
+        if base < 0 or not (
+            mstate[r0, 0] == px and mstate[r0, 1] == py and mstate[r0, 2] == pyaw
+        ):
+            if base < 0:  # the cell's first expansion: a block of b successors
+                if nmemo + b > sx.shape[0]:
+                    sx = grow1(sx, nmemo + b)
+                    sy = grow1(sy, nmemo + b)
+                    sw = grow1(sw, nmemo + b)
+                    sflag = grow1(sflag, nmemo + b)
+                    skey = grow2(skey, nmemo + b)
+                    scell = grow1(scell, nmemo + b)
+                    sgoal = grow1(sgoal, nmemo + b)
+                    sdist = grow1(sdist, nmemo + b)
+                base = nmemo
+                mbase[r0] = base
+                nmemo += b
+            mstate[r0, 0], mstate[r0, 1], mstate[r0, 2] = px, py, pyaw
+            successors(
+                px, py, pyaw, ckey[r0], mode, body, arc_r, straight, inv_res, gridded,
+                use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol,
+                reach, goal_c, goal_r, l_min, l_max, near, near_p,
+                sx, sy, sw, sflag, skey, scell, sgoal, sdist, base,
+            )  # fmt: skip
+        else:
+            reused += 1
         ga0 = la[li]
         gb0 = lb[li]
         for j in range(b):
-            if not ok[j]:
+            i = base + j
+            if sflag[i] != VALID:
                 continue
-            x = cs[j, 0]
-            y = cs[j, 1]
-            kx = int(np.floor(x * inv_res[0])) if gridded[0] else 0
-            ky = int(np.floor(y * inv_res[1])) if gridded[1] else 0
-            kw = int(np.floor(cs[j, 2] * inv_res[2])) if gridded[2] else 0
-            if kx == pkey0 and ky == pkey1 and kw == pkey2:
-                continue  # lands in its parent's cell (the planner's rule)
             a = ga0 + ca[j]
             bb = gb0 + cb[j]
-            in_goal = math.hypot(x - goal_c[0], y - goal_c[1]) - goal_r <= 0.0
-            d = 0.0 if in_goal else dist_lb(x, y, goal_c[0], goal_c[1], goal_r, l_min, l_max)
+            in_goal = sgoal[i]
+            d = sdist[i]
             fb = bb + lb_safe * d * rate_b
             if first:
                 if fb > bound_lim:
@@ -320,7 +280,10 @@ def label_kernel(
                     pruned_inc = True
                     continue
             # Cell dominance (non-dominated labels of a cell in a list, a ascending).
-            r, slot = find(table, ckey, kx, ky, kw, tmask)
+            r = scell[i]
+            if r < 0:
+                kx, ky, kw = skey[i, 0], skey[i, 1], skey[i, 2]
+                r, slot = find(table, ckey, kx, ky, kw, tmask)
             if r < 0:
                 if ncell >= ckey.shape[0]:
                     ckey = grow2(ckey, ncell + 1)
@@ -343,6 +306,7 @@ def label_kernel(
                     tsize *= 2
                     tmask = tsize - 1
                     table = rehash(ckey, ncell, tsize)
+            scell[i] = r
             tol_a = rtol * (a if a > 1.0 else 1.0)
             tol_b = rtol * (bb if bb > 1.0 else 1.0)
             off = coff[r]
@@ -409,9 +373,9 @@ def label_kernel(
                 lgoal = grow1(lgoal, nl + 1)
             nid = nl
             nl += 1
-            ls[nid, 0] = x
-            ls[nid, 1] = y
-            ls[nid, 2] = cs[j, 2]
+            ls[nid, 0] = sx[i]
+            ls[nid, 1] = sy[i]
+            ls[nid, 2] = sw[i]
             la[nid] = a
             lb[nid] = bb
             lpar[nid] = li
