@@ -219,9 +219,7 @@ def label_kernel(
             mbase[mcells:] = -1
             mcells = mbase.shape[0]
         base = mbase[r0]
-        if base < 0 or not (
-            mstate[r0, 0] == px and mstate[r0, 1] == py and mstate[r0, 2] == pyaw
-        ):
+        if base < 0 or not (mstate[r0, 0] == px and mstate[r0, 1] == py and mstate[r0, 2] == pyaw):
             if base < 0:  # the cell's first expansion: a block of b successors
                 if nmemo + b > sx.shape[0]:
                     sx = grow1(sx, nmemo + b)
