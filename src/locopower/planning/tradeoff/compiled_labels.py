@@ -288,35 +288,57 @@ def _staircase(ta: np.ndarray, tb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def plan_of(problem, kp: KernelProblem, ko: KernelOutput, end: int, obj_a, obj_b) -> PlanResult:
     """The :class:`PlanResult` of goal label ``end`` (re-propagated edge by edge)."""
-    model = problem.model
     chain = []
     w = int(end)
     while w >= 0:
         chain.append(w)
         w = int(ko.parent[w])
     chain.reverse()
+    idx = np.array([int(ko.control[w]) for w in chain[1:]], dtype=np.int64)
+    return _plan(
+        problem, kp, idx, ko.states[chain], float(ko.a[end]), float(ko.b[end]), ko.expansions,
+        ko.labels, ko.time_s,
+        f"goal reached; labels expanded: {ko.expansions} (compiled label search)", obj_a, obj_b,
+    )  # fmt: skip
+
+
+def plan_of_route(problem, kp: KernelProblem, idx: np.ndarray, obj_a, obj_b, message: str):
+    """The :class:`PlanResult` of the route ``idx`` (control indices (n,) from the start),
+    propagated edge by edge (for an incumbent the search did not beat)."""
     u, d = problem.sampler.samples(problem.start)
     u = np.asarray(u, float)
     d = np.asarray(d, float)
-    idx = np.array([int(ko.control[w]) for w in chain[1:]], dtype=np.int64)
-    dense = tuple(model.propagate_batch(ko.states[int(ko.parent[w])], u, d)[int(ko.control[w])]
-                  for w in chain[1:])  # fmt: skip
+    states = [np.asarray(problem.start, float)]
+    for j in idx:
+        states.append(problem.model.propagate_batch(states[-1], u, d)[int(j)][-1])
+    return _plan(
+        problem, kp, np.asarray(idx, np.int64), np.array(states), float(kp.ca[idx].sum()),
+        float(kp.cb[idx].sum()), 0, 0, 0.0, message, obj_a, obj_b,
+    )  # fmt: skip
+
+
+def _plan(problem, kp, idx, states, cost, tie, expansions, labels, time_s, message, obj_a, obj_b):
+    model = problem.model
+    u, d = problem.sampler.samples(problem.start)
+    u = np.asarray(u, float)
+    d = np.asarray(d, float)
+    dense = tuple(model.propagate_batch(states[i], u, d)[int(j)] for i, j in enumerate(idx))
     n, m = problem.n_states, problem.n_controls
     return PlanResult(
         status=PlannerStatus.FOUND,
-        states=ko.states[chain].reshape(len(chain), n),
+        states=np.asarray(states, float).reshape(len(idx) + 1, n),
         controls=u[idx].reshape(len(idx), m),
         durations_s=d[idx],
         edge_costs=kp.ca[idx].astype(float),
-        cost=float(ko.a[end]),
-        tie_break_cost=float(ko.b[end]),
-        expansions=ko.expansions,
-        vertices=ko.labels,
-        generations=len(chain) - 1,
-        plan_time_s=ko.time_s,
+        cost=cost,
+        tie_break_cost=tie,
+        expansions=expansions,
+        vertices=labels,
+        generations=len(idx),
+        plan_time_s=time_s,
         goal_reached=True,
         goal_distance=0.0,
-        message=f"goal reached; labels expanded: {ko.expansions} (compiled label search)",
+        message=message,
         state_names=tuple(model.state_names),
         control_names=tuple(model.control_names),
         objective_name=obj_a.name,

@@ -30,6 +30,7 @@ dominance, plus admissible pruning on both axes and an incumbent; see there).
 
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import math
 import time
@@ -106,6 +107,7 @@ class LabelSearchOutput:
     pruned_by_bound: bool
     pruned_by_incumbent: bool = False
     backend: str = "python"
+    from_incumbent: bool = False  # the plan is an incumbent (re-timed) that no label beat
 
 
 def _batch(obj):
@@ -130,6 +132,7 @@ def label_search(
     mode: str = "first",
     bound_b: float = math.inf,
     incumbent_a: float = math.inf,
+    incumbents: tuple[PlanResult, ...] = (),
     backend: str = "auto",
 ) -> LabelSearchOutput:
     """Minimum-``a`` plan with ``b <= bound_b`` (``mode="first"``) or the ``(a, b)`` Pareto
@@ -145,6 +148,9 @@ def label_search(
     ``mode="first"`` labels that cannot beat ``incumbent_a`` (the ``a`` of a plan known to meet
     the limit; ``pruned_by_incumbent`` says whether any was dropped, and when no plan comes back
     the incumbent is the answer) and labels whose joint bound cannot meet ``bound_b``.
+    ``incumbents``: lattice plans of this problem (e.g. the planner's); the compiled search
+    re-times each on its route (:mod:`.incumbents`) and prunes against the best that meets
+    ``bound_b``; when no label beats it, that plan is returned (``from_incumbent``).
     """
     if mode not in ("first", "front"):
         raise ConfigError(f"mode={mode!r} must be 'first' or 'front'.")
@@ -158,7 +164,7 @@ def label_search(
         kp = cl.fit_xrl(problem, objective_a, objective_b, config.grid_resolution)
         if kp is not None:
             return _compiled(problem, kp, objective_a, objective_b, config, mode, bound_b,
-                             incumbent_a)  # fmt: skip
+                             incumbent_a, incumbents)  # fmt: skip
     t0 = time.perf_counter()
     model, goal, world, sampler = problem.model, problem.goal, problem.world, problem.sampler
     n = problem.n_states
@@ -327,37 +333,85 @@ def label_search(
     )
 
 
-def _compiled(problem, kp, obj_a, obj_b, config, mode, bound_b, incumbent_a):
+def _compiled(problem, kp, obj_a, obj_b, config, mode, bound_b, incumbent_a, incumbents=()):
     from locopower.planning.tradeoff import compiled_labels as cl
 
+    first = mode == "first"
+    best = None
+    if first:
+        best = _best_incumbent(problem, kp, incumbents, bound_b, config.rel_tolerance, obj_a,
+                               obj_b)  # fmt: skip
+    if best is not None and best[0].a < incumbent_a:
+        incumbent_a = best[0].a
+    else:
+        best = None
     ko = cl.run_kernel(
-        kp, first=mode == "first", bound_b=bound_b, incumbent_a=incumbent_a,
+        kp, first=first, bound_b=bound_b, incumbent_a=incumbent_a,
         rel_tolerance=config.rel_tolerance, max_expansions=config.max_expansions,
         max_time_s=config.max_time_s,
     )  # fmt: skip
     goals = [int(g) for g in ko.goals]
-    if (
-        mode == "first"
-        and not goals
-        and float(np.hypot(*(kp.start[:2] - kp.goal_c))) <= (kp.goal_r)
-    ):
+    if first and not goals and float(np.hypot(*(kp.start[:2] - kp.goal_c))) <= (kp.goal_r):
         goals = [0]
     plans = tuple(cl.plan_of(problem, kp, ko, g, obj_a, obj_b) for g in goals)
+    costs_a = tuple(float(ko.a[g]) for g in goals)
+    costs_b = tuple(float(ko.b[g]) for g in goals)
     status = ko.status
-    if goals and status is PlannerStatus.NO_PATH:
+    from_incumbent = False
+    if not goals and best is not None and status is PlannerStatus.NO_PATH:
+        # Every label that could beat the re-timed incumbent was pruned: it is the answer.
+        msg = (f"no label beat the incumbent (a planner plan re-timed on its route); labels "
+               f"expanded: {ko.expansions} (compiled label search)")  # fmt: skip
+        plans = (dataclasses.replace(best[1], message=msg, expansions=ko.expansions,
+                                     vertices=ko.labels, plan_time_s=ko.time_s),)  # fmt: skip
+        costs_a, costs_b, from_incumbent = (best[0].a,), (best[0].b,), True
+    if plans and status is PlannerStatus.NO_PATH:
         status = PlannerStatus.FOUND
     return LabelSearchOutput(
         status=status,
         plans=plans,
-        costs_a=tuple(float(ko.a[g]) for g in goals),
-        costs_b=tuple(float(ko.b[g]) for g in goals),
+        costs_a=costs_a,
+        costs_b=costs_b,
         expansions=ko.expansions,
         labels=ko.labels,
         search_time_s=ko.time_s,
         pruned_by_bound=ko.pruned_by_bound,
         pruned_by_incumbent=ko.pruned_by_incumbent,
         backend="compiled",
+        from_incumbent=from_incumbent,
     )
+
+
+def _best_incumbent(problem, kp, plans, bound_b, rtol, obj_a, obj_b):
+    """The cheapest re-timing (:func:`.incumbents.best_retiming`) of ``plans`` that meets
+    ``bound_b`` and, re-propagated, is valid and ends in the goal: ``(Retiming, PlanResult)``,
+    or ``None``."""
+    from locopower.planning.tradeoff import compiled_labels as cl
+    from locopower.planning.tradeoff import incumbents as inc
+
+    if not plans:
+        return None
+    u, d = problem.sampler.samples(problem.start)
+    u = np.asarray(u, float)
+    d = np.asarray(d, float)
+    classes = inc.geometry_classes(kp.body, kp.arc_r, kp.straight)
+    found = []
+    for p in plans:
+        if not (p.found and p.goal_reached):
+            continue
+        route = inc.control_indices(p.controls, p.durations_s, u, d)
+        if route is None:
+            continue
+        r = inc.best_retiming(route, classes, kp.ca, kp.cb, bound_b, rtol)
+        if r is not None:
+            found.append(r)
+    for r in sorted(found, key=lambda r: r.a):
+        plan = cl.plan_of_route(problem, kp, r.controls, obj_a, obj_b, "incumbent")
+        end = plan.states[-1, :2]
+        in_goal = float(np.hypot(*(end - kp.goal_c))) <= kp.goal_r
+        if in_goal and all(bool(np.all(problem.states_valid(e))) for e in plan.edges):
+            return r, plan
+    return None
 
 
 def _plan_result(problem, labels, end, prop, obj_a, obj_b, expansions, n_labels, elapsed):

@@ -72,14 +72,14 @@ class ConstrainedOutcome:
     status: str
     plan: PlanOutcome | None
     search: LabelSearchOutput
-    from_planner: bool = False  # the plan is the planner's unconstrained one (the incumbent)
+    from_planner: bool = False  # the plan is a planner plan re-timed on its route (incumbent)
 
     @property
     def message(self) -> str:
         unit = "s" if self.constraint == "max_duration_s" else "J"
         if self.status == "found":
             src = (
-                "the planner's unconstrained plan meets the limit and no lattice plan beats it"
+                "a planner plan re-timed on its route meets the limit and no lattice plan beats it"
                 if self.from_planner
                 else "exact on the lattice"
             )
@@ -161,18 +161,11 @@ def _value(outcome: PlanOutcome, cost: str) -> float:
                   "time": outcome.duration_s}[cost])  # fmt: skip
 
 
-def _incumbent(scenario: Scenario, minimised: str, limited: str, limit: float):
-    """The best of the planner's unconstrained minimum-``minimised`` and minimum-``limited``
-    plans that meet ``limited <= limit`` (``None`` if neither does): an upper bound for the
-    constrained search (a plan of the same lattice)."""
-    best = None
-    for c in dict.fromkeys((minimised, limited)):
-        out = _unconstrained(scenario, c)
-        if out is None or _value(out, limited) > limit * (1 + 1e-9):
-            continue
-        if best is None or _value(out, minimised) < _value(best, minimised):
-            best = out
-    return best
+def _planner_plans(scenario: Scenario, *costs: str) -> tuple:
+    """The planner's unconstrained minimum-``cost`` plans that reached the goal: lattice plans,
+    the label search's incumbents (re-timed on their routes to meet its limit)."""
+    outs = (_unconstrained(scenario, c) for c in dict.fromkeys(costs))
+    return tuple(o.result for o in outs if o is not None)
 
 
 def plan_within_duration(
@@ -192,13 +185,12 @@ def plan_within_duration(
         )
     problem = build_problem(scenario, cost)
     _check(problem)
-    inc = _incumbent(scenario, cost, "time", float(max_duration_s))
     out = label_search(
         problem, problem.objective, _time_objective(scenario), label_config(scenario, **search_kw),
         mode="first", bound_b=float(max_duration_s),
-        incumbent_a=math.inf if inc is None else _value(inc, cost),
+        incumbents=_planner_plans(scenario, cost, "time"),
     )  # fmt: skip
-    return _constrained(scenario, "max_duration_s", max_duration_s, cost, out, inc)
+    return _constrained(scenario, "max_duration_s", max_duration_s, cost, out)
 
 
 def plan_within_energy(
@@ -221,13 +213,12 @@ def plan_within_energy(
         raise ConfigError(f"max_energy_j={max_energy_j!r} must be a positive finite energy [J].")
     problem = build_problem(scenario, "time")
     _check(problem)
-    inc = _incumbent(scenario, "time", "energy", float(max_energy_j))
     out = label_search(
         problem, problem.objective, build_objective(scenario, "energy"),
         label_config(scenario, **search_kw), mode="first", bound_b=float(max_energy_j),
-        incumbent_a=math.inf if inc is None else _value(inc, "time"),
+        incumbents=_planner_plans(scenario, "time", "energy"),
     )  # fmt: skip
-    return _constrained(scenario, "max_energy_j", max_energy_j, "time", out, inc)
+    return _constrained(scenario, "max_energy_j", max_energy_j, "time", out)
 
 
 def _check(problem) -> None:
@@ -236,16 +227,12 @@ def _check(problem) -> None:
         raise ConfigError(f"scenario {problem.name!r}: planner status {status.value}: {msg}")
 
 
-def _constrained(scenario, constraint, limit, minimised, out, incumbent=None):
+def _constrained(scenario, constraint, limit, minimised, out):
     plan = outcome_of(scenario, out.plans[0]) if out.plans else None
-    status = _status_of(out)
-    from_planner = False
-    if plan is None and incumbent is not None and out.status is PlannerStatus.NO_PATH:
-        # Every label was pruned against the incumbent: no lattice plan beats it.
-        plan, status, from_planner = incumbent, "found", True
     return ConstrainedOutcome(
-        scenario, constraint, float(limit), minimised, status, plan, out, from_planner
-    )
+        scenario, constraint, float(limit), minimised, _status_of(out), plan, out,
+        out.from_incumbent,
+    )  # fmt: skip
 
 
 # --- Pareto front ------------------------------------------------------------------------------
@@ -377,18 +364,16 @@ def _front_by_deadlines(scenario, problem_e, e_obj, t_obj, max_time_s: float = 3
         if left <= 0:
             status = PlannerStatus.TIME_LIMIT.value
             break
-        feas = [o for o in ends if o.duration_s <= deadline]
-        inc = min(feas, key=lambda o: o.energy_j) if feas else None
+        # Incumbents: the planner's plans and the last front point, re-timed to the deadline.
+        incs = tuple(o.result for o in ends) + ((found[-1].result,) if found else ())
         out = label_search(
             problem_e, e_obj, t_obj, dataclasses.replace(cfg, max_time_s=left), mode="first",
-            bound_b=deadline, incumbent_a=math.inf if inc is None else inc.energy_j,
+            bound_b=deadline, incumbents=incs,
         )  # fmt: skip
         exp += out.expansions
         labels += out.labels
         if out.plans:
             point = outcome_of(scenario, out.plans[0])
-        elif out.status is PlannerStatus.NO_PATH and inc is not None and out.pruned_by_incumbent:
-            point = inc
         elif out.status is PlannerStatus.NO_PATH:
             break  # no plan meets this deadline: the fast end is reached
         else:

@@ -9,7 +9,8 @@ why they are admissible):
 - ``first`` mode (minimum ``a`` with ``b <= bound_b``): a label whose ``b + d rate_b`` exceeds
   ``bound_b``, whose *joint* bound ``a + d psi((bound_b - b) / d)`` exceeds the incumbent
   ``inc_a``, or whose joint bound is infinite (no rate mix meets the limit) is dropped; labels
-  are popped best-first on ``(a + d psi, b + d rate_b)``;
+  are popped best-first on ``(a + d psi, b + d rate_b)``; a goal label, once generated,
+  is the incumbent from then on;
 - ``front`` mode (``a`` = time, ``b`` = energy): a label is dropped when every completion its
   bounds allow, ``(a + tau, b + d chi(tau / d))`` for ``tau >= d rate_a``, is strictly dominated
   by an already known plan (the staircase ``stair_a, stair_b``) or by the last front point.
@@ -269,6 +270,10 @@ def label_kernel(
                 if fa > inc_lim:
                     pruned_inc = True
                     continue
+                if in_goal and joint:  # a plan that meets the limit: the incumbent from now on
+                    lim_a = a + rtol * (a if a > 1.0 else 1.0)
+                    if lim_a < inc_lim:
+                        inc_lim = lim_a
             else:
                 if fb >= best_lim:
                     continue

@@ -1,0 +1,169 @@
+"""Incumbents of the constrained label search: known lattice plans, re-timed on their routes.
+
+A plan the planner found (say its minimum-energy plan) is a path of the lattice: a sequence of
+controls of the sampler's set. Controls whose edges have the *same geometry* (the same nodes
+from any parent state, e.g. the XRL's gait frequencies when every edge is one step length of
+arc) differ only in their costs, so swapping a control for another of its geometry class keeps
+every state of the path (up to round-off: the caller re-propagates and re-checks it), hence its
+validity and its goal: the result is again a plan of the lattice's controls.
+:func:`best_retiming` picks, for each edge of a route, the member of its class
+that gives a small total ``a`` with total ``b <= bound_b`` (the knapsack's greedy along each
+class's convex hull, at most one step from the best re-timing). Its ``a`` is an upper bound on the
+constrained optimum, which the search uses to prune (a tighter incumbent prunes more labels
+before they are stored).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Retiming", "best_retiming", "control_indices", "geometry_classes"]
+
+
+def geometry_classes(
+    body: np.ndarray, arc_r: np.ndarray, straight: np.ndarray, decimals: int = 9
+) -> np.ndarray:
+    """Class id (b,) per control: equal ids for controls whose edges have the same geometry.
+
+    ``body`` (b, K, 3), ``arc_r`` (b, 2) and ``straight`` (b,) are the kernel's edge arrays
+    (:class:`~locopower.planning.tradeoff.compiled_labels.KernelProblem`), compared after
+    rounding to ``decimals`` places [m, rad]: the same arc computed from another frequency
+    differs in its last bits, so a swap moves the states of a path by round-off only, and the
+    caller re-checks the re-timed path (validity, goal) before trusting it.
+    """
+    b = body.shape[0]
+    key = np.concatenate(
+        [body.reshape(b, -1), np.asarray(arc_r, float).reshape(b, -1),
+         np.asarray(straight, float).reshape(b, 1)], axis=1,
+    )  # fmt: skip
+    _, inv = np.unique(np.round(key, decimals), axis=0, return_inverse=True)
+    return np.asarray(inv, dtype=np.int64).reshape(b)
+
+
+def control_indices(controls: np.ndarray, durations: np.ndarray, u: np.ndarray, d: np.ndarray):
+    """Indices (n,) into the sampler's set ``(u, d)`` of a plan's ``controls`` (n, m) and
+    ``durations`` (n,), or ``None`` if some edge is not one of the set (exact match)."""
+    idx = np.empty(len(durations), dtype=np.int64)
+    for i, (c, t) in enumerate(zip(controls, durations, strict=True)):
+        hit = np.flatnonzero(np.all(u == c, axis=1) & (d == t))
+        if hit.size == 0:
+            return None
+        idx[i] = hit[0]
+    return idx
+
+
+@dataclass(frozen=True)
+class Retiming:
+    """The best re-timing of a route: control indices (n,) and its totals ``a``, ``b``."""
+
+    controls: np.ndarray
+    a: float
+    b: float
+
+
+def best_retiming(
+    route: np.ndarray,
+    classes: np.ndarray,
+    ca: np.ndarray,
+    cb: np.ndarray,
+    bound_b: float,
+    rel_tolerance: float = 1e-9,
+) -> Retiming | None:
+    """A re-timing of ``route`` (control indices (n,)) with total ``b <= bound_b`` and a small
+    total ``a`` (``None`` if even the least ``b`` on every edge exceeds ``bound_b``);
+    ``classes`` from :func:`geometry_classes`, ``ca``/``cb`` (b,) the controls' edge costs.
+
+    The greedy of the multiple-choice knapsack: every edge starts at its class's least-``a``
+    member; the steps along each class's lower convex hull of ``(b, a)`` (less ``b`` for more
+    ``a``) are taken in increasing order of ``da / db`` until the total ``b`` meets the limit,
+    the last one being the cheapest next step of any edge that meets it; then the dearest
+    steps taken that the slack left can pay for are undone. Near the best re-timing (the
+    continuous relaxation's optimum is at most one step below the greedy's last but one); as
+    an incumbent it need only be a plan that meets the limit.
+    """
+    route = np.asarray(route, dtype=np.int64)
+    n = route.size
+    lim = bound_b + rel_tolerance * max(abs(bound_b), 1.0) if math.isfinite(bound_b) else math.inf
+    hulls = {int(c): _hull(np.flatnonzero(classes == c), ca, cb) for c in np.unique(classes[route])}
+    start = np.array([hulls[int(classes[j])][0] for j in route], dtype=np.int64)
+    total_b = float(cb[start].sum())
+    out = start.copy()
+    if total_b > lim:
+        steps = []  # (ratio, rank along the hull, edge, control after the step, db)
+        for i, j in enumerate(route):
+            h = hulls[int(classes[j])]
+            for k in range(1, len(h)):
+                db = cb[h[k - 1]] - cb[h[k]]
+                steps.append(((ca[h[k]] - ca[h[k - 1]]) / db, k, i, h[k], db))
+        steps.sort()
+        taken = []
+        pos = np.zeros(n, dtype=np.int64)  # each edge's place on its hull
+        for step in steps:
+            _, k, i, j, db = step
+            if total_b - db <= lim:
+                # The step that meets the limit: the cheapest next step of any edge that does.
+                i, j, k, db = _cheapest_closing(route, classes, hulls, pos, ca, cb, total_b - lim)
+                out[i] = j
+                pos[i] = k
+                total_b -= db
+                taken.append((0.0, k, i, j, db))
+                break
+            out[i] = j
+            pos[i] = k
+            total_b -= db
+            taken.append(step)
+        else:
+            return None
+        # The last step may overshoot: undo the dearest steps (last taken first, so an edge's
+        # later steps before its earlier ones) that the slack left can pay for.
+        prev = {}
+        for _, k, i, j, _ in steps:
+            prev[(i, j)] = hulls[int(classes[route[i]])][k - 1]
+        for _, _, i, j, db in reversed(taken[:-1]):
+            if out[i] == j and total_b + db <= lim:
+                out[i] = prev[(i, j)]
+                total_b += db
+        total_b = float(cb[out].sum())
+        if total_b > lim:
+            return None
+    return Retiming(out, float(ca[out].sum()), total_b) if n else Retiming(out, 0.0, 0.0)
+
+
+def _cheapest_closing(route, classes, hulls, pos, ca, cb, deficit):
+    """``(edge, control, hull place, db)`` of the least-``da`` next hull step, over all edges,
+    whose ``db`` covers ``deficit`` (the greedy's own next step is one of them)."""
+    best = None
+    for i, j in enumerate(route):
+        h = hulls[int(classes[j])]
+        k = int(pos[i]) + 1
+        if k >= len(h):
+            continue
+        db = cb[h[k - 1]] - cb[h[k]]
+        if db < deficit:
+            continue
+        da = ca[h[k]] - ca[h[k - 1]]
+        if best is None or da < best[0]:
+            best = (da, i, h[k], k, db)
+    return best[1:]
+
+
+def _hull(members: np.ndarray, ca: np.ndarray, cb: np.ndarray) -> list[int]:
+    """Members on the lower convex hull of ``(b, a)`` from the least-``a`` one (least ``b``
+    among ties) to the least-``b`` one, ``b`` decreasing and ``a`` increasing."""
+    order = sorted(members.tolist(), key=lambda j: (ca[j], cb[j]))
+    hull = [order[0]]
+    for j in sorted(members.tolist(), key=lambda j: (-cb[j], ca[j])):
+        if cb[j] >= cb[hull[-1]]:
+            continue  # no less b than the last hull point: never a step
+        while len(hull) >= 2:
+            p, q = hull[-2], hull[-1]
+            # q above (or on) the chord from p to j: drop it
+            if (ca[q] - ca[p]) * (cb[p] - cb[j]) >= (ca[j] - ca[p]) * (cb[p] - cb[q]):
+                hull.pop()
+            else:
+                break
+        hull.append(j)
+    return hull

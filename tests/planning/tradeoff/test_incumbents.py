@@ -1,0 +1,115 @@
+"""Re-timed incumbents: the geometry classes, the knapsack greedy against brute force, and the
+constrained plans of scenario E against the re-timed planner plans."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from locopower.planning.tradeoff.incumbents import (
+    best_retiming,
+    control_indices,
+    geometry_classes,
+)
+
+
+def test_geometry_classes_group_equal_edges_up_to_round_off():
+    body = np.zeros((4, 3, 3))
+    body[:, :, 0] = [[0, 0.1, 0.2], [0, 0.1, 0.2], [0, 0.1, 0.3], [0, 0.1, 0.2]]
+    body[1, 2, 0] += 1e-16  # the same arc computed from another frequency
+    arc_r = np.array([[2.0, -2.0], [2.0, -2.0], [2.0, -2.0], [2.0, -2.0]])
+    straight = np.array([False, False, False, True])
+    c = geometry_classes(body, arc_r, straight)
+    assert c[0] == c[1] and len({c[0], c[2], c[3]}) == 3
+
+
+def test_control_indices_match_exactly_or_refuse():
+    u = np.array([[0.5, 0.0, 1.0], [1.1, 0.0, 1.0]])
+    d = np.array([2.0, 1.0])
+    assert control_indices(u[[1, 0, 1]], d[[1, 0, 1]], u, d).tolist() == [1, 0, 1]
+    assert control_indices(np.array([[0.7, 0.0, 1.0]]), np.array([2.0]), u, d) is None
+
+
+def _brute(route, classes, ca, cb, bound):
+    """Least total a over every re-timing with total b <= bound (inf if none)."""
+    options = [np.flatnonzero(classes == classes[j]) for j in route]
+    best = math.inf
+    for pick in itertools.product(*options):
+        p = np.array(pick)
+        if cb[p].sum() <= bound * (1 + 1e-9):
+            best = min(best, float(ca[p].sum()))
+    return best
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_greedy_retiming_is_feasible_and_within_one_step_of_brute_force(seed):
+    rng = np.random.default_rng(seed)
+    n_cls, per = 3, 3
+    classes = np.repeat(np.arange(n_cls), per)
+    # Per class: slow -> fast members (less time, more energy), plus noise in both.
+    t = np.tile([12.5, 7.8, 5.7], n_cls) * rng.uniform(0.9, 1.1, n_cls * per)
+    e = np.tile([60.0, 110.0, 135.0], n_cls) * rng.uniform(0.9, 1.1, n_cls * per)
+    route = rng.integers(0, n_cls * per, size=6)
+    t_min = sum(t[classes == classes[j]].min() for j in route)
+    t_max = sum(t[classes == classes[j]].max() for j in route)
+    steps = []  # the largest single step in energy along any class
+    for c in range(n_cls):
+        m = classes == c
+        steps.append(e[m].max() - e[m].min())
+    for bound in np.linspace(0.97 * t_min, 1.02 * t_max, 9):
+        want = _brute(route, classes, e, t, bound)
+        got = best_retiming(route, classes, e, t, bound)
+        if math.isinf(want):
+            assert got is None
+            continue
+        assert got is not None
+        assert got.b <= bound * (1 + 1e-9)
+        assert got.b == pytest.approx(t[got.controls].sum()) and got.a == pytest.approx(
+            e[got.controls].sum()
+        )
+        assert all(classes[j] == classes[k] for j, k in zip(got.controls, route, strict=True))
+        assert want - 1e-9 <= got.a <= want + max(steps) + 1e-9
+
+
+def test_without_a_limit_every_edge_takes_its_cheapest_member():
+    classes = np.array([0, 0, 1, 1])
+    ca = np.array([5.0, 3.0, 2.0, 4.0])
+    cb = np.array([1.0, 2.0, 3.0, 1.0])
+    r = best_retiming(np.array([0, 3, 0]), classes, ca, cb, math.inf)
+    assert r.controls.tolist() == [1, 2, 1] and r.a == pytest.approx(8.0)
+
+
+@pytest.mark.parametrize("deadline", [250.0, 300.0])
+def test_constrained_plans_of_e_are_no_worse_than_the_retimed_planner_plans(deadline):
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import build_problem
+    from locopower.planning.tradeoff import compiled_labels as cl
+    from locopower.planning.tradeoff import incumbents as inc
+    from locopower.planning.tradeoff.scenario import _planner_plans, plan_within_duration
+
+    scen = load_scenario("E")
+    problem = build_problem(scen, "energy")
+    u, d = (np.asarray(x, float) for x in problem.sampler.samples(problem.start))
+    from locopower.planning.tradeoff.scenario import _time_objective, label_config
+
+    kp = cl.fit_xrl(problem, problem.objective, _time_objective(scen),
+                    label_config(scen).grid_resolution)  # fmt: skip
+    classes = inc.geometry_classes(kp.body, kp.arc_r, kp.straight)
+    retimed = []
+    for p in _planner_plans(scen, "energy", "time"):
+        r = inc.best_retiming(control_indices(p.controls, p.durations_s, u, d), classes, kp.ca,
+                              kp.cb, deadline)  # fmt: skip
+        if r is not None:
+            retimed.append(r.a)
+    assert retimed  # the minimum-time plan meets both deadlines
+    out = plan_within_duration(scen, deadline)
+    assert out.status == "found" and out.plan.duration_s <= deadline * (1 + 1e-9)
+    assert out.plan.energy_j <= min(retimed) * (1 + 1e-9)
+    # The plan is re-propagated control by control and collision-free.
+    res = out.plan.result
+    for e in res.edges:
+        assert problem.states_valid(e).all()
+    assert np.hypot(*(res.states[-1, :2] - kp.goal_c)) <= kp.goal_r
