@@ -156,16 +156,22 @@ def _unconstrained(scenario: Scenario, cost: str) -> PlanOutcome | None:
     return out if out.result.found and out.result.goal_reached else None
 
 
-def _value(outcome: PlanOutcome, cost: str) -> float:
-    return float({"energy": outcome.energy_j, "distance": outcome.distance_m,
-                  "time": outcome.duration_s}[cost])  # fmt: skip
-
-
 def _planner_plans(scenario: Scenario, *costs: str) -> tuple:
-    """The planner's unconstrained minimum-``cost`` plans that reached the goal: lattice plans,
-    the label search's incumbents (re-timed on their routes to meet its limit)."""
-    outs = (_unconstrained(scenario, c) for c in dict.fromkeys(costs))
-    return tuple(o.result for o in outs if o is not None)
+    """The planner's unconstrained minimum-``cost`` plans, as functions returning the
+    :class:`PlanResult` (``None`` if it did not reach the goal): lattice plans, the label
+    search's incumbents (re-timed on their routes to meet its limit), planned only when
+    needed (:func:`.labels.label_search`)."""
+    from locopower.planning.planner import plan
+    from locopower.planning.scenarios.running import planner_config
+
+    def planner(cost: str):
+        def run():
+            r = plan(build_problem(scenario, cost), planner_config(scenario, cost))
+            return r if r.found and r.goal_reached else None
+
+        return run
+
+    return tuple(planner(c) for c in dict.fromkeys(costs))
 
 
 def plan_within_duration(
