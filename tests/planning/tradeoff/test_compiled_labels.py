@@ -189,3 +189,19 @@ def test_compiled_equals_python_label_search_on_an_xrl_field(deadline):
         state = s1
     assert e == pytest.approx(out.costs_a[0], rel=1e-9)
     assert float(np.sum(r.durations_s)) <= deadline
+
+
+@pytest.mark.parametrize("first", [True, False])
+def test_arrays_grown_mid_search_change_nothing(first):
+    # Capacity 1: every array of the kernel is grown many times during the search (the loop
+    # returns, the arrays grow, the loop resumes); the labels must be those of a roomy run.
+    rng = np.random.default_rng(7)
+    blocked = rng.random((7, 6)) < 0.2
+    blocked[0, 0] = blocked[6, 5] = False
+    kp = _kernel_problem(blocked, (0, 0), (6, 5), "time" if not first else "energy")
+    kw = dict(first=first, bound_b=14.0 if first else math.inf)
+    roomy = run_kernel(kp, **kw)
+    tight = run_kernel(kp, initial_capacity=1, **kw)
+    assert tight.labels == roomy.labels > 100 and tight.expansions == roomy.expansions
+    for name in ("goals", "a", "b", "parent", "control", "states"):
+        assert np.array_equal(getattr(tight, name), getattr(roomy, name)), name

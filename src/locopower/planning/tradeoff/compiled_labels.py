@@ -217,11 +217,13 @@ def run_kernel(
     max_expansions: int = 2_000_000,
     max_time_s: float = 120.0,
     use_bounds: bool = True,
+    initial_capacity: int = 1 << 16,
 ) -> KernelOutput:
     """Run the kernel. ``first``: minimum ``a`` with ``b <= bound_b`` (prune against
     ``incumbent_a``); else the front with ``a`` = time (prune against ``staircase`` = known
     plans' ``(a, b)``, ``a`` ascending).
-    ``use_bounds=False`` switches the envelope and incumbent pruning off (for tests)."""
+    ``use_bounds=False`` switches the envelope and incumbent pruning off (for tests);
+    ``initial_capacity``: labels the kernel's arrays first hold (they grow on demand)."""
     from locopower.planning.tradeoff.kernel import search as lk
 
     global _warm
@@ -254,7 +256,7 @@ def run_kernel(
         w["use_bounds"], w["bounds"], w["body_r"], w["circles"], w["discs"], w["pverts"],
         w["poff"], w["pbounds"], w["clear_tol"], kp.reach_m, kp.goal_c, kp.goal_r,
         l_min, l_max, bool(first), float(bound_b), float(incumbent_a), st_a, st_b,
-        float(rel_tolerance), int(max_expansions), float(max_time_s), t0,
+        float(rel_tolerance), int(max_expansions), float(max_time_s), t0, int(initial_capacity),
     )  # fmt: skip
     st, goals, exp, nl, pb, pi, ls, la, lb, lpar, lctl = out
     return KernelOutput(

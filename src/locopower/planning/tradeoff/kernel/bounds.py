@@ -15,7 +15,7 @@ from locopower.planning.tradeoff.kernel.cache import install
 install()  # before the first @njit(cache=True): one stamp for all the label kernel's sources
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def polygon_hit(x, y, pverts, a0, a1, margin):
     """``Polygon.contains_or_near`` for one point: inside (even-odd) or closer than margin."""
     inside = False
@@ -77,7 +77,7 @@ def whole_edges(d, l_min, l_max):
     return e if e > d else d
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def stair_dominated(a, b, d, rate_a, hx, hy, st_a, st_b, rtol):
     """Whether every completion ``(a + tau, b + d chi(tau / d))``, ``tau >= d rate_a``, is
     strictly dominated by a staircase point (``st_a`` ascending, ``st_b`` descending)."""

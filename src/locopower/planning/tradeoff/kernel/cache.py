@@ -24,6 +24,7 @@ LABEL_KERNEL_SOURCES: tuple[str, ...] = (
     "cells.py",
     "heap.py",
     "search.py",
+    "store.py",
     "successors.py",
 )
 

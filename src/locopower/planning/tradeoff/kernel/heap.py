@@ -34,7 +34,7 @@ def less(hf, hh, hc, i, j):
     return hc[i] < hc[j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def push(hf, hh, hc, hv, size, f, h, c, v):
     i = size
     hf[i], hh[i], hc[i], hv[i] = f, h, c, v
@@ -50,7 +50,7 @@ def push(hf, hh, hc, hv, size, f, h, c, v):
             break
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def pop_fix(hf, hh, hc, hv, size):
     """Move the last entry to the root and sift it down (``size``: entries after the pop)."""
     hf[0], hh[0], hc[0], hv[0] = hf[size], hh[size], hc[size], hv[size]

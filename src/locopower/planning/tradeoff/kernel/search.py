@@ -19,7 +19,8 @@ why they are admissible):
 edges); ``psi``/``chi`` are the lower convex envelopes of the
 controls' per-metre rates (``hull_x`` ascending, ``hull_y`` descending).
 
-The helpers live beside this file (:mod:`.heap`, :mod:`.cells`, :mod:`.bounds`); numba's disk
+The helpers live beside this file (:mod:`.heap`, :mod:`.cells`, :mod:`.bounds`,
+:mod:`.successors`, :mod:`.store`: why the loop never grows an array itself); numba's disk
 cache of every function of this folder is keyed by the contents of all of them
 (:mod:`.cache`), so an edit of a helper recompiles the kernel.
 """
@@ -42,8 +43,31 @@ from locopower.planning.tradeoff.kernel.bounds import (  # noqa: E402
     hull,
     stair_dominated,
 )
-from locopower.planning.tradeoff.kernel.cells import find, rehash  # noqa: E402
-from locopower.planning.tradeoff.kernel.heap import grow1, grow2, pop_fix, push  # noqa: E402
+from locopower.planning.tradeoff.kernel.cells import find  # noqa: E402
+from locopower.planning.tradeoff.kernel.heap import pop_fix, push  # noqa: E402
+from locopower.planning.tradeoff.kernel.store import (  # noqa: E402
+    BEST_LIM,
+    COUNTER,
+    EXPANSIONS,
+    GROW,
+    HSIZE,
+    INC_LIM,
+    MAXCAP,
+    NCELL,
+    NGOAL,
+    NL,
+    NMEMO,
+    NPOOL,
+    POPS,
+    PRUNED_B,
+    PRUNED_INC,
+    REUSED,
+    STATUS,
+    grow,
+    new_state,
+    new_store,
+    short,
+)
 from locopower.planning.tradeoff.kernel.successors import VALID, successors  # noqa: E402
 
 FOUND, ITERATION_LIMIT, TIME_LIMIT, NO_PATH = 0, 1, 2, 3
@@ -95,43 +119,17 @@ def label_kernel(
     max_exp,
     max_time,
     t0,
+    capacity,  # labels the arrays first hold (grown on demand)
 ):
     b = ca.shape[0]
-    nc = circles.shape[0]
-    npoly = pbounds.shape[0]
-    finite_b = math.isfinite(bound_b)
-    bound_lim = bound_b + rtol * (bound_b if bound_b > 1.0 else 1.0) if finite_b else math.inf
-    inc_lim = inc_a + rtol * (inc_a if inc_a > 1.0 else 1.0) if math.isfinite(inc_a) else math.inf
-    lb_safe = 1.0 - 1e-9  # bounds shaved by round-off before comparing
-
-    cap = 1 << 16
-    ls = np.empty((cap, 3))
-    la = np.empty(cap)
-    lb = np.empty(cap)
-    lpar = np.empty(cap, np.int64)
-    lctl = np.empty(cap, np.int64)
-    lcell = np.empty(cap, np.int64)
-    lalive = np.zeros(cap, np.bool_)
-    lgoal = np.zeros(cap, np.bool_)
-    n_cells0 = 1 << 14
-    ckey = np.empty((n_cells0, 3), np.int64)
-    coff = np.empty(n_cells0, np.int64)  # each cell's block in the pool: offset, size, capacity
-    csz = np.empty(n_cells0, np.int64)
-    ccap = np.empty(n_cells0, np.int64)
-    pa = np.empty(1 << 16)  # the pool: per cell its labels' (a, b, id), a ascending
-    pb = np.empty(1 << 16)
-    pid = np.empty(1 << 16, np.int64)
-    tsize = 1 << 15
-    table = np.full(tsize, -1, np.int64)
-    tmask = tsize - 1
-    hcap = 1 << 16
-    hf = np.empty(hcap)
-    hh = np.empty(hcap)
-    hc = np.empty(hcap, np.int64)
-    hv = np.empty(hcap, np.int64)
-    goals = np.empty(256, np.int64)
-    ngoal = 0
-
+    labels, cells, pool, heap, succ, table, goals = new_store(b, capacity)
+    iv, fv = new_state()
+    if math.isfinite(inc_a):
+        fv[INC_LIM] = inc_a + rtol * (inc_a if inc_a > 1.0 else 1.0)
+    # The root label, its cell and its heap entry.
+    ls, la, lb, lpar, lctl, lcell, lalive, lgoal = labels
+    ckey, coff, csz, ccap, _, _ = cells
+    pa, pb, pid = pool
     kx = int(np.floor(start[0] * inv_res[0])) if gridded[0] else 0
     ky = int(np.floor(start[1] * inv_res[1])) if gridded[1] else 0
     kw = int(np.floor(start[2] * inv_res[2])) if gridded[2] else 0
@@ -142,7 +140,6 @@ def label_kernel(
     lctl[0] = -1
     lcell[0] = 0
     lalive[0] = True
-    d0 = dist_lb(start[0], start[1], goal_c[0], goal_c[1], goal_r, l_min, l_max)
     lgoal[0] = math.hypot(start[0] - goal_c[0], start[1] - goal_c[1]) - goal_r <= 0.0
     ckey[0, 0], ckey[0, 1], ckey[0, 2] = kx, ky, kw
     coff[0] = 0
@@ -151,46 +148,87 @@ def label_kernel(
     pa[0] = 0.0
     pb[0] = 0.0
     pid[0] = 0
-    npool = 4
-    ncell = 1
-    _, slot = find(table, ckey, kx, ky, kw, tmask)
+    _, slot = find(table, ckey, kx, ky, kw, table.shape[0] - 1)
     table[slot] = 0
-    nl = 1
-    hsize = 0
-    push(hf, hh, hc, hv, hsize, d0 * rate_a, d0 * rate_b, 0, 0)
-    hsize = 1
-    counter = 0
-    expansions = 0
-    pruned_b = False
-    pruned_inc = False
+    d0 = dist_lb(start[0], start[1], goal_c[0], goal_c[1], goal_r, l_min, l_max)
+    push(heap[0], heap[1], heap[2], heap[3], 0, d0 * rate_a, d0 * rate_b, 0, 0)
+    iv[NL], iv[NCELL], iv[NPOOL], iv[HSIZE], iv[MAXCAP] = 1, 1, 4, 1, 4
+    iv[STATUS] = NO_PATH
+    near = np.empty(circles.shape[0], np.int64)
+    near_p = np.empty(pbounds.shape[0], np.int64)
+    while True:
+        code = run(
+            mode, body, arc_r, straight, ca, cb, rate_a, rate_b, hx, hy, joint, inv_res,
+            gridded, use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds,
+            clear_tol, reach, goal_c, goal_r, l_min, l_max, first, bound_b, st_a, st_b, rtol,
+            max_exp, max_time, t0, near, near_p,
+            labels, cells, pool, heap, succ, table, goals, iv, fv,
+        )  # fmt: skip
+        if code != GROW:
+            break
+        labels, cells, pool, heap, succ, table, goals = grow(
+            labels, cells, pool, heap, succ, table, goals, iv, b
+        )
+    status = iv[STATUS]
+    ngoal = iv[NGOAL]
+    if status == NO_PATH and ngoal > 0:
+        status = FOUND
+    nl = iv[NL]
+    ls, la, lb, lpar, lctl, _, _, _ = labels
+    return (
+        status,
+        goals[:ngoal].copy(),
+        iv[EXPANSIONS],
+        nl,
+        iv[PRUNED_B] != 0,
+        iv[PRUNED_INC] != 0,
+        ls[:nl].copy(),
+        la[:nl].copy(),
+        lb[:nl].copy(),
+        lpar[:nl].copy(),
+        lctl[:nl].copy(),
+    )
+
+
+@njit(cache=True)
+def run(
+    mode, body, arc_r, straight, ca, cb, rate_a, rate_b, hx, hy, joint, inv_res, gridded,
+    use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol, reach,
+    goal_c, goal_r, l_min, l_max, first, bound_b, st_a, st_b, rtol, max_exp, max_time, t0,
+    near, near_p, labels, cells, pool, heap, succ, table, goals, iv, fv,
+):  # fmt: skip
+    """The search loop, from the state in ``iv``/``fv`` until the search ends (its status)
+    or an expansion might not fit the arrays (:data:`.store.GROW`, state saved)."""
+    b = ca.shape[0]
+    finite_b = math.isfinite(bound_b)
+    bound_lim = bound_b + rtol * (bound_b if bound_b > 1.0 else 1.0) if finite_b else math.inf
+    lb_safe = 1.0 - 1e-9  # bounds shaved by round-off before comparing
+    ls, la, lb, lpar, lctl, lcell, lalive, lgoal = labels
+    ckey, coff, csz, ccap, mstate, mbase = cells
+    pa, pb, pid = pool
+    hf, hh, hc, hv = heap
+    sx, sy, sw, sflag, skey, scell, sgoal, sdist = succ
+    tmask = table.shape[0] - 1
+    nl, ncell, npool, hsize = iv[NL], iv[NCELL], iv[NPOOL], iv[HSIZE]
+    counter, expansions, ngoal, nmemo = iv[COUNTER], iv[EXPANSIONS], iv[NGOAL], iv[NMEMO]
+    reused, pops, maxcap = iv[REUSED], iv[POPS], iv[MAXCAP]
+    pruned_b, pruned_inc = iv[PRUNED_B] != 0, iv[PRUNED_INC] != 0
+    inc_lim, best_lim = fv[INC_LIM], fv[BEST_LIM]
     status = NO_PATH
-    best_lim = math.inf
-
-    near = np.empty(nc, np.int64)
-    near_p = np.empty(npoly, np.int64)
-    # The successor cache (see :mod:`.successors`): per cell the state it was computed for
-    # and the offset of its block of ``b`` successors (-1: none yet).
-    mcells = n_cells0
-    mstate = np.empty((mcells, 3))
-    mbase = np.full(mcells, -1, np.int64)
-    mcap = 64 * b
-    sx = np.empty(mcap)
-    sy = np.empty(mcap)
-    sw = np.empty(mcap)
-    sflag = np.empty(mcap, np.int8)
-    skey = np.empty((mcap, 3), np.int64)
-    scell = np.empty(mcap, np.int64)
-    sgoal = np.empty(mcap, np.bool_)
-    sdist = np.empty(mcap)
-    nmemo = 0
-    reused = 0
-
-    while hsize > 0:
+    while True:
+        if hsize == 0:
+            break
         if expansions >= max_exp:
             status = ITERATION_LIMIT
             break
-        if (expansions & 255) == 0 and now() - t0 > max_time:
+        pops += 1
+        if (pops & 255) == 0 and now() - t0 > max_time:
             status = TIME_LIMIT
+            break
+        if short(nl, hsize, ncell, npool, nmemo, ngoal, maxcap, b, la.shape[0], hf.shape[0],
+                 coff.shape[0], tmask + 1, pa.shape[0], sx.shape[0], goals.shape[0]):  # fmt: skip
+            status = GROW  # the caller grows the arrays and calls again
+            pops -= 1
             break
         fb_pop = hh[0]
         li = hv[0]
@@ -202,8 +240,6 @@ def label_kernel(
         if not first and fb_pop >= best_lim:
             continue
         if lgoal[li]:
-            if ngoal >= goals.shape[0]:
-                goals = grow1(goals, ngoal + 1)
             goals[ngoal] = li
             ngoal += 1
             if first:
@@ -214,23 +250,9 @@ def label_kernel(
         expansions += 1
         px, py, pyaw = ls[li, 0], ls[li, 1], ls[li, 2]
         r0 = lcell[li]
-        if r0 >= mstate.shape[0]:
-            mstate = grow2(mstate, r0 + 1)
-            mbase = grow1(mbase, r0 + 1)
-            mbase[mcells:] = -1
-            mcells = mbase.shape[0]
         base = mbase[r0]
         if base < 0 or not (mstate[r0, 0] == px and mstate[r0, 1] == py and mstate[r0, 2] == pyaw):
             if base < 0:  # the cell's first expansion: a block of b successors
-                if nmemo + b > sx.shape[0]:
-                    sx = grow1(sx, nmemo + b)
-                    sy = grow1(sy, nmemo + b)
-                    sw = grow1(sw, nmemo + b)
-                    sflag = grow1(sflag, nmemo + b)
-                    skey = grow2(skey, nmemo + b)
-                    scell = grow1(scell, nmemo + b)
-                    sgoal = grow1(sgoal, nmemo + b)
-                    sdist = grow1(sdist, nmemo + b)
                 base = nmemo
                 mbase[r0] = base
                 nmemo += b
@@ -288,27 +310,14 @@ def label_kernel(
                 kx, ky, kw = skey[i, 0], skey[i, 1], skey[i, 2]
                 r, slot = find(table, ckey, kx, ky, kw, tmask)
             if r < 0:
-                if ncell >= ckey.shape[0]:
-                    ckey = grow2(ckey, ncell + 1)
-                    coff = grow1(coff, ncell + 1)
-                    csz = grow1(csz, ncell + 1)
-                    ccap = grow1(ccap, ncell + 1)
                 r = ncell
                 ncell += 1
                 ckey[r, 0], ckey[r, 1], ckey[r, 2] = kx, ky, kw
-                if npool + 4 > pa.shape[0]:
-                    pa = grow1(pa, npool + 4)
-                    pb = grow1(pb, npool + 4)
-                    pid = grow1(pid, npool + 4)
                 coff[r] = npool
                 csz[r] = 0
                 ccap[r] = 4
                 npool += 4
                 table[slot] = r
-                if 2 * ncell > tsize:
-                    tsize *= 2
-                    tmask = tsize - 1
-                    table = rehash(ckey, ncell, tsize)
             scell[i] = r
             tol_a = rtol * (a if a > 1.0 else 1.0)
             tol_b = rtol * (bb if bb > 1.0 else 1.0)
@@ -340,10 +349,6 @@ def label_kernel(
             if removed == 0:
                 if sz + 1 > ccap[r]:  # move the cell's block to the pool's end, twice as big
                     ncap = 2 * ccap[r]
-                    if npool + ncap > pa.shape[0]:
-                        pa = grow1(pa, npool + ncap)
-                        pb = grow1(pb, npool + ncap)
-                        pid = grow1(pid, npool + ncap)
                     pa[npool : npool + sz] = pa[off : off + sz]
                     pb[npool : npool + sz] = pb[off : off + sz]
                     pid[npool : npool + sz] = pid[off : off + sz]
@@ -351,6 +356,8 @@ def label_kernel(
                     coff[r] = off
                     ccap[r] = ncap
                     npool += ncap
+                    if ncap > maxcap:
+                        maxcap = ncap
                 for q in range(sz, lo, -1):
                     pa[off + q] = pa[off + q - 1]
                     pb[off + q] = pb[off + q - 1]
@@ -365,15 +372,6 @@ def label_kernel(
             pa[off + lo] = a
             pb[off + lo] = bb
             pid[off + lo] = nl
-            if nl >= ls.shape[0]:
-                ls = grow2(ls, nl + 1)
-                la = grow1(la, nl + 1)
-                lb = grow1(lb, nl + 1)
-                lpar = grow1(lpar, nl + 1)
-                lctl = grow1(lctl, nl + 1)
-                lcell = grow1(lcell, nl + 1)
-                lalive = grow1(lalive, nl + 1)
-                lgoal = grow1(lgoal, nl + 1)
             nid = nl
             nl += 1
             ls[nid, 0] = sx[i]
@@ -387,25 +385,12 @@ def label_kernel(
             lalive[nid] = True
             lgoal[nid] = in_goal
             counter += 1
-            if hsize >= hf.shape[0]:
-                hf = grow1(hf, hsize + 1)
-                hh = grow1(hh, hsize + 1)
-                hc = grow1(hc, hsize + 1)
-                hv = grow1(hv, hsize + 1)
             push(hf, hh, hc, hv, hsize, fa, fb, counter, nid)
             hsize += 1
-    if status == NO_PATH and ngoal > 0:
-        status = FOUND
-    return (
-        status,
-        goals[:ngoal].copy(),
-        expansions,
-        nl,
-        pruned_b,
-        pruned_inc,
-        ls[:nl].copy(),
-        la[:nl].copy(),
-        lb[:nl].copy(),
-        lpar[:nl].copy(),
-        lctl[:nl].copy(),
-    )
+    iv[NL], iv[NCELL], iv[NPOOL], iv[HSIZE], iv[MAXCAP] = nl, ncell, npool, hsize, maxcap
+    iv[COUNTER], iv[EXPANSIONS], iv[NGOAL], iv[NMEMO] = counter, expansions, ngoal, nmemo
+    iv[REUSED], iv[POPS] = reused, pops
+    iv[PRUNED_B], iv[PRUNED_INC] = pruned_b, pruned_inc
+    fv[INC_LIM], fv[BEST_LIM] = inc_lim, best_lim
+    iv[STATUS] = status
+    return status
