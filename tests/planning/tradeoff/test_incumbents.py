@@ -99,8 +99,7 @@ def test_constrained_plans_of_e_are_no_worse_than_the_retimed_planner_plans(dead
                     label_config(scen).grid_resolution)  # fmt: skip
     classes = inc.geometry_classes(kp.body, kp.arc_r, kp.straight)
     retimed = []
-    for planner in _planner_plans(scen, "energy", "time"):
-        p = planner()
+    for p in _planner_plans(scen, "energy", "time"):
         r = inc.best_retiming(control_indices(p.controls, p.durations_s, u, d), classes, kp.ca,
                               kp.cb, deadline)  # fmt: skip
         if r is not None:

@@ -307,24 +307,34 @@ def plan_of(problem, kp: KernelProblem, ko: KernelOutput, end: int, obj_a, obj_b
 def plan_of_route(problem, kp: KernelProblem, idx: np.ndarray, obj_a, obj_b, message: str):
     """The :class:`PlanResult` of the route ``idx`` (control indices (n,) from the start),
     propagated edge by edge (for an incumbent the search did not beat)."""
-    u, d = problem.sampler.samples(problem.start)
-    u = np.asarray(u, float)
-    d = np.asarray(d, float)
     states = [np.asarray(problem.start, float)]
-    for j in idx:
-        states.append(problem.model.propagate_batch(states[-1], u, d)[int(j)][-1])
+    dense = []
+    for e in _edges(problem, states, idx):
+        dense.append(e)
+        states.append(e[-1])
     return _plan(
         problem, kp, np.asarray(idx, np.int64), np.array(states), float(kp.ca[idx].sum()),
-        float(kp.cb[idx].sum()), 0, 0, 0.0, message, obj_a, obj_b,
+        float(kp.cb[idx].sum()), 0, 0, 0.0, message, obj_a, obj_b, tuple(dense),
     )  # fmt: skip
 
 
-def _plan(problem, kp, idx, states, cost, tie, expansions, labels, time_s, message, obj_a, obj_b):
+def _edges(problem, states, idx):
+    """Dense edge ``k`` (nodes, n) from ``states[k]`` with control ``idx[k]``, one at a time
+    (``states`` may grow while this runs: :func:`plan_of_route` appends each edge's end).
+    The whole control set is propagated (the model caches its per-set terms)."""
+    u, d = problem.sampler.samples(problem.start)
+    for k, j in enumerate(idx):
+        yield problem.model.propagate_batch(states[k], u, d)[int(j)]
+
+
+def _plan(problem, kp, idx, states, cost, tie, expansions, labels, time_s, message, obj_a, obj_b,
+          dense=None):  # fmt: skip
     model = problem.model
     u, d = problem.sampler.samples(problem.start)
     u = np.asarray(u, float)
     d = np.asarray(d, float)
-    dense = tuple(model.propagate_batch(states[i], u, d)[int(j)] for i, j in enumerate(idx))
+    if dense is None:
+        dense = tuple(_edges(problem, states, idx))
     n, m = problem.n_states, problem.n_controls
     return PlanResult(
         status=PlannerStatus.FOUND,

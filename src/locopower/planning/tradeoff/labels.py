@@ -35,7 +35,7 @@ import heapq
 import math
 import time
 from bisect import bisect_left, bisect_right
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,7 +133,7 @@ def label_search(
     mode: str = "first",
     bound_b: float = math.inf,
     incumbent_a: float = math.inf,
-    incumbents: Sequence[PlanResult | Callable[[], PlanResult | None]] = (),
+    incumbents: Sequence[PlanResult] = (),
     backend: str = "auto",
 ) -> LabelSearchOutput:
     """Minimum-``a`` plan with ``b <= bound_b`` (``mode="first"``) or the ``(a, b)`` Pareto
@@ -149,10 +149,9 @@ def label_search(
     ``mode="first"`` labels that cannot beat ``incumbent_a`` (the ``a`` of a plan known to meet
     the limit; ``pruned_by_incumbent`` says whether any was dropped, and when no plan comes back
     the incumbent is the answer) and labels whose joint bound cannot meet ``bound_b``.
-    ``incumbents``: lattice plans of this problem (e.g. the planner's), or functions that
-    return one (or ``None``), called only while no earlier incumbent meets ``bound_b``; the
-    compiled search re-times each on its route (:mod:`.incumbents`) and prunes against the best
-    that meets ``bound_b``; when no label beats it, that plan is returned (``from_incumbent``).
+    ``incumbents``: lattice plans of this problem (e.g. the planner's); the compiled search
+    re-times each on its route (:mod:`.incumbents`) and prunes against the best that meets
+    ``bound_b``; when no label beats it, that plan is returned (``from_incumbent``).
     """
     if mode not in ("first", "front"):
         raise ConfigError(f"mode={mode!r} must be 'first' or 'front'.")
@@ -387,7 +386,7 @@ def _compiled(problem, kp, obj_a, obj_b, config, mode, bound_b, incumbent_a, inc
 def _best_incumbent(problem, kp, plans, bound_b, rtol, obj_a, obj_b):
     """The cheapest re-timing (:func:`.incumbents.best_retiming`) of ``plans`` that meets
     ``bound_b`` and, re-propagated, is valid and ends in the goal: ``(Retiming, PlanResult)``,
-    or ``None``. A callable in ``plans`` is called only while none before it met the limit."""
+    or ``None``."""
     from locopower.planning.tradeoff import compiled_labels as cl
     from locopower.planning.tradeoff import incumbents as inc
 
@@ -397,26 +396,23 @@ def _best_incumbent(problem, kp, plans, bound_b, rtol, obj_a, obj_b):
     u = np.asarray(u, float)
     d = np.asarray(d, float)
     classes = inc.geometry_classes(kp.body, kp.arc_r, kp.straight)
-    best = None
+    found = []
     for p in plans:
-        if callable(p):
-            if best is not None:
-                continue
-            p = p()
-        if p is None or not (p.found and p.goal_reached):
+        if not (p.found and p.goal_reached):
             continue
         route = inc.control_indices(p.controls, p.durations_s, u, d)
         if route is None:
             continue
         r = inc.best_retiming(route, classes, kp.ca, kp.cb, bound_b, rtol)
-        if r is None or (best is not None and r.a >= best[0].a):
-            continue
+        if r is not None:
+            found.append(r)
+    for r in sorted(found, key=lambda r: r.a):  # the cheapest that checks out
         plan = cl.plan_of_route(problem, kp, r.controls, obj_a, obj_b, "incumbent")
         end = plan.states[-1, :2]
         in_goal = float(np.hypot(*(end - kp.goal_c))) <= kp.goal_r
-        if in_goal and all(bool(np.all(problem.states_valid(e))) for e in plan.edges):
-            best = (r, plan)
-    return best
+        if in_goal and bool(np.all(problem.states_valid(np.concatenate(plan.edges)))):
+            return r, plan
+    return None
 
 
 def _plan_result(problem, labels, end, prop, obj_a, obj_b, expansions, n_labels, elapsed):

@@ -157,21 +157,17 @@ def _unconstrained(scenario: Scenario, cost: str) -> PlanOutcome | None:
 
 
 def _planner_plans(scenario: Scenario, *costs: str) -> tuple:
-    """The planner's unconstrained minimum-``cost`` plans, as functions returning the
-    :class:`PlanResult` (``None`` if it did not reach the goal): lattice plans, the label
-    search's incumbents (re-timed on their routes to meet its limit), planned only when
-    needed (:func:`.labels.label_search`)."""
+    """The planner's unconstrained minimum-``cost`` plans that reached the goal: lattice
+    plans, the label search's incumbents (re-timed on their routes to meet its limit)."""
     from locopower.planning.planner import plan
     from locopower.planning.scenarios.running import planner_config
 
-    def planner(cost: str):
-        def run():
-            r = plan(build_problem(scenario, cost), planner_config(scenario, cost))
-            return r if r.found and r.goal_reached else None
-
-        return run
-
-    return tuple(planner(c) for c in dict.fromkeys(costs))
+    out = []
+    for c in dict.fromkeys(costs):
+        r = plan(build_problem(scenario, c), planner_config(scenario, c))
+        if r.found and r.goal_reached:
+            out.append(r)
+    return tuple(out)
 
 
 def plan_within_duration(
