@@ -30,6 +30,7 @@ from locopower.planning.scenarios.running import (
 )
 from locopower.planning.tradeoff.bound import lower_bound
 from locopower.planning.tradeoff.labels import LabelSearchConfig, LabelSearchOutput, label_search
+from locopower.planning.tradeoff.tradeoff_bound import constrained_bound, front_bounds
 
 __all__ = [
     "ConstrainedOutcome",
@@ -135,12 +136,14 @@ class ConstrainedOutcome:
             s = self.plan.summary()
             for k in ("energy_j", "distance_m", "duration_s", "edges", "cost", "objective"):
                 doc[k] = s[k]
-            doc["bound"] = lower_bound(self.scenario, self.minimised, self.plan)
             if "battery" in s:
                 doc["battery"] = s["battery"]
         else:
             for k in ("energy_j", "distance_m", "duration_s", "edges", "cost"):
                 doc[k] = None
+        doc["bound"] = constrained_bound(
+            self.scenario, self.minimised, self.constraint, self.limit, self.plan
+        )
         return doc
 
 
@@ -249,13 +252,13 @@ class ParetoFront:
 
     def to_dataframe(self):
         """One row per front point: ``point, duration_s, energy_j, distance_m, edges`` and the
-        gaps [%] of its energy and duration to their lower bounds (:mod:`.bound`)."""
+        gaps [%] of its energy to the least energy within its duration, and of its duration to
+        the least time within its energy (:mod:`.tradeoff_bound`)."""
         import pandas as pd
 
-        e_lb = lower_bound(self.scenario, "energy")["bound"]
-        t_lb = lower_bound(self.scenario, "time")["bound"]
         e = np.array([p.energy_j for p in self.points], dtype=float)
         t = np.array([p.duration_s for p in self.points], dtype=float)
+        e_lb, t_lb = front_bounds(self.scenario, t, e)
         return pd.DataFrame(
             {
                 "point": np.arange(len(self.points)),
@@ -263,8 +266,8 @@ class ParetoFront:
                 "energy_j": e,
                 "distance_m": [p.distance_m for p in self.points],
                 "edges": [p.result.n_edges for p in self.points],
-                "energy_gap_pct": 100.0 * (e - e_lb) / e_lb if e_lb > 0 else np.nan,
-                "duration_gap_pct": 100.0 * (t - t_lb) / t_lb if t_lb > 0 else np.nan,
+                "energy_gap_pct": 100.0 * (e - e_lb) / e_lb,
+                "duration_gap_pct": 100.0 * (t - t_lb) / t_lb,
             }
         )
 
