@@ -25,6 +25,8 @@ Model (:class:`SystemModelBase`):
 - ``control_limits() -> (low (m,), high (m,))``: the published validity box of the controls
   (trajectory refinement stays inside it; without it, inside the sampled controls' range).
 - ``always_valid``: ``True`` when ``states_valid`` accepts every state (the search skips it).
+- ``node_spacing_m``: the most travel [m] between consecutive checked states of an edge
+  (lower bounds around obstacles shrink the body by half of it).
 - ``angle_dims``: state dimensions that are angles [rad] (goal boxes wrap them).
 
 World (:class:`WorldBase`):
@@ -165,6 +167,7 @@ class SystemModelBase:
     reach_m = None
     edge_lengths_m = None
     control_limits = None
+    node_spacing_m: float | None = None
 
 
 class WorldBase:

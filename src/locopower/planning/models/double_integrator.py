@@ -42,6 +42,12 @@ class DoubleIntegrator(SystemModelBase):
         if not self.speed_limit_mps > 0:
             raise ConfigError(f"speed_limit_mps={self.speed_limit_mps!r} must be > 0 (or inf).")
 
+    @property
+    def node_spacing_m(self) -> float:
+        """The most travel [m] between consecutive checked states of an edge
+        (``check_spacing_m``)."""
+        return float(self.check_spacing_m)
+
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray
     ) -> FloatArray:

@@ -136,6 +136,13 @@ class LegwheelModel(SystemModelBase):
         object.__setattr__(self, "allowed_modes", allowed)
 
     # --- derived quantities ----------------------------------------------------------------------
+
+    @property
+    def node_spacing_m(self) -> float:
+        """The most travel [m] between consecutive checked states of an edge
+        (``check_spacing_m``)."""
+        return float(self.check_spacing_m)
+
     @property
     def basal_power_w(self) -> float:
         """Basal power [W] (the table's)."""

@@ -69,6 +69,12 @@ class Unicycle(SystemModelBase):
                 f"check_spacing_m={self.check_spacing_m!r} must be a positive finite distance [m]."
             )
 
+    @property
+    def node_spacing_m(self) -> float:
+        """The most travel [m] between consecutive checked states of an edge
+        (``check_spacing_m``)."""
+        return float(self.check_spacing_m)
+
     def body_frame_offsets(self, controls: FloatArray, durations_s: FloatArray):
         """Every edge's nodes relative to its start, in the body frame (what the compiled
         backend rotates and translates; the same arrays :meth:`propagate_batch` uses).

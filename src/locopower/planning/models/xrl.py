@@ -108,6 +108,12 @@ class XrlSystemModel(SystemModelBase):
                 "use e.g. half the robot's body radius."
             )
 
+    @property
+    def node_spacing_m(self) -> float:
+        """The most travel [m] between consecutive checked states of an edge
+        (``sample_spacing_m``)."""
+        return float(self.sample_spacing_m)
+
     def control_limits(self) -> tuple[FloatArray, FloatArray]:
         """``(low, high)`` (3,): the tested gait frequency [Hz] and turn gain ranges, and the
         turn direction's -1..+1 (a declared capability, see ``SystemModelBase``)."""

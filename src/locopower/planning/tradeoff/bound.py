@@ -35,11 +35,9 @@ def straight_line_m(scenario) -> float:
 
 
 def _check_spacing_m(model) -> float:
-    for name in ("sample_spacing_m", "check_spacing_m"):
-        v = getattr(model, name, None)
-        if v is not None:
-            return float(v)
-    return 0.0
+    """The model's declared node spacing [m] (0 when it declares none)."""
+    v = model.node_spacing_m
+    return 0.0 if v is None else float(v)
 
 
 @functools.lru_cache(maxsize=32)

@@ -25,7 +25,11 @@ the limit), has no completion that could be returned, so dropping it changes no 
 lattice whose cells hold one state (tested against the dynamic programme). With merging
 (several states per cell) a dropped label also no longer dominates its cell's other labels,
 so those are kept and searched: the answer is still a valid lattice plan that meets the limit,
-and never worse than the incumbent.
+and never worse than the incumbent. Merging also makes the answer depend on the order labels
+meet in a cell, so pruning may change it: on problem E the planner's minimum-time route,
+re-timed as the incumbent (:mod:`.incumbents`), beats the plan the search found without
+incumbents at every deadline tried (e.g. 300 s: 3282.5 J against 3289.0 J), and the search with
+it finds plans at least as cheap.
 """
 
 from __future__ import annotations

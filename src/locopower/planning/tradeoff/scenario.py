@@ -82,7 +82,7 @@ class ConstrainedOutcome:
             src = (
                 "a planner plan re-timed on its route meets the limit and no lattice plan beats it"
                 if self.from_planner
-                else "exact on the lattice"
+                else "exact on the lattice, its cells merging states as the planner's do"
             )
             return (
                 f"minimum-{self.minimised} plan with {self.constraint} <= {self.limit:g} {unit} "
