@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Retiming", "best_retiming", "control_indices", "geometry_classes"]
+__all__ = ["Retiming", "best_retiming", "control_indices", "geometry_classes", "retiming_front"]
 
 
 def geometry_classes(
@@ -167,3 +167,33 @@ def _hull(members: np.ndarray, ca: np.ndarray, cb: np.ndarray) -> list[int]:
                 break
         hull.append(j)
     return hull
+
+
+def retiming_front(
+    route: np.ndarray, classes: np.ndarray, ca: np.ndarray, cb: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every non-dominated re-timing of ``route`` (control indices (n,)): ``a`` (k,) ascending,
+    ``b`` (k,) descending and their controls (k, n). Exact: a dynamic programme over the
+    edges keeping the non-dominated ``(a, b)`` partial sums, with back-pointers."""
+    route = np.asarray(route, dtype=np.int64)
+    sa, sb = np.zeros(1), np.zeros(1)
+    back: list[tuple[np.ndarray, np.ndarray]] = []
+    for j in route:
+        m = np.flatnonzero(classes == classes[j])
+        na = (sa[:, None] + ca[m][None, :]).ravel()
+        nb = (sb[:, None] + cb[m][None, :]).ravel()
+        par = np.repeat(np.arange(sa.size), m.size)
+        ctl = np.tile(m, sa.size)
+        order = np.lexsort((nb, na))  # a ascending, then b
+        na, nb, par, ctl = na[order], nb[order], par[order], ctl[order]
+        prev_min = np.minimum.accumulate(np.concatenate([[math.inf], nb[:-1]]))
+        keep = nb < prev_min  # strictly less b than every point with less (or equal) a
+        sa, sb = na[keep], nb[keep]
+        back.append((par[keep], ctl[keep]))
+    k = np.arange(sa.size)
+    controls = np.empty((sa.size, route.size), dtype=np.int64)
+    for i in range(route.size - 1, -1, -1):
+        par, ctl = back[i]
+        controls[:, i] = ctl[k]
+        k = par[k]
+    return sa, sb, controls

@@ -151,7 +151,9 @@ def label_search(
     the incumbent is the answer) and labels whose joint bound cannot meet ``bound_b``.
     ``incumbents``: lattice plans of this problem (e.g. the planner's); the compiled search
     re-times each on its route (:mod:`.incumbents`) and prunes against the best that meets
-    ``bound_b``; when no label beats it, that plan is returned (``from_incumbent``).
+    ``bound_b``; when no label beats it, that plan is returned (``from_incumbent``). In
+    ``"front"`` mode (``a`` = time) the compiled search sweeps deadlines, each step's
+    incumbent the cheapest re-timing of them within it (:mod:`.compiled_front`).
     """
     if mode not in ("first", "front"):
         raise ConfigError(f"mode={mode!r} must be 'first' or 'front'.")
@@ -163,6 +165,10 @@ def label_search(
         from locopower.planning.tradeoff import compiled_labels as cl
 
         kp = cl.fit_xrl(problem, objective_a, objective_b, config.grid_resolution)
+        if kp is not None and mode == "front":
+            from locopower.planning.tradeoff.compiled_front import compiled_front
+
+            return compiled_front(problem, objective_a, objective_b, config, incumbents)
         if kp is not None:
             return _compiled(problem, kp, objective_a, objective_b, config, mode, bound_b,
                              incumbent_a, incumbents)  # fmt: skip

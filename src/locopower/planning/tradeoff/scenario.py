@@ -318,7 +318,9 @@ class ParetoFront:
 
 
 def pareto_front(scenario: Scenario, **search_kw) -> ParetoFront:
-    """The energy-time Pareto front of ``scenario`` on its lattice (see :mod:`.labels`)."""
+    """The energy-time Pareto front of ``scenario`` on its lattice (see :mod:`.labels`); with
+    the compiled search, seeded with the planner's minimum-time and minimum-energy plans
+    re-timed on their routes (:mod:`.compiled_front`)."""
     if not scenario.has_power_model:
         raise ConfigError(
             f"the energy-time front needs a power model; scenario {scenario.name!r} uses robot "
@@ -326,82 +328,16 @@ def pareto_front(scenario: Scenario, **search_kw) -> ParetoFront:
         )
     problem = build_problem(scenario, "time")
     _check(problem)
-    from locopower.planning.tradeoff.compiled_labels import fit_xrl
-
-    problem_e = build_problem(scenario, "energy")
-    e_obj, t_obj = problem_e.objective, _time_objective(scenario)
-    if fit_xrl(problem_e, e_obj, t_obj, scenario.planner.resolution) is not None:
-        return _front_by_deadlines(scenario, problem_e, e_obj, t_obj, **search_kw)
     out = label_search(
         problem, problem.objective, build_objective(scenario, "energy"),
         label_config(scenario, **search_kw), mode="front",
+        incumbents=_planner_plans(scenario, "time", "energy"),
     )  # fmt: skip
     points = tuple(outcome_of(scenario, r) for r in out.plans)
     status = "found" if out.status is PlannerStatus.FOUND else out.status.value
     if not points and out.status is PlannerStatus.NO_PATH:
         status = "no_path"
     return ParetoFront(scenario, status, points, out)
-
-
-#: Deadlines of the front sweep: the next deadline is this much (relative) below the last
-#: point's duration, so durations closer than this count as one.
-FRONT_STEP_REL = 1e-7
-
-
-def _front_by_deadlines(scenario, problem_e, e_obj, t_obj, max_time_s: float = 300.0):
-    """The front by a sweep of deadlines (the epsilon-constraint method), each an exact
-    constrained label search: from ``T = inf`` (the minimum-energy plan), the minimum-energy
-    plan with duration ``<= T`` gives a front point ``(t, e)``; the next deadline is just
-    below ``t``; the sweep ends when no plan is faster. The planner's unconstrained
-    minimum-time and minimum-energy plans are candidates too (incumbents and front ends); the
-    result is the non-dominated set, fastest first."""
-    import dataclasses
-    import time as _time
-
-    t0 = _time.perf_counter()
-    cfg = label_config(scenario, max_time_s=max_time_s)
-    ends = [o for o in (_unconstrained(scenario, "time"), _unconstrained(scenario, "energy"))
-            if o is not None]  # fmt: skip
-    found: list[PlanOutcome] = []
-    deadline, status, exp, labels = math.inf, "found", 0, 0
-    while True:
-        left = max_time_s - (_time.perf_counter() - t0)
-        if left <= 0:
-            status = PlannerStatus.TIME_LIMIT.value
-            break
-        # Incumbents: the planner's plans and the last front point, re-timed to the deadline.
-        incs = tuple(o.result for o in ends) + ((found[-1].result,) if found else ())
-        out = label_search(
-            problem_e, e_obj, t_obj, dataclasses.replace(cfg, max_time_s=left), mode="first",
-            bound_b=deadline, incumbents=incs,
-        )  # fmt: skip
-        exp += out.expansions
-        labels += out.labels
-        if out.plans:
-            point = outcome_of(scenario, out.plans[0])
-        elif out.status is PlannerStatus.NO_PATH:
-            break  # no plan meets this deadline: the fast end is reached
-        else:
-            status = out.status.value
-            break
-        found.append(point)
-        deadline = point.duration_s * (1.0 - FRONT_STEP_REL)
-    cands = sorted(found + ends, key=lambda o: (o.duration_s, o.energy_j))
-    points: list[PlanOutcome] = []
-    for o in cands:
-        if not points or o.energy_j < points[-1].energy_j * (1 - 1e-12):
-            points.append(o)
-    search = LabelSearchOutput(
-        status=PlannerStatus.FOUND if status == "found" else PlannerStatus(status),
-        plans=tuple(p.result for p in points),
-        costs_a=tuple(p.duration_s for p in points),
-        costs_b=tuple(p.energy_j for p in points),
-        expansions=exp, labels=labels, search_time_s=_time.perf_counter() - t0,
-        pruned_by_bound=True, backend="compiled",
-    )  # fmt: skip
-    if not points:
-        status = "no_path"
-    return ParetoFront(scenario, status, tuple(points), search)
 
 
 # --- refinement --------------------------------------------------------------------------------
