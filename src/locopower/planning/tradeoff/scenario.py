@@ -296,6 +296,11 @@ class ParetoFront:
         df = self.to_dataframe()
         ax.step(df["duration_s"], df["energy_j"], where="post", color="0.6", lw=1)
         ax.plot(df["duration_s"], df["energy_j"], "o", ms=4, label="Pareto-optimal plans")
+        if len(df):
+            t = np.linspace(float(df["duration_s"].min()), float(df["duration_s"].max()), 200)
+            e_lb, _ = front_bounds(self.scenario, t, np.full(t.shape, np.nan))
+            ax.plot(t, e_lb, "--", color="C3", lw=1,
+                    label="lower bound: least energy within the duration")  # fmt: skip
         for i in self.pick():
             ax.annotate(str(i), (df["duration_s"][i], df["energy_j"][i]),
                         textcoords="offset points", xytext=(4, 4), fontsize=8)  # fmt: skip
