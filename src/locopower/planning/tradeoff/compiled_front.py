@@ -35,15 +35,9 @@ def _staircase(problem, kp, plans):
     ``plans``, time ascending, with the least energy within each time first."""
     from locopower.planning.tradeoff import incumbents as inc
 
-    u, d = (np.asarray(x, float) for x in problem.sampler.samples(problem.start))
-    classes = inc.geometry_classes(kp.body, kp.arc_r, kp.straight)
+    classes, routes = inc.plan_routes(problem, kp, plans)
     ts, es, cs = [], [], []
-    for p in plans:
-        if not (p.found and p.goal_reached):
-            continue
-        route = inc.control_indices(p.controls, p.durations_s, u, d)
-        if route is None:
-            continue
+    for route in routes:
         e, t, c = inc.retiming_front(route, classes, kp.ca, kp.cb)  # kp: a = energy, b = time
         ts.append(t)
         es.append(e)

@@ -20,7 +20,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Retiming", "best_retiming", "control_indices", "geometry_classes", "retiming_front"]
+__all__ = [
+    "Retiming",
+    "best_retiming",
+    "control_indices",
+    "geometry_classes",
+    "plan_routes",
+    "retiming_front",
+]
 
 
 def geometry_classes(
@@ -53,6 +60,20 @@ def control_indices(controls: np.ndarray, durations: np.ndarray, u: np.ndarray, 
             return None
         idx[i] = hit[0]
     return idx
+
+
+def plan_routes(problem, kp, plans) -> tuple[np.ndarray, list[np.ndarray]]:
+    """``(classes, routes)``: the geometry classes of the kernel problem ``kp``'s controls
+    and the control indices of every plan of ``plans`` that reached the goal on them."""
+    u, d = (np.asarray(x, float) for x in problem.sampler.samples(problem.start))
+    classes = geometry_classes(kp.body, kp.arc_r, kp.straight)
+    routes = []
+    for p in plans:
+        if p.found and p.goal_reached:
+            route = control_indices(p.controls, p.durations_s, u, d)
+            if route is not None:
+                routes.append(route)
+    return classes, routes
 
 
 @dataclass(frozen=True)

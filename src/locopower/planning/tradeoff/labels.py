@@ -398,20 +398,9 @@ def _best_incumbent(problem, kp, plans, bound_b, rtol, obj_a, obj_b):
 
     if not plans:
         return None
-    u, d = problem.sampler.samples(problem.start)
-    u = np.asarray(u, float)
-    d = np.asarray(d, float)
-    classes = inc.geometry_classes(kp.body, kp.arc_r, kp.straight)
-    found = []
-    for p in plans:
-        if not (p.found and p.goal_reached):
-            continue
-        route = inc.control_indices(p.controls, p.durations_s, u, d)
-        if route is None:
-            continue
-        r = inc.best_retiming(route, classes, kp.ca, kp.cb, bound_b, rtol)
-        if r is not None:
-            found.append(r)
+    classes, routes = inc.plan_routes(problem, kp, plans)
+    found = [inc.best_retiming(route, classes, kp.ca, kp.cb, bound_b, rtol) for route in routes]
+    found = [r for r in found if r is not None]
     for r in sorted(found, key=lambda r: r.a):  # the cheapest that checks out
         plan = cl.plan_of_route(problem, kp, r.controls, obj_a, obj_b, "incumbent")
         end = plan.states[-1, :2]
