@@ -63,10 +63,9 @@ def _running_min(e):
 
 def compiled_front(problem, obj_t, obj_e, config, incumbents):
     """The (time, energy) front of ``problem`` (``obj_t``/``obj_e``: the time and energy
-    objectives, fitting :func:`.compiled_labels.fit_xrl`) as a
-    :class:`~locopower.planning.tradeoff.labels.LabelSearchOutput`, time ascending."""
+    objectives, fitting :func:`.compiled_labels.fit_xrl`): ``(status, plans (time
+    ascending), labels expanded, labels, seconds)``."""
     from locopower.planning.tradeoff import compiled_labels as cl
-    from locopower.planning.tradeoff.labels import LabelSearchOutput
 
     t_start = time.perf_counter()
     kp = cl.fit_xrl(problem, obj_e, obj_t, config.grid_resolution)  # a = energy, b = time
@@ -110,14 +109,4 @@ def compiled_front(problem, obj_t, obj_e, config, incumbents):
     plans.reverse()  # time ascending
     if not plans and status is PlannerStatus.FOUND:
         status = PlannerStatus.NO_PATH
-    return LabelSearchOutput(
-        status=status,
-        plans=tuple(plans),
-        costs_a=tuple(float(p.tie_break_cost) for p in plans),
-        costs_b=tuple(float(p.cost) for p in plans),
-        expansions=exp,
-        labels=n_labels,
-        search_time_s=time.perf_counter() - t_start,
-        pruned_by_bound=True,
-        backend="compiled",
-    )
+    return status, tuple(plans), exp, n_labels, time.perf_counter() - t_start

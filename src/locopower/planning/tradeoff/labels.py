@@ -168,7 +168,14 @@ def label_search(
         if kp is not None and mode == "front":
             from locopower.planning.tradeoff.compiled_front import compiled_front
 
-            return compiled_front(problem, objective_a, objective_b, config, incumbents)
+            status, plans, exp, n_labels, elapsed = compiled_front(
+                problem, objective_a, objective_b, config, incumbents
+            )
+            return LabelSearchOutput(
+                status=status, plans=plans, costs_a=tuple(float(p.tie_break_cost) for p in plans),
+                costs_b=tuple(float(p.cost) for p in plans), expansions=exp, labels=n_labels,
+                search_time_s=elapsed, pruned_by_bound=True, backend="compiled",
+            )  # fmt: skip
         if kp is not None:
             return _compiled(problem, kp, objective_a, objective_b, config, mode, bound_b,
                              incumbent_a, incumbents)  # fmt: skip
