@@ -1,7 +1,8 @@
 """Compiled label search (numba, :mod:`.kernel`) with admissible pruning on both axes.
 
-Used by :func:`locopower.planning.tradeoff.labels.label_search` when the problem fits: an XRL
-model (closed-form arcs) with XRL objectives whose edge costs depend on the control only, a
+Used by :func:`locopower.planning.tradeoff.labels.label_search` when the problem fits: a robot
+whose registry entry declares the closed-form arcs (``RobotSpec.kernel == "arcs"``: the XRL)
+with objectives that declare their edge costs tabulable per control (``compiled_costs_why``), a
 fixed control set, a :class:`~locopower.planning.core.world.PlanarWorld` of bounds, circles
 and polygons (no occupancy image) and a ball goal on the position. Anything else runs the
 Python label search.
@@ -133,22 +134,19 @@ def world_arrays(world) -> dict | None:
 
 def fit_xrl(problem, objective_a, objective_b, grid_resolution) -> KernelProblem | None:
     """Kernel arrays for an XRL problem, or ``None`` when it does not fit (see the module)."""
+    from locopower.planning.core.kernel_spec import CompiledObjectiveProvider
     from locopower.planning.core.samplers import ExplicitSampler
-    from locopower.planning.energy.objectives import (
-        XrlDistanceObjective,
-        XrlEnergyObjective,
-        XrlTimeObjective,
-    )
-    from locopower.planning.models.xrl import XrlSystemModel
+    from locopower.planning.models import robot_of
 
     model, sampler, goal = problem.model, problem.sampler, problem.goal
-    kinds = (XrlEnergyObjective, XrlDistanceObjective, XrlTimeObjective)
-    if type(model) is not XrlSystemModel:
+    spec = robot_of(model)
+    if spec is None or spec.kernel != "arcs":  # the XRL's closed-form arcs (RobotSpec.kernel)
         return None
-    if type(objective_a) not in kinds or type(objective_b) not in kinds:
-        return None
-    if objective_a.model is not model or objective_b.model is not model:
-        return None
+    for obj in (objective_a, objective_b):
+        if not isinstance(obj, CompiledObjectiveProvider) or obj.edge_costs is None:
+            return None
+        if obj.compiled_costs_why(model):  # another model's, or costs beyond the control
+            return None
     if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
         ExplicitSampler.samples
     ):
