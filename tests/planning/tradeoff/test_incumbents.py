@@ -113,3 +113,18 @@ def test_constrained_plans_of_e_are_no_worse_than_the_retimed_planner_plans(dead
     for e in res.edges:
         assert problem.states_valid(e).all()
     assert np.hypot(*(res.states[-1, :2] - kp.goal_c)) <= kp.goal_r
+
+
+def test_limits_the_planner_plans_meet_return_them_or_better():
+    # The label search merges states per cell and can miss the planner's own plans; the
+    # re-timed incumbents make the constrained answer never worse than them (here: equal).
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.scenarios.running import plan_scenario
+    from locopower.planning.tradeoff.scenario import plan_within_duration, plan_within_energy
+
+    scen = load_scenario("E")
+    cheapest, fastest = plan_scenario(scen, "energy"), plan_scenario(scen, "time")
+    r = plan_within_duration(scen, cheapest.duration_s * 1.02)
+    assert r.plan.energy_j <= cheapest.energy_j * (1 + 1e-9)
+    q = plan_within_energy(scen, fastest.energy_j * 1.02)
+    assert q.plan.duration_s <= fastest.duration_s * (1 + 1e-9)
