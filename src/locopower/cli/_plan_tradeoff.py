@@ -88,7 +88,11 @@ def run_tradeoff(scen, cost, max_duration_s, max_energy_j, within_battery, paret
 
 
 def print_bound(b: dict | None) -> None:
-    """One line: the lower bound, how it is computed and the gap."""
+    """One line: the lower bound, how it is computed and the gap (or, with no plan, the bound
+    when it certifies that none exists)."""
+    if b and b.get("gap_pct") is None and b.get("bound") == float("inf"):
+        click.echo(f"lower bound ({b['cost']}): infinite [{b['method']}]")
+        return
     if not b or b.get("gap_pct") is None:
         return
     click.echo(

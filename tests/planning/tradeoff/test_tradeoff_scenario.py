@@ -130,3 +130,10 @@ def test_cli_pareto_and_deadline(tmp_path):
     doc = json.loads(res.output)
     assert doc["refined"]["refined_cost"] <= doc["refined"]["lattice_cost"]
     assert doc["bound"]["gap_pct"] >= 0
+
+
+def test_cli_prints_the_certificate_of_an_impossible_deadline():
+    # E's path is at least 32.6 m and the top speed 0.176 m/s: 180 s is certified impossible.
+    res = CliRunner().invoke(cli, ["plan", "E", "--max-duration-s", "180"])
+    assert res.exit_code == 0, res.output
+    assert "infeasible" in res.output and "infinite" in res.output and "certified" in res.output
