@@ -53,13 +53,15 @@ def geometry_classes(
 def control_indices(controls: np.ndarray, durations: np.ndarray, u: np.ndarray, d: np.ndarray):
     """Indices (n,) into the sampler's set ``(u, d)`` of a plan's ``controls`` (n, m) and
     ``durations`` (n,), or ``None`` if some edge is not one of the set (exact match)."""
-    idx = np.empty(len(durations), dtype=np.int64)
-    for i, (c, t) in enumerate(zip(controls, durations, strict=True)):
-        hit = np.flatnonzero(np.all(u == c, axis=1) & (d == t))
-        if hit.size == 0:
-            return None
-        idx[i] = hit[0]
-    return idx
+    if len(durations) == 0:
+        return np.zeros(0, dtype=np.int64)
+    c = np.asarray(controls, float).reshape(len(durations), -1)
+    hit = np.all(c[:, None, :] == u[None, :, :], axis=2) & (
+        np.asarray(durations, float)[:, None] == d[None, :]
+    )  # (n, b)
+    if not hit.any(axis=1).all():
+        return None
+    return np.argmax(hit, axis=1).astype(np.int64)
 
 
 def plan_routes(problem, kp, plans) -> tuple[np.ndarray, list[np.ndarray]]:
