@@ -128,3 +128,25 @@ def test_limits_the_planner_plans_meet_return_them_or_better():
     assert r.plan.energy_j <= cheapest.energy_j * (1 + 1e-9)
     q = plan_within_energy(scen, fastest.energy_j * 1.02)
     assert q.plan.duration_s <= fastest.duration_s * (1 + 1e-9)
+
+
+def test_an_incumbent_that_fails_its_check_is_searched_without(monkeypatch):
+    # Should round-off move a re-timed route's end out of the goal, the search must run again
+    # without that incumbent and return a plan of its own labels (here the check is forced to
+    # fail by moving the incumbent's states).
+    import dataclasses
+
+    from locopower.planning.scenarios.loading import load_scenario
+    from locopower.planning.tradeoff import compiled_labels as cl
+    from locopower.planning.tradeoff.scenario import plan_within_duration
+
+    real = cl.plan_of_route
+
+    def moved(*args, **kw):
+        p = real(*args, **kw)
+        return dataclasses.replace(p, states=p.states + np.array([100.0, 0.0, 0.0]))
+
+    monkeypatch.setattr(cl, "plan_of_route", moved)
+    r = plan_within_duration(load_scenario("E"), 430.0)
+    assert r.status == "found" and not r.from_planner
+    assert r.plan.duration_s <= 430.0 and r.plan.energy_j < 2100.0

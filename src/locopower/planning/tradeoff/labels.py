@@ -351,34 +351,42 @@ def _compiled(problem, kp, obj_a, obj_b, config, mode, bound_b, incumbent_a, inc
     from locopower.planning.tradeoff import compiled_labels as cl
 
     first = mode == "first"
-    best = None
+    retimed = []  # re-timings meeting bound_b, cheapest first; checked only if one is the answer
     if first:
-        best = _best_incumbent(problem, kp, incumbents, bound_b, config.rel_tolerance, obj_a,
-                               obj_b)  # fmt: skip
-    if best is not None and best[0].a < incumbent_a:
-        incumbent_a = best[0].a
-    else:
-        best = None
-    ko = cl.run_kernel(
-        kp, first=first, bound_b=bound_b, incumbent_a=incumbent_a,
-        rel_tolerance=config.rel_tolerance, max_expansions=config.max_expansions,
-        max_time_s=config.max_time_s,
-    )  # fmt: skip
-    goals = [int(g) for g in ko.goals]
-    if first and not goals and float(np.hypot(*(kp.start[:2] - kp.goal_c))) <= (kp.goal_r):
-        goals = [0]
-    plans = tuple(cl.plan_of(problem, kp, ko, g, obj_a, obj_b) for g in goals)
-    costs_a = tuple(float(ko.a[g]) for g in goals)
-    costs_b = tuple(float(ko.b[g]) for g in goals)
-    status = ko.status
-    from_incumbent = False
-    if not goals and best is not None and status is PlannerStatus.NO_PATH:
-        # Every label that could beat the re-timed incumbent was pruned: it is the answer.
+        retimed = _retimings(problem, kp, incumbents, bound_b, config.rel_tolerance)
+    while True:
+        best = retimed[0] if retimed and retimed[0].a < incumbent_a else None
+        ko = cl.run_kernel(
+            kp, first=first, bound_b=bound_b,
+            incumbent_a=incumbent_a if best is None else best.a,
+            rel_tolerance=config.rel_tolerance, max_expansions=config.max_expansions,
+            max_time_s=config.max_time_s,
+        )  # fmt: skip
+        goals = [int(g) for g in ko.goals]
+        if first and not goals and float(np.hypot(*(kp.start[:2] - kp.goal_c))) <= kp.goal_r:
+            goals = [0]
+        plans = tuple(cl.plan_of(problem, kp, ko, g, obj_a, obj_b) for g in goals)
+        costs_a = tuple(float(ko.a[g]) for g in goals)
+        costs_b = tuple(float(ko.b[g]) for g in goals)
+        status = ko.status
+        from_incumbent = False
+        if goals or best is None or status is not PlannerStatus.NO_PATH:
+            break
+        # Every label that could beat the re-timed incumbent was pruned: it is the answer, once
+        # re-propagated and checked (should round-off have moved a swapped edge, search again
+        # without it).
         msg = (f"no label beat the incumbent (a planner plan re-timed on its route); labels "
                f"expanded: {ko.expansions} (compiled label search)")  # fmt: skip
-        plans = (dataclasses.replace(best[1], message=msg, expansions=ko.expansions,
-                                     vertices=ko.labels, plan_time_s=ko.time_s),)  # fmt: skip
-        costs_a, costs_b, from_incumbent = (best[0].a,), (best[0].b,), True
+        plan = cl.plan_of_route(problem, kp, best.controls, obj_a, obj_b, msg)
+        end = plan.states[-1, :2]
+        if float(np.hypot(*(end - kp.goal_c))) <= kp.goal_r and bool(
+            np.all(problem.states_valid(np.concatenate(plan.edges)))
+        ):
+            plans = (dataclasses.replace(plan, expansions=ko.expansions, vertices=ko.labels,
+                                         plan_time_s=ko.time_s),)  # fmt: skip
+            costs_a, costs_b, from_incumbent = (best.a,), (best.b,), True
+            break
+        retimed = retimed[1:]
     if plans and status is PlannerStatus.NO_PATH:
         status = PlannerStatus.FOUND
     return LabelSearchOutput(
@@ -396,25 +404,16 @@ def _compiled(problem, kp, obj_a, obj_b, config, mode, bound_b, incumbent_a, inc
     )
 
 
-def _best_incumbent(problem, kp, plans, bound_b, rtol, obj_a, obj_b):
-    """The cheapest re-timing (:func:`.incumbents.best_retiming`) of ``plans`` that meets
-    ``bound_b`` and, re-propagated, is valid and ends in the goal: ``(Retiming, PlanResult)``,
-    or ``None``."""
-    from locopower.planning.tradeoff import compiled_labels as cl
+def _retimings(problem, kp, plans, bound_b, rtol):
+    """The re-timings (:func:`.incumbents.best_retiming`) of ``plans`` that meet ``bound_b``,
+    cheapest first (not yet re-propagated: :func:`_compiled` checks the one it returns)."""
     from locopower.planning.tradeoff import incumbents as inc
 
     if not plans:
-        return None
+        return []
     classes, routes = inc.plan_routes(problem, kp, plans)
     found = [inc.best_retiming(route, classes, kp.ca, kp.cb, bound_b, rtol) for route in routes]
-    found = [r for r in found if r is not None]
-    for r in sorted(found, key=lambda r: r.a):  # the cheapest that checks out
-        plan = cl.plan_of_route(problem, kp, r.controls, obj_a, obj_b, "incumbent")
-        end = plan.states[-1, :2]
-        in_goal = float(np.hypot(*(end - kp.goal_c))) <= kp.goal_r
-        if in_goal and bool(np.all(problem.states_valid(np.concatenate(plan.edges)))):
-            return r, plan
-    return None
+    return sorted((r for r in found if r is not None), key=lambda r: r.a)
 
 
 def _plan_result(problem, labels, end, prop, obj_a, obj_b, expansions, n_labels, elapsed):
