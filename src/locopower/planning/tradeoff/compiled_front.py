@@ -61,14 +61,17 @@ def _running_min(e):
     return m, idx
 
 
-def compiled_front(problem, obj_t, obj_e, config, incumbents):
-    """The (time, energy) front of ``problem`` (``obj_t``/``obj_e``: the time and energy
-    objectives, fitting :func:`.compiled_labels.fit_xrl`): ``(status, plans (time
-    ascending), labels expanded, labels, seconds)``."""
+def compiled_front(problem, kp_t, obj_t, obj_e, config, incumbents):
+    """The (time, energy) front of ``problem`` (``kp_t``: its kernel arrays from
+    :func:`.compiled_labels.fit_xrl` with ``a`` = time; ``obj_t``/``obj_e``: the time and
+    energy objectives): ``(status, plans (time ascending), labels expanded, labels,
+    seconds)``."""
+    import dataclasses
+
     from locopower.planning.tradeoff import compiled_labels as cl
 
     t_start = time.perf_counter()
-    kp = cl.fit_xrl(problem, obj_e, obj_t, config.grid_resolution)  # a = energy, b = time
+    kp = dataclasses.replace(kp_t, ca=kp_t.cb, cb=kp_t.ca)  # a = energy, b = time
     st_t, st_e, st_c = _staircase(problem, kp, incumbents)
     best_e, best_k = _running_min(st_e)
     rtol = config.rel_tolerance

@@ -169,7 +169,7 @@ def label_search(
             from locopower.planning.tradeoff.compiled_front import compiled_front
 
             status, plans, exp, n_labels, elapsed = compiled_front(
-                problem, objective_a, objective_b, config, incumbents
+                problem, kp, objective_a, objective_b, config, incumbents
             )
             return LabelSearchOutput(
                 status=status, plans=plans, costs_a=tuple(float(p.tie_break_cost) for p in plans),

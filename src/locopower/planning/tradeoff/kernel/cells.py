@@ -1,5 +1,5 @@
-"""Numba helpers of the label kernel: the open-addressing hash table from grid-cell keys
-``(kx, ky, kw)`` to cell ids (linear probing, power-of-two size)."""
+"""Numba helpers of the label kernel: grid-cell keys ``(kx, ky, kw)`` and the
+open-addressing hash table from them to cell ids (linear probing, power-of-two size)."""
 
 from __future__ import annotations
 
@@ -9,6 +9,15 @@ from numba import njit
 from locopower.planning.tradeoff.kernel.cache import install
 
 install()  # before the first @njit(cache=True): one stamp for all the label kernel's sources
+
+
+@njit(cache=True, inline="always")
+def cell_key(x, y, w, inv_res, gridded):
+    """The grid key ``(kx, ky, kw)`` of a state ``(x, y, yaw)`` (0 where not gridded)."""
+    kx = int(np.floor(x * inv_res[0])) if gridded[0] else 0
+    ky = int(np.floor(y * inv_res[1])) if gridded[1] else 0
+    kw = int(np.floor(w * inv_res[2])) if gridded[2] else 0
+    return kx, ky, kw
 
 
 @njit(cache=True, inline="always")

@@ -35,16 +35,21 @@ def less(hf, hh, hc, i, j):
 
 
 @njit(cache=True, inline="always")
+def swap(hf, hh, hc, hv, i, j):
+    hf[i], hf[j] = hf[j], hf[i]
+    hh[i], hh[j] = hh[j], hh[i]
+    hc[i], hc[j] = hc[j], hc[i]
+    hv[i], hv[j] = hv[j], hv[i]
+
+
+@njit(cache=True, inline="always")
 def push(hf, hh, hc, hv, size, f, h, c, v):
     i = size
     hf[i], hh[i], hc[i], hv[i] = f, h, c, v
     while i > 0:
         p = (i - 1) >> 1
         if less(hf, hh, hc, i, p):
-            hf[i], hf[p] = hf[p], hf[i]
-            hh[i], hh[p] = hh[p], hh[i]
-            hc[i], hc[p] = hc[p], hc[i]
-            hv[i], hv[p] = hv[p], hv[i]
+            swap(hf, hh, hc, hv, i, p)
             i = p
         else:
             break
@@ -63,10 +68,7 @@ def pop_fix(hf, hh, hc, hv, size):
         if lft + 1 < size and less(hf, hh, hc, lft + 1, lft):
             c = lft + 1
         if less(hf, hh, hc, c, i):
-            hf[i], hf[c] = hf[c], hf[i]
-            hh[i], hh[c] = hh[c], hh[i]
-            hc[i], hc[c] = hc[c], hc[i]
-            hv[i], hv[c] = hv[c], hv[i]
+            swap(hf, hh, hc, hv, i, c)
             i = c
         else:
             break

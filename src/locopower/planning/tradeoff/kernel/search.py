@@ -43,7 +43,7 @@ from locopower.planning.tradeoff.kernel.bounds import (  # noqa: E402
     hull,
     stair_dominated,
 )
-from locopower.planning.tradeoff.kernel.cells import find  # noqa: E402
+from locopower.planning.tradeoff.kernel.cells import cell_key, find  # noqa: E402
 from locopower.planning.tradeoff.kernel.heap import pop_fix, push  # noqa: E402
 from locopower.planning.tradeoff.kernel.store import (  # noqa: E402
     BEST_LIM,
@@ -61,7 +61,6 @@ from locopower.planning.tradeoff.kernel.store import (  # noqa: E402
     POPS,
     PRUNED_B,
     PRUNED_INC,
-    REUSED,
     STATUS,
     grow,
     new_state,
@@ -130,9 +129,7 @@ def label_kernel(
     ls, la, lb, lpar, lctl, lcell, lalive, lgoal = labels
     ckey, coff, csz, ccap, _, _ = cells
     pa, pb, pid = pool
-    kx = int(np.floor(start[0] * inv_res[0])) if gridded[0] else 0
-    ky = int(np.floor(start[1] * inv_res[1])) if gridded[1] else 0
-    kw = int(np.floor(start[2] * inv_res[2])) if gridded[2] else 0
+    kx, ky, kw = cell_key(start[0], start[1], start[2], inv_res, gridded)
     ls[0] = start
     la[0] = 0.0
     lb[0] = 0.0
@@ -211,7 +208,7 @@ def run(
     tmask = table.shape[0] - 1
     nl, ncell, npool, hsize = iv[NL], iv[NCELL], iv[NPOOL], iv[HSIZE]
     counter, expansions, ngoal, nmemo = iv[COUNTER], iv[EXPANSIONS], iv[NGOAL], iv[NMEMO]
-    reused, pops, maxcap = iv[REUSED], iv[POPS], iv[MAXCAP]
+    pops, maxcap = iv[POPS], iv[MAXCAP]
     pruned_b, pruned_inc = iv[PRUNED_B] != 0, iv[PRUNED_INC] != 0
     inc_lim, best_lim = fv[INC_LIM], fv[BEST_LIM]
     status = NO_PATH
@@ -263,8 +260,6 @@ def run(
                 reach, goal_c, goal_r, l_min, l_max, near, near_p,
                 sx, sy, sw, sflag, skey, scell, sgoal, sdist, base,
             )  # fmt: skip
-        else:
-            reused += 1
         ga0 = la[li]
         gb0 = lb[li]
         for j in range(b):
@@ -389,7 +384,7 @@ def run(
             hsize += 1
     iv[NL], iv[NCELL], iv[NPOOL], iv[HSIZE], iv[MAXCAP] = nl, ncell, npool, hsize, maxcap
     iv[COUNTER], iv[EXPANSIONS], iv[NGOAL], iv[NMEMO] = counter, expansions, ngoal, nmemo
-    iv[REUSED], iv[POPS] = reused, pops
+    iv[POPS] = pops
     iv[PRUNED_B], iv[PRUNED_INC] = pruned_b, pruned_inc
     fv[INC_LIM], fv[BEST_LIM] = inc_lim, best_lim
     iv[STATUS] = status

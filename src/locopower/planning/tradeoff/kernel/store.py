@@ -23,11 +23,11 @@ from locopower.planning.tradeoff.kernel.cells import rehash  # noqa: E402
 from locopower.planning.tradeoff.kernel.heap import grow1, grow2  # noqa: E402
 
 #: ``iv`` entries: label count, cell count, pool size, heap size, push counter, expansions,
-#: goal count, successor-cache size, cache hits, pops, the largest cell block, the status
-#: (or :data:`GROW`), whether a label was pruned by the bound / by the incumbent.
-NL, NCELL, NPOOL, HSIZE, COUNTER, EXPANSIONS, NGOAL, NMEMO, REUSED, POPS, MAXCAP, STATUS = range(12)
-PRUNED_B, PRUNED_INC = 12, 13
-N_IV = 14
+#: goal count, successor-cache size, pops, the largest cell block, the status (or
+#: :data:`GROW`), whether a label was pruned by the bound / by the incumbent.
+NL, NCELL, NPOOL, HSIZE, COUNTER, EXPANSIONS, NGOAL, NMEMO, POPS, MAXCAP, STATUS = range(11)
+PRUNED_B, PRUNED_INC = 11, 12
+N_IV = 13
 #: ``fv`` entries: the incumbent's limit on ``a`` (first mode), the front's limit on ``b``.
 INC_LIM, BEST_LIM = 0, 1
 N_FV = 2

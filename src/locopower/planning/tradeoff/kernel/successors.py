@@ -21,6 +21,7 @@ from locopower.planning.tradeoff.kernel.cache import install
 install()  # before the first @njit(cache=True): one stamp for all the label kernel's sources
 
 from locopower.planning.tradeoff.kernel.bounds import dist_lb, polygon_hit  # noqa: E402
+from locopower.planning.tradeoff.kernel.cells import cell_key  # noqa: E402
 
 #: ``flag`` of a cached successor: invalid (collides or leaves the bounds), lands in its
 #: parent's cell (the planner's rule: not a successor), or a successor.
@@ -120,9 +121,7 @@ def successors(
             flag[i] = INVALID
             continue
         w = np.remainder(w + math.pi, two_pi) - math.pi
-        kx = int(np.floor(x * inv_res[0])) if gridded[0] else 0
-        ky = int(np.floor(y * inv_res[1])) if gridded[1] else 0
-        kw = int(np.floor(w * inv_res[2])) if gridded[2] else 0
+        kx, ky, kw = cell_key(x, y, w, inv_res, gridded)
         if kx == pkey[0] and ky == pkey[1] and kw == pkey[2]:
             flag[i] = SAME_CELL
             continue
