@@ -4,7 +4,9 @@ model corrected on the run and the rest re-planned, and synthetic executions to 
 - :mod:`.schedule`: :class:`CommandSchedule` (per-edge commands and predictions, files).
 - :mod:`.runlog`: :class:`ExecutedRun`, :func:`read_run` (time, power, pose).
 - :mod:`.align`: time offset, progress along the path, edge boundaries, cross-track error.
-- :mod:`.compare`: :func:`check_plan` -> :class:`PlanCheck`.
+- :mod:`.compare`: :func:`check_plan` -> :class:`PlanCheck`, built from :mod:`.check_config`
+  (:class:`CheckConfig`), :mod:`.run_alignment`, :mod:`.edge_measures`, :mod:`.verdict` and
+  :mod:`.plan_check`.
 - :mod:`.refit`: the two-factor model correction and :func:`replan_rest`.
 - :mod:`.synthetic`: :class:`ExecutingRobot`, :func:`synthetic_execution` (SYNTHETIC).
 """

@@ -11,7 +11,7 @@ def plot_check(check, axes=None, world_plot=None):
     Parameters
     ----------
     check
-        A :class:`~locopower.planning.execution.compare.PlanCheck`.
+        A :class:`~locopower.planning.execution.plan_check.PlanCheck`.
     axes
         Three Matplotlib axes, or ``None`` for a new 1 x 3 figure.
     world_plot
