@@ -27,6 +27,11 @@ the path is refused; a truncated run is reported with the edges it does not cove
 \b
 --refit corrects the model on the run (the two factors) and re-plans the rest of the mission
 from the last logged pose (the whole mission when the run reached the goal) with it.
+--refit --logs SUMMARY [--logs SUMMARY ...] refits instead the model's coefficients on the run
+and the training logs it came from (per-trial side powers, the tables `fit --summary` reads):
+one weighted least squares, the run's edges on the total power, the logs on each side's;
+--logs-weight W in (0, 1] discounts the logs for a robot that changed since (1: the same
+robot). Prints each coefficient before and after, and the re-plan's energy by both models.
 --out DIR writes check.png (map, cumulative energy, residual per edge), check_edges.csv,
 check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv).
 """
@@ -89,6 +94,19 @@ check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv)
     help="Correct the model on the run and re-plan the rest of the mission with it.",
 )
 @click.option(
+    "--logs",
+    "logs_files",
+    multiple=True,
+    type=click.Path(dir_okay=False),
+    help="--refit: training logs of the model (summary table, CSV/Parquet; repeatable).",
+)
+@click.option(
+    "--logs-weight",
+    type=float,
+    default=None,
+    help="--refit --logs: weight of the logs in (0, 1] [default: 1, the same robot].",
+)
+@click.option(
     "--out",
     "out_dir",
     type=click.Path(file_okay=False),
@@ -107,6 +125,8 @@ def command(
     max_cross_track_m,
     tolerance_pct,
     refit,
+    logs_files,
+    logs_weight,
     out_dir,
     as_json,
     **kwargs,
@@ -127,6 +147,12 @@ def command(
         return
     if run is None and not bag["bags"]:
         raise ConfigError("missing RUN: give a run log (CSV/Parquet) or --bag PATH.")
+    if (logs_files or logs_weight is not None) and not refit:
+        opt = "--logs" if logs_files else "--logs-weight"
+        raise ConfigError(f"{opt} applies to --refit only; add --refit or drop {opt}.")
+    if logs_weight is not None and not logs_files:
+        raise ConfigError("--logs-weight weighs the --logs; give --logs FILE or drop it.")
+    logs = _read_logs(logs_files) if logs_files else None
     cfg = CheckConfig(
         align=align,
         time_offset_s=time_offset_s,
@@ -148,7 +174,7 @@ def command(
     doc = check.to_dict()
     replan = None
     if refit:
-        replan = _refit(check, schedule, executed)
+        replan = _refit(check, schedule, executed, logs, logs_weight)
         doc["refit"] = replan
     files: list[str] = []
     if out_dir:
@@ -183,7 +209,19 @@ def load_schedule(plan_dir, plan_source):
     return read_schedule(d)
 
 
-def _refit(check, schedule, executed) -> dict:
+def _read_logs(files):
+    """The training logs: summary tables (as `fit --summary` reads them), stacked."""
+    import pandas as pd
+
+    from locopower.xrl.logs import load_summary
+
+    tables = [load_summary(f) for f in files]
+    if len(tables) == 1:
+        return tables[0]
+    return load_summary(pd.concat(tables, ignore_index=True).drop(columns="trial"))
+
+
+def _refit(check, schedule, executed, logs=None, logs_weight=None) -> dict:
     from locopower.errors import ConfigError
     from locopower.planning.execution.refit import fit_correction, replan_rest
 
@@ -194,14 +232,25 @@ def _refit(check, schedule, executed) -> dict:
             f"{schedule.meta.get('robot')!r}. Drop --refit."
         )
     c = check.complete
-    corr = fit_correction(
+    args = (
         model,
         c["speed_mps"].to_numpy(),
         c["turn_radius_m"].to_numpy(),
         c["measured_duration_s"].to_numpy(),
         c["measured_energy_j"].to_numpy(),
-        source=executed.source,
     )
+    if logs is not None:
+        from locopower.planning.execution.joint_refit import fit_joint
+
+        corr = fit_joint(
+            *args,
+            c["noise_pct"].to_numpy(),
+            logs,
+            logs_weight=1.0 if logs_weight is None else logs_weight,
+            source=executed.source,
+        )
+    else:
+        corr = fit_correction(*args, source=executed.source)
     s = check.summary
     reached = bool(s["reached_goal"])
     if not executed.has_pose and not reached:
@@ -211,7 +260,8 @@ def _refit(check, schedule, executed) -> dict:
         )
     first_missing = (s["truncated"] or {}).get("first_edge_not_covered", schedule.n_edges)
     rp = replan_rest(schedule, corr, s["last_pose"], reached, first_missing)
-    out = {"correction": corr.to_dict(), **rp.to_dict()}
+    out = {"method": "joint" if logs is not None else "two-factor"}
+    out |= {"correction": corr.to_dict(), **rp.to_dict()}
     out["_model"] = corr.model
     out["_outcome"] = rp.outcome
     return out
@@ -341,6 +391,31 @@ def _print(check, doc) -> None:
     for n in check.notes:
         click.echo(f"note: {n}")
     rf = doc.get("refit")
+    if rf is not None and rf["method"] == "joint":
+        j = rf["correction"]
+        click.echo(
+            f"model refitted on the run ({j['edges']} edges, total power) and the logs "
+            f"({j['log_rows']} trial sides, weight {j['logs_weight']:g}); the run alone "
+            f"determines {j['run_rank']} of the {j['coefficients_fitted']} coefficients:"
+        )
+        echo_table(
+            [
+                {
+                    "coefficient": r["coefficient"],
+                    "before": _num(r["before"]),
+                    "after": _num(r["after"]),
+                    "stderr": _num(r["stderr"], ".2g"),
+                    "change_pct": _num(r["change_pct"], "+.1f"),
+                }
+                for r in j["coefficients"]
+            ]
+        )
+        click.echo(
+            f"run edge energies: {j['fit_error_pct']:.2f} % fit, {j['held_out_error_pct']:.2f} % "
+            f"leave-one-out; logged total power: {j['logs_error_pct']:.2f} %"
+        )
+        if j["note"]:
+            click.echo(f"note: {j['note']}")
     if rf is not None:
         new, old = rf["new"], rf["old_rest"]
         where = (
@@ -364,7 +439,7 @@ def _print(check, doc) -> None:
                 {
                     "plan": "re-plan",
                     "status": new["status"],
-                    "energy_j (old model)": "-",
+                    "energy_j (old model)": _num(new.get("energy_old_model_j")),
                     "energy_j (corrected)": _num(new["energy_j"]),
                     "distance_m": _num(new["distance_m"]),
                     "duration_s": _num(new["duration_s"]),

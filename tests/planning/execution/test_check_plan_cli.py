@@ -369,3 +369,84 @@ def test_renamed_command_topics_round_trip(fitted_model, cli_plan, tmp_path, run
     edges, _, meta = read_command_bag(d / "schedule_bag")
     np.testing.assert_allclose(edges["f_hz"], read_schedule(cli_plan).edges["f_hz"])
     assert meta["bag_topics"]["f_hz"] == "/xrl/gait/f"
+
+
+def test_refit_with_training_logs(fitted_model, cli_plan, tmp_path, run_cli):
+    """check-plan --refit --logs: the model refitted on a run by a robot 1.1 x hungrier and
+    the logs the model was fitted on. The run alone determines 3 of the 6 coefficients; the
+    refitted model prices the old plan within 1 % of the robot's true energy (its edges are
+    fitted to the 0.5 % noise level, the remainder is the pull of the logs at weight 0.2), the
+    old model 10 % below it; the re-plan is priced by both."""
+    code, _, err = run_cli(
+        "synth-logs", "--kind", "executed", "--plan", cli_plan, "--power-factor", "1.1",
+        "--out", tmp_path,
+    )  # fmt: skip
+    assert code == 0, err
+    truth = json.loads((tmp_path / "executed_truth.json").read_text())
+    e_true = float(np.sum(truth["true_energy_j"]))
+    logs = fitted_model.parent / "xrl_synthetic_summary.csv"
+    code, out, err = run_cli(
+        "check-plan", cli_plan, tmp_path / "executed_run.csv", "--refit", "--logs", logs,
+        "--logs-weight", "0.2", "--out", tmp_path / "chk",
+    )  # fmt: skip
+    assert code == 0, err
+    assert "determines 3 of the 6 coefficients" in out and "a_inner.A" in out
+    rf = json.loads((tmp_path / "chk" / "check.json").read_text())["refit"]
+    assert rf["method"] == "joint"
+    j = rf["correction"]
+    assert j["run_rank"] == 3 and j["coefficients_fitted"] == 6 and j["logs_weight"] == 0.2
+    assert rf["old_rest"]["energy_corrected_j"] == pytest.approx(e_true, rel=0.01)
+    assert rf["old_rest"]["energy_j"] == pytest.approx(e_true / 1.1, rel=0.01)
+    new = rf["new"]
+    assert new["energy_old_model_j"] is not None and new["energy_j"] > new["energy_old_model_j"]
+    from locopower.xrl.model import XrlModel
+
+    m = XrlModel.load(tmp_path / "chk" / "model_corrected.json")
+    assert m.meta["refit"]["logs_weight"] == 0.2 and m.meta["refit"]["logs_trials"] == 49
+    # two copies of the logs: the same trials twice, the same coefficients (weights double
+    # on both sides of the least squares only for the logs: close, not equal)
+    code, _, err = run_cli(
+        "check-plan", cli_plan, tmp_path / "executed_run.csv", "--refit", "--logs", logs,
+        "--logs", logs, "--logs-weight", "0.1", "--json",
+    )  # fmt: skip
+    assert code == 0, err
+
+
+def test_refit_logs_hostile(fitted_model, cli_plan, tmp_path, run_cli):
+    """Bad --logs / --logs-weight: one Error line, exit status 2."""
+    code, _, err = run_cli(
+        "synth-logs", "--kind", "executed", "--plan", cli_plan, "--out", tmp_path
+    )
+    assert code == 0, err
+    run = tmp_path / "executed_run.csv"
+    logs = fitted_model.parent / "xrl_synthetic_summary.csv"
+    junk = tmp_path / "junk.csv"
+    junk.write_bytes(b"\x00\x01\x02binary")
+    nopower = tmp_path / "nopower.csv"
+    pd.read_csv(logs, comment="#").drop(columns=["power_inner_w", "power_outer_w"]).to_csv(
+        nopower, index=False
+    )
+    nanlogs = tmp_path / "nanlogs.csv"
+    t = pd.read_csv(logs, comment="#")
+    t.loc[3, "power_inner_w"] = np.nan
+    t.to_csv(nanlogs, index=False)
+    few = tmp_path / "few.csv"
+    t.iloc[:4].assign(power_inner_w=1.0).to_csv(few, index=False)
+    plan = str(cli_plan)
+    cases = [
+        (("check-plan", plan, run, "--logs", logs), "--refit"),
+        (("check-plan", plan, run, "--logs-weight", "0.5"), "--refit"),
+        (("check-plan", plan, run, "--refit", "--logs-weight", "0.5"), "--logs"),
+        (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "0"), "(0, 1]"),
+        (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "nan"), "(0, 1]"),
+        (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "2"), "(0, 1]"),
+        (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "x"), "float"),
+        (("check-plan", plan, run, "--refit", "--logs", junk), "binary"),
+        (("check-plan", plan, run, "--refit", "--logs", tmp_path / "none.csv"), "does not exist"),
+        (("check-plan", plan, run, "--refit", "--logs", nopower), "power"),
+        (("check-plan", plan, run, "--refit", "--logs", nanlogs), "not finite"),
+        (("check-plan", plan, run, "--refit", "--logs", few), "coefficients"),
+    ]
+    for args, match in cases:
+        err = _bad(run_cli, *args)
+        assert match in err, (args, err)

@@ -196,12 +196,16 @@ class Replan:
         model's), ``distance_m``, ``duration_s``, ``edges`` of the old plan's remaining edges.
     outcome
         The new :class:`~locopower.planning.scenarios.running.PlanOutcome`.
+    new_energy_old_model_j
+        The re-plan's energy [J] predicted by the old model (its own energy is the corrected
+        model's): the re-plan's predicted energy before and after the correction.
     """
 
     start: tuple[float, float, float]
     from_start: bool
     old_rest: dict
     outcome: object
+    new_energy_old_model_j: float | None = None
 
     def to_dict(self) -> dict:
         o = self.outcome
@@ -209,6 +213,7 @@ class Replan:
         new = {k: s[k] for k in ("status", "energy_j", "distance_m", "duration_s", "edges")}
         ctrl = o.result.controls
         new["turning_edges"] = int(np.sum(ctrl[:, 2] != 0)) if len(ctrl) else 0
+        new["energy_old_model_j"] = self.new_energy_old_model_j
         old = self.old_rest
         change = None
         if new["energy_j"] is not None and old.get("energy_corrected_j"):
@@ -225,10 +230,12 @@ class Replan:
 
 
 def replan_rest(
-    schedule, correction: Correction, last_pose, reached_goal: bool, first_missing_edge: int
+    schedule, correction, last_pose, reached_goal: bool, first_missing_edge: int
 ) -> Replan:
     """Re-plan from ``last_pose`` (or from the start when the goal was reached) with the
-    corrected model on the schedule's scenario; compare with the old plan's rest."""
+    corrected model (``correction.model``: a :class:`Correction` or a
+    :class:`~.joint_refit.JointRefit`) on the schedule's scenario; compare with the old plan's
+    rest, and price the re-plan with the old model (the schedule's) too."""
     from locopower.planning.planner import plan
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import build_problem, outcome_of, planner_config
@@ -260,4 +267,10 @@ def replan_rest(
         if "turn_dir" in rest
         else None,
     }
-    return Replan(tuple(float(s) for s in start), bool(reached_goal), old, outcome)
+    e_new_old = None
+    base = schedule.model
+    if base is not None and len(outcome.result.controls):
+        old_m = load_scenario(src).with_robot(base, straight=schedule.meta.get("straight")).model
+        p_old = old_m.total_power_w(outcome.result.controls)
+        e_new_old = float(np.sum(p_old * outcome.result.durations_s))
+    return Replan(tuple(float(s) for s in start), bool(reached_goal), old, outcome, e_new_old)
