@@ -78,6 +78,31 @@ def test_consistent_run_and_logs_recover_the_robot_exactly(setup):
     assert np.max(np.abs(two / theta1 - 1.0)) > 0.05
 
 
+def test_straight_only_run_gets_its_turning_terms_from_the_logs(setup):
+    """A robot 1.5 x hungrier in turns only (every A term), logged on its trials, runs a
+    straight-only plan at one speed: the run determines one number (the straight power at
+    that speed), which the plan's model already gets right, so the two-factor correction
+    stays at 1 and misses the robot's turning power (+18 % in a 1.3 m turn); with the robot's
+    logs the joint fit recovers every coefficient (noise-free: exact up to rounding), turning
+    terms included."""
+    model, trials, slots, theta0 = setup
+    theta1 = theta0 * np.array([1.5, 1.0, 1.0, 1.0, 1.5, 1.0])  # hungrier in turns only
+    rho = np.full(8, np.inf)
+    v, d = np.full(8, V0), np.full(8, 12.4)
+    e = total_features(model.power, slots, v, rho) @ theta1 * d
+    j = fit_joint(model, v, rho, d, e, np.zeros(8), logs_of(model, slots, theta1, trials, 0, 0))
+    assert j.run_rank == 1
+    np.testing.assert_allclose(j.coefficients["after"], theta1, rtol=1e-6)
+    c = fit_correction(model, v, rho, d, e)
+    assert not c.turn_identified
+    two = corrected_model(model, c.s_base, c.s_turn).power
+    truth = power_with(model.power, slots, theta1)
+    tight = (0.12, 1.3)  # m/s, m
+    p_true = float(truth.total_power_w(*tight))
+    assert abs(float(j.model.power.total_power_w(*tight)) / p_true - 1) < 1e-6
+    assert abs(float(two.total_power_w(*tight)) / p_true - 1) > 0.05
+
+
 def test_standard_errors_cover_the_truth(setup):
     """Noisy run (0.3 % per edge) and logs (0.3 W per side and trial) of one robot: the
     coefficients land within 4 of their own standard errors of the truth, and the spread of
