@@ -450,3 +450,37 @@ def test_refit_logs_hostile(fitted_model, cli_plan, tmp_path, run_cli):
     for args, match in cases:
         err = _bad(run_cli, *args)
         assert match in err, (args, err)
+
+
+def test_hostile_schedule_power_columns(cli_plan, tmp_path, run_cli):
+    """A schedule whose energies are NaN or do not match power x duration (an edited file),
+    and a non-finite --stop-after-s: refused with one Error line (both were accepted, and a
+    NaN plan energy was reported as 0 J predicted)."""
+    import shutil
+
+    runs = tmp_path / "run"
+    code, _, err = run_cli("synth-logs", "--kind", "executed", "--plan", cli_plan, "--out", runs)
+    assert code == 0, err
+    run = runs / "executed_run.csv"
+    cases = []
+    for name, edit, match in (
+        ("nan", lambda e: e.assign(energy_j=np.nan), "finite power and energy"),
+        ("half", lambda e: e.assign(power_w=np.where(e.index == 2, np.nan, e.power_w)), "row 2"),
+        ("edited", lambda e: e.assign(energy_j=e.energy_j * 1.1), "edited"),
+    ):
+        d = tmp_path / name
+        shutil.copytree(cli_plan, d)
+        edit(pd.read_csv(d / "schedule.csv")).to_csv(d / "schedule.csv", index=False)
+        cases.append((("check-plan", d, run), match))
+        cases.append((("synth-logs", "--kind", "executed", "--plan", d, "--out", d / "s"), match))
+    for v in ("inf", "nan"):
+        cases.append(
+            (
+                ("synth-logs", "--kind", "executed", "--plan", cli_plan, "--stop-after-s", v,
+                 "--out", tmp_path / f"s{v}"),
+                "stop_after_s",
+            )
+        )  # fmt: skip
+    for args, match in cases:
+        err = _bad(run_cli, *args)
+        assert match in err, (args, err)

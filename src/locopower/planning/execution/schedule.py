@@ -329,8 +329,35 @@ def read_schedule(plan_dir: str | Path) -> CommandSchedule:
             )
     if (edges["duration_s"] <= 0).any():
         raise DataError(f"{str(d / SCHEDULE_CSV)!r}: every duration_s must be > 0 s.")
+    _check_power_columns(edges, d / SCHEDULE_CSV)
     meta = {k: v for k, v in meta.items() if k not in ("format", "format_version")}
     return CommandSchedule(edges, path, meta)
+
+
+def _check_power_columns(edges: pd.DataFrame, p: Path) -> None:
+    """A plan predicts power on every edge or on none (a robot without a power model), and
+    each edge's energy is its power times its duration (what `plan --out` writes)."""
+    power = pd.to_numeric(edges["power_w"], errors="coerce").to_numpy(float)
+    energy = pd.to_numeric(edges["energy_j"], errors="coerce").to_numpy(float)
+    have = np.isfinite(power)
+    if not have.any() and not np.isfinite(energy).any():
+        return
+    bad = np.flatnonzero(~(have & np.isfinite(energy)))
+    if bad.size:
+        i = int(bad[0])
+        raise DataError(
+            f"{str(p)!r}: row {i} has power_w={edges['power_w'].iloc[i]!s}, energy_j="
+            f"{edges['energy_j'].iloc[i]!s}; a plan predicts a finite power and energy on every "
+            "edge or on none. Write the plan again."
+        )
+    dur = edges["duration_s"].to_numpy(float)
+    off = np.abs(energy - power * dur) > 1e-6 * np.maximum(np.abs(energy), 1e-9) + 1e-9
+    if off.any():
+        i = int(np.flatnonzero(off)[0])
+        raise DataError(
+            f"{str(p)!r}: row {i}: energy_j={energy[i]:.6g} J is not power_w * duration_s = "
+            f"{power[i] * dur[i]:.6g} J; the schedule was edited. Write the plan again."
+        )
 
 
 def _read_csv(p: Path) -> pd.DataFrame:

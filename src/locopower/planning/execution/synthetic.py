@@ -116,8 +116,11 @@ def synthetic_execution(
     e = schedule.edges
     T = schedule.duration_s
     if stop_after_s is not None:
-        if not (0 < stop_after_s):
-            raise ConfigError(f"stop_after_s={stop_after_s!r} must be > 0 s.")
+        if not (isinstance(stop_after_s, int | float) and 0 < stop_after_s < math.inf):
+            raise ConfigError(
+                f"stop_after_s={stop_after_s!r} must be a finite time > 0 s (leave it out to "
+                "log the whole plan; CLI: --stop-after-s)."
+            )
         T = min(T, float(stop_after_s))
     dt = 1.0 / rb.sample_rate_hz
     t = np.arange(0.0, T + 0.5 * dt, dt)
