@@ -481,6 +481,7 @@ def test_hostile_schedule_power_columns(cli_plan, tmp_path, run_cli):
                 "stop_after_s",
             )
         )  # fmt: skip
+    cases.append((("check-plan", run, run), "is a file, not a folder"))
     for args, match in cases:
         err = _bad(run_cli, *args)
         assert match in err, (args, err)

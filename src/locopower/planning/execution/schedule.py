@@ -282,9 +282,10 @@ def read_schedule(plan_dir: str | Path) -> CommandSchedule:
     """
     d = Path(plan_dir)
     if not d.is_dir():
+        what = "is a file, not a folder" if d.exists() else "does not exist"
         raise DataError(
-            f"plan folder {str(d)!r} does not exist; write one with `locopower plan SCENARIO "
-            "--out DIR`."
+            f"plan folder {str(d)!r} {what}; give the folder written by `locopower plan "
+            "SCENARIO --out DIR`."
         )
     missing = [f for f in (SCHEDULE_CSV, PATH_CSV, META_JSON) if not (d / f).is_file()]
     if missing:
