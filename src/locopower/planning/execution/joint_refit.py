@@ -201,10 +201,10 @@ class JointRefit:
         if self.run_misfit_sigma <= RUN_MISFIT_LIMIT:
             return None
         return (
-            f"the run and the logs disagree: the joint fit misses the run's edges by "
-            f"{self.run_misfit_sigma:.3g} x their noise (rms) with logs weight "
-            f"{self.logs_weight:g}; the robot may have changed since it was logged. Pass a "
-            "smaller --logs-weight (e.g. 0.1) so the run decides what it measures."
+            f"the refitted model misses the run's edges by {self.run_misfit_sigma:.3g} x their "
+            f"noise (rms) at logs weight {self.logs_weight:g}: either the robot changed since it "
+            "was logged (a smaller --logs-weight lets the run decide what it measures) or the "
+            "run differs in a way the model's curves cannot take (see the residual per edge)."
         )
 
     def to_dict(self) -> dict:
