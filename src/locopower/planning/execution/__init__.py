@@ -8,6 +8,7 @@ model corrected on the run and the rest re-planned, and synthetic executions to 
   (:class:`CheckConfig`), :mod:`.run_alignment`, :mod:`.edge_measures`, :mod:`.verdict` and
   :mod:`.plan_check`.
 - :mod:`.refit`: the two-factor model correction and :func:`replan_rest`.
+- :mod:`.joint_refit`: the model's coefficients refitted on the run and its training logs.
 - :mod:`.synthetic`: :class:`ExecutingRobot`, :func:`synthetic_execution` (SYNTHETIC).
 """
 

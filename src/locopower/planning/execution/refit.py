@@ -12,7 +12,8 @@ part and on the turning part). The corrected model scales every ``C`` by ``s_bas
 ``A`` by ``s_turn``: it stays in the model family, so both planner backends plan with it and it
 saves as a model file. Its error is the leave-one-edge-out mean relative error of the edge
 energies (the run's own held-out error). A run with no turning edges cannot tell ``s_turn``:
-then ``s_turn = s_base`` (said in the note).
+then ``s_turn = s_base`` (said in the note). With the training logs the model came from, every
+coefficient is refitted instead (:mod:`.joint_refit`).
 """
 
 from __future__ import annotations
