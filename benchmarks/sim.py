@@ -35,8 +35,8 @@ import numpy as np
 
 from locopower.sim.crawl import CrawlGait
 from locopower.sim.crawl_sim import simulate_crawl
-from locopower.sim.model import RollerWalkerConfig
 from locopower.sim.params import LATERAL_LAWS, SimParams
+from locopower.sim.robot import builtin_robot
 from locopower.sim.runner import Runner
 from locopower.sim.skating import joint_targets, simulate_skating
 from locopower.sim.trajectory import SkatingTrajectory
@@ -51,7 +51,7 @@ CRAWL_SPEED_MPS = 0.06
 
 def skating_runner(law: str) -> Runner:
     """A runner of the default gait under ``law``, 2 s into a skating run."""
-    cfg = RollerWalkerConfig()
+    cfg = builtin_robot()
     traj = SkatingTrajectory(0.05, 0.15, math.pi, d_offset_m=cfg.d_offset_m)
     runner = Runner(
         lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, SimParams(lateral_law=law)
@@ -62,7 +62,7 @@ def skating_runner(law: str) -> Runner:
 
 def crawl_runner() -> Runner:
     """A runner of the default crawl (0.06 m/s), one gait period into its run."""
-    cfg = RollerWalkerConfig()
+    cfg = builtin_robot()
     gait = CrawlGait(CRAWL_SPEED_MPS)
     runner = Runner(
         lambda t: gait.joint_targets(t, cfg),

@@ -12,7 +12,8 @@ import pytest
 from locopower.cli.main import main
 from locopower.errors import ConfigError, LocopowerError, OutOfValidityRangeError
 from locopower.sim import METRIC_KEYS, SKATING_BOUNDS, SKATING_DEFAULTS, run_skating_point
-from locopower.sim.api import resolve_skating_point
+from locopower.sim.api import ROBOT_KEYS, resolve_skating_point
+from locopower.sim.robot import builtin_robot
 
 
 def test_contract_constants():
@@ -46,6 +47,8 @@ def test_run_point_is_picklable_deterministic_and_complete():
         assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k]))
     assert a["theta0_rad"] == 0.2 and a["d0_m"] == 0.05  # missing keys take the defaults
     assert a["duration_s"] == 6.0 and a["seed"] == 3 and a["wall_time_s"] > 0
+    text = {k: a.pop(k) for k in ROBOT_KEYS}  # the robot's identity: its name and hash
+    assert text == {"robot_name": "roller-walker", "robot_hash": builtin_robot().hash}
     assert all(isinstance(v, bool | int | float) for v in a.values())
     assert a["speed_mps"] > 0
 

@@ -8,27 +8,30 @@ import pytest
 
 from locopower.energetics import specific_resistance
 from locopower.sim.contact import (
+    CONTACT_SOLIMP,
+    CONTACT_SOLREF,
+    MU_N_VINYL,
     MU_T_VINYL,
     contact_power_w,
     rolling_resistance_torque_nm,
     wheel_loads_n,
 )
-from locopower.sim.model import RollerWalkerConfig
+from locopower.sim.robot import builtin_robot
 
-CFG = RollerWalkerConfig()
+CFG = builtin_robot()
 G = 9.80665
 
 
 def _contact_attrs() -> str:
-    sr = " ".join(map(str, CFG.contact_solref))
-    si = " ".join(map(str, CFG.contact_solimp))
-    return f'condim="3" friction="{CFG.mu_n} 0 0" solref="{sr}" solimp="{si}"'
+    sr = " ".join(map(str, CONTACT_SOLREF))
+    si = " ".join(map(str, CONTACT_SOLIMP))
+    return f'condim="3" friction="{MU_N_VINYL} 0 0" solref="{sr}" solimp="{si}"'
 
 
 def _world(body: str, sensor: str = "", kv: float = 2e4) -> mujoco.MjModel:
     xml = f"""
     <mujoco>
-      <option timestep="{CFG.timestep_s}" integrator="implicitfast" cone="elliptic"
+      <option timestep="{0.001}" integrator="implicitfast" cone="elliptic"
               gravity="0 0 -{G}"/>
       <worldbody>
         <geom name="floor" type="plane" size="0 0 1" {_contact_attrs()}/>
@@ -66,7 +69,7 @@ def test_sliding_block_has_specific_resistance_mu():
     speed = float(np.mean(d.qvel[0]))
     assert speed == pytest.approx(v, rel=1e-3)
     eps = specific_resistance(np.mean(powers), mass, v)
-    assert eps == pytest.approx(CFG.mu_n, rel=0.01)
+    assert eps == pytest.approx(MU_N_VINYL, rel=0.01)
     # the contact-power diagnostic sees the same dissipation from the constraint side
     assert np.mean(slip) == pytest.approx(np.mean(powers), rel=0.01)
 

@@ -13,9 +13,9 @@ from locopower.errors import ConfigError, OutOfValidityRangeError
 from locopower.sim import METRIC_KEYS, run_crawl_point
 from locopower.sim.crawl import CrawlGait, support_margin_m
 from locopower.sim.crawl_sim import simulate_crawl
-from locopower.sim.model import RollerWalkerConfig
+from locopower.sim.robot import builtin_robot
 
-CFG = RollerWalkerConfig()
+CFG = builtin_robot()
 
 
 def test_margin_of_a_square_and_a_triangle_by_hand():

@@ -3,27 +3,30 @@ and the per-joint-type breakdown of the electrical power."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from locopower.errors import ConfigError
 from locopower.sim.motor import (
-    MotorParameters,
     electrical_power_and_copper_loss_w,
     electrical_power_w,
     gear_motor_torque_nm,
 )
+from locopower.sim.robot import builtin_robot
 
-CONST = MotorParameters(gear_model="constant")
-LOCK = MotorParameters(gear_model="coulomb")  # eta_f 0.5: eta_b = 0, the self-locking limit
-EFF = MotorParameters(gear_model="coulomb", eta_g=0.8)  # eta_b = 2 - 1/0.8 = 0.75
+SPEC = P_SPEC = builtin_robot().motor()  # the spec's table
+CONST = replace(SPEC, gear_model="constant")
+LOCK = replace(SPEC, gear_model="coulomb")  # eta_f 0.5: eta_b = 0, the self-locking limit
+EFF = replace(SPEC, gear_model="coulomb", eta_g=0.8)  # eta_b = 2 - 1/0.8 = 0.75
 
 
 def test_back_drive_efficiency_of_coulomb_friction():
     assert LOCK.eta_back_effective == 0.0
     assert EFF.eta_back_effective == pytest.approx(0.75)
-    assert MotorParameters(gear_model="coulomb", eta_g=0.4).eta_back_effective == 0.0
-    assert MotorParameters(gear_model="coulomb", eta_back=0.3).eta_back_effective == 0.3
+    assert replace(P_SPEC, gear_model="coulomb", eta_g=0.4).eta_back_effective == 0.0
+    assert replace(P_SPEC, gear_model="coulomb", eta_back=0.3).eta_back_effective == 0.3
 
 
 def test_driving_joint_is_the_same_in_both_models():
@@ -41,7 +44,7 @@ def test_back_driven_joint_by_hand():
     assert gear_motor_torque_nm(-2.0, 1.0, 693.0, EFF) == pytest.approx(-2.16450e-3, rel=1e-5)
     assert electrical_power_w(-2.0, 1.0, 693.0, EFF) == pytest.approx(-0.298527, rel=1e-5)
     # the constant model charges the full torque over eta instead: tau_m = -2 / (0.8 * 693)
-    assert gear_motor_torque_nm(-2.0, 1.0, 693.0, MotorParameters(eta_g=0.8)) == pytest.approx(
+    assert gear_motor_torque_nm(-2.0, 1.0, 693.0, replace(P_SPEC, eta_g=0.8)) == pytest.approx(
         -2.0 / (0.8 * 693.0)
     )
 
@@ -68,6 +71,6 @@ def test_copper_loss_is_r_a_i_squared_and_below_the_power_when_driving():
 
 def test_gear_parameters_validated():
     with pytest.raises(ConfigError, match="gear_model"):
-        MotorParameters(gear_model="harmonic")
+        replace(P_SPEC, gear_model="harmonic")
     with pytest.raises(ConfigError, match="eta_back"):
-        MotorParameters(gear_model="coulomb", eta_back=1.5)
+        replace(P_SPEC, gear_model="coulomb", eta_back=1.5)

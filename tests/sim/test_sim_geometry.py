@@ -12,10 +12,11 @@ from hypothesis import strategies as st
 
 from locopower.errors import ConfigError
 from locopower.sim.kinematics import leg_fk, leg_ik
-from locopower.sim.model import LEGS, ModelIndex, RollerWalkerConfig, default_mjcf, load_model
+from locopower.sim.model import LEGS, ModelIndex, default_mjcf, load_model
+from locopower.sim.robot import builtin_robot
 from locopower.sim.trajectory import PHI_FR_RAD, SkatingTrajectory
 
-CFG = RollerWalkerConfig()
+CFG = builtin_robot()
 LEN = {"coxa_m": CFG.coxa_length_m, "thigh_m": CFG.thigh_length_m, "shank_m": CFG.shank_length_m}
 
 
@@ -104,7 +105,7 @@ def test_model_mass_armature_and_names():
 def test_xml_file_holds_the_config_defaults():
     """The MJCF file alone and the config-patched model are the same model."""
     raw = mujoco.MjModel.from_xml_string(default_mjcf())
-    patched = load_model(RollerWalkerConfig())
+    patched = load_model(builtin_robot())
     for attr in (
         "body_pos",
         "body_mass",
@@ -120,14 +121,12 @@ def test_xml_file_holds_the_config_defaults():
 
 
 def test_config_patches_geometry_and_validates():
-    cfg = RollerWalkerConfig(thigh_length_m=0.25, rotor_inertia_kgm2=2e-6)
+    cfg = CFG.with_(thigh_length_m=0.25, rotor_inertia_kgm2=2e-6)
     m = load_model(cfg)
     assert m.body("shank_FL").pos[0] == pytest.approx(0.25)
     assert m.dof_armature[m.joint("hip_FR").dofadr[0]] == pytest.approx(2e-6 * 863**2)
     assert float(np.sum(m.body_mass)) == pytest.approx(37.6)
     with pytest.raises(ConfigError, match="reach"):
-        RollerWalkerConfig(thigh_length_m=0.1, shank_length_m=0.1)
+        CFG.with_(thigh_length_m=0.1, shank_length_m=0.1)
     with pytest.raises(ConfigError, match="body"):
-        RollerWalkerConfig(total_mass_kg=10.0)
-    with pytest.raises(ConfigError, match="solref"):
-        RollerWalkerConfig(contact_solref=(0.001, 1.0))
+        CFG.with_(total_mass_kg=10.0)

@@ -13,8 +13,8 @@ import pytest
 from locopower.errors import ConfigError
 from locopower.sim.contact import MU_T_VINYL
 from locopower.sim.lateral import LAW_CODES, lateral_force_n, rolling_force_n, step_kernel
-from locopower.sim.model import RollerWalkerConfig
 from locopower.sim.params import SimParams
+from locopower.sim.robot import builtin_robot
 from locopower.sim.runner import Runner
 from locopower.sim.skating import joint_targets, simulate_skating
 from locopower.sim.trajectory import SkatingTrajectory
@@ -85,7 +85,7 @@ def test_compiled_loop_applies_the_reference_law(law):
     the same sensor values) along the horizontal axle plus the rolling resistance of
     :func:`rolling_force_n` along the rolling direction, at the floor point under each hub: its
     force part and its moment about the wheel's centre of mass."""
-    cfg = RollerWalkerConfig()
+    cfg = builtin_robot()
     params = SimParams(lateral_law=law, cornering_stiffness_per_rad=3.0, fds_k_mps_per_n=2e-3)
     traj = SkatingTrajectory(0.08, 0.15, 2 * PI, PI / 2, d_offset_m=cfg.d_offset_m)
     runner = Runner(lambda t: joint_targets(traj, cfg, t), traj.period_s, cfg, params)
@@ -98,7 +98,7 @@ def test_compiled_loop_applies_the_reference_law(law):
         d._address,
         1,
         LAW_CODES[law],
-        runner._prm,
+        runner.contact_inputs,
         runner._idx,
         d.sensordata,
         d.qfrc_applied,
@@ -123,7 +123,7 @@ def test_compiled_loop_applies_the_reference_law(law):
             v_ax,
             abs(v_t),
             load[w],
-            mu_n=cfg.mu_n,
+            mu_n=runner.mu_n,
             cornering_stiffness_per_rad=3.0,
             fds_k_mps_per_n=2e-3,
         )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,8 +18,10 @@ from locopower.sim.motor import (
     loss_resistance_ohm,
     max_efficiency,
 )
+from locopower.sim.robot import builtin_robot
 
-P = MotorParameters()
+P_SPEC = builtin_robot().motor()
+P = builtin_robot().motor()
 
 
 def _circuit(tau_j, omega_j, gear):
@@ -76,7 +79,9 @@ def test_loss_resistance_from_eta_max_roundtrip():
     eta = max_efficiency(55.8, 2.27)
     assert 0.66 < eta < 0.68
     assert loss_resistance_ohm(eta, 2.27) == pytest.approx(55.8, rel=1e-12)
-    assert MotorParameters.from_eta_max(eta).r_h_ohm == pytest.approx(55.8, rel=1e-12)
+    assert MotorParameters.from_eta_max(
+        eta, r_a_ohm=2.27, k_nm_per_a=0.0118, gear_ratios=(693.0, 863.0, 551.0), eta_g=0.5
+    ).r_h_ohm == pytest.approx(55.8, rel=1e-12)
     with pytest.raises(ConfigError):
         loss_resistance_ohm(1.2, 2.27)
 
@@ -97,7 +102,7 @@ def test_eta_max_is_the_circuits_peak_efficiency():
 
 def test_parameters_validated():
     with pytest.raises(ConfigError, match="r_a_ohm"):
-        MotorParameters(r_a_ohm=-1.0)
+        replace(P_SPEC, r_a_ohm=-1.0)
     with pytest.raises(ConfigError, match="eta_g"):
-        MotorParameters(eta_g=0.0)
+        replace(P_SPEC, eta_g=0.0)
     assert math.isclose(P.joint_gears()[4], 863.0)

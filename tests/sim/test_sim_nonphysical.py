@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 
 from locopower.errors import ConfigError
-from locopower.sim.model import RollerWalkerConfig
+from locopower.sim.robot import builtin_robot
 from locopower.sim.skating import simulate_skating
 from locopower.sim.validity import (
-    YAW_LIMIT_RAD,
     NonPhysicalRunError,
     _tilt_rad,
     check_gait_workspace,
@@ -64,7 +63,8 @@ def test_duration_that_cannot_hold_the_window_is_refused(user_error, duration):
 
 
 def test_workspace_edges_pass():
-    cfg = RollerWalkerConfig()
+    cfg = builtin_robot()
+    YAW_LIMIT_RAD = cfg.yaw_limit_rad
     check_gait_workspace(0.08, YAW_LIMIT_RAD, math.pi, math.pi / 2, 3.34, cfg)
     check_gait_workspace(0.0, -YAW_LIMIT_RAD, 4 * math.pi, 0.0, 0.84, cfg)
     with pytest.raises(ConfigError, match="settling"):

@@ -49,13 +49,24 @@ def sim_params_options(command):
     """Add the simulation-physics options (``--params FILE`` plus one option per field of
     :class:`locopower.sim.params.SimParams`) to a click command.
 
-    The wrapped command receives one ``sim_params`` keyword: the parameters of ``--params FILE``
+    The wrapped command receives a ``sim_params`` keyword: the parameters of ``--params FILE``
     (default: the built-in calibrated defaults) with every option given on the command line
-    applied over them.
+    applied over them; and a ``robot`` keyword: the robot of ``--robot FILE`` (default: the
+    built-in Roller-Walker, :class:`locopower.sim.robot.Robot`).
     """
     import functools
 
     options = [
+        click.option(
+            "--robot",
+            "robot_file",
+            type=click.Path(dir_okay=False),
+            default=None,
+            metavar="FILE",
+            help="Robot file (YAML: body, hips, legs, wheel, workspace, joints, servo, motor, "
+            "gears, supply; units in the key names; what it leaves out is the built-in "
+            "Roller-Walker's). See `locopower robot show`. Default: the built-in robot.",
+        ),
         click.option(
             "--params",
             "params_file",
@@ -103,19 +114,22 @@ def sim_params_options(command):
             "--eta-forward",
             type=float,
             default=None,
-            help="Gear efficiency when the motor drives the load [-] (default 0.5).",
+            help="Gear efficiency when the motor drives the load [-] (default: the robot "
+            "file's gears.eta_forward, 0.5).",
         ),
         click.option(
             "--eta-back",
             type=float,
             default=None,
-            help="coulomb gear: back-drive efficiency [-] (default max(0, 2 - 1/eta_forward)).",
+            help="coulomb gear: back-drive efficiency [-] (default: the robot file's, "
+            "max(0, 2 - 1/eta_forward)).",
         ),
         click.option(
             "--rotor-inertia-kgm2",
             type=float,
             default=None,
-            help="Motor rotor inertia [kg m^2]; joint armature = J xi_g^2 (default: calibrated).",
+            help="Motor rotor inertia [kg m^2]; joint armature = J xi_g^2 (default: the robot "
+            "file's motor.rotor_inertia_kgm2, calibrated for the built-in robot).",
         ),
         click.option(
             "--timestep-s",
@@ -138,7 +152,11 @@ def sim_params_options(command):
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         from locopower.sim.params import SimParams, load_params_file
+        from locopower.sim.robot import builtin_robot
+        from locopower.sim.robot_file import load_robot
 
+        robot_file = kwargs.pop("robot_file")
+        kwargs["robot"] = load_robot(robot_file) if robot_file else builtin_robot()
         params_file = kwargs.pop("params_file")
         given = {n: kwargs.pop(n) for n in names}
         base = load_params_file(params_file) if params_file else SimParams()

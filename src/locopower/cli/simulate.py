@@ -80,6 +80,7 @@ def command(
     out_dir: str | None,
     as_json: bool,
     sim_params,
+    robot,
 ) -> None:
     from locopower.errors import ConfigError
     from locopower.sim import gait_table
@@ -107,11 +108,12 @@ def command(
             as_json,
             sim_params=sim_params,
             posture=(lateral_reach_m, ride_height_m),
+            robot=robot,
         )
         return
     if lateral_reach_m is not None or ride_height_m is not None:
         raise ConfigError("--lateral-reach-m/--ride-height-m apply to --gait crawl only.")
-    p = resolve_skating_point(given, extrapolate=extrapolate)
+    p = resolve_skating_point(given, extrapolate=extrapolate, robot=robot)
     if duration_s is None:
         duration_s = default_duration_s(p["omega_radps"])
     if not (math.isfinite(duration_s) and duration_s > 0):
@@ -127,6 +129,7 @@ def command(
         negative_power=negative_power,  # type: ignore[arg-type]
         warm_start=False if from_rest else "search",
         params=sim_params,
+        robot=robot,
     )
     metrics = {k: res.metrics[k] for k in METRIC_KEYS}
     extras = {
@@ -153,6 +156,7 @@ def command(
         "metrics": metrics,
         "extras": extras,
         "sim_params": sim_params.to_dict(),
+        "robot": _robot_doc(robot, res),
         "negative_power": negative_power,
         "start": "rest" if from_rest else "warm",
     }
@@ -184,14 +188,12 @@ def _crawl(
     as_json,
     sim_params,
     posture,
+    robot,
 ):
-    from dataclasses import replace
-
     from locopower.sim import gait_table
     from locopower.sim.api import CRAWL_EXTRA_KEYS
     from locopower.sim.crawl import CrawlGait
     from locopower.sim.crawl_sim import simulate_crawl
-    from locopower.sim.model import RollerWalkerConfig
 
     speed = gait_table.parameter("speed_mps")
     v = speed.check(
@@ -200,17 +202,13 @@ def _crawl(
         what=speed.option,
     )
     reach, height = posture
-    cfg = (
-        RollerWalkerConfig()
-        if height is None
-        else replace(RollerWalkerConfig(), ride_height_m=height)
-    )
+    cfg = robot if height is None else robot.with_(ride_height_m=height)
     gait = CrawlGait(v) if reach is None else CrawlGait(v, lateral_reach_m=reach)
     res = simulate_crawl(
         v,
         duration_s=duration_s,
         negative_power=negative_power,  # type: ignore[arg-type]
-        config=cfg,
+        robot=cfg,
         params=sim_params,
         gait=gait,
     )
@@ -240,6 +238,7 @@ def _crawl(
         "metrics": metrics,
         "extras": extras,
         "sim_params": sim_params.to_dict(),
+        "robot": _robot_doc(robot, res),
         "negative_power": negative_power,
     }
     _report(
@@ -250,6 +249,15 @@ def _crawl(
         f"period {res.metrics['period_s']:.3g} s, {res.metrics['duration_s']:g} s simulated",
         keys,
     )
+
+
+def _robot_doc(robot, res) -> dict:
+    """The robot of a run as results record it: name, hash, simulated mass."""
+    return {
+        "name": robot.name,
+        "hash": robot.hash,
+        "mass_kg": res.metrics["mass_kg"],
+    }
 
 
 def _report(res, doc, out_dir, as_json, what, keys) -> None:
@@ -277,10 +285,12 @@ def _report(res, doc, out_dir, as_json, what, keys) -> None:
     if as_json:
         emit_json(doc)
         return
+    rb = doc["robot"]
+    who = "Roller-Walker" if rb["name"] == "roller-walker" else f"robot {rb['name']}"
+    if rb["hash"] != _builtin_hash():
+        who += f" ({rb['hash']}, {rb['mass_kg']:.4g} kg)"
     click.echo(
-        f"Roller-Walker {doc['gait']}: "
-        + ", ".join(f"{k}={v:.4g}" for k, v in p.items())
-        + f", {what}"
+        f"{who} {doc['gait']}: " + ", ".join(f"{k}={v:.4g}" for k, v in p.items()) + f", {what}"
     )
     echo_table([metrics], keys)
     if metrics.get("fell") or doc.get("extras", {}).get("margin_lost"):
@@ -297,6 +307,12 @@ def _report(res, doc, out_dir, as_json, what, keys) -> None:
         )
     if out_dir is not None:
         click.echo(f"wrote {', '.join(doc['files'])}")
+
+
+def _builtin_hash() -> str:
+    from locopower.sim.robot import builtin_robot
+
+    return builtin_robot().hash
 
 
 def _simulated(run_s: float, max_s: float) -> str:

@@ -16,6 +16,7 @@ from locopower.sim.motor import NEGATIVE_POWER_CHOICES, NegativePower
 
 if TYPE_CHECKING:
     from locopower.sim.params import SimParams
+    from locopower.sim.robot import Robot
     from locopower.sim.surfaces import Surface
 
 #: Default skating parameters (spec study 1 and the centre of studies 3 and 4), from the gait
@@ -43,9 +44,10 @@ def default_duration_s(omega_radps: float) -> float:
 
 
 def resolve_skating_point(
-    point: Mapping[str, float], *, extrapolate: bool = False
+    point: Mapping[str, float], *, extrapolate: bool = False, robot: Robot | None = None
 ) -> dict[str, float]:
-    """Fill missing parameters from :data:`SKATING_DEFAULTS` and check them against the bounds.
+    """Fill missing parameters from :data:`SKATING_DEFAULTS` and check them against the bounds
+    (those of ``robot``'s workspace: :func:`locopower.sim.gait_table.for_robot`).
 
     Raises
     ------
@@ -60,9 +62,10 @@ def resolve_skating_point(
             f"unknown skating parameter(s) {sorted(unknown)}; expected a subset of "
             f"{list(SKATING_DEFAULTS)}."
         )
-    out = dict(SKATING_DEFAULTS)
+    out = gait_table.defaults("skating", robot)
     for k, v in point.items():
-        out[k] = gait_table.parameter(k).check(v, extrapolate=extrapolate)
+        p = gait_table.for_robot(gait_table.parameter(k), robot)
+        out[k] = p.check(v, extrapolate=extrapolate)
     return out
 
 
@@ -76,7 +79,8 @@ def run_skating_point(
     warm_start: bool = True,
     params: SimParams | None = None,
     surface: Surface | str | None = None,
-) -> dict[str, float | bool]:
+    robot: Robot | None = None,
+) -> dict[str, float | bool | str]:
     """Simulate straight skating once and return its metrics.
 
     Parameters
@@ -106,6 +110,9 @@ def run_skating_point(
         Floor: a :class:`locopower.sim.surfaces.Surface` or a built-in name (its rolling
         resistance ``mu_t`` and wheel-floor friction ``mu_n``); default ``None``: vinyl, the
         spec's floor.
+    robot
+        The robot (default: the built-in Roller-Walker); its name and hash come back as
+        ``robot_name``, ``robot_hash``.
 
     Returns
     -------
@@ -122,7 +129,7 @@ def run_skating_point(
     """
     from locopower.sim.skating import simulate_skating
 
-    p = resolve_skating_point(point, extrapolate=extrapolate)
+    p = resolve_skating_point(point, extrapolate=extrapolate, robot=robot)
     floor = _floor(surface)
     if negative_power not in NEGATIVE_POWER_CHOICES:
         raise ConfigError(
@@ -139,29 +146,33 @@ def run_skating_point(
         negative_power=negative_power,
         warm_start="search" if warm_start else False,
         params=params,
+        robot=robot,
         **floor,
     )
-    out: dict[str, float | bool] = {k: result.metrics[k] for k in METRIC_KEYS}
-    for k, v in result.metrics.items():
-        if k not in out and isinstance(v, bool | int | float):
-            out[k] = v
+    out: dict[str, float | bool | str] = {k: result.metrics[k] for k in METRIC_KEYS}
+    _copy_extras(out, result.metrics)
     out.update(p)
     out["seed"] = int(seed)
     return out
 
 
-def _floor(surface: Surface | str | None) -> dict:
-    """``config`` (the robot with the surface's ``mu_n``) and ``mu_t`` of a surface."""
-    from dataclasses import replace
-
-    from locopower.sim.model import RollerWalkerConfig
+def _floor(surface: Surface | str | None) -> dict[str, float]:
+    """``mu_n`` and ``mu_t`` of a surface (keywords of the simulate functions)."""
     from locopower.sim.surfaces import resolve_surface
 
     s = resolve_surface(surface)
-    cfg = RollerWalkerConfig()
-    if s.lateral_friction != cfg.mu_n:
-        cfg = replace(cfg, mu_n=s.lateral_friction)
-    return {"config": cfg, "mu_t": s.rolling_resistance}
+    return {"mu_n": s.lateral_friction, "mu_t": s.rolling_resistance}
+
+
+def _copy_extras(out: dict, metrics: Mapping) -> None:
+    """Copy the scalar extras (numbers, flags; the robot's name and hash) into ``out``."""
+    for k, v in metrics.items():
+        if k not in out and (isinstance(v, bool | int | float) or k in ROBOT_KEYS):
+            out[k] = v
+
+
+#: The robot's identity in every run's metrics (text columns of result tables).
+ROBOT_KEYS: tuple[str, ...] = ("robot_name", "robot_hash")
 
 
 #: Validity range of the crawl's commanded speed [m/s] (spec study 5), from the gait table.
@@ -183,7 +194,8 @@ def run_crawl_point(
     lateral_reach_m: float | None = None,
     ride_height_m: float | None = None,
     surface: Surface | str | None = None,
-) -> dict[str, float | bool]:
+    robot: Robot | None = None,
+) -> dict[str, float | bool | str]:
     """Simulate the statically stable crawl (wheels as soles) once and return its metrics.
 
     Parameters
@@ -205,6 +217,8 @@ def run_crawl_point(
     surface
         Floor (:class:`locopower.sim.surfaces.Surface` or a built-in name; default vinyl): the
         locked wheels are soles, so only its friction ``mu_n`` plays a part.
+    robot
+        The robot (default: the built-in Roller-Walker).
 
     Returns
     -------
@@ -225,13 +239,12 @@ def run_crawl_point(
         raise ConfigError(
             f"negative_power={negative_power!r} must be one of {NEGATIVE_POWER_CHOICES}."
         )
-    from dataclasses import replace
-
     from locopower.sim.crawl import CrawlGait
+    from locopower.sim.robot import builtin_robot
 
-    cfg = _floor(surface)["config"]
+    cfg = robot or builtin_robot()
     if ride_height_m is not None:
-        cfg = replace(cfg, ride_height_m=float(ride_height_m))
+        cfg = cfg.with_(ride_height_m=float(ride_height_m))
     gait = (
         CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
     )
@@ -239,13 +252,12 @@ def run_crawl_point(
         v,
         duration_s=duration_s,
         negative_power=negative_power,
-        config=cfg,
+        robot=cfg,
         params=params,
         gait=gait,
+        mu_n=_floor(surface)["mu_n"],
     )
-    out: dict[str, float | bool] = {k: res.metrics[k] for k in METRIC_KEYS + CRAWL_EXTRA_KEYS}
-    for k, val in res.metrics.items():
-        if k not in out and isinstance(val, bool | int | float):
-            out[k] = val
+    out: dict[str, float | bool | str] = {k: res.metrics[k] for k in METRIC_KEYS + CRAWL_EXTRA_KEYS}
+    _copy_extras(out, res.metrics)
     out["seed"] = int(seed)
     return out

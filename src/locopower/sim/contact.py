@@ -24,6 +24,12 @@ from numpy.typing import ArrayLike, NDArray
 MU_N_VINYL = 0.417
 #: Rolling-resistance coefficient of the passive wheels on vinyl (spec section 2).
 MU_T_VINYL = 0.0264
+#: MuJoCo soft-contact reference of every wheel-floor contact: time constant [s], damping ratio
+#: (close to the original simulator's ERP 0.2 at 1 ms; ``notes/mujoco-passive-wheels.md``). The
+#: time constant must stay >= 2 integration steps.
+CONTACT_SOLREF: tuple[float, float] = (0.005, 1.0)
+#: MuJoCo soft-contact impedance (d0, d_width, width [m]) of every wheel-floor contact.
+CONTACT_SOLIMP: tuple[float, float, float] = (0.95, 0.99, 0.001)
 #: Angular speed [rad/s] over which the smoothed sign tanh(omega / OMEGA_SMOOTH) goes from 0 to ~1.
 OMEGA_SMOOTH_RADPS = 0.05
 

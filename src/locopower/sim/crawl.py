@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from locopower.errors import ConfigError
 from locopower.sim.kinematics import leg_ik
-from locopower.sim.model import LEG_FRONT, LEG_SIDE, LEGS, RollerWalkerConfig
+from locopower.sim.robot import LEG_SIDE, LEGS, Robot
 
 #: Standard crawl sequence (order of lift-off), each leg a quarter period after the previous.
 CRAWL_SEQUENCE: tuple[str, ...] = ("HL", "FL", "HR", "FR")
@@ -163,12 +163,12 @@ class CrawlGait:
         """Gait period ``S / (beta v)`` [s]."""
         return self.step_length_m / (self.duty_factor * self.speed_mps)
 
-    def sway(self, cfg: RollerWalkerConfig) -> tuple[float, float, float, float]:
+    def sway(self, cfg: Robot) -> tuple[float, float, float, float]:
         """The sway coefficients ``(A_y, psi_y, A_x, psi_x)`` (given, or :data:`DEFAULT_SWAY`)."""
         return DEFAULT_SWAY if self.sway_m is None else self.sway_m
 
     def plan(
-        self, t_s: NDArray[np.float64], cfg: RollerWalkerConfig
+        self, t_s: NDArray[np.float64], cfg: Robot
     ) -> tuple[NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
         """Planned feet, stance flags and body centre in the world frame.
 
@@ -196,8 +196,8 @@ class CrawlGait:
         stance = np.empty((t.size, 4), dtype=bool)
         stride = stroke / beta  # world distance a foot travels per cycle
         for i, leg in enumerate(LEGS):
-            x_hip = cfg.hip_x_m if LEG_FRONT[leg] else -cfg.hip_x_m
-            y_foot = LEG_SIDE[leg] * (cfg.hip_y_m + self.lateral_reach_m)
+            x_hip, y_hip = cfg.hip_xy_m(leg)
+            y_foot = y_hip + LEG_SIDE[leg] * self.lateral_reach_m
             offset = CRAWL_SEQUENCE.index(leg) / 4.0
             cyc = phase - offset  # cycles since this leg's first lift-off
             k = np.floor(cyc)
@@ -218,7 +218,7 @@ class CrawlGait:
         return feet, stance, body
 
     def joint_targets(
-        self, t_s: NDArray[np.float64], cfg: RollerWalkerConfig
+        self, t_s: NDArray[np.float64], cfg: Robot
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """Joint targets and rates (shape (n, 12)) from the analytic IK of the planned feet."""
         t = np.atleast_1d(np.asarray(t_s, dtype=float))
@@ -226,13 +226,14 @@ class CrawlGait:
         out = [self._ik(tt, cfg) for tt in (t, t + h, t - h)]
         return out[0], (out[1] - out[2]) / (2 * h)
 
-    def _ik(self, t: NDArray[np.float64], cfg: RollerWalkerConfig) -> NDArray[np.float64]:
+    def _ik(self, t: NDArray[np.float64], cfg: Robot) -> NDArray[np.float64]:
         feet, _, body = self.plan(t, cfg)
         q = np.empty((t.size, 12))
         for i, leg in enumerate(LEGS):
             side = LEG_SIDE[leg]
-            x_hip = (cfg.hip_x_m if LEG_FRONT[leg] else -cfg.hip_x_m) + body[:, 0]
-            y_hip = side * cfg.hip_y_m + body[:, 1]
+            hip_x, hip_y = cfg.hip_xy_m(leg)
+            x_hip = hip_x + body[:, 0]
+            y_hip = hip_y + body[:, 1]
             dx = feet[:, i, 0] - x_hip
             outward = side * (feet[:, i, 1] - y_hip)
             angles = leg_ik(
@@ -247,7 +248,7 @@ class CrawlGait:
             q[:, 3 * i : 3 * i + 3] = np.stack(angles, axis=1)
         return q
 
-    def planned_margins(self, t_s: NDArray[np.float64], cfg: RollerWalkerConfig) -> NDArray:
+    def planned_margins(self, t_s: NDArray[np.float64], cfg: Robot) -> NDArray:
         """Planned static stability margin [m] at times ``t_s`` (body centre as the CoM)."""
         feet, stance, body = self.plan(t_s, cfg)
         return np.array(

@@ -18,13 +18,14 @@ from dataclasses import replace
 import numpy as np
 
 from locopower.errors import ConfigError
+from locopower.sim.contact import MU_N_VINYL
 from locopower.sim.crawl import MARGIN_TOLERANCE_M, CrawlGait, support_margin_m
-from locopower.sim.model import RollerWalkerConfig
 from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.params import SimParams
 from locopower.sim.result import RunContext, SimResult, assemble_result
+from locopower.sim.robot import Robot, builtin_robot
 from locopower.sim.runner import Runner, RunRecord, check_duration_s
-from locopower.sim.validity import check_run, check_window_duration
+from locopower.sim.validity import ActuatorLimits, check_run, check_window_duration
 
 #: The body counts as fallen below this drop from the ride height [m] or beyond this tilt [rad].
 FALL_DROP_M = 0.05
@@ -40,10 +41,11 @@ def simulate_crawl(
     speed_mps: float,
     *,
     duration_s: float | None = None,
-    config: RollerWalkerConfig | None = None,
+    robot: Robot | None = None,
     params: SimParams | None = None,
     motor: MotorParameters | None = None,
     gait: CrawlGait | None = None,
+    mu_n: float = MU_N_VINYL,
     substeps: int = 5,
     negative_power: NegativePower = "count",
 ) -> SimResult:
@@ -55,14 +57,16 @@ def simulate_crawl(
         Commanded body speed [m/s] (sets the period ``S / (beta v)``).
     duration_s
         Simulated time [s] (default :func:`default_crawl_duration_s`).
-    config, params, motor
-        Robot geometry (its ride height is the crawl's; its hip spacing and reach set the
-        posture), simulation parameters (gear model, rotor inertia, step; the wheels are locked
-        so the lateral law plays no part) and motor model, as in
+    robot, params, motor
+        The robot (its ride height is the crawl's; its hip positions and reach set the
+        posture), simulation parameters (gear model, drive overrides, step; the wheels are
+        locked so the lateral law plays no part) and motor model, as in
         :func:`locopower.sim.skating.simulate_skating`.
     gait
         Gait settings (default ``CrawlGait(speed_mps)``: duty 0.75, stroke 0.18 m, height
         0.05 m); its speed must equal ``speed_mps``.
+    mu_n
+        Friction of the soles on the floor (default vinyl).
     substeps, negative_power
         As in :func:`locopower.sim.skating.simulate_skating` (locked wheels have no rolling
         resistance: the wheel-level power is the friction work of foot slip).
@@ -75,11 +79,10 @@ def simulate_crawl(
         ``margin_lost``. A run that fell or lost its margin has NaN speed, powers and
         epsilons and ``steady_state`` False: it is never averaged.
     """
-    from locopower.sim.skating import motor_for, sim_param_metrics
+    from locopower.sim.skating import robot_metrics, sim_param_metrics
 
-    cfg = config or RollerWalkerConfig()
+    cfg = robot or builtin_robot()
     params = params or SimParams()
-    motor = motor or motor_for(params, cfg)
     gait = gait or CrawlGait(speed_mps)
     if not math.isclose(gait.speed_mps, speed_mps):
         raise ConfigError(f"gait.speed_mps={gait.speed_mps} differs from speed_mps={speed_mps}.")
@@ -94,9 +97,11 @@ def simulate_crawl(
         cfg,
         params,
         mu_t=0.0,
+        mu_n=mu_n,
         substeps=substeps,
         lock_wheels=True,
     )
+    motor = motor or runner.cfg.motor(params.gear_model)
     h = 1e-4
     _, _, body = gait.plan(np.array([0.0, h]), cfg)
     runner.root_xy0 = body[0]
@@ -120,10 +125,12 @@ def simulate_crawl(
         duration_s=duration_s,
         sim_time_s=float(rec.t_s[-1]),
         substeps=substeps,
-        total_mass_kg=float(np.sum(runner.m.body_mass)),
+        total_mass_kg=runner.mass_kg,
+        mu_n=runner.mu_n,
         min_periods=2,
         extra_metrics={
-            **sim_param_metrics(params),
+            **sim_param_metrics(params, runner.cfg),
+            **robot_metrics(cfg),
             "lateral_law": "locked wheels",
             "lateral_reach_m": gait.lateral_reach_m,
             "ride_height_m": cfg.ride_height_m,
@@ -132,12 +139,12 @@ def simulate_crawl(
     res = _with_stability(assemble_result(rec, ctx), gait, cfg, rec, runner)
     if not res.metrics["fell"]:  # a fall is reported by its own flag (NaN averages)
         # raises NonPhysicalRunError (e.g. beyond the actuators)
-        check_run(res, motor, gait="crawl")
+        check_run(res, motor, gait="crawl", limits=ActuatorLimits.of(runner.cfg))
     return res
 
 
 def _with_stability(
-    res: SimResult, gait: CrawlGait, cfg: RollerWalkerConfig, rec: RunRecord, runner: Runner
+    res: SimResult, gait: CrawlGait, cfg: Robot, rec: RunRecord, runner: Runner
 ) -> SimResult:
     """``res`` with the measured stability margin and the fall verdict (a new result)."""
     ix = runner.ix

@@ -17,9 +17,13 @@ run (the robot does not propel itself: speed ~0, epsilons NaN, steady_state Fals
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 from locopower.errors import ConfigError, OutOfValidityRangeError
+
+if TYPE_CHECKING:
+    from locopower.sim.robot import Robot
 
 __all__ = [
     "GAITS",
@@ -27,6 +31,7 @@ __all__ = [
     "GaitParameter",
     "bounds",
     "defaults",
+    "for_robot",
     "parameter",
     "parameters",
     "units",
@@ -170,14 +175,30 @@ def parameter(name: str) -> GaitParameter:
         ) from None
 
 
-def defaults(gait: str) -> dict[str, float]:
-    """Default value of each parameter of ``gait``, by name."""
-    return {p.name: p.default for p in parameters(gait)}
+def for_robot(p: GaitParameter, robot: Robot | None) -> GaitParameter:
+    """``p`` with the range the robot's workspace allows: the skating reach amplitude up to
+    ``reach_span_m / 2``, the steering amplitude up to ``min(0.4 rad, yaw_limit_rad)`` (0.4 rad:
+    the steering the model is validated for); the built-in robot's are the table's."""
+    if robot is None:
+        return p
+    if p.name == "d0_m":
+        high = robot.d0_max_m
+    elif p.name == "theta0_rad":
+        high = min(p.high, robot.yaw_limit_rad)
+    else:
+        return p
+    return replace(p, high=high, default=min(p.default, high))
 
 
-def bounds(gait: str) -> dict[str, tuple[float, float]]:
-    """Validity range ``(low, high)`` of each parameter of ``gait``, by name."""
-    return {p.name: (p.low, p.high) for p in parameters(gait)}
+def defaults(gait: str, robot: Robot | None = None) -> dict[str, float]:
+    """Default value of each parameter of ``gait`` (for ``robot``), by name."""
+    return {p.name: for_robot(p, robot).default for p in parameters(gait)}
+
+
+def bounds(gait: str, robot: Robot | None = None) -> dict[str, tuple[float, float]]:
+    """Validity range ``(low, high)`` of each parameter of ``gait`` (for ``robot``: see
+    :func:`for_robot`), by name."""
+    return {p.name: (for_robot(p, robot).low, for_robot(p, robot).high) for p in parameters(gait)}
 
 
 def units() -> dict[str, str]:

@@ -47,6 +47,7 @@ from __future__ import annotations
 import ctypes
 import math
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -62,6 +63,36 @@ ACC_COLUMNS: tuple[str, ...] = (
     "loaded_steps",
     "rolling_torque_nm",
 )
+
+
+class ContactInputs(NamedTuple):
+    """The contact constants the compiled loop reads, by name (a typed tuple numba accepts).
+
+    Attributes
+    ----------
+    rolling_torque_per_load_m
+        ``mu_t r`` [m]: rolling-resistance torque per newton of wheel load.
+    inv_omega_smooth_s
+        ``1 / omega_smooth`` [s/rad] of the smoothed sign ``tanh(omega / omega_smooth)``.
+    mu_n
+        Coulomb friction along the axle (the lateral force's cap per unit load).
+    cornering_stiffness_per_rad
+        ``c_a`` of the slip-angle law [1/rad].
+    fds_k_mps_per_n
+        ``k`` of the FDS law [m/s/N].
+    slip_v_min_mps
+        Rolling-speed floor ``v_min`` of the slip-angle law [m/s].
+    wheel_radius_m
+        Wheel radius ``r`` [m].
+    """
+
+    rolling_torque_per_load_m: float
+    inv_omega_smooth_s: float
+    mu_n: float
+    cornering_stiffness_per_rad: float
+    fds_k_mps_per_n: float
+    slip_v_min_mps: float
+    wheel_radius_m: float
 
 
 def lateral_force_n(
@@ -195,10 +226,10 @@ def block_kernel():
     ``qpos[:7]`` and ``qvel[:6]`` into ``root_q[i]``, ``root_v[i]``, every sensor into
     ``sens[i]`` and the block's per-wheel sums over its steps into ``acc[i]`` (4, 6), columns
     :data:`ACC_COLUMNS` (``rolling_torque_nm`` of a welded wheel is the hinge torque of the
-    same rolling resistance, ``-F_t r``). ``prm = [mu_t r, 1/omega_smooth, mu_n, c_a, k,
-    v_min, r]``; ``idx`` (8, 4) holds, per wheel, the sensor addresses of load z, wheel speed,
-    hub velocity, axle, hub angular velocity and hub position, then the wheel's DOF and body
-    ids (wheel speed and DOF -1 for a welded wheel). No Python runs between steps or blocks.
+    same rolling resistance, ``-F_t r``). ``prm`` is a :class:`ContactInputs`; ``idx`` (8, 4)
+    holds, per wheel, the sensor addresses of load z, wheel speed, hub velocity, axle, hub
+    angular velocity and hub position, then the wheel's DOF and body ids (wheel speed and DOF
+    -1 for a welded wheel). No Python runs between steps or blocks.
     """
     global _BLOCK_KERNEL
     if _BLOCK_KERNEL is not None:
@@ -220,15 +251,13 @@ def block_kernel():
         m_addr, d_addr, substeps, law, prm, idx, sdata, qfrc, xfrc, xipos, ctrl, dctrl, qpos,
         qvel, root_q, root_v, sens, acc_rec,
     ):  # fmt: skip
-        roll_coef, inv_smooth, mu_n, c_a, k_fds, v_min, r = (
-            prm[0],
-            prm[1],
-            prm[2],
-            prm[3],
-            prm[4],
-            prm[5],
-            prm[6],
-        )
+        roll_coef = prm.rolling_torque_per_load_m
+        inv_smooth = prm.inv_omega_smooth_s
+        mu_n = prm.mu_n
+        c_a = prm.cornering_stiffness_per_rad
+        k_fds = prm.fds_k_mps_per_n
+        v_min = prm.slip_v_min_mps
+        r = prm.wheel_radius_m
         mu_t = roll_coef / r
         inv_smooth_v = inv_smooth / r
         # explicit element loops: slice assignments take numba several seconds to compile

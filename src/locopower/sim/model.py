@@ -1,7 +1,8 @@
-"""Roller-Walker geometry/mass configuration and the one function that builds its MuJoCo model.
+"""The one function that builds a robot's MuJoCo model (:func:`build_spec`), and its index.
 
-The robot (see ``/work/shared/spec/roller-walker.md`` section 1 and ``assets/README.md``) is a
-sprawling quadruped: a low box body and four lateral legs, each with
+The robot (a :class:`locopower.sim.robot.Robot`, by default the built-in Roller-Walker; see
+``/work/shared/spec/roller-walker.md`` section 1 and ``assets/README.md``) is a sprawling
+quadruped: a low box body and four lateral legs, each with
 
 * ``yaw_<leg>``  (joint 1, vertical axis, gear 693): steers the wheel, angle theta;
 * ``hip_<leg>``  (joint 2, pitch, gear 863) and ``knee_<leg>`` (joint 3, pitch, gear 551): set the
@@ -18,8 +19,9 @@ sprawling quadruped: a low box body and four lateral legs, each with
   ``tyre_<leg>`` of the wheel radius.
 
 Leg names are ``FL, FR, HL, HR`` (front/hind, left/right). Every element is looked up by name.
-The MJCF file ``assets/roller_walker.xml`` holds the defaults of :class:`RollerWalkerConfig`;
-:func:`load_model` patches every configurable value from the config through :class:`mujoco.MjSpec`.
+The MJCF file ``assets/roller_walker.xml`` holds the built-in robot's values (a test checks
+file = built-in); :func:`build_spec` patches every value of a robot through
+:class:`mujoco.MjSpec`, so any robot file gives its own model.
 """
 
 from __future__ import annotations
@@ -27,177 +29,38 @@ from __future__ import annotations
 import copy
 import functools
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from importlib import resources
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
+from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.errors import ConfigError
+from locopower.sim.contact import CONTACT_SOLIMP, CONTACT_SOLREF, MU_N_VINYL
+from locopower.sim.robot import LEG_FRONT, LEG_SIDE, LEGS, Robot, builtin_robot
 
-#: Leg names in model order: front-left, front-right, hind-left, hind-right.
-LEGS: tuple[str, ...] = ("FL", "FR", "HL", "HR")
+if TYPE_CHECKING:
+    from locopower.sim.params import SimParams
+
+__all__ = [
+    "LEGS",
+    "LEG_FRONT",
+    "LEG_JOINTS",
+    "LEG_SIDE",
+    "ModelIndex",
+    "ModelSettings",
+    "Robot",
+    "build_spec",
+    "default_mjcf",
+    "load_indexed_model",
+    "load_model",
+    "model_mass_kg",
+]
+
 #: The three actuated joints of a leg, in order (joint 1, 2, 3 of the spec's gear table).
 LEG_JOINTS: tuple[str, ...] = ("yaw", "hip", "knee")
-#: +1 for legs on the left (+y) side, -1 on the right.
-LEG_SIDE: dict[str, int] = {"FL": 1, "FR": -1, "HL": 1, "HR": -1}
-#: True for the front legs.
-LEG_FRONT: dict[str, bool] = {"FL": True, "FR": True, "HL": False, "HR": False}
-
-
-def _positive(name: str, value: float, unit: str) -> None:
-    if not (math.isfinite(value) and value > 0):
-        raise ConfigError(f"{name}={value!r} {unit} must be a finite number > 0.")
-
-
-@dataclass(frozen=True)
-class RollerWalkerConfig:
-    """Geometry, masses, drive train and contact of the simulated Roller-Walker.
-
-    The spec gives only the total mass, the wheel radius, the gear ratios and the workspace; link
-    sizes and masses are this project's choice (documented in ``assets/README.md``): a 0.6 m long
-    body carrying batteries and computers (25.6 kg) and four 3.0 kg legs.
-
-    Parameters
-    ----------
-    total_mass_kg
-        Whole robot [kg]; the body gets what the legs leave (37.6 kg in the spec).
-    body_half_size_m
-        Half length, width, height of the body box [m].
-    hip_x_m, hip_y_m
-        Position of the front-left yaw axis in the body frame [m]; the others mirror it.
-    coxa_length_m, thigh_length_m, shank_length_m
-        Yaw axis to hip pitch axis (horizontal), hip to knee, knee to wheel centre [m].
-    coxa_mass_kg, thigh_mass_kg, shank_mass_kg, ankle_mass_kg, wheel_mass_kg
-        Link masses [kg]; the wheel's inertia follows from a solid cylinder.
-    wheel_radius_m, wheel_half_width_m
-        Passive wheel [m] (radius 0.0425 m in the spec).
-    ride_height_m
-        Standing height of the hip pitch axes (and the body centre) above the floor [m]; the
-        wheel centre then hangs ``ride_height_m - wheel_radius_m`` below the hip.
-    d_offset_m
-        Smallest reach ``d`` of the skating trajectory (horizontal yaw-axis to wheel-centre
-        distance along the axle) [m]; the reach spans ``[d_offset_m, d_offset_m + 0.16]``.
-    gear_ratios
-        Reduction ratios ``xi_g`` of joints 1, 2, 3 (yaw, hip, knee).
-    rotor_inertia_kgm2
-        Motor rotor (plus first gear stage) inertia [kg m^2]; the joint armature is
-        ``rotor_inertia_kgm2 * xi_g**2``. 1.0e-6 kg m^2 (10 g cm^2) is typical of the 20 W class
-        coreless DC motors with a torque constant of 11.8 mN m/A.
-    servo_kp_nm_per_rad, servo_kv_nms_per_rad
-        Position-servo stiffness and damping of joints 1, 2, 3 (the joint controller runs PD with
-        velocity feed-forward on the inverse-kinematics targets).
-    mu_n
-        Coulomb friction of the wheel-floor contact (vinyl floor), 0.417.
-    contact_solref, contact_solimp
-        MuJoCo soft-contact parameters (see ``notes/mujoco-passive-wheels.md``).
-    timestep_s
-        Integration step [s]; the contact time constant must stay >= 2 steps.
-    integrator
-        MuJoCo integrator (``"implicitfast"``, ``"implicit"``, ``"Euler"``).
-    contact_cone
-        ``"elliptic"`` (true Coulomb cone, default) or ``"pyramidal"`` (the original ODE
-        simulator's approximation; about 20 % faster here).
-    """
-
-    total_mass_kg: float = 37.6
-    body_half_size_m: tuple[float, float, float] = (0.30, 0.15, 0.05)
-    hip_x_m: float = 0.25
-    hip_y_m: float = 0.15
-    coxa_length_m: float = 0.06
-    thigh_length_m: float = 0.22
-    shank_length_m: float = 0.22
-    coxa_mass_kg: float = 0.8
-    thigh_mass_kg: float = 1.0
-    shank_mass_kg: float = 0.6
-    ankle_mass_kg: float = 0.3
-    wheel_mass_kg: float = 0.3
-    wheel_radius_m: float = 0.0425
-    wheel_half_width_m: float = 0.012
-    ride_height_m: float = 0.2025
-    d_offset_m: float = 0.22
-    gear_ratios: tuple[float, float, float] = (693.0, 863.0, 551.0)
-    rotor_inertia_kgm2: float = 1.0e-6
-    servo_kp_nm_per_rad: tuple[float, float, float] = (3000.0, 3000.0, 3000.0)
-    servo_kv_nms_per_rad: tuple[float, float, float] = (100.0, 100.0, 100.0)
-    mu_n: float = 0.417
-    contact_solref: tuple[float, float] = (0.005, 1.0)
-    contact_solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
-    timestep_s: float = 0.001
-    contact_cone: str = "elliptic"
-    integrator: str = "implicitfast"
-
-    def __post_init__(self) -> None:
-        scalars = (
-            "total_mass_kg hip_x_m hip_y_m coxa_length_m thigh_length_m shank_length_m "
-            "coxa_mass_kg thigh_mass_kg shank_mass_kg ankle_mass_kg wheel_mass_kg "
-            "wheel_radius_m wheel_half_width_m ride_height_m d_offset_m rotor_inertia_kgm2 "
-            "mu_n timestep_s"
-        ).split()
-        for name in scalars:
-            _positive(name, getattr(self, name), "")
-        for name in ("body_half_size_m", "gear_ratios", "servo_kp_nm_per_rad"):
-            for v in getattr(self, name):
-                _positive(name, v, "")
-        if self.body_mass_kg <= 0:
-            raise ConfigError(
-                f"total_mass_kg={self.total_mass_kg} kg leaves no mass for the body after the "
-                f"legs ({4 * self.leg_mass_kg:.3g} kg); raise it or lighten the legs."
-            )
-        if self.contact_cone not in ("elliptic", "pyramidal"):
-            raise ConfigError(
-                f"contact_cone={self.contact_cone!r} must be 'elliptic' or 'pyramidal'."
-            )
-        if self.integrator not in _INTEGRATORS:
-            raise ConfigError(
-                f"integrator={self.integrator!r} must be one of {sorted(_INTEGRATORS)}."
-            )
-        if self.contact_solref[0] < 2 * self.timestep_s:
-            raise ConfigError(
-                f"contact_solref time constant {self.contact_solref[0]} s must be >= 2 * "
-                f"timestep_s = {2 * self.timestep_s} s (MuJoCo contact stability)."
-            )
-        drop = self.foot_drop_m
-        reach_max = self.d_offset_m + 0.16 - self.coxa_length_m
-        reach_min = self.d_offset_m - self.coxa_length_m
-        lmax = self.thigh_length_m + self.shank_length_m
-        lmin = abs(self.thigh_length_m - self.shank_length_m)
-        if drop <= 0 or math.hypot(reach_max, drop) >= lmax or math.hypot(reach_min, drop) <= lmin:
-            raise ConfigError(
-                f"the leg (thigh {self.thigh_length_m} m, shank {self.shank_length_m} m, ride "
-                f"height {self.ride_height_m} m) cannot reach d in [{self.d_offset_m}, "
-                f"{self.d_offset_m + 0.16}] m; lengthen the links or change d_offset_m."
-            )
-
-    @property
-    def leg_mass_kg(self) -> float:
-        """Mass of one leg including its wheel [kg]."""
-        return (
-            self.coxa_mass_kg
-            + self.thigh_mass_kg
-            + self.shank_mass_kg
-            + self.ankle_mass_kg
-            + self.wheel_mass_kg
-        )
-
-    @property
-    def body_mass_kg(self) -> float:
-        """Body mass (batteries and computers included) [kg]."""
-        return self.total_mass_kg - 4 * self.leg_mass_kg
-
-    @property
-    def foot_drop_m(self) -> float:
-        """Vertical distance from the hip pitch axis down to the wheel centre when standing [m]."""
-        return self.ride_height_m - self.wheel_radius_m
-
-    @property
-    def armature_kgm2(self) -> tuple[float, float, float]:
-        """Reflected rotor inertia ``J_rotor * xi_g**2`` of joints 1, 2, 3 [kg m^2]."""
-        return tuple(self.rotor_inertia_kgm2 * g**2 for g in self.gear_ratios)  # type: ignore[return-value]
-
-    def to_dict(self) -> dict:
-        """Plain dict of the configuration (for result metadata)."""
-        return asdict(self)
 
 
 _INTEGRATORS = {
@@ -207,24 +70,68 @@ _INTEGRATORS = {
 }
 
 
-def _leg_hip_position(cfg: RollerWalkerConfig, leg: str) -> list[float]:
-    x = cfg.hip_x_m if LEG_FRONT[leg] else -cfg.hip_x_m
-    return [x, LEG_SIDE[leg] * cfg.hip_y_m, 0.0]
+def _leg_hip_position(robot: Robot, leg: str) -> list[float]:
+    x, y = robot.hip_xy_m(leg)
+    return [x, y, 0.0]
 
 
 def default_mjcf() -> str:
-    """Text of ``assets/roller_walker.xml`` (the model with the :class:`RollerWalkerConfig`
-    defaults)."""
+    """Text of ``assets/roller_walker.xml`` (the model of the built-in robot)."""
     return resources.files("locopower.sim").joinpath("assets/roller_walker.xml").read_text()
 
 
+@dataclass(frozen=True)
+class ModelSettings:
+    """What besides the robot fixes a compiled model: floor friction, step and integrator.
+
+    Parameters
+    ----------
+    mu_n
+        Coulomb friction of the wheel-floor contact (the surface's; vinyl 0.417).
+    timestep_s
+        Integration step [s].
+    integrator
+        MuJoCo integrator (``"implicitfast"``, ``"implicit"``, ``"Euler"``).
+    """
+
+    mu_n: float = MU_N_VINYL
+    timestep_s: float = 0.001
+    integrator: str = "implicitfast"
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.mu_n) and self.mu_n > 0):
+            raise ConfigError(f"mu_n={self.mu_n!r} must be a finite friction coefficient > 0.")
+        if self.integrator not in _INTEGRATORS:
+            raise ConfigError(
+                f"integrator={self.integrator!r} must be one of {sorted(_INTEGRATORS)}."
+            )
+        if not CONTACT_SOLREF[0] >= 2 * self.timestep_s:
+            raise ConfigError(
+                f"timestep_s={self.timestep_s} s: the contact time constant {CONTACT_SOLREF[0]} "
+                "s must be >= 2 steps (MuJoCo contact stability); take a smaller step."
+            )
+
+    @classmethod
+    def of(cls, params: SimParams | None, mu_n: float = MU_N_VINYL) -> ModelSettings:
+        """The settings of ``params`` (step, integrator) on a floor of friction ``mu_n``."""
+        if params is None:
+            return cls(mu_n=mu_n)
+        return cls(mu_n=mu_n, timestep_s=params.timestep_s, integrator=params.integrator)
+
+
 def build_spec(
-    cfg: RollerWalkerConfig | None = None,
+    robot: Robot | None = None,
+    settings: ModelSettings | None = None,
     *,
     explicit_lateral: bool = False,
     lock_wheels: bool = False,
 ) -> mujoco.MjSpec:
-    """MjSpec of the Roller-Walker with every configurable value patched from ``cfg``.
+    """MjSpec of the robot with every value patched from ``robot`` (default: the built-in).
+
+    ``robot`` is used as given (its rotor inertia included: apply a :class:`SimParams`'
+    overrides with :func:`locopower.sim.robot.resolve_drive` first); ``settings`` gives the
+    floor friction, the step and the integrator (default :class:`ModelSettings`); gravity is
+    :data:`locopower.energetics.STANDARD_GRAVITY_MPS2`.
 
     With ``explicit_lateral`` the model is that of the explicit contact laws
     (:mod:`locopower.sim.lateral`), which apply every tangential force of the wheel-floor contact
@@ -241,33 +148,30 @@ def build_spec(
     DOFs and rows) moved the crawl's foot-slip power (a soft-friction residue of ~0.05 W) by
     4 %, beyond the reference's 3 %, so the locked hinges stay.
     """
-    cfg = cfg or RollerWalkerConfig()
+    cfg = robot or builtin_robot()
+    st = settings or ModelSettings()
     spec = mujoco.MjSpec.from_string(default_mjcf())
     if lock_wheels and not explicit_lateral:
         for leg in LEGS:
             spec.equality(f"lock_{leg}").active = True
-    spec.option.timestep = cfg.timestep_s
-    spec.option.integrator = _INTEGRATORS[cfg.integrator]
+    spec.option.timestep = st.timestep_s
+    spec.option.integrator = _INTEGRATORS[st.integrator]
+    spec.option.gravity = [0.0, 0.0, -STANDARD_GRAVITY_MPS2]
     # sparse constraint Jacobian: ~30 % faster steps here than the dense one MuJoCo's "auto"
     # picks for nv < 60 (same results to round-off)
     spec.option.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
     # one constraint island (the four wheels share the body): island bookkeeping only costs,
     # 4 % of the instructions of a step (callgrind); same results to round-off
     spec.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
-    spec.option.cone = (
-        mujoco.mjtCone.mjCONE_ELLIPTIC
-        if cfg.contact_cone == "elliptic"
-        else mujoco.mjtCone.mjCONE_PYRAMIDAL
-    )
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.body("torso").pos = [0.0, 0.0, cfg.ride_height_m]
     torso = spec.geom("torso")
     torso.size = list(cfg.body_half_size_m)
     torso.mass = cfg.body_mass_kg
     floor = spec.geom("floor")
-    for g in (floor,):
-        g.friction = [cfg.mu_n, 0.0, 0.0]
-        g.solref = list(cfg.contact_solref)
-        g.solimp = [*cfg.contact_solimp, 0.5, 2.0]
+    floor.friction = [st.mu_n, 0.0, 0.0]
+    floor.solref = list(CONTACT_SOLREF)
+    floor.solimp = [*CONTACT_SOLIMP, 0.5, 2.0]
     arm = cfg.armature_kgm2
     for leg in LEGS:
         spec.body(f"coxa_{leg}").pos = _leg_hip_position(cfg, leg)
@@ -288,9 +192,9 @@ def build_spec(
         wheel.mass = cfg.wheel_mass_kg
         tyre = spec.geom(f"tyre_{leg}")
         tyre.size = [cfg.wheel_radius_m, 0.0, 0.0]
-        tyre.friction = [cfg.mu_n, 0.0, 0.0]
-        tyre.solref = list(cfg.contact_solref)
-        tyre.solimp = [*cfg.contact_solimp, 0.5, 2.0]
+        tyre.friction = [st.mu_n, 0.0, 0.0]
+        tyre.solref = list(CONTACT_SOLREF)
+        tyre.solimp = [*CONTACT_SOLIMP, 0.5, 2.0]
         if explicit_lateral:
             tyre.contype = 0
             tyre.conaffinity = 0
@@ -300,11 +204,10 @@ def build_spec(
                 geomname1="floor",
                 geomname2=f"tyre_{leg}",
                 condim=1,
-                friction=[cfg.mu_n, 0.0, 0.0, 0.0, 0.0],
-                solref=list(cfg.contact_solref),
-                solimp=[*cfg.contact_solimp, 0.5, 2.0],
+                friction=[st.mu_n, 0.0, 0.0, 0.0, 0.0],
+                solref=list(CONTACT_SOLREF),
+                solimp=[*CONTACT_SOLIMP, 0.5, 2.0],
             )
-        if explicit_lateral:
             spec.delete(spec.sensor(f"wheelvel_{leg}"))
             spec.delete(spec.equality(f"lock_{leg}"))
             spec.delete(spec.joint(f"wheel_{leg}"))
@@ -324,12 +227,13 @@ def build_spec(
 
 
 def load_model(
-    cfg: RollerWalkerConfig | None = None,
+    robot: Robot | None = None,
+    settings: ModelSettings | None = None,
     *,
     explicit_lateral: bool = False,
     lock_wheels: bool = False,
 ) -> mujoco.MjModel:
-    """Compile the Roller-Walker MuJoCo model for ``cfg`` (defaults: :class:`RollerWalkerConfig`;
+    """Compile the MuJoCo model of ``robot`` (default: the built-in robot; ``settings``,
     ``explicit_lateral`` and ``lock_wheels`` as in :func:`build_spec`).
 
     Returns
@@ -340,28 +244,45 @@ def load_model(
         a second of simulation); use :class:`ModelIndex` to find joints, actuators and sensors
         by name.
     """
-    return load_indexed_model(cfg, explicit_lateral=explicit_lateral, lock_wheels=lock_wheels)[0]
+    return load_indexed_model(
+        robot, settings, explicit_lateral=explicit_lateral, lock_wheels=lock_wheels
+    )[0]
 
 
 def load_indexed_model(
-    cfg: RollerWalkerConfig | None = None,
+    robot: Robot | None = None,
+    settings: ModelSettings | None = None,
     *,
     explicit_lateral: bool = False,
     lock_wheels: bool = False,
 ) -> tuple[mujoco.MjModel, ModelIndex]:
     """:func:`load_model` and the :class:`ModelIndex` of the model (both kept per
     configuration; the model is the caller's own copy, the index is shared: do not modify it)."""
-    cfg = cfg or RollerWalkerConfig()
-    m, ix = _compiled(cfg, bool(explicit_lateral), bool(lock_wheels))
+    m, ix = _compiled(
+        robot or builtin_robot(), settings or ModelSettings(), bool(explicit_lateral),
+        bool(lock_wheels),
+    )  # fmt: skip
     return copy.deepcopy(m), ix
+
+
+def model_mass_kg(robot: Robot | None = None) -> float:
+    """Total mass of the compiled model of ``robot`` [kg] (read back from MuJoCo once)."""
+    return load_indexed_model(robot, explicit_lateral=True)[1].total_mass_kg
 
 
 @functools.lru_cache(maxsize=16)
 def _compiled(
-    cfg: RollerWalkerConfig, explicit_lateral: bool, lock_wheels: bool
+    robot: Robot, settings: ModelSettings, explicit_lateral: bool, lock_wheels: bool
 ) -> tuple[mujoco.MjModel, ModelIndex]:
-    m = build_spec(cfg, explicit_lateral=explicit_lateral, lock_wheels=lock_wheels).compile()
-    return m, ModelIndex.from_model(m)
+    spec = build_spec(robot, settings, explicit_lateral=explicit_lateral, lock_wheels=lock_wheels)
+    m = spec.compile()
+    ix = ModelIndex.from_model(m)
+    if not math.isclose(ix.total_mass_kg, robot.total_mass_kg, rel_tol=1e-9):
+        raise ConfigError(
+            f"the compiled model of robot {robot.name!r} weighs {ix.total_mass_kg:.6g} kg, not "
+            f"its body.total_mass_kg = {robot.total_mass_kg:g} kg (a model element left out?)."
+        )
+    return m, ix
 
 
 @dataclass(frozen=True)
@@ -401,6 +322,7 @@ class ModelIndex:
     torso_body: int
     root_qpos: int
     root_dof: int
+    total_mass_kg: float
 
     @property
     def wheel_hinges(self) -> bool:
@@ -455,4 +377,5 @@ class ModelIndex:
             torso_body=int(m.body("torso").id),
             root_qpos=jq("root"),
             root_dof=jd("root"),
+            total_mass_kg=float(np.sum(m.body_mass)),
         )

@@ -60,7 +60,8 @@ def max_efficiency(r_h_ohm: float, r_a_ohm: float) -> float:
 
 @dataclass(frozen=True)
 class MotorParameters:
-    """Electrical and gear parameters of the joint drives (defaults: spec section 5 table).
+    """Electrical and gear parameters of the joint drives (the spec section 5 table for the
+    built-in robot: ``builtin_robot().motor()``, :meth:`locopower.sim.robot.Robot.motor`).
 
     Parameters
     ----------
@@ -78,16 +79,17 @@ class MotorParameters:
         forward (motor drives load) efficiency ``eta_f`` of the ``coulomb`` model.
     gear_model
         ``"constant"`` (default here: the spec's model) or ``"coulomb"``. Simulations take the
-        model from :class:`locopower.sim.params.SimParams` (default ``coulomb``).
+        model from :class:`locopower.sim.params.SimParams` (default ``coulomb``) and every other
+        value from the robot.
     eta_back
         Back-drive efficiency of the ``coulomb`` model; ``None``: ``max(0, 2 - 1/eta_g)``.
     """
 
-    r_a_ohm: float = 2.27
-    r_h_ohm: float = 55.8
-    k_nm_per_a: float = 0.0118
-    gear_ratios: tuple[float, float, float] = (693.0, 863.0, 551.0)
-    eta_g: float = 0.50
+    r_a_ohm: float
+    r_h_ohm: float
+    k_nm_per_a: float
+    gear_ratios: tuple[float, float, float]
+    eta_g: float
     gear_model: str = "constant"
     eta_back: float | None = None
 
@@ -108,10 +110,9 @@ class MotorParameters:
             raise ConfigError(f"gear_ratios={self.gear_ratios!r} must be three numbers > 0.")
 
     @classmethod
-    def from_eta_max(cls, eta_max: float, **kwargs: float) -> MotorParameters:
+    def from_eta_max(cls, eta_max: float, *, r_a_ohm: float, **kwargs) -> MotorParameters:
         """Parameters with ``R_h`` computed from the maximum efficiency ``eta_max``."""
-        r_a = float(kwargs.pop("r_a_ohm", cls.r_a_ohm))
-        return cls(r_a_ohm=r_a, r_h_ohm=loss_resistance_ohm(eta_max, r_a), **kwargs)
+        return cls(r_a_ohm=r_a_ohm, r_h_ohm=loss_resistance_ohm(eta_max, r_a_ohm), **kwargs)
 
     @property
     def eta_back_effective(self) -> float:

@@ -2,10 +2,12 @@
 
 A :class:`SimParams` holds what the spec does not fix and a user may want to change or calibrate:
 the wheel's lateral (axle-direction) contact law and its parameters, the gear model of the joint
-drives, the motor rotor inertia, the integration step and the integrator. Its defaults are the
-values calibrated to the shipped hardware measurement (``locopower/data/
-roller_walker_calibrated.json``, written by ``locopower calibrate``, with its provenance);
-:func:`load_params_file` reads the same format (``--params FILE`` on the CLI).
+drives, the integration step and the integrator, and overrides of the robot's calibratable drive
+values (rotor inertia, gear efficiencies: ``None``, the default, keeps the robot file's;
+:func:`locopower.sim.robot.resolve_drive`). Its defaults are the values calibrated to the
+shipped hardware measurement (``locopower/data/roller_walker_calibrated.json``, written by
+``locopower calibrate``, with its provenance; the built-in robot file holds the calibrated
+rotor inertia); :func:`load_params_file` reads the same format (``--params FILE`` on the CLI).
 
 Lateral laws (``lateral_law``), applied along the horizontal axle direction at the floor point
 under each hub (see :mod:`locopower.sim.lateral`):
@@ -20,7 +22,8 @@ under each hub (see :mod:`locopower.sim.lateral`):
 
 Gear models (``gear_model``, see :mod:`locopower.sim.motor`): ``"coulomb"`` (default; forward
 efficiency ``eta_forward``, back-drive efficiency ``eta_back = max(0, 2 - 1/eta_forward)`` unless
-given) or ``"constant"`` (the spec's constant efficiency in both directions).
+given; both the robot's unless overridden here) or ``"constant"`` (the spec's constant
+efficiency in both directions).
 """
 
 from __future__ import annotations
@@ -30,9 +33,12 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from locopower.errors import ConfigError
+
+if TYPE_CHECKING:
+    from locopower.sim.robot import Robot
 
 LATERAL_LAWS: tuple[str, ...] = ("slip-angle", "fds", "rigid")
 GEAR_MODELS: tuple[str, ...] = ("coulomb", "constant")
@@ -75,11 +81,14 @@ class SimParams:
     gear_model
         ``"coulomb"`` or ``"constant"``.
     eta_forward
-        Gear efficiency when the motor drives the load (the spec's eta_g = 0.5).
+        Override of the robot's gear efficiency when the motor drives the load (``None``: the
+        robot file's ``gears.eta_forward``, 0.5 for the built-in robot: the spec's eta_g).
     eta_back
-        Back-drive efficiency of the ``coulomb`` model; ``None``: ``max(0, 2 - 1/eta_forward)``.
+        Override of the back-drive efficiency of the ``coulomb`` model (``None``: the robot's
+        ``gears.eta_back``, itself ``None`` meaning ``max(0, 2 - 1/eta_forward)``).
     rotor_inertia_kgm2
-        Motor rotor inertia [kg m^2]; the joint armature is ``rotor_inertia_kgm2 * xi_g**2``.
+        Override of the robot's motor rotor inertia [kg m^2] (``None``: the robot file's
+        ``motor.rotor_inertia_kgm2``); the joint armature is ``J * xi_g**2``.
     timestep_s
         Integration step [s].
     integrator
@@ -91,9 +100,9 @@ class SimParams:
     fds_k_mps_per_n: float = _CAL["fds_k_mps_per_n"]
     slip_v_min_mps: float = _CAL["slip_v_min_mps"]
     gear_model: str = _CAL["gear_model"]
-    eta_forward: float = _CAL["eta_forward"]
-    eta_back: float | None = _CAL["eta_back"]
-    rotor_inertia_kgm2: float = _CAL["rotor_inertia_kgm2"]
+    eta_forward: float | None = None
+    eta_back: float | None = None
+    rotor_inertia_kgm2: float | None = None
     timestep_s: float = _CAL["timestep_s"]
     integrator: str = _CAL["integrator"]
 
@@ -114,8 +123,11 @@ class SimParams:
         _finite_positive("cornering_stiffness_per_rad", self.cornering_stiffness_per_rad, "1/rad")
         _finite_positive("fds_k_mps_per_n", self.fds_k_mps_per_n, "m/s/N")
         _finite_positive("slip_v_min_mps", self.slip_v_min_mps, "m/s")
-        _finite_positive("rotor_inertia_kgm2", self.rotor_inertia_kgm2, "kg m^2")
-        if not (isinstance(self.eta_forward, int | float) and 0 < self.eta_forward <= 1):
+        if self.rotor_inertia_kgm2 is not None:
+            _finite_positive("rotor_inertia_kgm2", self.rotor_inertia_kgm2, "kg m^2")
+        if self.eta_forward is not None and not (
+            isinstance(self.eta_forward, int | float) and 0 < self.eta_forward <= 1
+        ):
             raise ConfigError(f"eta_forward={self.eta_forward!r} must lie in (0, 1].")
         if self.eta_back is not None and not (
             isinstance(self.eta_back, int | float) and 0 <= self.eta_back <= 1
@@ -127,12 +139,19 @@ class SimParams:
                 "the contact time constant 0.005 s needs at least 2 steps."
             )
 
-    @property
-    def eta_back_effective(self) -> float:
-        """Back-drive efficiency used by the ``coulomb`` gear model."""
-        if self.eta_back is not None:
-            return float(self.eta_back)
-        return max(0.0, 2.0 - 1.0 / self.eta_forward)
+    def for_robot(self, robot: Robot) -> SimParams:
+        """These parameters with every drive override left ``None`` filled in from ``robot``
+        (what a run of that robot uses; a calibration's start values)."""
+        return replace(
+            self,
+            rotor_inertia_kgm2=(
+                robot.rotor_inertia_kgm2
+                if self.rotor_inertia_kgm2 is None
+                else self.rotor_inertia_kgm2
+            ),
+            eta_forward=robot.gear_eta_forward if self.eta_forward is None else self.eta_forward,
+            eta_back=robot.gear_eta_back if self.eta_back is None else self.eta_back,
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (JSON-ready) of every field."""

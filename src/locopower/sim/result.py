@@ -9,14 +9,16 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from locopower.sim.contact import MU_N_VINYL
 from locopower.sim.metrics import (
     SteadyWindow,
     positive_joint_power_w,
     specific_resistances,
     steady_window,
 )
-from locopower.sim.model import LEG_JOINTS, LEGS, ModelIndex, RollerWalkerConfig
+from locopower.sim.model import LEG_JOINTS, LEGS, ModelIndex
 from locopower.sim.motor import MotorParameters, electrical_power_and_copper_loss_w
+from locopower.sim.robot import Robot
 
 if TYPE_CHECKING:
     from locopower.sim.runner import RunRecord
@@ -122,11 +124,13 @@ class RunContext:
     reference_speed_mps
         Skating: the no-slip speed ``d0 omega / theta0``; crawl: the commanded speed [m/s].
     cfg, motor, ix
-        Robot configuration, motor model, model addresses.
+        The simulated robot (drive overrides applied), motor model, model addresses.
     lateral_law
         The lateral contact law of the run.
     mu_t
         Rolling-resistance coefficient (for the identity ``mu_t v_qs / v``).
+    mu_n
+        Friction along the axle (for the share of steps at the friction limit).
     negative_power
         ``"count"`` or ``"clip"``.
     settle_s
@@ -144,7 +148,7 @@ class RunContext:
     params: dict[str, float]
     period_s: float
     reference_speed_mps: float
-    cfg: RollerWalkerConfig
+    cfg: Robot
     motor: MotorParameters
     ix: ModelIndex
     lateral_law: str
@@ -157,6 +161,7 @@ class RunContext:
     substeps: int
     total_mass_kg: float
     min_periods: int = 4
+    mu_n: float = MU_N_VINYL
     extra_metrics: dict[str, Any] = field(default_factory=dict)
 
 
@@ -222,7 +227,7 @@ def assemble_result(rec: RunRecord, ctx: RunContext) -> SimResult:
         p_slip = p_friction_mj
         v_axle = np.einsum("nwk,nwk->nw", v_contact[..., :2], a_h)
         f_lat = np.abs(np.einsum("nwk,nwk->nw", force[..., :2], a_h))
-        at_limit = loaded & (f_lat >= 0.98 * cfg.mu_n * np.maximum(loads, 0.0))
+        at_limit = loaded & (f_lat >= 0.98 * ctx.mu_n * np.maximum(loads, 0.0))
         abs_slip_w = np.where(loaded, np.abs(v_axle), np.nan)
         limit_w = at_limit.astype(float)
         weight_w = loaded.astype(float)

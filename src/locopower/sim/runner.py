@@ -16,10 +16,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from locopower.errors import ConfigError, LocopowerError
-from locopower.sim.contact import MU_T_VINYL, OMEGA_SMOOTH_RADPS
-from locopower.sim.lateral import LAW_CODES, block_kernel
-from locopower.sim.model import ModelIndex, RollerWalkerConfig, load_indexed_model
+from locopower.sim.contact import MU_N_VINYL, MU_T_VINYL, OMEGA_SMOOTH_RADPS
+from locopower.sim.lateral import LAW_CODES, ContactInputs, block_kernel
+from locopower.sim.model import ModelIndex, ModelSettings, load_indexed_model
 from locopower.sim.params import SimParams
+from locopower.sim.robot import Robot, resolve_drive
 
 #: ``targets(t) -> (q, qd)``: joint targets [rad] and rates [rad/s], shape (n, 12).
 TargetFunction = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]]
@@ -55,7 +56,7 @@ def set_initial_state(
     m: mujoco.MjModel,
     d: mujoco.MjData,
     ix: ModelIndex,
-    cfg: RollerWalkerConfig,
+    cfg: Robot,
     q0: NDArray[np.float64],
     qd0: NDArray[np.float64],
     speed_mps: float,
@@ -146,13 +147,16 @@ class Runner:
         ``targets(t) -> (q, qd)``: joint targets and rates at times ``t`` (shape (n, 12)).
     period_s
         Gait period [s].
-    cfg
-        Robot configuration (its rotor inertia, time step and integrator are taken from
-        ``params``).
+    robot
+        The robot (its drive values overridden where ``params`` says so:
+        :func:`locopower.sim.robot.resolve_drive`; the result is :attr:`cfg`).
     params
-        Contact law, rotor inertia and integration settings (default: the calibrated defaults).
+        Contact law, drive overrides and integration settings (default: the calibrated
+        defaults).
     mu_t
         Rolling-resistance coefficient of the wheels.
+    mu_n
+        Wheel-floor friction along the axle (the floor's; default vinyl).
     substeps
         Physics steps per control update and per sample.
     lock_wheels
@@ -163,20 +167,28 @@ class Runner:
         self,
         targets: TargetFunction,
         period_s: float,
-        cfg: RollerWalkerConfig,
+        robot: Robot,
         params: SimParams | None = None,
         *,
         mu_t: float = MU_T_VINYL,
+        mu_n: float = MU_N_VINYL,
         substeps: int = 5,
         lock_wheels: bool = False,
     ) -> None:
         self.params = params = params or SimParams()
-        cfg = configure(cfg, params)
-        self.targets, self.period_s, self.cfg, self.substeps = targets, period_s, cfg, substeps
+        #: The simulated robot: ``robot`` with the drive overrides of ``params``.
+        self.cfg = cfg = resolve_drive(robot, params)
+        self.targets, self.period_s, self.substeps = targets, period_s, substeps
         self.law = "rigid" if lock_wheels else params.lateral_law
+        self.mu_n = mu_n
         self.m, self.ix = load_indexed_model(
-            cfg, explicit_lateral=self.law != "rigid", lock_wheels=lock_wheels
+            cfg,
+            ModelSettings.of(params, mu_n),
+            explicit_lateral=self.law != "rigid",
+            lock_wheels=lock_wheels,
         )
+        #: Total mass of the compiled model [kg] (read back from MuJoCo once).
+        self.mass_kg = self.ix.total_mass_kg
         self.lock_wheels = lock_wheels
         self.d = mujoco.MjData(self.m)
         self.block_s = self.m.opt.timestep * substeps
@@ -190,16 +202,15 @@ class Runner:
         self.root_xy0 = np.zeros(2)
         self.root_vxy0 = np.zeros(2)
         ix = self.ix
-        self._prm = np.array(
-            [
-                self.mu_t * cfg.wheel_radius_m,
-                1.0 / OMEGA_SMOOTH_RADPS,
-                cfg.mu_n,
-                params.cornering_stiffness_per_rad,
-                params.fds_k_mps_per_n,
-                params.slip_v_min_mps,
-                cfg.wheel_radius_m,
-            ]
+        #: The compiled loop's contact constants, by name.
+        self.contact_inputs = ContactInputs(
+            rolling_torque_per_load_m=self.mu_t * cfg.wheel_radius_m,
+            inv_omega_smooth_s=1.0 / OMEGA_SMOOTH_RADPS,
+            mu_n=float(mu_n),
+            cornering_stiffness_per_rad=float(params.cornering_stiffness_per_rad),
+            fds_k_mps_per_n=float(params.fds_k_mps_per_n),
+            slip_v_min_mps=float(params.slip_v_min_mps),
+            wheel_radius_m=float(cfg.wheel_radius_m),
         )
         self._idx = np.stack(
             [
@@ -283,7 +294,7 @@ class Runner:
         sens = np.empty((n, m.nsensordata))
         acc_rec = np.empty((n, 4, 6))
         block_kernel()(
-            m._address, d._address, substeps, law, self._prm, self._idx, d.sensordata,
+            m._address, d._address, substeps, law, self.contact_inputs, self._idx, d.sensordata,
             d.qfrc_applied, d.xfrc_applied, d.xipos, ctrl, d.ctrl, d.qpos, d.qvel, root_q,
             root_v, sens, acc_rec,
         )  # fmt: skip
@@ -327,16 +338,4 @@ def concat_records(a: RunRecord, b: RunRecord) -> RunRecord:
 
     return RunRecord(
         **{f.name: np.concatenate([getattr(a, f.name), getattr(b, f.name)]) for f in fields(a)}
-    )
-
-
-def configure(cfg: RollerWalkerConfig, params: SimParams) -> RollerWalkerConfig:
-    """``cfg`` with the rotor inertia, time step and integrator of ``params``."""
-    from dataclasses import replace
-
-    return replace(
-        cfg,
-        rotor_inertia_kgm2=params.rotor_inertia_kgm2,
-        timestep_s=params.timestep_s,
-        integrator=params.integrator,
     )

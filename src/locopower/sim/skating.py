@@ -34,14 +34,16 @@ import time
 import numpy as np
 from numpy.typing import NDArray
 
+from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.errors import ConfigError
-from locopower.sim.contact import MU_T_VINYL
+from locopower.sim.contact import MU_N_VINYL, MU_T_VINYL
 from locopower.sim.kinematics import leg_ik
 from locopower.sim.metrics import steady_window
-from locopower.sim.model import LEG_FRONT, LEG_JOINTS, LEG_SIDE, LEGS, RollerWalkerConfig
+from locopower.sim.model import LEG_FRONT, LEG_JOINTS, LEG_SIDE, LEGS
 from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.params import SimParams
 from locopower.sim.result import RunContext, SimResult, assemble_result
+from locopower.sim.robot import Robot, builtin_robot
 from locopower.sim.runner import (
     Runner,
     RunRecord,
@@ -50,7 +52,7 @@ from locopower.sim.runner import (
     set_initial_state,
 )
 from locopower.sim.trajectory import SkatingTrajectory
-from locopower.sim.validity import check_gait_workspace, check_run
+from locopower.sim.validity import ActuatorLimits, check_gait_workspace, check_run
 
 __all__ = [
     "SimResult",
@@ -77,7 +79,7 @@ PROBE_PERIODS = 3
 
 
 def joint_targets(
-    traj: SkatingTrajectory, cfg: RollerWalkerConfig, t_s: NDArray[np.float64]
+    traj: SkatingTrajectory, cfg: Robot, t_s: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Joint angle targets and rates of the 12 actuated joints at times ``t_s``.
 
@@ -114,13 +116,14 @@ def joint_targets(
 
 
 def expected_speed_mps(
-    traj: SkatingTrajectory, params: SimParams, cfg: RollerWalkerConfig, mu_t: float
+    traj: SkatingTrajectory, params: SimParams, mass_kg: float, mu_t: float
 ) -> float:
     """First guess of the steady speed [m/s] for the warm start.
 
     The no-slip speed ``v_qs = d0 omega / theta0`` for the ``rigid`` law; with lateral slip the
     thrust balance of small steering angles gives ``v / v_qs ~ 1 / (1 + 2 mu_t / (theta0^2
-    c_a))`` (``notes/wheel-lateral-slip.md``), with ``c_a = v_qs / (k m g / 4)`` for ``fds``.
+    c_a))`` (``notes/wheel-lateral-slip.md``), with ``c_a = v_qs / (k m g / 4)`` for ``fds``
+    (``mass_kg``: the simulated model's total mass).
     """
     v_qs = traj.quasi_static_speed_mps
     if params.lateral_law == "rigid" or traj.theta0_rad <= 0 or not (v_qs > 0):
@@ -128,7 +131,7 @@ def expected_speed_mps(
     if params.lateral_law == "slip-angle":
         c_a = params.cornering_stiffness_per_rad
     else:
-        c_a = v_qs / (params.fds_k_mps_per_n * cfg.total_mass_kg * 9.80665 / 4)
+        c_a = v_qs / (params.fds_k_mps_per_n * mass_kg * STANDARD_GRAVITY_MPS2 / 4)
     return v_qs / (1.0 + 2.0 * mu_t / (traj.theta0_rad**2 * c_a))
 
 
@@ -242,10 +245,11 @@ def simulate_skating(
     phi_rad: float = math.pi / 2,
     *,
     duration_s: float = 30.0,
-    config: RollerWalkerConfig | None = None,
+    robot: Robot | None = None,
     params: SimParams | None = None,
     motor: MotorParameters | None = None,
     mu_t: float = MU_T_VINYL,
+    mu_n: float = MU_N_VINYL,
     warm_start: bool | str = "search",
     warm_speed_mps: float | None = None,
     settle_s: float | None = None,
@@ -264,16 +268,17 @@ def simulate_skating(
         ``stop_when_steady``. When the warm-start search accepts a probe, the run continues
         from that probe's end (the probe is the start of the run); other probes come on top
         and are counted in ``sim_time_s``.
-    config
-        Robot geometry (default: :class:`RollerWalkerConfig`); its rotor inertia, time step and
-        integrator come from ``params``.
+    robot
+        The robot (default: the built-in Roller-Walker, :func:`locopower.sim.robot.
+        builtin_robot`); ``params`` may override its drive values.
     params
-        Lateral contact law, gear model, rotor inertia, time step and integrator (default: the
-        calibrated defaults, :class:`~locopower.sim.params.SimParams`).
+        Lateral contact law, gear model, drive overrides, time step and integrator (default:
+        the calibrated defaults, :class:`~locopower.sim.params.SimParams`).
     motor
-        Electrical motor model (default: spec values with the gear model of ``params``).
-    mu_t
-        Rolling-resistance coefficient of the wheels.
+        Electrical motor model (default: the robot's, with the gear model of ``params``).
+    mu_t, mu_n
+        Rolling-resistance coefficient of the wheels and their friction along the axle (the
+        floor's; default vinyl).
     warm_start
         ``"search"`` (default): start at the speed found by :func:`find_steady_speed` from the
         first guess :func:`expected_speed_mps`;
@@ -307,28 +312,31 @@ def simulate_skating(
     NonPhysicalRunError
         If the run did not skate (:func:`locopower.sim.validity.check_run`).
     """
-    cfg = config or RollerWalkerConfig()
     params = params or SimParams()
-    motor = motor or motor_for(params, cfg)
+    robot = robot or builtin_robot()
     if not (isinstance(substeps, int) and substeps >= 1):
         raise ConfigError(f"substeps={substeps!r} must be an integer >= 1.")
     duration_s = check_duration_s(duration_s)
     if warm_start not in (True, False, "search"):
         raise ConfigError(f"warm_start={warm_start!r} must be 'search', True or False.")
-    traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=cfg.d_offset_m)
-    check_gait_workspace(d0_m, theta0_rad, omega_radps, phi_rad, duration_s, cfg, settle_s=settle_s)
+    traj = SkatingTrajectory(d0_m, theta0_rad, omega_radps, phi_rad, d_offset_m=robot.d_offset_m)
+    check_gait_workspace(
+        d0_m, theta0_rad, omega_radps, phi_rad, duration_s, robot, settle_s=settle_s
+    )
     runner = Runner(
-        lambda t: joint_targets(traj, cfg, t),
+        lambda t: joint_targets(traj, robot, t),
         traj.period_s,
-        cfg,
+        robot,
         params,
         mu_t=mu_t,
+        mu_n=mu_n,
         substeps=substeps,
     )
+    motor = motor or runner.cfg.motor(params.gear_model)
     wall0 = time.perf_counter()
     probes = 0
     probe_time = 0.0
-    guess = expected_speed_mps(traj, params, cfg, mu_t)
+    guess = expected_speed_mps(traj, params, runner.mass_kg, mu_t)
     head = None
     if warm_start == "search":
         v0, probes = find_steady_speed(
@@ -377,32 +385,33 @@ def simulate_skating(
         duration_s=duration_s if rec.t_s.size >= n_blocks else rec.t_s.size * runner.block_s,
         sim_time_s=float(rec.t_s[-1]) + probe_time,
         substeps=substeps,
-        total_mass_kg=float(np.sum(runner.m.body_mass)),
+        total_mass_kg=runner.mass_kg,
+        mu_n=runner.mu_n,
         extra_metrics={
             "start_speed_mps": float(v0),
             "expected_speed_mps": float(guess),
             "warm_start_probes": probes,
             "max_duration_s": duration_s,
-            **sim_param_metrics(params),
+            **sim_param_metrics(params, runner.cfg),
+            **robot_metrics(robot),
         },
     )
     res = assemble_result(rec, ctx)
-    check_run(res, motor, root_quat_wxyz=rec.root_q[:, 3:7])  # raises NonPhysicalRunError
+    limits = ActuatorLimits.of(runner.cfg)
+    check_run(res, motor, root_quat_wxyz=rec.root_q[:, 3:7], limits=limits)  # raises if void
     return res
 
 
-def motor_for(params: SimParams, cfg: RollerWalkerConfig) -> MotorParameters:
-    """The spec's motor with the gear ratios of ``cfg`` and the gear model of ``params``."""
-    return MotorParameters(
-        gear_ratios=cfg.gear_ratios,
-        eta_g=params.eta_forward,
-        gear_model=params.gear_model,
-        eta_back=params.eta_back,
-    )
-
-
-def sim_param_metrics(params: SimParams) -> dict[str, float | str]:
-    """The simulation parameters as flat result metrics (``eta_back`` as used)."""
-    out: dict[str, float | str] = {k: v for k, v in params.to_dict().items() if k != "eta_back"}
-    out["eta_back"] = params.eta_back_effective
+def sim_param_metrics(params: SimParams, robot: Robot) -> dict[str, float | str]:
+    """The simulation parameters as flat result metrics, with the drive values as simulated
+    (``robot`` after :func:`~locopower.sim.robot.resolve_drive`)."""
+    out: dict[str, float | str] = {k: v for k, v in params.to_dict().items() if v is not None}
+    out["rotor_inertia_kgm2"] = robot.rotor_inertia_kgm2
+    out["eta_forward"] = robot.gear_eta_forward
+    out["eta_back"] = robot.motor(params.gear_model).eta_back_effective
     return out
+
+
+def robot_metrics(robot: Robot) -> dict[str, str]:
+    """The robot's identity as result metrics (the robot as given, before drive overrides)."""
+    return {"robot_name": robot.name, "robot_hash": robot.hash}

@@ -18,9 +18,10 @@ robot is reported as a failed run with its reason, never as a result. Two checks
 - *moving backwards*: the mean speed opposes the direction the gait propels in (``sign(sin
   phi)``: ``phi = pi/2`` skates forward, ``phi = -pi/2`` is the mirrored gait and skates
   backwards; near ``phi = 0, pi`` there is no expected direction and nothing is checked);
-- *beyond the actuators*: the motor terminal voltage ``V_a = R_a i_a + K omega_m`` a joint
-  needs (from its torque and speed through the motor model) exceeds the supply
-  :attr:`ActuatorLimits.supply_voltage_v` for more than 1 % of the averaging window. The
+- *beyond the actuators*: the motor terminal voltage ``V_a = R_a i_a + K omega_m`` or the
+  armature current ``i_a`` a joint needs (from its torque and speed through the motor model)
+  exceeds the robot's supply (:class:`ActuatorLimits`: ``supply.voltage_v``,
+  ``supply.current_a`` of the robot file) for more than 1 % of the averaging window. The
   voltage bounds torque and speed together: a DC motor can give a torque only up to
   ``K (V_s - K omega_m) / R_a`` at speed ``omega_m``.
 
@@ -39,14 +40,13 @@ from locopower.errors import ConfigError, LocopowerError
 from locopower.sim.model import LEG_JOINTS, LEGS
 
 if TYPE_CHECKING:
-    from locopower.sim.model import RollerWalkerConfig
     from locopower.sim.motor import MotorParameters
     from locopower.sim.result import SimResult
+    from locopower.sim.robot import Robot
 
 __all__ = [
     "MAX_BODY_SPEED_MPS",
     "MAX_TILT_RAD",
-    "YAW_LIMIT_RAD",
     "ActuatorLimits",
     "NonPhysicalRunError",
     "check_gait_workspace",
@@ -55,13 +55,6 @@ __all__ = [
     "run_problems",
 ]
 
-#: Span of the legs' reach beyond d_offset [m] (spec: the workspace is [d_offset, d_offset +
-#: 2 * 0.08] m, as in :class:`~locopower.sim.model.RollerWalkerConfig`).
-REACH_SPAN_M = 0.16
-#: Leg-yaw (steering) range [rad], +-. The spec gives "at least +-0.4 rad"; beyond +-pi/2 the
-#: wheel would face backwards and the coxa would sweep through the neighbouring leg, so
-#: +-pi/2 is the mechanical range assumed here (theta0 = 3 rad is outside it).
-YAW_LIMIT_RAD = math.pi / 2
 #: Body speed above which a run is taken as diverged [m/s] (10x the fastest validated gait).
 MAX_BODY_SPEED_MPS = 25.0
 #: Body tilt (angle of its z axis from the vertical) beyond which the robot has tipped over.
@@ -78,26 +71,31 @@ class NonPhysicalRunError(LocopowerError):
 
 @dataclass(frozen=True)
 class ActuatorLimits:
-    """What the joint drives can give.
+    """What the joint drives can give (a robot's supply: :meth:`of`).
 
     Parameters
     ----------
     supply_voltage_v
-        Highest motor terminal voltage [V]. The spec gives no supply voltage; the default,
-        120 V, is about 1.6x the peak terminal voltage the motor model needs at the corners of
-        the validated gait box (73 V, a knee drive, at d0 = 0.08 m, theta0 = 0.4 rad,
-        omega = 4 pi rad/s, phi = 0; 60 V at phi = pi/2), so no validated gait fails, and gaits
-        that need several times that do (d0 = 0.08 m, omega = 40 rad/s: 390 V). Set your
-        robot's supply for a real check.
+        Highest motor terminal voltage [V].
+    supply_current_a
+        Highest armature current of one drive [A].
     """
 
-    supply_voltage_v: float = 120.0
+    supply_voltage_v: float
+    supply_current_a: float = math.inf
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.supply_voltage_v) and self.supply_voltage_v > 0):
             raise ConfigError(
                 f"supply_voltage_v={self.supply_voltage_v!r} must be a finite voltage > 0 V."
             )
+        if not self.supply_current_a > 0:
+            raise ConfigError(f"supply_current_a={self.supply_current_a!r} must be > 0 A.")
+
+    @classmethod
+    def of(cls, robot: Robot) -> ActuatorLimits:
+        """The supply limits of ``robot`` (robot file section ``supply``)."""
+        return cls(robot.supply_voltage_v, robot.supply_current_a)
 
 
 def check_gait_workspace(
@@ -106,11 +104,13 @@ def check_gait_workspace(
     omega_radps: float,
     phi_rad: float,
     duration_s: float,
-    cfg: RollerWalkerConfig,
+    cfg: Robot,
     *,
     settle_s: float | None = None,
 ) -> None:
-    """Refuse gait parameters the robot cannot perform, whatever ``extrapolate`` says.
+    """Refuse gait parameters the robot cannot perform, whatever ``extrapolate`` says: the
+    reach amplitude within the robot's workspace (``d0 <= reach_span_m / 2``), the steering
+    within its yaw limit.
 
     Raises
     ------
@@ -118,18 +118,20 @@ def check_gait_workspace(
         Naming the parameter, its value, the workspace limit and the fix.
     """
     # the trajectory's reach d(t) = d_offset + d0 (1 + sin) spans [d_offset, d_offset + 2 d0];
-    # the legs' workspace is [d_offset, d_offset + 0.16] m (spec: d0 <= 0.08 m)
-    if not (0 <= d0_m <= REACH_SPAN_M / 2 + 1e-12):
+    # the legs' workspace is [d_offset, d_offset + span] m (built-in: span 0.16, d0 <= 0.08 m)
+    span, yaw = cfg.reach_span_m, cfg.yaw_limit_rad
+    if not (0 <= d0_m <= span / 2 + 1e-12):
         raise ConfigError(
             f"d0_m={d0_m:g} m needs a reach up to {cfg.d_offset_m + 2 * d0_m:g} m, beyond the "
-            f"legs' workspace [{cfg.d_offset_m:g}, {cfg.d_offset_m + REACH_SPAN_M:g}] m; choose "
-            f"0 <= d0_m <= {REACH_SPAN_M / 2:g} m (--extrapolate cannot lift the workspace)."
+            f"legs' workspace [{cfg.d_offset_m:g}, {cfg.d_offset_m + span:g}] m of robot "
+            f"{cfg.name!r}; choose 0 <= d0_m <= {span / 2:g} m (--extrapolate cannot lift the "
+            "workspace)."
         )
-    if not abs(theta0_rad) <= YAW_LIMIT_RAD:
+    if not abs(theta0_rad) <= yaw:
         raise ConfigError(
-            f"theta0_rad={theta0_rad:g} rad is beyond the leg-yaw range +-{YAW_LIMIT_RAD:.4g} rad "
-            "(the wheel cannot be steered further); choose |theta0| <= "
-            f"{YAW_LIMIT_RAD:.4g} rad (validated: <= 0.4 rad). --extrapolate cannot lift it."
+            f"theta0_rad={theta0_rad:g} rad is beyond the leg-yaw range +-{yaw:.4g} rad of robot "
+            f"{cfg.name!r} (the wheel cannot be steered further); choose |theta0| <= "
+            f"{yaw:.4g} rad (validated: <= 0.4 rad). --extrapolate cannot lift it."
         )
     if not abs(phi_rad) <= 2 * math.pi:
         raise ConfigError(
@@ -181,11 +183,19 @@ def run_problems(
     root_quat_wxyz
         Body orientation samples, shape (n, 4) (tilt check; skipped if ``None``).
     limits
-        Actuator envelope (default :class:`ActuatorLimits`).
+        Actuator envelope (default: the built-in robot's supply).
     """
-    from locopower.sim.motor import armature_voltage_v, motor_speed_radps, motor_torque_nm
+    from locopower.sim.motor import (
+        armature_current_a,
+        armature_voltage_v,
+        motor_speed_radps,
+        motor_torque_nm,
+    )
 
-    limits = limits or ActuatorLimits()
+    if limits is None:
+        from locopower.sim.robot import builtin_robot
+
+        limits = ActuatorLimits.of(builtin_robot())
     s = res.series
     reasons: list[str] = []
     arrays = {k: np.asarray(v, dtype=float) for k, v in s.items()}
@@ -236,6 +246,16 @@ def run_problems(
             f"({arrays['joint_torque_nm'][sel][k, j]:.3g} N m at "
             f"{arrays['joint_speed_radps'][sel][k, j]:.3g} rad/s) for {100 * over[j]:.0f} % of "
             f"the window, above the {limits.supply_voltage_v:g} V supply"
+        )
+    amps = np.abs(armature_current_a(tau_m, w_m, motor))
+    over_i = np.mean(amps > limits.supply_current_a, axis=0)
+    if np.any(over_i > ACTUATOR_EXCESS_FRACTION):
+        j = int(np.argmax(over_i))
+        names = [f"{jn}_{leg}" for leg in LEGS for jn in LEG_JOINTS]
+        reasons.append(
+            f"beyond the actuators: joint {names[j]} draws up to {amps[:, j].max():.3g} A for "
+            f"{100 * over_i[j]:.0f} % of the window, above the {limits.supply_current_a:g} A "
+            "supply limit"
         )
     return reasons
 

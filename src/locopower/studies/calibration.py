@@ -24,6 +24,7 @@ its residuals are ~0 by construction and say nothing about the model's adequacy.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -36,6 +37,7 @@ import pandas as pd
 
 from locopower.errors import ConfigError, DataError
 from locopower.sim.params import SimParams
+from locopower.sim.robot import Robot, builtin_robot
 
 #: Parameters ``calibrate`` can fit (all positive; fitted in log space).
 FITTABLE: tuple[str, ...] = (
@@ -106,7 +108,12 @@ def load_measurements(path: str | Path) -> pd.DataFrame:
 
 
 def _simulate_row(
-    row: pd.Series, params: SimParams, duration_s: float | None, negative_power: str
+    row: pd.Series,
+    params: SimParams,
+    duration_s: float | None,
+    negative_power: str,
+    *,
+    robot: Robot | None = None,
 ) -> dict[str, Any]:
     from locopower.sim.api import run_crawl_point, run_skating_point
 
@@ -116,6 +123,7 @@ def _simulate_row(
             duration_s=duration_s,
             negative_power=negative_power,  # type: ignore[arg-type]
             params=params,
+            robot=robot,
         )
     point = {k: float(row[k]) for k in SKATING_COLUMNS}
     return run_skating_point(
@@ -123,6 +131,7 @@ def _simulate_row(
         duration_s=duration_s,
         negative_power=negative_power,  # type: ignore[arg-type]
         params=params,
+        robot=robot,
     )
 
 
@@ -291,8 +300,9 @@ def calibrate(
     simulate: Callable[..., dict[str, Any]] | None = None,
     source: str = "",
     diff_step: float = 0.1,
+    robot: Robot | None = None,
 ) -> CalibrationResult:
-    """Fit the parameters ``fit`` of the simulation to measured runs.
+    """Fit the parameters ``fit`` of the simulation of ``robot`` to measured runs of it.
 
     Parameters
     ----------
@@ -301,7 +311,8 @@ def calibrate(
     fit
         Names of :class:`~locopower.sim.params.SimParams` fields to fit (:data:`FITTABLE`).
     start
-        Start values and every other parameter (default: the built-in defaults).
+        Start values and every other parameter (default: the built-in defaults; drive values
+        left ``None`` start from the robot's).
     speed_sigma_rel, power_sigma_rel
         Assumed relative measurement uncertainty of the speed and of the net power.
     duration_s
@@ -311,12 +322,16 @@ def calibrate(
     max_evals
         Budget of simulations of the whole data set.
     simulate
-        ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo).
+        ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo
+        simulations of ``robot``).
     source
         Name of the measurement file (provenance).
     diff_step
         Step of the central finite differences in the log-parameters (0.1: +-10 %, wide
         enough that the simulation's small non-smoothness does not swamp the derivative).
+    robot
+        The measured robot (default: the built-in Roller-Walker); every run's ``mass_kg``
+        must be its mass (that of its compiled model) within 1 %.
 
     Returns
     -------
@@ -333,17 +348,19 @@ def calibrate(
             raise ConfigError(f"{name}={s!r} must lie in (0, 1) (a relative uncertainty).")
     if max_evals < len(fit) + 1:
         raise ConfigError(f"max_evals={max_evals} must be at least {len(fit) + 1}.")
-    start = start or SimParams()
-    sim = simulate or _simulate_row
+    robot = robot or builtin_robot()
+    start = (start or SimParams()).for_robot(robot)
+    sim = simulate or functools.partial(_simulate_row, robot=robot)
     rows = [r for _, r in measurements.iterrows()]
-    from locopower.sim.model import RollerWalkerConfig
+    from locopower.sim.model import model_mass_kg
 
-    robot_kg = RollerWalkerConfig().total_mass_kg
+    robot_kg = model_mass_kg(robot)
     for i, r in enumerate(rows):
         if not math.isclose(float(r["mass_kg"]), robot_kg, rel_tol=0.01):
             raise DataError(
-                f"measured run {i}: mass_kg={r['mass_kg']} differs from the simulated robot's "
-                f"{robot_kg} kg by more than 1 %; calibrate against runs of this robot."
+                f"measured run {i}: mass_kg={r['mass_kg']} differs from the simulated robot "
+                f"{robot.name!r}'s {robot_kg:.4g} kg by more than 1 %; calibrate against runs "
+                "of this robot, or give its robot file (--robot FILE)."
             )
     v_meas = np.array([float(r["speed_mps"]) for r in rows])
     p_meas = np.array([float(r["power_total_w"]) - float(r["power_basal_w"]) for r in rows])
@@ -454,6 +471,8 @@ def calibrate(
         notes=tuple(notes),
         settings={
             "measurements": source,
+            "robot_name": robot.name,
+            "robot_hash": robot.hash,
             "fit": list(fit),
             "start": start.to_dict(),
             "speed_sigma_rel": speed_sigma_rel,
@@ -486,6 +505,8 @@ class SimCalibrator:
         ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo).
     diff_step
         Step of the central finite differences in the log-parameters (see :func:`calibrate`).
+    robot
+        The measured robot (default: the built-in Roller-Walker).
 
     Attributes
     ----------
@@ -509,6 +530,7 @@ class SimCalibrator:
         max_evals: int = 40,
         simulate: Callable[..., dict[str, Any]] | None = None,
         diff_step: float = 0.1,
+        robot: Robot | None = None,
     ) -> None:
         self.parameters = tuple(parameters)
         self.start = start
@@ -519,6 +541,7 @@ class SimCalibrator:
         self.max_evals = max_evals
         self.simulate = simulate
         self.diff_step = diff_step
+        self.robot = robot
 
     def fit(
         self, measurements: str | Path | pd.DataFrame, *, source: str | None = None
@@ -542,6 +565,7 @@ class SimCalibrator:
             simulate=self.simulate,
             source=name if source is None else source,
             diff_step=self.diff_step,
+            robot=self.robot,
         )
         self.params_ = self.result_.params
         self.fitted_ = dict(self.result_.fitted)

@@ -212,7 +212,9 @@ def _run(fn: Callable[..., Mapping[str, Any]], point: dict[str, float]) -> dict[
     return out
 
 
-def skate_function(surface: str, *, params=None, negative_power="count", duration_s=None):
+def skate_function(
+    surface: str, *, params=None, negative_power="count", duration_s=None, robot=None
+):
     """Picklable skating point function on ``surface`` (``fn(point) -> metrics``)."""
     from locopower.sim.api import run_skating_point
     from locopower.sim.surfaces import get_surface
@@ -223,10 +225,13 @@ def skate_function(surface: str, *, params=None, negative_power="count", duratio
         params=params,
         negative_power=negative_power,
         duration_s=duration_s,
+        robot=robot,
     )
 
 
-def walk_function(surface: str, *, params=None, negative_power="count", duration_s=None):
+def walk_function(
+    surface: str, *, params=None, negative_power="count", duration_s=None, robot=None
+):
     """Picklable crawl point function on ``surface`` (``fn({"speed_mps": v}) -> metrics``)."""
     from locopower.sim.api import run_crawl_point
     from locopower.sim.surfaces import get_surface
@@ -237,6 +242,7 @@ def walk_function(surface: str, *, params=None, negative_power="count", duration
         params=params,
         negative_power=negative_power,
         duration_s=duration_s,
+        robot=robot,
     )
 
 
@@ -378,6 +384,7 @@ def build_mode_table(
     executor: SubmitExecutor | None = None,
     workers: int | None = None,
     progress: bool = False,
+    robot=None,
 ) -> ModeTable:
     """Build the mode table from the simulation.
 
@@ -392,6 +399,10 @@ def build_mode_table(
         number of local processes (default one per CPU; 1 runs in this process).
     progress
         Show a progress bar (tqdm, stderr).
+    robot
+        The robot (:class:`locopower.sim.robot.Robot`; default the built-in Roller-Walker): its
+        runs, and its mass (of its compiled model) in the table; the basal power is
+        ``config``'s (the CLI takes the robot file's unless ``--basal-power-w`` is given).
 
     Returns
     -------
@@ -401,15 +412,19 @@ def build_mode_table(
     """
     from tqdm.auto import tqdm
 
-    from locopower.sim.api import SKATING_BOUNDS
+    from locopower.sim import gait_table
     from locopower.sim.params import SimParams
+    from locopower.sim.robot import builtin_robot
 
     cfg = config or ModeTableConfig()
     params = params if params is not None else SimParams()
+    robot = robot or builtin_robot()
     check_executor_options(workers=workers, scheduler=None)
     wall0, cpu0 = time.perf_counter(), time.process_time()
-    kw = {"params": params, "negative_power": cfg.negative_power, "duration_s": cfg.duration_s}
-    searches = {s: _SkateSearch(s, cfg, SKATING_BOUNDS) for s in cfg.surfaces}
+    kw = {"params": params, "negative_power": cfg.negative_power, "duration_s": cfg.duration_s,
+          "robot": robot}  # fmt: skip
+    bounds = gait_table.bounds("skating", robot)
+    searches = {s: _SkateSearch(s, cfg, bounds) for s in cfg.surfaces}
     skate_fns = {s: skate_function(s, **kw) for s in cfg.surfaces}
     walk_fns = {s: walk_function(s, **kw) for s in cfg.surfaces}
     jobs: list[tuple[Any, Callable, dict[str, float]]] = []
@@ -440,10 +455,10 @@ def build_mode_table(
                 bar.refresh()
     finally:
         bar.close()
-    from locopower.sim.model import RollerWalkerConfig
+    from locopower.sim.model import model_mass_kg
     from locopower.studies.mode_table_result import skate_row, walk_row
 
-    mass_kg = RollerWalkerConfig().total_mass_kg
+    mass_kg = model_mass_kg(robot)
     rows, history, search_info = [], [], {}
     for s in cfg.surfaces:
         search = searches[s]
@@ -477,6 +492,8 @@ def build_mode_table(
                             "error": row["error"]})  # fmt: skip
     settings = {
         **cfg.to_dict(),
+        "robot_name": robot.name,
+        "robot_hash": robot.hash,
         "skate_search": search_info,
         "workers": workers,
         "wall_time_s": time.perf_counter() - wall0,

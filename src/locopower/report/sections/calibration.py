@@ -142,7 +142,9 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
              "relative to their start values. Two measured numbers fix two parameters, so "
              "the agreement on the left holds by construction.",
              {"runs": runs, "parameters": fit_df})  # fmt: skip
-    p = SimParams()
+    from locopower.sim.robot import builtin_robot
+
+    p = SimParams().for_robot(builtin_robot())
     w.text(
         f"Defaults: lateral law {p.lateral_law}, cornering stiffness "
         f"{p.cornering_stiffness_per_rad:.3g} /rad, rotor inertia {p.rotor_inertia_kgm2:.3g} "

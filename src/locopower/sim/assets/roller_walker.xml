@@ -1,8 +1,8 @@
 <!--
   Roller-Walker: a sprawling quadruped (TITAN-VIII-like) with a passive wheel at each foot.
-  Default geometry and masses of locopower.sim.model.RollerWalkerConfig (documented there and in
-  README.md beside this file). Elements are looked up by name; model.py patches every configurable
-  value through mujoco.MjSpec, so this file and the config defaults must agree (tested).
+  The values of the built-in robot file roller_walker.yaml beside this file (documented there and
+  in README.md). Elements are looked up by name; model.py patches every value of a robot file
+  through mujoco.MjSpec, so this file and the built-in robot must agree (tested).
   Units: SI, angles in radians. Leg names: F/H = front/hind, L/R = left/right.
 -->
 <mujoco model="roller_walker">
@@ -11,9 +11,9 @@
   <default>
     <joint damping="0" armature="0"/>
     <geom contype="0" conaffinity="0" condim="3" rgba="0.6 0.6 0.65 1"/>
-    <default class="yaw"><joint type="hinge" axis="0 0 1" armature="0.480249"/></default>
-    <default class="hip"><joint type="hinge" axis="0 -1 0" armature="0.744769"/></default>
-    <default class="knee"><joint type="hinge" axis="0 -1 0" armature="0.303601"/></default>
+    <default class="yaw"><joint type="hinge" axis="0 0 1" armature="1.0132883323605912"/></default>
+    <default class="hip"><joint type="hinge" axis="0 -1 0" armature="1.5714051211014812"/></default>
+    <default class="knee"><joint type="hinge" axis="0 -1 0" armature="0.6405746831185652"/></default>
     <default class="ankle"><joint type="hinge" axis="0 -1 0" armature="0.001"/></default>
     <default class="wheel"><joint type="hinge" axis="1 0 0"/></default>
     <default class="link"><geom type="capsule" size="0.02"/></default>
