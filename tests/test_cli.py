@@ -17,6 +17,7 @@ EXPECTED_COMMANDS = (
     "scenarios",
     "build-kernel",
     "simulate",
+    "robot",
     "sweep",
     "optimize",
     "mode-table",

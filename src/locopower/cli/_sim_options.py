@@ -235,3 +235,46 @@ def gait_parameter_options(kind: str, gait: str | None = None):
         return wrapper
 
     return decorate
+
+
+robot_param_option = click.option(
+    "--robot-param",
+    "robot_params",
+    multiple=True,
+    metavar="NAME=SPEC",
+    help="A design axis over a robot parameter (repeatable): NAME one of the robot's scalar "
+    "fields (wheel_radius_m, total_mass_kg, thigh_length_m, rotor_inertia_kgm2, ...; "
+    "`locopower robot show --json` lists them) or gear_ratio_scale / mass_scale (multiply "
+    "every gear ratio / every mass), SPEC as for the gait parameters, e.g. "
+    "wheel_radius_m=0.03:0.06:4. Each design is checked like a robot file; one that fails "
+    "is a failed row with the reason.",
+)
+
+
+def parse_robot_params(items: tuple[str, ...], gait_names: tuple[str, ...]) -> dict[str, str]:
+    """``--robot-param NAME=SPEC`` items as ``{name: spec}``, names checked (one Error line
+    naming the nearest design parameter for a typo)."""
+    from locopower.errors import ConfigError
+    from locopower.sim.robot import design_parameters
+    from locopower.sim.robot_checks import nearest
+
+    out: dict[str, str] = {}
+    known = design_parameters()
+    for item in items:
+        name, sep, spec = str(item).partition("=")
+        name, spec = name.strip(), spec.strip()
+        if not sep or not name or not spec:
+            raise ConfigError(
+                f"--robot-param {item!r}: expected NAME=SPEC, e.g. wheel_radius_m=0.03:0.06:4."
+            )
+        if name not in known:
+            raise ConfigError(
+                f"--robot-param {name}: not a robot design parameter{nearest(name, known)}; "
+                f"choose one of {', '.join(known)}."
+            )
+        if name in out:
+            raise ConfigError(f"--robot-param {name} is given twice; give each parameter once.")
+        if name in gait_names:
+            raise ConfigError(f"--robot-param {name} is a gait parameter; use --{name}.")
+        out[name] = spec
+    return out

@@ -82,6 +82,7 @@ def command(
     out_file: str,
     as_json: bool,
     sim_params,
+    robot,
 ) -> None:
     from pathlib import Path
 
@@ -104,6 +105,7 @@ def command(
         duration_s=duration_s,
         negative_power=negative_power,
         max_evals=max_evals,
+        robot=robot,
     )
     res = est.fit(
         df, source="locopower/data/roller_walker_hardware.csv" if shipped else str(path)
@@ -118,7 +120,9 @@ def command(
     if as_json:
         emit_json(doc)
         return
-    click.echo(f"calibration to {len(df)} measured run(s) of {path}")
+    click.echo(
+        f"calibration of robot {robot.name} ({robot.hash}) to {len(df)} measured run(s) of {path}"
+    )
     for n, v in res.fitted.items():
         sd = res.rel_std.get(n)
         if res.identifiable.get(n) and sd == sd:

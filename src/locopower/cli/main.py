@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "scenarios": ("locopower.cli.scenarios", "List the built-in planning scenarios."),
     "build-kernel": ("locopower.cli.build_kernel", "Build the planner kernel ahead of time."),
     "simulate": ("locopower.cli.simulate", "Simulate the Roller-Walker in MuJoCo (one run)."),
+    "robot": ("locopower.cli.robot", "Show a robot file resolved, and the MJCF it builds."),
     "sweep": ("locopower.cli.sweep", "Sweep gait parameters and map specific resistance."),
     "calibrate": ("locopower.cli.calibrate", "Fit simulation parameters to measured runs."),
     "optimize": ("locopower.cli.optimize", "Find gait parameters minimising specific resistance."),

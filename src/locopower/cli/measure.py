@@ -22,15 +22,24 @@ from locopower.errors import ConfigError
     "--mass-kg",
     type=float,
     default=None,
-    help="Total robot mass [kg] (required, except with --demo: the demo log's 37.6 kg).",
+    help="Total robot mass [kg] (required, unless --robot FILE gives it or with --demo: the "
+    "demo log's 37.6 kg).",
+)
+@click.option(
+    "--robot",
+    "robot_file",
+    type=click.Path(dir_okay=False),
+    default=None,
+    metavar="FILE",
+    help="Robot file (YAML, as for simulate): its body.total_mass_kg is the mass and its "
+    "supply.basal_power_w the basal power, unless --mass-kg / --basal-power-w are given.",
 )
 @click.option(
     "--basal-power-w",
     type=float,
-    default=82.0,
-    show_default=True,
+    default=None,
     help="Power with the body on a stand, legs off the ground [W], subtracted for net ε "
-    "(82.0 W: the Roller-Walker hardware).",
+    "(default: the robot file's, 82.0 W for the built-in Roller-Walker: the hardware's).",
 )
 @click.option(
     "--basal-power-std-w",
@@ -88,7 +97,8 @@ from locopower.errors import ConfigError
 def command(
     log: Path | None,
     mass_kg: float | None,
-    basal_power_w: float,
+    robot_file: str | None,
+    basal_power_w: float | None,
     basal_power_std_w: float,
     window: str | None,
     speed_source: str,
@@ -156,6 +166,19 @@ def command(
             "no LOG given; pass a CSV/Parquet log, --bag BAG, or --demo for the built-in one."
         )
     data = read_log(demo_log_path() if demo else log)
+    from locopower.sim.robot import builtin_robot
+    from locopower.sim.robot_file import load_robot
+
+    robot = load_robot(robot_file) if robot_file else builtin_robot()
+    if basal_power_w is None:
+        basal_power_w = robot.basal_power_w
+    if robot_file and mass_kg is None:
+        mass_kg = robot.total_mass_kg
+    elif robot_file and not math.isclose(mass_kg, robot.total_mass_kg, rel_tol=0.01):
+        raise ConfigError(
+            f"--mass-kg {mass_kg:g} differs from the robot file's body.total_mass_kg = "
+            f"{robot.total_mass_kg:g} kg by more than 1 %; give one of them."
+        )
     if mass_kg is None:
         if not demo:
             raise ConfigError("--mass-kg is required: the robot's total mass in kg.")

@@ -63,10 +63,10 @@ from locopower.cli._sim_options import negative_power_option, sim_params_options
 @click.option(
     "--basal-power-w",
     type=float,
-    default=82.0,
-    show_default=True,
+    default=None,
     help="Basal power [W] added to the locomotion power when choosing the skating gait "
-    "(the hardware's, legs off the ground); recorded in the sidecar, excluded from power_w.",
+    "(default: the robot file's supply.basal_power_w, 82 W for the built-in robot: the "
+    "hardware's, legs off the ground); recorded in the sidecar, excluded from power_w.",
 )
 @negative_power_option
 @click.option("--parquet", is_flag=True, help="Also write OUT/mode_table.parquet.")
@@ -80,13 +80,14 @@ def command(
     quick: bool,
     max_skate_evals: int | None,
     walk_speeds_mps: str | None,
-    basal_power_w: float,
+    basal_power_w: float | None,
     negative_power: str,
     parquet: bool,
     no_plot: bool,
     workers: int | None,
     as_json: bool,
     sim_params,
+    robot,
 ) -> None:
     from locopower.cli._common import ensure_out_dir
     from locopower.errors import ConfigError
@@ -96,6 +97,8 @@ def command(
     names = tuple(s.strip() for s in surfaces.split(",") if s.strip())
     if not names:
         raise ConfigError(f"--surfaces {surfaces!r} names no surface; e.g. vinyl,low_carpet,rough.")
+    if basal_power_w is None:
+        basal_power_w = robot.basal_power_w
     changes: dict = {"surfaces": names, "basal_power_w": basal_power_w}
     changes["negative_power"] = negative_power
     if max_skate_evals is not None:
@@ -118,6 +121,7 @@ def command(
     table = build_mode_table(
         cfg,
         params=sim_params,
+        robot=robot,
         workers=workers,
         progress=not as_json and sys.stderr.isatty(),
     )

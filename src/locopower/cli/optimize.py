@@ -13,6 +13,8 @@ from locopower.cli._sim_options import (
     gait_parameter_options,
     mixed_settings_option,
     negative_power_option,
+    parse_robot_params,
+    robot_param_option,
     scheduler_option,
     sim_params_options,
     workers_option,
@@ -83,6 +85,14 @@ DEFAULT_FREE = {"d0_m": "0.03:0.08", "theta0_rad": "0.05:0.4"}
     default=None,
     help="Folder for evaluations.csv (resumable), optimum.json, history.png and history.csv.",
 )
+@robot_param_option
+@click.option(
+    "--per-design",
+    is_flag=True,
+    help="With --robot-param axes (each a value list or start:stop:count): optimise the gait "
+    "once per design and write OUT/designs.csv, designs.png and designs.json (the optimum per "
+    "design). Without it a --robot-param low:high is optimised together with the gait.",
+)
 @sim_params_options
 @json_option
 def command(
@@ -101,7 +111,10 @@ def command(
     mixed_settings: bool,
     out_dir: str | None,
     as_json: bool,
+    robot_params: tuple[str, ...],
+    per_design: bool,
     sim_params,
+    robot,
 ) -> None:
     from locopower.errors import ConfigError
     from locopower.jsonio import to_json
@@ -121,8 +134,11 @@ def command(
     elif all(given[n] is None or ":" not in given[n] for n in SKATING_PARAMS):
         # only fixed values given: the default free parameters stay free unless fixed
         given.update({k: v for k, v in DEFAULT_FREE.items() if given[k] is None})
-    valid = parameter_bounds("skating")
-    defaults = parameter_defaults("skating")
+    design = parse_robot_params(robot_params, SKATING_PARAMS)
+    if per_design and not design:
+        raise ConfigError("--per-design needs at least one --robot-param axis; add one.")
+    valid = parameter_bounds("skating", robot)
+    defaults = parameter_defaults("skating", robot)
     bounds: dict[str, tuple[float, float]] = {}
     fixed: dict[str, float] = {}
     for n in SKATING_PARAMS:
@@ -145,6 +161,27 @@ def command(
             if len(values) != 1:
                 raise ConfigError(f"--{opt} {text!r}: give 'low:high' or one number, not a list.")
             fixed[n] = values[0]
+    designs: list[dict[str, float]] = []
+    if per_design:
+        from locopower.studies.grid import ParameterGrid
+
+        designs = [dict(p) for p in ParameterGrid.from_specs(design)]
+    else:
+        for n, text in design.items():
+            if ":" in text and len(text.split(":")) == 2:
+                bounds[n] = parse_bounds(text, f"robot-param {n}")
+            else:
+                values = parse_values(text, f"robot-param {n}")
+                if len(values) != 1:
+                    raise ConfigError(
+                        f"--robot-param {n}={text}: give 'low:high' or one number (a list of "
+                        "designs needs --per-design)."
+                    )
+                fixed[n] = values[0]
+    if not bounds:
+        raise ConfigError(
+            "nothing to optimise: give a gait parameter or --robot-param as low:high."
+        )
     cfg = OptimizeConfig(
         bounds,
         metric=metric,
@@ -156,21 +193,38 @@ def command(
         require_steady=not allow_unsteady,
     )
     out = ensure_out_dir(out_dir) if out_dir else None
-    res = optimize(
-        point_function("skating", negative_power=negative_power, params=sim_params),
-        cfg,
-        RunSettings(
-            out_path=None if out is None else out / "evaluations.csv",
-            workers=workers,
-            scheduler=scheduler,
-            duration_s=duration_s,
-            seed=seed,
-            settings={"gait": "skating", "sim_params": sim_params.to_dict()},
-            mixed_settings=mixed_settings,
-            progress=not as_json and sys.stderr.isatty(),
-        ),
+    if out is not None:
+        from locopower.studies.robot_rows import check_robot_rows
+
+        check_robot_rows(out / "evaluations.csv", robot)
+    fn = point_function(
+        "skating",
+        negative_power=negative_power,
+        params=sim_params,
+        robot=robot,
+        design=bool(design),
     )
+    run = RunSettings(
+        out_path=None if out is None else out / "evaluations.csv",
+        workers=workers,
+        scheduler=scheduler,
+        duration_s=duration_s,
+        seed=seed,
+        settings={
+            "gait": "skating",
+            "sim_params": sim_params.to_dict(),
+            "robot": robot.label,
+            "design": sorted(design),
+        },
+        mixed_settings=mixed_settings,
+        progress=not as_json and sys.stderr.isatty(),
+    )
+    if per_design:
+        _per_design(fn, cfg, designs, run, out, as_json, robot)
+        return
+    res = optimize(fn, cfg, run)
     doc = res.to_dict()
+    doc["robot"] = {"name": robot.name, "hash": robot.hash}
     if out is not None:
         import matplotlib
 
@@ -185,7 +239,7 @@ def command(
     if as_json:
         emit_json(doc)
         return
-    at = ", ".join(f"{n}={v:.4g} {UNITS[n]}" for n, v in res.best_point.items())
+    at = ", ".join(f"{n}={v:.4g} {UNITS.get(n, '')}".rstrip() for n, v in res.best_point.items())
     click.echo(f"minimum {metric} = {res.best_value:.4g} at {at}")
     m = doc["best_metrics"]
     click.echo(
@@ -198,3 +252,36 @@ def command(
     if out is not None:
         for name in ("evaluations.csv", "optimum.json", "history.png", "history.csv"):
             click.echo(f"wrote {out / name}")
+
+
+def _per_design(fn, cfg, designs, run, out, as_json, robot) -> None:
+    """Optimise the gait once per design; print and write the per-design table."""
+    from locopower.jsonio import to_json
+    from locopower.studies.design import optimize_per_design
+
+    res = optimize_per_design(fn, cfg, designs, run)
+    doc = {**res.to_dict(), "robot": {"name": robot.name, "hash": robot.hash}}
+    df = res.to_dataframe()
+    if out is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        df.to_csv(out / "designs.csv", index=False)
+        (out / "designs.json").write_text(to_json(doc) + "\n", encoding="utf-8")
+        ax = res.plot()
+        ax.figure.savefig(out / "designs.png", dpi=120)
+        plt.close(ax.figure)
+        doc["files"] = [str(out / n) for n in ("designs.csv", "designs.json", "designs.png")]
+    if as_json:
+        emit_json(doc)
+        return
+    from locopower.cli._common import echo_table
+
+    cols = [*res.design_names, *(c for c in df.columns if c.startswith("best_"))]
+    cols += ["metric_value", "speed_mps", "eps_wh", "eps_j", "eps_e", "n_evals", "error"]
+    click.echo(f"optimum {res.metric} per design of robot {robot.name} ({robot.hash}):")
+    echo_table(res.rows, [c for c in cols if c in df.columns])
+    for p in doc.get("files", []):
+        click.echo(f"wrote {p}")

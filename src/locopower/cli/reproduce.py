@@ -52,6 +52,7 @@ def command(
     seed: int,
     as_json: bool,
     sim_params,
+    robot,
 ) -> None:
     """Regenerate every figure and table of the original work and this project's extensions.
 
@@ -76,7 +77,12 @@ def command(
     # line per section; --json nothing on stderr
     bars = not as_json and sys.stderr.isatty()
     settings = ReportSettings(
-        mode=mode, seed=seed, workers=workers, progress=bars, sim_params=sim_params
+        mode=mode,
+        seed=seed,
+        workers=workers,
+        progress=bars,
+        sim_params=sim_params,
+        robot=robot,
     )
 
     def progress(line: str) -> None:

@@ -15,6 +15,8 @@ from locopower.cli._sim_options import (
     gait_parameter_options,
     mixed_settings_option,
     negative_power_option,
+    parse_robot_params,
+    robot_param_option,
     scheduler_option,
     sim_params_options,
     workers_option,
@@ -103,6 +105,7 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
 )
 @click.option("--no-plots", is_flag=True, help="Do not draw figures.")
 @crawl_posture_options
+@robot_param_option
 @sim_params_options
 @json_option
 def command(
@@ -123,7 +126,9 @@ def command(
     lateral_reach_m: float | None,
     ride_height_m: float | None,
     as_json: bool,
+    robot_params: tuple[str, ...],
     sim_params,
+    robot,
 ) -> None:
     from locopower.errors import ConfigError
     from locopower.sim import gait_table
@@ -135,6 +140,7 @@ def command(
         point_function,
         study_preset,
     )
+    from locopower.studies.robot_rows import check_robot_rows
     from locopower.studies.run_settings import RunSettings
     from locopower.studies.sweep import run_sweep
 
@@ -151,14 +157,17 @@ def command(
     posture = {"lateral_reach_m": lateral_reach_m, "ride_height_m": ride_height_m}
     if gait == "skating" and any(v is not None for v in posture.values()):
         raise ConfigError("--lateral-reach-m/--ride-height-m apply to the crawl gait only.")
+    design = parse_robot_params(robot_params, names)
     fn = point_function(
         gait,
         negative_power=negative_power,
         extrapolate=extrapolate,
         params=sim_params,
+        robot=robot,
+        design=bool(design),
         **({k: v for k, v in posture.items() if v is not None} if gait == "crawl" else {}),
     )
-    defaults = parameter_defaults(gait)
+    defaults = parameter_defaults(gait, robot)
     specs: dict[str, str] = {}
     for n in names:
         if given[n] is not None:
@@ -169,10 +178,11 @@ def command(
             specs[n] = repr(defaults[n])
         else:
             raise ConfigError(f"--{n.replace('_', '-')} is required for the {gait} gait.")
-    grid = ParameterGrid.from_specs(specs)
+    grid = ParameterGrid.from_specs({**design, **specs})
     if not extrapolate:
-        check_bounds(grid, parameter_bounds(gait), units=UNITS)
+        check_bounds(grid, parameter_bounds(gait, robot), units=UNITS)
     out = ensure_out_dir(out_dir)
+    check_robot_rows(out / "results.csv", robot)
     result = run_sweep(
         grid,
         fn,
@@ -182,7 +192,12 @@ def command(
             scheduler=scheduler,
             duration_s=duration_s,
             seed=seed,
-            settings={"gait": gait, "sim_params": sim_params.to_dict()},
+            settings={
+                "gait": gait,
+                "sim_params": sim_params.to_dict(),
+                "robot": robot.label,
+                "design": sorted(design),
+            },
             mixed_settings=mixed_settings,
             progress=not as_json and sys.stderr.isatty(),
         ),
@@ -205,6 +220,8 @@ def command(
         "n_reused": result.n_reused,
         "n_failed": result.n_failed,
         "settings_hash": result.settings_hash,
+        "robot": {"name": robot.name, "hash": robot.hash},
+        "design_parameters": sorted(design),
         "results_csv": str(out / "results.csv"),
         "figures": [str(p) for p in figures],
         "optimum": _summary(result, gait, not allow_unsteady),

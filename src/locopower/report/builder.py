@@ -86,6 +86,7 @@ def _cache_key(module: ModuleType, settings: ReportSettings, upstream: dict[str,
         "params": module.params(settings),
         "depends": {k: upstream[k] for k in getattr(module, "DEPENDS", ())},
         "sim_params": None if settings.sim_params is None else settings.sim_params.to_dict(),
+        "robot": None if settings.robot is None else settings.robot.hash,
         "version": __version__,
         "source": hashlib.sha256(inspect.getsource(module).encode()).hexdigest(),
     }

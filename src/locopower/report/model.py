@@ -30,6 +30,9 @@ class ReportSettings:
     sim_params
         Simulation parameters of every Roller-Walker run
         (:class:`locopower.sim.params.SimParams`; ``None``: the built-in calibrated defaults).
+    robot
+        The simulated robot (:class:`locopower.sim.robot.Robot`; ``None``: the built-in
+        Roller-Walker); part of every section's cache key.
     """
 
     mode: Mode = "default"
@@ -37,6 +40,7 @@ class ReportSettings:
     workers: int | None = None
     progress: bool = False
     sim_params: Any = None
+    robot: Any = None
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:

@@ -225,5 +225,13 @@ def robot_yaml(robot: Robot) -> str:
     """The resolved robot as robot-file YAML text (reads back to an equal robot)."""
     import yaml
 
+    class _Dumper(yaml.SafeDumper):
+        pass
+
+    def flow_list(dumper, data):  # lists (triples, [x, y]) on one line, sections in blocks
+        return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=True)
+
+    _Dumper.add_representer(list, flow_list)
     head = f"# robot {robot.name}, hash {robot.hash} (locopower robot show)\n"
-    return head + yaml.safe_dump(robot_to_mapping(robot), sort_keys=False, default_flow_style=None)
+    body = yaml.dump(robot_to_mapping(robot), Dumper=_Dumper, sort_keys=False)
+    return head + body

@@ -159,6 +159,8 @@ def point_function(
     negative_power: str = "count",
     extrapolate: bool = False,
     params=None,
+    robot=None,
+    design: bool = False,
     **gait_options: float,
 ):
     """The simulation's point function for ``gait``, with options bound (picklable).
@@ -175,6 +177,13 @@ def point_function(
     params
         :class:`locopower.sim.params.SimParams` of every run (``None``: the built-in defaults).
         Bound into the returned partial, so it is part of a sweep's settings hash.
+    robot
+        :class:`locopower.sim.robot.Robot` of every run (``None``: the built-in robot). Bound
+        into the partial too (its repr is its name and hash): a results folder of another
+        robot has another settings hash.
+    design
+        The points also hold design parameters (``--robot-param``): the function is
+        :func:`locopower.sim.design.run_design_point` on ``robot``.
     gait_options
         Further keywords of the crawl's point function (``lateral_reach_m``,
         ``ride_height_m``); ``None`` values are left out.
@@ -187,25 +196,32 @@ def point_function(
     import functools
 
     from locopower.sim import api
+    from locopower.sim.design import run_design_point
     from locopower.sim.params import SimParams
+    from locopower.sim.robot import builtin_robot
 
     bound = {"negative_power": negative_power, "extrapolate": extrapolate}
     bound["params"] = params if params is not None else SimParams()
+    bound["robot"] = robot if robot is not None else builtin_robot()
+    if gait not in ("skating", "crawl"):
+        raise ConfigError(f"--gait {gait!r} is not one of 'skating', 'crawl'.")
+    if gait == "skating" and gait_options:
+        raise ConfigError(f"options {sorted(gait_options)} apply to the crawl gait only.")
+    extra = {k: float(v) for k, v in gait_options.items() if v is not None}
+    if design:
+        return functools.partial(run_design_point, gait=gait, **bound, **extra)
     if gait == "skating":
-        if gait_options:
-            raise ConfigError(f"options {sorted(gait_options)} apply to the crawl gait only.")
         return functools.partial(api.run_skating_point, **bound)
-    if gait == "crawl":
-        extra = {k: float(v) for k, v in gait_options.items() if v is not None}
-        return functools.partial(api.run_crawl_point, **bound, **extra)
-    raise ConfigError(f"--gait {gait!r} is not one of 'skating', 'crawl'.")
+    return functools.partial(api.run_crawl_point, **bound, **extra)
 
 
-def parameter_bounds(gait: str = "skating") -> dict[str, tuple[float, float]]:
-    """Validity range of each parameter of ``gait`` (:mod:`locopower.sim.gait_table`), by name."""
-    return gait_table.bounds(gait)
+def parameter_bounds(gait: str = "skating", robot=None) -> dict[str, tuple[float, float]]:
+    """Validity range of each parameter of ``gait`` (:mod:`locopower.sim.gait_table`; for
+    ``robot``'s workspace), by name."""
+    return gait_table.bounds(gait, robot)
 
 
-def parameter_defaults(gait: str = "skating") -> dict[str, float]:
-    """Default value of each parameter of ``gait`` (:mod:`locopower.sim.gait_table`), by name."""
-    return gait_table.defaults(gait)
+def parameter_defaults(gait: str = "skating", robot=None) -> dict[str, float]:
+    """Default value of each parameter of ``gait`` (:mod:`locopower.sim.gait_table`; for
+    ``robot``), by name."""
+    return gait_table.defaults(gait, robot)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.errors import ConfigError, DataError
 
 MODES: tuple[str, ...] = ("walk", "skate")
@@ -102,7 +103,7 @@ class ModeTable:
     rows: tuple[ModeRow, ...]
     mass_kg: float
     basal_power_w: float
-    g_mps2: float = 9.81
+    g_mps2: float = STANDARD_GRAVITY_MPS2
     surfaces: dict = field(default_factory=dict)
     provisional: bool = False
     source: str = ""
@@ -202,7 +203,7 @@ class ModeTable:
                 rows=rows,
                 mass_kg=float(meta["mass_kg"]),
                 basal_power_w=float(meta["basal_power_w"]),
-                g_mps2=float(meta.get("g_mps2", 9.81)),
+                g_mps2=float(meta.get("g_mps2", STANDARD_GRAVITY_MPS2)),
                 surfaces=dict(meta.get("surfaces", {})),
                 provisional=bool(meta.get("provisional", False)),
                 source=str(path),

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.report.scorecard.published import ROLLER_WALKER_YEAR
 from locopower.report.scorecard.rows import (
     AGREES,
@@ -28,7 +29,7 @@ from locopower.report.scorecard.skating import (
     SIM_TOL_WHY,
 )
 
-G_MPS2 = 9.81
+G_MPS2 = STANDARD_GRAVITY_MPS2
 #: A run propels when it reaches this share of the no-slip speed d0 omega / theta0.
 PROPULSION_SHARE = 0.1
 _SIM = "simulation at the hardware sweep's parameters (the claim is about the robot)"

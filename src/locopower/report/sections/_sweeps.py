@@ -33,7 +33,7 @@ def sweep(
     grid = ParameterGrid({k: tuple(float(v) for v in vs) for k, vs in axes.items()})
     result = run_sweep(
         grid,
-        point_function(gait, params=settings.sim_params),
+        point_function(gait, params=settings.sim_params, robot=settings.robot),
         RunSettings(
             out_path=w.dir / f"{name}_runs.csv",
             workers=settings.workers,

@@ -6,6 +6,7 @@ from typing import Any
 
 import pandas as pd
 
+from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.report.model import ReportSettings
 from locopower.report.writer import SectionWriter
 
@@ -76,10 +77,13 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         MeasurementConfig,
         measure_specific_resistance,
     )
+    from locopower.sim.robot import builtin_robot
 
     own = own_points(w.root)
+    robot = settings.robot or builtin_robot()  # the robot file's mass and basal power
     measured = measure_specific_resistance(
-        read_log(demo_log_path()), MeasurementConfig(mass_kg=37.6, basal_power_w=82.0)
+        read_log(demo_log_path()),
+        MeasurementConfig(mass_kg=robot.total_mass_kg, basal_power_w=robot.basal_power_w),
     )
     user = pd.concat(
         [pd.DataFrame(measured.chart_rows("Roller-Walker hardware-style run")), _hardware_point()],
@@ -142,7 +146,7 @@ def _hardware_point() -> pd.DataFrame:
 
     m = load_measurements(shipped_measurement()).iloc[0]
     net = float(m["power_total_w"] - m["power_basal_w"])
-    eps = net / (float(m["mass_kg"]) * 9.81 * float(m["speed_mps"]))
+    eps = net / (float(m["mass_kg"]) * STANDARD_GRAVITY_MPS2 * float(m["speed_mps"]))
     return pd.DataFrame(
         [
             {

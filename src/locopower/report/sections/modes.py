@@ -205,6 +205,7 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     table = build_mode_table(
         _config(settings.mode),
         params=settings.sim_params,
+        robot=settings.robot,
         workers=settings.workers,
         progress=settings.progress,
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.plotstyle import plain_log_ticks
 from locopower.report.model import ReportSettings
 from locopower.report.sections._sweeps import sweep
@@ -112,7 +113,7 @@ def _sweep_figure(w: SectionWriter, result: Any, name: str) -> None:
     if name in _HARDWARE_AXIS:
         m = load_measurements(shipped_measurement()).iloc[0]
         net = float(m["power_total_w"] - m["power_basal_w"])
-        eps = net / (float(m["mass_kg"]) * 9.81 * float(m["speed_mps"]))
+        eps = net / (float(m["mass_kg"]) * STANDARD_GRAVITY_MPS2 * float(m["speed_mps"]))
         values = {"speed": float(m["speed_mps"]), "power": net, "specific": eps}
         label = (f"hardware best run [2] (d0 {m['d0_m']:g} m, theta0 {m['theta0_rad']:g} rad, "
                  f"omega {m['omega_radps']:g} rad/s)")  # fmt: skip

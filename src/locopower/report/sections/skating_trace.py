@@ -39,6 +39,7 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     res = simulate_skating(
         p["d0_m"], p["theta0_rad"], p["omega_radps"], p["phi_rad"],
         duration_s=duration, warm_start=False, params=settings.sim_params,
+        robot=settings.robot,
     )  # fmt: skip
     fig, ax = plt.subplots(figsize=(9, 4.5), layout="constrained")
     res.plot(ax=ax)
@@ -49,7 +50,9 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         f"omega = {p['omega_radps']:.4g} rad/s, phi = {p['phi_rad']:.4g} rad ({duration:g} s).",
         res.to_dataframe(),
     )
-    warm = run_skating_point(p, seed=settings.seed, params=settings.sim_params)
+    warm = run_skating_point(
+        p, seed=settings.seed, params=settings.sim_params, robot=settings.robot
+    )
     rest = res.metrics
     keys = ("speed_mps", "power_wh_w", "power_j_w", "power_e_w", "eps_wh", "eps_j", "eps_e",
             "steady_state", "quasi_static_speed_mps", "window_start_s", "duration_s",
