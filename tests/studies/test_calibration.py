@@ -91,8 +91,12 @@ def test_calibrated_defaults_reproduce_the_shipped_measurement():
 def test_the_defaults_are_the_shipped_fit():
     prov = calibrated_provenance()
     assert prov["provenance"]["measurements"].endswith("roller_walker_hardware.csv")
+    from locopower.sim.robot import builtin_robot
+
+    # the fitted values are the defaults: c_a in SimParams, the rotor inertia in the robot file
+    defaults = SimParams().for_robot(builtin_robot())
     for name, value in prov["fit"]["fitted"].items():
-        assert getattr(SimParams(), name) == pytest.approx(value, rel=1e-12)
+        assert getattr(defaults, name) == pytest.approx(value, rel=1e-12)
 
 
 def test_fit_with_a_stand_in_simulator_reports_uncertainty_and_identifiability():

@@ -18,7 +18,7 @@ from locopower.sim.params import SimParams
 from locopower.studies.calibration import SimCalibrator, calibrate
 
 
-def _sim(row, p, duration_s, negative_power):
+def _sim(row, p, duration_s, negative_power, **_):
     return {
         "speed_mps": 2.0 * math.sqrt(p.cornering_stiffness_per_rad / 4.0),
         "power_e_w": 300.0 * (p.rotor_inertia_kgm2 / 1e-6),

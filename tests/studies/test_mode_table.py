@@ -334,7 +334,9 @@ def test_shipped_table_follows_the_contract():
     e = (by["power_w"] + t.basal_power_w) / by["speed_mps"]
     assert e["low_carpet"] > e["vinyl"]
     # built at the current calibrated defaults (a recalibration must regenerate the table)
-    current = SimParams().to_dict()
+    from locopower.sim.robot import builtin_robot
+
+    current = SimParams().for_robot(builtin_robot()).to_dict()  # the robot file's drive values
     assert {k: current.get(k) for k in t.meta["sim_params"]} == t.meta["sim_params"]
 
 

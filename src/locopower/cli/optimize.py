@@ -165,7 +165,8 @@ def command(
     if per_design:
         from locopower.studies.grid import ParameterGrid
 
-        designs = [dict(p) for p in ParameterGrid.from_specs(design)]
+        axes = {n: parse_values(v, f"robot-param {n}") for n, v in design.items()}
+        designs = [dict(p) for p in ParameterGrid.from_specs(axes)]
     else:
         for n, text in design.items():
             if ":" in text and len(text.split(":")) == 2:

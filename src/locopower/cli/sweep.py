@@ -178,7 +178,10 @@ def command(
             specs[n] = repr(defaults[n])
         else:
             raise ConfigError(f"--{n.replace('_', '-')} is required for the {gait} gait.")
-    grid = ParameterGrid.from_specs({**design, **specs})
+    from locopower.studies.grid import parse_values
+
+    design_axes = {n: parse_values(v, f"robot-param {n}") for n, v in design.items()}
+    grid = ParameterGrid.from_specs({**design_axes, **specs})
     if not extrapolate:
         check_bounds(grid, parameter_bounds(gait, robot), units=UNITS)
     out = ensure_out_dir(out_dir)

@@ -97,8 +97,8 @@ def check_robot(r: Robot) -> None:
         _fail("yaw_limit_rad", r.yaw_limit_rad, "must be <= pi/2 (the wheel would face backwards)")
     _check_masses(r)
     _check_hips(r)
-    _check_workspace(r)
     _check_wheel(r)
+    _check_workspace(r)
 
 
 def _check_masses(r: Robot) -> None:

@@ -15,6 +15,7 @@ line naming the file, the key, the value and the fix.
 from __future__ import annotations
 
 import math
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -73,6 +74,9 @@ _TUPLES = {"body_half_size_m": 3, "servo_kp_nm_per_rad": 3, "servo_kv_nms_per_ra
            "gear_ratios": 3, "hip_range_rad": 2, "knee_range_rad": 2}  # fmt: skip
 
 
+_EXPONENT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
 def _err(where: str, msg: str) -> ConfigError:
     return ConfigError(f"{where}: {msg}")
 
@@ -80,6 +84,8 @@ def _err(where: str, msg: str) -> ConfigError:
 def _number(where: str, k: str, v: Any, *, null: bool = False) -> float | None:
     if v is None and null:
         return None
+    if isinstance(v, str) and _EXPONENT.fullmatch(v.strip()):
+        v = float(v)  # YAML 1.1 reads 1e-6 (no dot) as text; it is a number to a user
     if isinstance(v, bool) or not isinstance(v, int | float):
         raise _err(where, f"{k}={v!r} must be a number (in the unit its name ends with).")
     if not math.isfinite(float(v)):

@@ -500,5 +500,5 @@ def build_mode_table(
         "cpu_time_s_main_process": time.process_time() - cpu0,
         "runs": sum(len(x.seen) for x in searches.values()) + sum(map(len, walk_rows.values())),
     }
-    meta = sidecar(cfg, params=params, mass_kg=mass_kg, settings=settings)
+    meta = sidecar(cfg, params=params.for_robot(robot), mass_kg=mass_kg, settings=settings)
     return ModeTable(rows=tuple(rows), meta=meta, history=tuple(history))
