@@ -15,17 +15,18 @@ FAST = ["--d0-m", "0.05", "--theta0-rad", "0.2", "--omega-radps", "6.283", "--du
 
 def test_design_sweep_records_each_design_and_refuses_another_robot(run_cli, user_error, tmp_path):
     out = tmp_path / "s"
-    args = ["sweep", *FAST, "--robot-param", "wheel_radius_m=0.04,0.3", "--no-plots",
+    args = ["sweep", *FAST, "--robot-param", "wheel_radius_m=0.04,0.05", "--no-plots",
             "--out", str(out)]  # fmt: skip
+    # a design the robot checks refuse is refused before any run, naming it
+    user_error([*args[:-4], "wheel_radius_m=0.04,0.3", "--out", str(tmp_path / "x")],
+               "--robot-param wheel_radius_m=0.3", "shank")  # fmt: skip
     code, _, err = run_cli(*args)
     assert code == 0, err
     rows = pd.read_csv(out / "results.csv")
-    assert list(rows["wheel_radius_m"]) == [0.04, 0.3]
-    ok, bad = rows.iloc[0], rows.iloc[1]
+    assert list(rows["wheel_radius_m"]) == [0.04, 0.05]
+    ok = rows.iloc[0]
     assert ok["status"] == "ok" and ok["robot_base_hash"] == builtin_robot().hash
     assert ok["robot_hash"] == builtin_robot().with_(wheel_radius_m=0.04).hash
-    # a design the robot checks refuse is a failed row with the reason, not a number
-    assert bad["status"] == "failed" and "wheel.radius_m=0.3" in bad["error"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["robot"]["hash"] == builtin_robot().hash
     assert summary["design_parameters"] == ["wheel_radius_m"]

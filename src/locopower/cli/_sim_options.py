@@ -278,3 +278,18 @@ def parse_robot_params(items: tuple[str, ...], gait_names: tuple[str, ...]) -> d
             raise ConfigError(f"--robot-param {name} is a gait parameter; use --{name}.")
         out[name] = spec
     return out
+
+
+def check_designs(robot, axes: dict[str, list[float]]) -> None:
+    """Refuse, before any run, a design value the robot checks reject (one Error line naming
+    the parameter and its value). Each axis is checked at each of its values with the other
+    design parameters at the robot's own values (their combinations are checked per run)."""
+    from locopower.errors import ConfigError
+    from locopower.sim.robot import with_design
+
+    for name, values in axes.items():
+        for v in values:
+            try:
+                with_design(robot, {name: v})
+            except ConfigError as exc:
+                raise ConfigError(f"--robot-param {name}={v:g}: {exc}") from None

@@ -9,6 +9,7 @@ import click
 from locopower.cli._common import emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     BOUNDS_SPEC,
+    check_designs,
     duration_option,
     gait_parameter_options,
     mixed_settings_option,
@@ -166,11 +167,13 @@ def command(
         from locopower.studies.grid import ParameterGrid
 
         axes = {n: parse_values(v, f"robot-param {n}") for n, v in design.items()}
+        check_designs(robot, axes)
         designs = [dict(p) for p in ParameterGrid.from_specs(axes)]
     else:
         for n, text in design.items():
             if ":" in text and len(text.split(":")) == 2:
                 bounds[n] = parse_bounds(text, f"robot-param {n}")
+                check_designs(robot, {n: list(bounds[n])})
             else:
                 values = parse_values(text, f"robot-param {n}")
                 if len(values) != 1:
@@ -178,6 +181,7 @@ def command(
                         f"--robot-param {n}={text}: give 'low:high' or one number (a list of "
                         "designs needs --per-design)."
                     )
+                check_designs(robot, {n: values})
                 fixed[n] = values[0]
     if not bounds:
         raise ConfigError(

@@ -10,6 +10,7 @@ import click
 from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     VALUES_SPEC,
+    check_designs,
     crawl_posture_options,
     duration_option,
     gait_parameter_options,
@@ -181,6 +182,7 @@ def command(
     from locopower.studies.grid import parse_values
 
     design_axes = {n: parse_values(v, f"robot-param {n}") for n, v in design.items()}
+    check_designs(robot, design_axes)
     grid = ParameterGrid.from_specs({**design_axes, **specs})
     if not extrapolate:
         check_bounds(grid, parameter_bounds(gait, robot), units=UNITS)
