@@ -80,7 +80,7 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
     from locopower.sim.robot import builtin_robot
 
     own = own_points(w.root)
-    robot = settings.robot or builtin_robot()  # the robot file's mass and basal power
+    robot = builtin_robot()  # the demo log is the Roller-Walker's: its robot file's mass, basal
     measured = measure_specific_resistance(
         read_log(demo_log_path()),
         MeasurementConfig(mass_kg=robot.total_mass_kg, basal_power_w=robot.basal_power_w),
