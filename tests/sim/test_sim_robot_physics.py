@@ -114,3 +114,12 @@ def test_the_workspace_of_the_robot_bounds_d0():
     assert run_skating_point({"d0_m": 0.09}, duration_s=4.0, robot=wide)["d0_m"] == 0.09
     with pytest.raises(OutOfValidityRangeError, match=r"d0_m=0.09 .*\[0, 0.08\]"):
         run_skating_point({"d0_m": 0.09}, duration_s=4.0)
+
+
+def test_a_crawl_posture_keeps_the_robot_of_the_rows():
+    """--ride-height-m is a posture of the gait, not another robot: a resumed crawl sweep
+    with it must find its own rows (robot_hash of the robot given)."""
+    from locopower.sim.api import run_crawl_point
+
+    out = run_crawl_point({"speed_mps": 0.12}, ride_height_m=0.19)
+    assert out["robot_hash"] == BUILTIN.hash and out["ride_height_m"] == 0.19

@@ -4,9 +4,12 @@ Single runs: :func:`locopower.sim.api.run_skating_point` and :func:`run_crawl_po
 dicts of metrics, picklable, for studies), or :func:`locopower.sim.skating.simulate_skating`
 and :func:`locopower.sim.crawl_sim.simulate_crawl` (a full ``SimResult`` with time series).
 
-Submodules: ``params`` (SimParams: lateral contact law, gear model, rotor inertia, step,
-integrator; calibrated defaults), ``model`` (geometry, MJCF loading), ``trajectory`` (skating
-d(t), theta(t)), ``kinematics`` (leg IK), ``contact`` (rolling resistance, wheel loads),
+Submodules: ``robot`` (Robot: the robot's description, the built-in Roller-Walker read from
+``assets/roller_walker.yaml``), ``robot_file`` / ``robot_checks`` (robot files: reading,
+checks), ``design`` (design-parameter runs), ``params`` (SimParams: lateral contact law, gear
+model, drive overrides, step, integrator; calibrated defaults), ``model`` (MJCF building),
+``trajectory`` (skating d(t), theta(t)), ``kinematics`` (leg IK), ``contact`` (rolling
+resistance, wheel loads),
 ``lateral`` (lateral contact laws and the compiled step loop), ``motor`` (DC motor and gear
 models), ``metrics`` (powers, epsilons, steady state), ``runner`` (integration loop, RunRecord),
 ``result`` (SimResult), ``skating`` (one skating run), ``crawl`` (crawl gait, support polygon),

@@ -242,8 +242,9 @@ def run_crawl_point(
     from locopower.sim.crawl import CrawlGait
     from locopower.sim.robot import builtin_robot
 
-    cfg = robot or builtin_robot()
-    if ride_height_m is not None:
+    base = robot or builtin_robot()
+    cfg = base
+    if ride_height_m is not None:  # a posture of the gait: the rows still record ``base``
         cfg = cfg.with_(ride_height_m=float(ride_height_m))
     gait = (
         CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
@@ -259,5 +260,6 @@ def run_crawl_point(
     )
     out: dict[str, float | bool | str] = {k: res.metrics[k] for k in METRIC_KEYS + CRAWL_EXTRA_KEYS}
     _copy_extras(out, res.metrics)
+    out.update(robot_name=base.name, robot_hash=base.hash)
     out["seed"] = int(seed)
     return out
