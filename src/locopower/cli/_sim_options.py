@@ -256,7 +256,7 @@ def parse_robot_params(items: tuple[str, ...], gait_names: tuple[str, ...]) -> d
     naming the nearest design parameter for a typo)."""
     from locopower.errors import ConfigError
     from locopower.sim.robot import design_parameters
-    from locopower.sim.robot_checks import nearest
+    from locopower.sim.robot_schema import nearest
 
     out: dict[str, str] = {}
     known = design_parameters()

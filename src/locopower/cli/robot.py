@@ -47,8 +47,8 @@ def command() -> None:
 def show(robot_file: str | None, out_dir: str, lateral_law: str, as_json: bool) -> None:
     from locopower.sim import gait_table
     from locopower.sim.model import ModelSettings, build_spec, model_mass_kg
-    from locopower.sim.params import SimParams
-    from locopower.sim.robot import builtin_robot, design_parameters, resolve_drive
+    from locopower.sim.params import SimParams, resolve_drive
+    from locopower.sim.robot import builtin_robot, design_parameters
     from locopower.sim.robot_file import load_robot, robot_to_mapping, robot_yaml
 
     robot = load_robot(robot_file) if robot_file else builtin_robot()

@@ -129,7 +129,7 @@ def build_spec(
     """MjSpec of the robot with every value patched from ``robot`` (default: the built-in).
 
     ``robot`` is used as given (its rotor inertia included: apply a :class:`SimParams`'
-    overrides with :func:`locopower.sim.robot.resolve_drive` first); ``settings`` gives the
+    overrides with :func:`locopower.sim.params.resolve_drive` first); ``settings`` gives the
     floor friction, the step and the integrator (default :class:`ModelSettings`); gravity is
     :data:`locopower.energetics.STANDARD_GRAVITY_MPS2`.
 

@@ -4,7 +4,7 @@ A :class:`SimParams` holds what the spec does not fix and a user may want to cha
 the wheel's lateral (axle-direction) contact law and its parameters, the gear model of the joint
 drives, the integration step and the integrator, and overrides of the robot's calibratable drive
 values (rotor inertia, gear efficiencies: ``None``, the default, keeps the robot file's;
-:func:`locopower.sim.robot.resolve_drive`). Its defaults are the values calibrated to the
+:func:`locopower.sim.params.resolve_drive`). Its defaults are the values calibrated to the
 shipped hardware measurement (``locopower/data/roller_walker_calibrated.json``, written by
 ``locopower calibrate``, with its provenance; the built-in robot file holds the calibrated
 rotor inertia); :func:`load_params_file` reads the same format (``--params FILE`` on the CLI).
@@ -172,6 +172,21 @@ class SimParams:
                 f"unknown simulation parameter(s) {unknown}; expected a subset of {sorted(names)}."
             )
         return replace(base or cls(), **values)
+
+
+def resolve_drive(robot: Robot, params: SimParams) -> Robot:
+    """The robot with the drive values ``params`` overrides (rotor inertia, gear
+    efficiencies; ``None`` keeps the robot's): the one place the two meet."""
+    changes = {
+        name: getattr(params, p)
+        for name, p in (
+            ("rotor_inertia_kgm2", "rotor_inertia_kgm2"),
+            ("gear_eta_forward", "eta_forward"),
+            ("gear_eta_back", "eta_back"),
+        )
+        if getattr(params, p) is not None
+    }
+    return replace(robot, **changes) if changes else robot
 
 
 def load_params_file(path: str | Path, *, base: SimParams | None = None) -> SimParams:

@@ -13,7 +13,7 @@ What is not the robot lives elsewhere: the floor (``mu_n``, ``mu_t``:
 the uncertain physics and numerics (lateral law, gear model, step, integrator:
 :class:`locopower.sim.params.SimParams`). ``SimParams`` may override the three calibrated drive
 values, rotor inertia and gear efficiencies (``None``, the default, keeps the robot's);
-:func:`resolve_drive` applies them, in one place.
+:func:`locopower.sim.params.resolve_drive` applies them, in one place.
 
 Leg order is ``FL, FR, HL, HR``; per-joint triples are (yaw, hip, knee).
 """
@@ -26,17 +26,21 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
 from locopower.errors import ConfigError
+from locopower.sim.robot_checks import check_robot
+from locopower.sim.robot_schema import BUILTIN_FILE, LEG_FRONT, LEG_SIDE, LEGS, nearest
 
 if TYPE_CHECKING:
     from locopower.sim.motor import MotorParameters
-    from locopower.sim.params import SimParams
 
-#: Leg names in model order: front-left, front-right, hind-left, hind-right.
-LEGS: tuple[str, ...] = ("FL", "FR", "HL", "HR")
-#: +1 for legs on the left (+y) side, -1 on the right.
-LEG_SIDE: dict[str, int] = {"FL": 1, "FR": -1, "HL": 1, "HR": -1}
-#: True for the front legs.
-LEG_FRONT: dict[str, bool] = {"FL": True, "FR": True, "HL": False, "HR": False}
+__all__ = [
+    "LEGS",
+    "LEG_FRONT",
+    "LEG_SIDE",
+    "Robot",
+    "builtin_robot",
+    "design_parameters",
+    "with_design",
+]
 
 Triple = tuple[float, float, float]
 
@@ -134,8 +138,6 @@ class Robot:
     basal_power_w: float
 
     def __post_init__(self) -> None:
-        from locopower.sim.robot_checks import check_robot
-
         check_robot(self)
 
     # -- derived quantities ------------------------------------------------------------------
@@ -209,8 +211,6 @@ class Robot:
         names = {f.name for f in fields(self)}
         unknown = sorted(set(changes) - names)
         if unknown:
-            from locopower.sim.robot_checks import nearest
-
             raise ConfigError(
                 f"unknown robot field {unknown[0]!r}{nearest(unknown[0], names)}; fields: "
                 f"{', '.join(sorted(names))}."
@@ -242,10 +242,10 @@ class Robot:
         )
 
 
-#: Robot fields a ``--robot-param`` design axis may vary: every scalar number, plus
-#: ``gear_ratio_scale`` (multiplies the three gear ratios) and ``mass_scale`` (every mass).
 def design_parameters() -> tuple[str, ...]:
-    """Names a design axis (``--robot-param NAME=...``) may vary."""
+    """Names a design axis (``--robot-param NAME=...``) may vary: every scalar number of the
+    robot, plus ``gear_ratio_scale`` (multiplies the three gear ratios) and ``mass_scale``
+    (every mass)."""
     hints = {f.name: f.type for f in fields(Robot)}
     scalar = tuple(n for n, t in hints.items() if t in ("float", float))
     return (*scalar, "gear_ratio_scale", "mass_scale")
@@ -255,11 +255,8 @@ def with_design(robot: Robot, values: dict[str, float]) -> Robot:
     """``robot`` with the design parameters ``values`` (see :func:`design_parameters`)."""
     known = design_parameters()
     changes: dict[str, Any] = {}
-    out = robot
     for k, v in values.items():
         if k not in known:
-            from locopower.sim.robot_checks import nearest
-
             raise ConfigError(
                 f"--robot-param {k}: not a design parameter{nearest(k, known)}; choose one of "
                 f"{', '.join(known)}."
@@ -274,21 +271,6 @@ def with_design(robot: Robot, values: dict[str, float]) -> Robot:
     return out
 
 
-def resolve_drive(robot: Robot, params: SimParams) -> Robot:
-    """The robot with the drive values ``params`` overrides (rotor inertia, gear
-    efficiencies; ``None`` keeps the robot's)."""
-    changes = {
-        name: getattr(params, p)
-        for name, p in (
-            ("rotor_inertia_kgm2", "rotor_inertia_kgm2"),
-            ("gear_eta_forward", "eta_forward"),
-            ("gear_eta_back", "eta_back"),
-        )
-        if getattr(params, p) is not None
-    }
-    return replace(robot, **changes) if changes else robot
-
-
 _BUILTIN: Robot | None = None
 
 
@@ -296,7 +278,12 @@ def builtin_robot() -> Robot:
     """The built-in Roller-Walker (``locopower/sim/assets/roller_walker.yaml``)."""
     global _BUILTIN
     if _BUILTIN is None:
-        from locopower.sim.robot_file import read_builtin
+        from importlib import resources
 
-        _BUILTIN = read_builtin()
+        from locopower.sim.robot_schema import field_values, parse_yaml
+
+        text = resources.files("locopower.sim").joinpath(BUILTIN_FILE).read_text("utf-8")
+        doc = parse_yaml(text, BUILTIN_FILE)
+        names = frozenset(f.name for f in fields(Robot))
+        _BUILTIN = Robot(**field_values(doc, where=BUILTIN_FILE, base=None, fields=names))
     return _BUILTIN

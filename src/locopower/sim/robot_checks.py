@@ -9,15 +9,15 @@ leg (below the hip axis, smaller than the shank, clear of the body).
 
 from __future__ import annotations
 
-import difflib
 import math
-from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from locopower.errors import ConfigError
+from locopower.sim.kinematics import leg_ik
+from locopower.sim.robot_schema import FIELD_KEYS, LEG_FRONT, LEG_SIDE, LEGS
 
-if TYPE_CHECKING:
-    from locopower.sim.robot import Robot
+#: A :class:`locopower.sim.robot.Robot` (not imported: the robot imports these checks).
+Robot = Any
 
 _POSITIVE = (
     "total_mass_kg ride_height_m coxa_length_m thigh_length_m shank_length_m coxa_mass_kg "
@@ -33,16 +33,8 @@ _POSITIVE_TRIPLES = (
 )
 
 
-def nearest(name: str, known: Iterable[str]) -> str:
-    """`` (did you mean 'x'?)`` for the closest known name, or an empty string."""
-    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.5)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
 def key(field: str) -> str:
     """The robot-file key (``section.key``) of a :class:`Robot` field."""
-    from locopower.sim.robot_file import FIELD_KEYS
-
     return FIELD_KEYS.get(field, field)
 
 
@@ -112,8 +104,6 @@ def _check_masses(r: Robot) -> None:
 
 
 def _check_hips(r: Robot) -> None:
-    from locopower.sim.robot import LEG_FRONT, LEG_SIDE, LEGS
-
     for leg, (x, y) in zip(LEGS, r.hip_positions_m, strict=True):
         if y * LEG_SIDE[leg] <= 0:
             side = "left (y > 0)" if LEG_SIDE[leg] > 0 else "right (y < 0)"
@@ -127,8 +117,6 @@ def _check_hips(r: Robot) -> None:
 
 
 def _check_workspace(r: Robot) -> None:
-    from locopower.sim.kinematics import leg_ik
-
     drop = r.foot_drop_m
     lmax = r.thigh_length_m + r.shank_length_m
     lmin = abs(r.thigh_length_m - r.shank_length_m)

@@ -19,8 +19,8 @@ from locopower.errors import ConfigError, LocopowerError
 from locopower.sim.contact import MU_N_VINYL, MU_T_VINYL, OMEGA_SMOOTH_RADPS
 from locopower.sim.lateral import LAW_CODES, ContactInputs, block_kernel
 from locopower.sim.model import ModelIndex, ModelSettings, load_indexed_model
-from locopower.sim.params import SimParams
-from locopower.sim.robot import Robot, resolve_drive
+from locopower.sim.params import SimParams, resolve_drive
+from locopower.sim.robot import Robot
 
 #: ``targets(t) -> (q, qd)``: joint targets [rad] and rates [rad/s], shape (n, 12).
 TargetFunction = Callable[[NDArray[np.float64]], tuple[NDArray[np.float64], NDArray[np.float64]]]
@@ -149,7 +149,7 @@ class Runner:
         Gait period [s].
     robot
         The robot (its drive values overridden where ``params`` says so:
-        :func:`locopower.sim.robot.resolve_drive`; the result is :attr:`cfg`).
+        :func:`locopower.sim.params.resolve_drive`; the result is :attr:`cfg`).
     params
         Contact law, drive overrides and integration settings (default: the calibrated
         defaults).

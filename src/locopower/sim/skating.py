@@ -404,7 +404,7 @@ def simulate_skating(
 
 def sim_param_metrics(params: SimParams, robot: Robot) -> dict[str, float | str]:
     """The simulation parameters as flat result metrics, with the drive values as simulated
-    (``robot`` after :func:`~locopower.sim.robot.resolve_drive`)."""
+    (``robot`` after :func:`~locopower.sim.params.resolve_drive`)."""
     out: dict[str, float | str] = {k: v for k, v in params.to_dict().items() if v is not None}
     out["rotor_inertia_kgm2"] = robot.rotor_inertia_kgm2
     out["eta_forward"] = robot.gear_eta_forward
