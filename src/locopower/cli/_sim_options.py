@@ -49,13 +49,24 @@ def sim_params_options(command):
     """Add the simulation-physics options (``--params FILE`` plus one option per field of
     :class:`locopower.sim.params.SimParams`) to a click command.
 
-    The wrapped command receives one ``sim_params`` keyword: the parameters of ``--params FILE``
+    The wrapped command receives a ``sim_params`` keyword: the parameters of ``--params FILE``
     (default: the built-in calibrated defaults) with every option given on the command line
-    applied over them.
+    applied over them; and a ``robot`` keyword: the robot of ``--robot FILE`` (default: the
+    built-in Roller-Walker, :class:`locopower.sim.robot.Robot`).
     """
     import functools
 
     options = [
+        click.option(
+            "--robot",
+            "robot_file",
+            type=click.Path(dir_okay=False),
+            default=None,
+            metavar="FILE",
+            help="Robot file (YAML: body, hips, legs, wheel, workspace, joints, servo, motor, "
+            "gears, supply; units in the key names; what it leaves out is the built-in "
+            "Roller-Walker's). See `locopower robot show`. Default: the built-in robot.",
+        ),
         click.option(
             "--params",
             "params_file",
@@ -103,19 +114,22 @@ def sim_params_options(command):
             "--eta-forward",
             type=float,
             default=None,
-            help="Gear efficiency when the motor drives the load [-] (default 0.5).",
+            help="Gear efficiency when the motor drives the load [-] (default: the robot "
+            "file's gears.eta_forward, 0.5).",
         ),
         click.option(
             "--eta-back",
             type=float,
             default=None,
-            help="coulomb gear: back-drive efficiency [-] (default max(0, 2 - 1/eta_forward)).",
+            help="coulomb gear: back-drive efficiency [-] (default: the robot file's, "
+            "max(0, 2 - 1/eta_forward)).",
         ),
         click.option(
             "--rotor-inertia-kgm2",
             type=float,
             default=None,
-            help="Motor rotor inertia [kg m^2]; joint armature = J xi_g^2 (default: calibrated).",
+            help="Motor rotor inertia [kg m^2]; joint armature = J xi_g^2 (default: the robot "
+            "file's motor.rotor_inertia_kgm2, calibrated for the built-in robot).",
         ),
         click.option(
             "--timestep-s",
@@ -138,7 +152,11 @@ def sim_params_options(command):
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         from locopower.sim.params import SimParams, load_params_file
+        from locopower.sim.robot import builtin_robot
+        from locopower.sim.robot_file import load_robot
 
+        robot_file = kwargs.pop("robot_file")
+        kwargs["robot"] = load_robot(robot_file) if robot_file else builtin_robot()
         params_file = kwargs.pop("params_file")
         given = {n: kwargs.pop(n) for n in names}
         base = load_params_file(params_file) if params_file else SimParams()
@@ -217,3 +235,61 @@ def gait_parameter_options(kind: str, gait: str | None = None):
         return wrapper
 
     return decorate
+
+
+robot_param_option = click.option(
+    "--robot-param",
+    "robot_params",
+    multiple=True,
+    metavar="NAME=SPEC",
+    help="A design axis over a robot parameter (repeatable): NAME one of the robot's scalar "
+    "fields (wheel_radius_m, total_mass_kg, thigh_length_m, rotor_inertia_kgm2, ...; "
+    "`locopower robot show --json` lists them) or gear_ratio_scale / mass_scale (multiply "
+    "every gear ratio / every mass), SPEC as for the gait parameters, e.g. "
+    "wheel_radius_m=0.03:0.06:4. Each design is checked like a robot file; one that fails "
+    "is a failed row with the reason.",
+)
+
+
+def parse_robot_params(items: tuple[str, ...], gait_names: tuple[str, ...]) -> dict[str, str]:
+    """``--robot-param NAME=SPEC`` items as ``{name: spec}``, names checked (one Error line
+    naming the nearest design parameter for a typo)."""
+    from locopower.errors import ConfigError
+    from locopower.sim.robot import design_parameters
+    from locopower.sim.robot_schema import nearest
+
+    out: dict[str, str] = {}
+    known = design_parameters()
+    for item in items:
+        name, sep, spec = str(item).partition("=")
+        name, spec = name.strip(), spec.strip()
+        if not sep or not name or not spec:
+            raise ConfigError(
+                f"--robot-param {item!r}: expected NAME=SPEC, e.g. wheel_radius_m=0.03:0.06:4."
+            )
+        if name not in known:
+            raise ConfigError(
+                f"--robot-param {name}: not a robot design parameter{nearest(name, known)}; "
+                f"choose one of {', '.join(known)}."
+            )
+        if name in out:
+            raise ConfigError(f"--robot-param {name} is given twice; give each parameter once.")
+        if name in gait_names:
+            raise ConfigError(f"--robot-param {name} is a gait parameter; use --{name}.")
+        out[name] = spec
+    return out
+
+
+def check_designs(robot, axes: dict[str, list[float]]) -> None:
+    """Refuse, before any run, a design value the robot checks reject (one Error line naming
+    the parameter and its value). Each axis is checked at each of its values with the other
+    design parameters at the robot's own values (their combinations are checked per run)."""
+    from locopower.errors import ConfigError
+    from locopower.sim.robot import with_design
+
+    for name, values in axes.items():
+        for v in values:
+            try:
+                with_design(robot, {name: v})
+            except ConfigError as exc:
+                raise ConfigError(f"--robot-param {name}={v:g}: {exc}") from None
