@@ -117,7 +117,7 @@ def test_user_csv_bad_values_are_named(tmp_path):
     )
     with pytest.raises(DataError, match=r"unknown status 'guessed'.*expected one of"):
         load_robot_csv(p)
-    with pytest.raises(DataError, match="not found"):
+    with pytest.raises(DataError, match="does not exist"):
         load_robot_csv(tmp_path / "nope.csv")
 
 

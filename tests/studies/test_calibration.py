@@ -137,7 +137,7 @@ def test_parameter_file_round_trip(tmp_path):
     f.write_text(json.dumps({"cornering_stiffness": 3.0}))
     with pytest.raises(ConfigError, match="cornering_stiffness"):
         load_params_file(f)
-    with pytest.raises(ConfigError, match="no such file"):
+    with pytest.raises(ConfigError, match="does not exist"):
         load_params_file(tmp_path / "missing.json")
 
 

@@ -307,7 +307,7 @@ def test_plot_draws_every_feasible_point(tiny):
 
 
 def test_missing_table_file_is_a_clear_error(tmp_path):
-    with pytest.raises(ConfigError, match="not found"):
+    with pytest.raises(ConfigError, match="does not exist"):
         read_mode_table(tmp_path / "mode_table.csv")
 
 

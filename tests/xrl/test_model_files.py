@@ -20,13 +20,13 @@ def _edit(d, path, value):
 @pytest.mark.parametrize(
     ("path", "value", "needle"),
     [
-        (("power", "inner", "a", "A"), "abc", "could not convert string to float"),
+        (("power", "inner", "a", "A"), "abc", "power.inner.a.A='abc' is not a number"),
         (("power", "speed_range_mps"), [0.1], "malformed model"),
-        (("power", "speed_range_mps"), "fast", "malformed model"),
-        (("kinematics", "speed_per_hz"), "x", "malformed model"),
+        (("power", "speed_range_mps"), "fast", "power.speed_range_mps='fast' is not a number"),
+        (("kinematics", "speed_per_hz"), "x", "kinematics.speed_per_hz='x' is not a number"),
         (("power", "inner"), [1, 2], "malformed model"),
         (("torque",), {"inner": 5}, "ExpCurve needs keys A, B, C"),
-        (("format_version",), "two", "malformed model"),
+        (("format_version",), "two", "format_version='two' is not a number"),
     ],
 )
 def test_corrupt_model_file(user_error, tmp_path, path, value, needle):
@@ -46,14 +46,14 @@ def test_json_that_is_not_an_object(user_error, tmp_path):
     f.write_text("[1, 2, 3]")
     user_error(
         ["power", "--model", f, "--speed-mps", "0.1", "--turn-radius-m", "2"],
-        "not a locopower XRL model",
+        "holds a JSON list, not an object",
     )
 
 
 def test_binary_model_file_in_plan(user_error, tmp_path):
     f = tmp_path / "map.png"
     f.write_bytes(b"\x89PNG\r\n\x1a\n\x00binary")
-    user_error(["plan", "E", "--model", f, "--json"], "map.png", "not UTF-8")
+    user_error(["plan", "E", "--model", f, "--json"], "map.png", "is binary")
 
 
 def test_valid_model_file_still_loads(run_cli, tmp_path):

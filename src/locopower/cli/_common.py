@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -13,6 +14,9 @@ from locopower.jsonio import to_json
 from locopower.outdir import ensure_out_dir
 
 __all__ = [
+    "FLOAT",
+    "INT",
+    "NumberType",
     "echo_table",
     "emit_json",
     "ensure_out_dir",
@@ -20,6 +24,43 @@ __all__ = [
     "parse_values",
     "to_json",
 ]
+
+
+class NumberType(click.ParamType):
+    """A click type that reads a number with :func:`locopower.numbers.check_number`: ``nan``,
+    ``inf`` (unless ``allow_inf``), ``1e400``, a 400-digit integer or a value outside the range
+    stop the command with one ``Error:`` line naming the option, the value and the range.
+
+    The option's own checks (ranges that depend on other options, validity ranges) still run
+    after it; this type guarantees they see a finite number of the right type.
+    """
+
+    def __init__(
+        self,
+        *,
+        integer: bool = False,
+        low: float = -math.inf,
+        high: float = math.inf,
+        low_open: bool = False,
+        allow_inf: bool = False,
+    ) -> None:
+        self.integer = integer
+        self.name = "integer" if integer else "float"
+        self.kw = dict(low=low, high=high, low_open=low_open, allow_inf=allow_inf)
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        from locopower.numbers import check_number
+
+        if value is None:
+            return None
+        name = (param.opts[0] if param is not None and param.opts else None) or "value"
+        return check_number(value, name, integer=self.integer, **self.kw)
+
+
+#: A finite float (the CLI's ``type=float``: nan, inf and overflow refused).
+FLOAT = NumberType()
+#: An integer that fits 64 bits (``type=int``: 400-digit integers refused).
+INT = NumberType(integer=True, low=-(2**63), high=2**63 - 1)
 
 
 def emit_json(obj: Any) -> None:

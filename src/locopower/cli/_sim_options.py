@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from locopower.cli._common import FLOAT, INT
 from locopower.sim import gait_table
 
 #: How ``sweep`` reads a gait parameter's value.
@@ -13,7 +14,7 @@ BOUNDS_SPEC = "'low:high' to optimise it within bounds, or a number to hold it f
 
 duration_option = click.option(
     "--duration-s",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Simulated time per run [s] (default: the simulation's, 10 gait periods, >= 20 s).",
 )
@@ -27,7 +28,7 @@ negative_power_option = click.option(
 )
 workers_option = click.option(
     "--workers",
-    type=int,
+    type=INT,
     default=None,
     help="Local worker processes (default: the number of CPUs; 1 runs in this process).",
 )
@@ -74,21 +75,21 @@ def sim_params_options(command):
         ),
         click.option(
             "--cornering-stiffness-per-rad",
-            type=float,
+            type=FLOAT,
             default=None,
             help="slip-angle law: lateral force per unit wheel load per radian of slip angle "
             "[1/rad] (default: calibrated).",
         ),
         click.option(
             "--fds-k-mps-per-n",
-            type=float,
+            type=FLOAT,
             default=None,
             help="fds law: sideways slip speed per newton of lateral force [m/s/N] "
             "(default 0.001, the original simulator's).",
         ),
         click.option(
             "--slip-v-min-mps",
-            type=float,
+            type=FLOAT,
             default=None,
             help="slip-angle law: rolling speed floor of the slip angle [m/s] (default 0.1).",
         ),
@@ -101,25 +102,25 @@ def sim_params_options(command):
         ),
         click.option(
             "--eta-forward",
-            type=float,
+            type=FLOAT,
             default=None,
             help="Gear efficiency when the motor drives the load [-] (default 0.5).",
         ),
         click.option(
             "--eta-back",
-            type=float,
+            type=FLOAT,
             default=None,
             help="coulomb gear: back-drive efficiency [-] (default max(0, 2 - 1/eta_forward)).",
         ),
         click.option(
             "--rotor-inertia-kgm2",
-            type=float,
+            type=FLOAT,
             default=None,
             help="Motor rotor inertia [kg m^2]; joint armature = J xi_g^2 (default: calibrated).",
         ),
         click.option(
             "--timestep-s",
-            type=float,
+            type=FLOAT,
             default=None,
             help="Physics time step [s] (default 0.001; range [1e-5, 0.0025]).",
         ),
@@ -156,13 +157,13 @@ def crawl_posture_options(command):
     """Add the crawl posture options ``--lateral-reach-m`` and ``--ride-height-m`` [m]."""
     command = click.option(
         "--ride-height-m",
-        type=float,
+        type=FLOAT,
         default=None,
         help="Crawl posture: height of the hip pitch axes above the floor [m] (default 0.2025).",
     )(command)
     return click.option(
         "--lateral-reach-m",
-        type=float,
+        type=FLOAT,
         default=None,
         help="Crawl posture: sideways distance from the hip yaw axis to the foot [m] "
         "(default 0.30).",
@@ -210,7 +211,7 @@ def gait_parameter_options(kind: str, gait: str | None = None):
             wrapper = click.option(
                 p.option,
                 p.name,
-                type=float if kind == "value" else str,
+                type=FLOAT if kind == "value" else str,
                 default=None,
                 help=help_text(p),
             )(wrapper)

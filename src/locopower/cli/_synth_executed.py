@@ -6,6 +6,8 @@ import math
 
 import click
 
+from locopower.cli._common import FLOAT, NumberType
+
 EXECUTED_HELP = """
 \b
 --kind executed --plan PLAN_DIR writes a SYNTHETIC run of the plan (from `locopower plan
@@ -40,49 +42,49 @@ def executed_options(f):
         ),
         click.option(
             "--power-factor",
-            type=float,
+            type=FLOAT,
             default=1.0,
             show_default=True,
             help="--kind executed: factor on every edge's power.",
         ),
         click.option(
             "--turn-power-factor",
-            type=float,
+            type=FLOAT,
             default=1.0,
             show_default=True,
             help="--kind executed: extra factor on turning edges' power.",
         ),
         click.option(
             "--tight-turn-radius-m",
-            type=float,
+            type=NumberType(low=0, low_open=True, allow_inf=True),
             default=math.inf,
             help="--kind executed: --turn-power-factor only for turns this tight [m] "
             "(default: every turn).",
         ),
         click.option(
             "--heading-drift-rps",
-            type=float,
+            type=FLOAT,
             default=0.0,
             show_default=True,
             help="--kind executed: yaw-rate error [rad/s].",
         ),
         click.option(
             "--power-noise-pct",
-            type=float,
+            type=FLOAT,
             default=3.0,
             show_default=True,
             help="--kind executed: relative power noise per sample [%].",
         ),
         click.option(
             "--pose-noise-m",
-            type=float,
+            type=FLOAT,
             default=0.01,
             show_default=True,
             help="--kind executed: logged position noise [m].",
         ),
         click.option(
             "--stop-after-s",
-            type=float,
+            type=FLOAT,
             default=None,
             help="--kind executed: stop logging after this time [s] (truncated run).",
         ),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._common import FLOAT, INT, echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import duration_option, negative_power_option, sim_params_options
 
 
@@ -39,21 +39,21 @@ from locopower.cli._sim_options import duration_option, negative_power_option, s
 )
 @click.option(
     "--speed-sigma-rel",
-    type=float,
+    type=FLOAT,
     default=0.02,
     show_default=True,
     help="Assumed relative uncertainty of a measured speed [-].",
 )
 @click.option(
     "--power-sigma-rel",
-    type=float,
+    type=FLOAT,
     default=0.05,
     show_default=True,
     help="Assumed relative uncertainty of a measured net power [-].",
 )
 @click.option(
     "--max-evals",
-    type=int,
+    type=INT,
     default=40,
     show_default=True,
     help="Budget of simulations of the data set.",

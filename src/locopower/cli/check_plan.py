@@ -5,7 +5,7 @@ from __future__ import annotations
 import click
 
 from locopower.cli._bag_options import bag_options, refuse_bag_options_without_bag, split_bag_kwargs
-from locopower.cli._common import echo_table, emit_json, json_option
+from locopower.cli._common import FLOAT, echo_table, emit_json, json_option
 
 _HELP = """Compare a logged RUN of a plan with the plan in PLAN_DIR (from `plan ... --out DIR`).
 
@@ -53,7 +53,7 @@ check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv)
 )
 @click.option(
     "--time-offset-s",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Plan start in run time after the first sample [s] (default: estimated from "
     "the pose, else 0).",
@@ -65,21 +65,21 @@ check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv)
 )
 @click.option(
     "--start-tolerance-m",
-    type=float,
+    type=FLOAT,
     default=1.0,
     show_default=True,
     help="Largest distance of the run's first position from the plan's start [m].",
 )
 @click.option(
     "--max-cross-track-m",
-    type=float,
+    type=FLOAT,
     default=1.5,
     show_default=True,
     help="Largest median cross-track error of a run that follows the plan [m].",
 )
 @click.option(
     "--tolerance-pct",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Allowed total energy error [%] (default: the model's held-out error).",
 )

@@ -5,7 +5,14 @@ from __future__ import annotations
 import click
 
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
-from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option, parse_values
+from locopower.cli._common import (
+    FLOAT,
+    echo_table,
+    emit_json,
+    ensure_out_dir,
+    json_option,
+    parse_values,
+)
 from locopower.errors import ConfigError
 from locopower.xrl.curvefit import CURVE_FORMS
 from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
@@ -71,13 +78,13 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
     type=click.Path(dir_okay=False),
     help="Raw logs: samples table (.csv or .parquet).",
 )
-@click.option("--resistance-ohm", type=float, help="Raw logs: motor resistance R [ohm].")
+@click.option("--resistance-ohm", type=FLOAT, help="Raw logs: motor resistance R [ohm].")
 @click.option(
     "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the split."
 )
 @click.option(
     "--test-fraction",
-    type=float,
+    type=FLOAT,
     default=0.2,
     show_default=True,
     help="Share of trials held out for validation, in [0, 1) (0: no validation).",
@@ -104,7 +111,7 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
 )
 @click.option(
     "--torque-inner-min-radius-m",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Leave inner torque below this radius out of the torque fit (XRL: 2.14).",
 )
@@ -118,20 +125,20 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
 @click.option(
     "--holdout-radius-below",
     "holdout_radius_below_m",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Extrapolation test: hold out every trial with turn radius below this [m].",
 )
 @click.option(
     "--holdout-speed-above",
     "holdout_speed_above_mps",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Extrapolation test: hold out every trial with speed above this [m/s].",
 )
 @click.option(
     "--mass-kg",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Physics model: robot mass [kg] (default: nominal XRL, 8 kg).",
 )

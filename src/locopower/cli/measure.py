@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
-from locopower.cli._common import emit_json, ensure_out_dir, json_option
+from locopower.cli._common import FLOAT, INT, emit_json, ensure_out_dir, json_option
 from locopower.errors import ConfigError
 
 
@@ -20,13 +20,13 @@ from locopower.errors import ConfigError
 @click.argument("log", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
     "--mass-kg",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Total robot mass [kg] (required, except with --demo: the demo log's 37.6 kg).",
 )
 @click.option(
     "--basal-power-w",
-    type=float,
+    type=FLOAT,
     default=82.0,
     show_default=True,
     help="Power with the body on a stand, legs off the ground [W], subtracted for net ε "
@@ -34,7 +34,7 @@ from locopower.errors import ConfigError
 )
 @click.option(
     "--basal-power-std-w",
-    type=float,
+    type=FLOAT,
     default=0.0,
     show_default=True,
     help="Standard uncertainty of the basal power [W], added to the net uncertainty.",
@@ -59,20 +59,20 @@ from locopower.errors import ConfigError
     show_default=True,
     help="Standard error from batch means (deterministic) or a block bootstrap (seeded).",
 )
-@click.option("--batches", type=int, default=10, show_default=True, help="Batches (blocks).")
+@click.option("--batches", type=INT, default=10, show_default=True, help="Batches (blocks).")
 @click.option(
     "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Bootstrap seed."
 )
 @click.option(
     "--tolerance",
-    type=float,
+    type=FLOAT,
     default=0.05,
     show_default=True,
     help="Automatic window: relative tolerance on rolling-mean power and speed.",
 )
 @click.option(
     "--rolling-s",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Automatic window: rolling-mean length [s] (default 10 % of the log).",
 )

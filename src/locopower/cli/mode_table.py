@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from locopower.cli._common import emit_json, json_option, parse_values
+from locopower.cli._common import FLOAT, INT, emit_json, json_option, parse_values
 from locopower.cli._sim_options import negative_power_option, sim_params_options, workers_option
 
 
@@ -50,7 +50,7 @@ from locopower.cli._sim_options import negative_power_option, sim_params_options
 )
 @click.option(
     "--max-skate-evals",
-    type=int,
+    type=INT,
     default=None,
     help="Budget of skating runs per surface, coarse grid included (default 30; --quick 12).",
 )
@@ -62,7 +62,7 @@ from locopower.cli._sim_options import negative_power_option, sim_params_options
 )
 @click.option(
     "--basal-power-w",
-    type=float,
+    type=FLOAT,
     default=82.0,
     show_default=True,
     help="Basal power [W] added to the locomotion power when choosing the skating gait "

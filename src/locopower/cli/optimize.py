@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from locopower.cli._common import emit_json, ensure_out_dir, json_option
+from locopower.cli._common import FLOAT, INT, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     BOUNDS_SPEC,
     duration_option,
@@ -52,17 +52,17 @@ DEFAULT_FREE = {"d0_m": "0.03:0.08", "theta0_rad": "0.05:0.4"}
 )
 @click.option(
     "--grid-points",
-    type=int,
+    type=INT,
     default=5,
     show_default=True,
     help="Points per free parameter in the coarse grid (and each zoom).",
 )
 @click.option(
-    "--max-evals", type=int, default=150, show_default=True, help="Budget of simulation runs."
+    "--max-evals", type=INT, default=150, show_default=True, help="Budget of simulation runs."
 )
 @click.option(
     "--xtol",
-    type=float,
+    type=FLOAT,
     default=0.01,
     show_default=True,
     help="Stop when the search scale is below this fraction of each parameter's range.",
@@ -72,7 +72,7 @@ DEFAULT_FREE = {"d0_m": "0.03:0.08", "theta0_rad": "0.05:0.4"}
 @click.option(
     "--allow-unsteady", is_flag=True, help="Let runs that did not reach steady state count."
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed (runs and DE).")
+@click.option("--seed", type=INT, default=0, show_default=True, help="Seed (runs and DE).")
 @workers_option
 @scheduler_option
 @mixed_settings_option

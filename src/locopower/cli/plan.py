@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._common import FLOAT, echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._plan_modes import COMPARE_MODES_HELP, run_compare_modes
 from locopower.cli._plan_schedule import (
     SCHEDULE_HELP,
@@ -86,13 +86,13 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 @click.option("--no-recharge", is_flag=True, help="Skip planning through charging stations.")
 @click.option(
     "--max-duration-s",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Minimum-energy plan arriving within this duration [s] (exact on the lattice).",
 )
 @click.option(
     "--max-energy-j",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Fastest plan drawing at most this motor energy [J] (exact on the lattice).",
 )
@@ -103,7 +103,7 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 )
 @click.option(
     "--tradeoff-time-s",
-    type=float,
+    type=FLOAT,
     default=300.0,
     show_default=True,
     help="Wall-time limit of the trade-off search [s]; then status time_limit with the plans "
@@ -114,7 +114,7 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 )
 @click.option(
     "--refine-time-s",
-    type=float,
+    type=FLOAT,
     default=0.5,
     show_default=True,
     help="Time budget of --refine [s] (anytime: the best valid plan found so far).",

@@ -6,7 +6,7 @@ import sys
 
 import click
 
-from locopower.cli._common import emit_json, json_option
+from locopower.cli._common import INT, emit_json, json_option
 from locopower.cli._sim_options import sim_params_options
 from locopower.report.builder import section_index
 
@@ -39,7 +39,7 @@ _EPILOG = "\b\nSections (--section KEY; the report shows each key beside its tit
 )
 @click.option("--no-cache", is_flag=True, help="Recompute every section even if unchanged.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Simulation workers.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed for synthetic data.")
+@click.option("--seed", type=INT, default=0, show_default=True, help="Seed for synthetic data.")
 @sim_params_options
 @json_option
 def command(

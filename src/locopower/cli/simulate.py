@@ -6,7 +6,7 @@ import math
 
 import click
 
-from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._common import FLOAT, echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     crawl_posture_options,
     gait_parameter_options,
@@ -41,7 +41,7 @@ from locopower.sim.api import METRIC_KEYS, default_duration_s, resolve_skating_p
 @gait_parameter_options("value")
 @click.option(
     "--duration-s",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Simulated time [s] (default: skating 10 gait periods, at least 20 s; crawl 4 periods).",
 )

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option
+from locopower.cli._common import INT, echo_table, emit_json, ensure_out_dir, json_option
 from locopower.cli._sim_options import (
     VALUES_SPEC,
     crawl_posture_options,
@@ -83,7 +83,7 @@ def _summary(result, gait: str, require_steady: bool) -> dict:
 @duration_option
 @negative_power_option
 @click.option("--extrapolate", is_flag=True, help="Allow parameters outside their valid ranges.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed passed to every run.")
+@click.option("--seed", type=INT, default=0, show_default=True, help="Seed passed to every run.")
 @click.option(
     "--out",
     "out_dir",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from locopower.cli._common import emit_json, json_option
+from locopower.cli._common import FLOAT, INT, emit_json, json_option
 from locopower.cli._synth_executed import (
     EXECUTED_HELP,
     executed_options,
@@ -70,13 +70,13 @@ from locopower.cli._synth_executed import (
 @click.option("--noise-free", is_flag=True, help="No noise: the truth exactly.")
 @click.option(
     "--noise-scale",
-    type=float,
+    type=FLOAT,
     default=1.0,
     show_default=True,
     help="Multiply every default noise level by this factor.",
 )
 @click.option(
-    "--repeats", type=int, default=1, show_default=True, help="Trials per (frequency, turn gain)."
+    "--repeats", type=INT, default=1, show_default=True, help="Trials per (frequency, turn gain)."
 )
 @click.option("--both-directions", is_flag=True, help="Alternate left and right turns.")
 @click.option(
@@ -84,14 +84,14 @@ from locopower.cli._synth_executed import (
 )
 @click.option(
     "--sample-rate-hz",
-    type=float,
+    type=FLOAT,
     default=100.0,
     show_default=True,
     help="Raw logs: sampling rate [Hz] (fit needs >= 8 samples per gait cycle: >= 8.8 Hz).",
 )
 @click.option(
     "--cycles",
-    type=int,
+    type=INT,
     default=3,
     show_default=True,
     help="Raw logs: whole gait cycles per trial.",

@@ -171,12 +171,12 @@ def load_robot_csv(
     """
     p = Path(path)
     label = what or str(p)
-    if not p.is_file():
-        raise DataError(f"{label}: file {str(p)!r} not found; pass the path of a CSV file.")
-    try:
-        raw = pd.read_csv(p, comment="#", skipinitialspace=True, dtype=str, keep_default_na=False)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise DataError(f"{label}: cannot read as CSV ({exc}).") from None
+    from locopower.fileio import read_table
+
+    raw = read_table(
+        p, what or "robot table", fix="pass the path of a CSV file", dtype=str,
+        keep_default_na=False, suffixes=(".csv", ".txt"),
+    )  # fmt: skip
     return validate_robot_table(
         raw, default_status=default_status, default_source=p.name, what=label
     )

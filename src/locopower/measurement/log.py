@@ -303,37 +303,11 @@ def _map_columns(df: pd.DataFrame, label: str) -> dict[str, str]:
 
 
 def _read_file(path: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
-    if not path.is_file():
-        raise DataError(f"log file {str(path)!r} not found; pass a CSV or Parquet file.")
-    suffix = path.suffix.lower()
-    if suffix in (".parquet", ".pq"):
-        try:
-            df = pd.read_parquet(path)
-        except (OSError, ValueError) as exc:  # pyarrow's ArrowInvalid is a ValueError
-            raise DataError(
-                f"cannot read log {str(path)!r} as Parquet ({' '.join(str(exc).split())}); "
-                "pass a valid Parquet file or a CSV log."
-            ) from None
-        return df, dict(df.attrs)
-    try:
-        meta = _header_meta(path)
-        return pd.read_csv(path, comment="#", skipinitialspace=True), meta
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError) as exc:
-        raise DataError(
-            f"cannot read log {str(path)!r} ({exc}); expected CSV or Parquet."
-        ) from None
+    from locopower.fileio import read_table
 
-
-def _header_meta(path: Path) -> dict[str, Any]:
-    meta: dict[str, Any] = {}
-    with path.open(encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            if not line.startswith("#"):
-                break
-            key, sep, value = line[1:].partition(":")
-            if sep and key.strip():
-                meta[key.strip()] = value.strip()
-    return meta
+    df = read_table(path, "log file", fix="pass a CSV or Parquet log")
+    attrs = {k: v for k, v in df.attrs.items() if k not in ("meta", "source", "label")}
+    return df, {**attrs, **df.attrs["meta"]}
 
 
 def _rows(mask: NDArray[np.bool_], limit: int = 5) -> str:

@@ -26,7 +26,6 @@ given) or ``"constant"`` (the spec's constant efficiency in both directions).
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, fields, replace
 from importlib import resources
 from pathlib import Path
@@ -51,9 +50,22 @@ def _read_calibrated() -> dict[str, Any]:
 _CAL = _read_calibrated()["params"]
 
 
+#: Range of each positive parameter [its unit]: orders of magnitude around any real value, so
+#: that 1e-300 or 1e300 (a unit slip, a typo) is refused rather than simulated.
+_POSITIVE_RANGES: dict[str, tuple[float, float]] = {
+    "cornering_stiffness_per_rad": (1e-3, 1e3),
+    "fds_k_mps_per_n": (1e-9, 10.0),
+    "slip_v_min_mps": (1e-4, 10.0),
+    "rotor_inertia_kgm2": (1e-12, 1.0),
+}
+
+
 def _finite_positive(name: str, value: float, unit: str) -> None:
-    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-        raise ConfigError(f"{name}={value!r} {unit} must be a finite number > 0.")
+    from locopower.numbers import check_number
+
+    low, high = _POSITIVE_RANGES[name]
+    fix = f"Give it in the --params file or as --{name.replace('_', '-')}."
+    check_number(value, name, low=low, high=high, unit=unit, parse_text=False, fix=fix)
 
 
 @dataclass(frozen=True)
@@ -115,13 +127,15 @@ class SimParams:
         _finite_positive("fds_k_mps_per_n", self.fds_k_mps_per_n, "m/s/N")
         _finite_positive("slip_v_min_mps", self.slip_v_min_mps, "m/s")
         _finite_positive("rotor_inertia_kgm2", self.rotor_inertia_kgm2, "kg m^2")
-        if not (isinstance(self.eta_forward, int | float) and 0 < self.eta_forward <= 1):
-            raise ConfigError(f"eta_forward={self.eta_forward!r} must lie in (0, 1].")
-        if self.eta_back is not None and not (
-            isinstance(self.eta_back, int | float) and 0 <= self.eta_back <= 1
-        ):
-            raise ConfigError(f"eta_back={self.eta_back!r} must lie in [0, 1] (or be None).")
-        if not (isinstance(self.timestep_s, int | float) and 1e-5 <= self.timestep_s <= 0.0025):
+        from locopower.numbers import check_number
+
+        check_number(
+            self.eta_forward, "eta_forward", low=0, high=1, low_open=True, parse_text=False
+        )
+        if self.eta_back is not None:
+            check_number(self.eta_back, "eta_back", low=0, high=1, parse_text=False)
+        ts = self.timestep_s
+        if not (isinstance(ts, int | float) and not isinstance(ts, bool) and 1e-5 <= ts <= 0.0025):
             raise ConfigError(
                 f"timestep_s={self.timestep_s!r} s must lie in [1e-05, 0.0025] s (--timestep-s); "
                 "the contact time constant 0.005 s needs at least 2 steps."
@@ -166,21 +180,20 @@ def load_params_file(path: str | Path, *, base: SimParams | None = None) -> SimP
     ConfigError
         When the file is missing, not JSON, or holds unknown or invalid values.
     """
+    from locopower.fileio import read_json
+
     p = Path(path)
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(
-            f"--params {p}: no such file; give a file written by calibrate."
-        ) from None
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"--params {p}: cannot read it as JSON ({exc}).") from None
-    if not isinstance(doc, dict):
-        raise ConfigError(f"--params {p}: expected a JSON object, got {type(doc).__name__}.")
+    doc = read_json(
+        p, "--params file", fix="give a JSON file written by `locopower calibrate`",
+        error=ConfigError,
+    )  # fmt: skip
     values = doc.get("params", doc)
     if not isinstance(values, dict):
         raise ConfigError(f"--params {p}: 'params' must be a JSON object of parameter values.")
-    return SimParams.from_mapping(values, base=base)
+    try:
+        return SimParams.from_mapping(values, base=base)
+    except ConfigError as exc:
+        raise ConfigError(f"--params file {str(p)!r}: {exc}") from None
 
 
 def calibrated_provenance() -> dict[str, Any]:

@@ -35,6 +35,8 @@ import numpy as np
 import pandas as pd
 
 from locopower.errors import ConfigError, DataError
+from locopower.numbers import check_column
+from locopower.plausibility import MAX_POWER_W, MAX_SPEED_MPS
 from locopower.sim.params import SimParams
 
 #: Parameters ``calibrate`` can fit (all positive; fitted in log space).
@@ -45,6 +47,20 @@ FITTABLE: tuple[str, ...] = (
     "eta_forward",
 )
 SKATING_COLUMNS: tuple[str, ...] = ("d0_m", "theta0_rad", "omega_radps", "phi_rad")
+#: Range of each number of a measurement row (low, high, unit): SI values of any robot that
+#: skates or walks; 1000 m/s, 1e-300 m/s, inf W or a negative basal power are refused with the
+#: row named.
+MEASUREMENT_RANGES: dict[str, tuple[float, float, str]] = {
+    "d0_m": (0.0, 0.5, "m"),
+    "theta0_rad": (-math.pi, math.pi, "rad"),
+    "omega_radps": (1e-3, 200.0, "rad/s"),
+    "phi_rad": (-2 * math.pi, 2 * math.pi, "rad"),
+    "crawl_speed_mps": (1e-4, 1.0, "m/s"),
+    "mass_kg": (0.01, 1e4, "kg"),
+    "speed_mps": (1e-4, MAX_SPEED_MPS, "m/s"),
+    "power_total_w": (0.0, MAX_POWER_W, "W"),
+    "power_basal_w": (0.0, MAX_POWER_W, "W"),
+}
 REQUIRED_COLUMNS: tuple[str, ...] = (
     "gait",
     "mass_kg",
@@ -70,13 +86,10 @@ def load_measurements(path: str | Path) -> pd.DataFrame:
     DataError
         For a missing file or column, an unknown gait, or a non-positive speed or power.
     """
+    from locopower.fileio import read_table
+
     p = Path(path)
-    if not p.is_file():
-        raise DataError(f"measurement file {p} does not exist; give a CSV of measured runs.")
-    try:
-        df = pd.read_csv(p, comment="#")
-    except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
-        raise DataError(f"{p}: cannot read it as CSV ({exc}).") from None
+    df = read_table(p, "measurement file", fix="give a CSV of measured runs (see --help)")
     missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
     if missing:
         raise DataError(
@@ -85,23 +98,29 @@ def load_measurements(path: str | Path) -> pd.DataFrame:
         )
     if df.empty:
         raise DataError(f"{p}: no measured runs (the file has a header only).")
-    for i, row in df.iterrows():
-        gait = row["gait"]
-        if gait == "skating":
-            need = SKATING_COLUMNS
-        elif gait == "crawl":
-            need = ("crawl_speed_mps",)
-        else:
-            raise DataError(f"{p} row {i}: gait={gait!r} must be 'skating' or 'crawl'.")
+    for i, gait in enumerate(df["gait"]):
+        if gait not in ("skating", "crawl"):
+            raise DataError(f"{p} row {i + 1}: gait={gait!r} must be 'skating' or 'crawl'.")
+        need = SKATING_COLUMNS if gait == "skating" else ("crawl_speed_mps",)
         for c in need:
-            if c not in df.columns or not np.isfinite(pd.to_numeric(row[c], errors="coerce")):
-                raise DataError(f"{p} row {i}: {gait} needs a number in column {c!r}.")
-        net = float(row["power_total_w"]) - float(row["power_basal_w"])
-        if not (float(row["speed_mps"]) > 0 and net > 0):
-            raise DataError(
-                f"{p} row {i}: speed_mps={row['speed_mps']} and power_total_w - "
-                f"power_basal_w={net:g} W must both be > 0."
-            )
+            if c not in df.columns or pd.isna(df[c].iloc[i]):
+                raise DataError(f"{p} row {i + 1}: {gait} needs a number in column {c!r}.")
+    df = df.copy()
+    for c, (low, high, unit) in MEASUREMENT_RANGES.items():
+        if c in df.columns:
+            df[c] = check_column(
+                df[c], c, low=low, high=high, unit=unit, allow_missing=c not in REQUIRED_COLUMNS,
+                where=f"{p} ", fix="Check the units (SI: m, rad, rad/s, kg, m/s, W).",
+                error=DataError,
+            )  # fmt: skip
+    net = df["power_total_w"] - df["power_basal_w"]
+    bad = np.flatnonzero(~(net > 0))
+    if bad.size:
+        i = int(bad[0])
+        raise DataError(
+            f"{p} row {i + 1}: power_total_w - power_basal_w = {net.iloc[i]:g} W must be > 0 "
+            "(the simulation is compared with the net power)."
+        )
     return df
 
 

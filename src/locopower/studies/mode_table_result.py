@@ -9,7 +9,6 @@ for a mode on a surface is ``power_w + basal_power_w``.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -304,20 +303,13 @@ def read_mode_table(path: str | Path) -> ModeTable:
     ConfigError
         When a file is missing or does not hold a mode table.
     """
-    import pandas as pd
+    from locopower.fileio import read_json, read_table
 
     p = Path(path)
     side = p.with_suffix(".json")
-    try:
-        df = pd.read_parquet(p) if p.suffix == ".parquet" else pd.read_csv(p)
-        meta = json.loads(side.read_text(encoding="utf-8"))
-    except FileNotFoundError as exc:
-        raise ConfigError(
-            f"mode table {p}: {exc.filename} not found; give a mode_table.csv written by "
-            "`locopower mode-table` (with its mode_table.json beside it)."
-        ) from None
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"mode table {p}: cannot read it ({exc}).") from None
+    fix = "give a mode_table.csv written by `locopower mode-table` (with its mode_table.json)"
+    df = read_table(p, "mode table", fix=fix, suffixes=(".csv", ".parquet"), error=ConfigError)
+    meta = read_json(side, "mode table sidecar", fix=fix, error=ConfigError)
     if meta.get("schema_version") != SCHEMA_VERSION:
         raise ConfigError(
             f"mode table {side}: schema_version {meta.get('schema_version')!r}, expected "

@@ -143,7 +143,12 @@ class ResultStore:
     # -- reading -----------------------------------------------------------------------------
     def _load(self) -> None:
         assert self.path is not None
-        text = self.path.read_text(encoding="utf-8")
+        from locopower.fileio import MAX_TABLE_BYTES, read_text
+
+        text = read_text(
+            self.path, "sweep results table", max_bytes=MAX_TABLE_BYTES,
+            fix="choose another output folder (--out) or delete the file",
+        )  # fmt: skip
         if text and not text.endswith("\n"):
             # A sweep was killed while writing its last row: drop the partial line for good.
             text = text[: text.rfind("\n") + 1]
@@ -165,7 +170,13 @@ class ResultStore:
                     f"{self.path}, line {lineno}: {len(cells)} fields, expected {len(header)}; "
                     "the file was edited or corrupted: repair or delete that line."
                 )
-            row = {c: _parse(c, t) for c, t in zip(header, cells, strict=True)}
+            try:
+                row = {c: _parse(c, t) for c, t in zip(header, cells, strict=True)}
+            except ValueError as exc:
+                raise DataError(
+                    f"{self.path}, line {lineno}: {exc}; the file was edited or corrupted: "
+                    "repair or delete that line."
+                ) from None
             self._rows[_key(row)] = row
 
     def get(self, point_id: str, settings_hash: str) -> dict[str, Any] | None:

@@ -76,59 +76,10 @@ def read_table(source: str | Path | pd.DataFrame, what: str = "table") -> pd.Dat
         df = source.copy()
         df.attrs = dict(source.attrs)
         return df
-    path = Path(source)
-    if not path.is_file():
-        raise DataError(f"{what} file {str(path)!r} does not exist.")
-    suffix = path.suffix.lower()
-    if suffix in (".csv", ".txt", ".tsv"):
-        try:
-            with path.open("rb") as fb:
-                if b"\x00" in fb.read(65536):
-                    raise DataError(
-                        f"{what} file {str(path)!r} is binary (it holds NUL bytes), not a CSV "
-                        "table; pass a CSV or Parquet table."
-                    )
-            with path.open(encoding="utf-8") as fh:
-                first = fh.readline()
-            df = pd.read_csv(
-                path,
-                comment="#",
-                sep="\t" if suffix == ".tsv" else ",",
-                skipinitialspace=True,
-                keep_default_na=False,
-                na_values=[""],
-            )
-        except (
-            pd.errors.ParserError,
-            UnicodeDecodeError,
-            pd.errors.EmptyDataError,
-            OSError,
-        ) as exc:  # binary junk fails in the first readline, before pandas sees it
-            raise DataError(
-                f"{what} file {str(path)!r} is not a readable UTF-8 CSV: {exc}; pass a CSV "
-                "or Parquet table."
-            ) from None
-        df.attrs["synthetic"] = first.lstrip("# ").upper().startswith(SYNTHETIC_LABEL)
-        df.attrs["label"] = first.lstrip("# ").strip() if first.startswith("#") else ""
-    elif suffix in (".parquet", ".pq"):
-        import pyarrow.parquet as pq
+    from locopower.fileio import read_table as read
 
-        try:
-            table = pq.read_table(path)
-        except Exception as exc:  # pyarrow raises several unrelated types
-            raise DataError(
-                f"{what} file {str(path)!r} is not a readable Parquet file: {exc}"
-            ) from None
-        meta = table.schema.metadata or {}
-        df = table.to_pandas()
-        df.attrs["synthetic"] = meta.get(b"locopower.synthetic", b"") == b"true"
-        df.attrs["label"] = meta.get(b"locopower.label", b"").decode()
-    else:
-        raise DataError(
-            f"{what} file {str(path)!r} has an unknown type {suffix!r}; use .csv or .parquet."
-        )
-    df.attrs["source"] = str(path)
-    return df
+    # words such as "inf" or "straight" stay text: _radius gives them their meaning
+    return read(source, f"{what} file", keep_default_na=False)
 
 
 def _key(name: str) -> str:

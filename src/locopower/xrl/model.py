@@ -10,7 +10,6 @@ planner load. Format (``"format": "locopower.xrl-model"``, ``"format_version": 1
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -118,7 +117,12 @@ class XrlModel:
                 f"not a locopower XRL model (format={d.get('format')!r}, expected {FORMAT!r}); "
                 "create one with `locopower fit ... --out model.json`."
             )
-        if int(d.get("format_version", 0)) > FORMAT_VERSION:
+        from locopower.numbers import check_number
+
+        version = check_number(d.get("format_version", 0), "format_version", low=0, integer=True)
+        for key in ("kinematics", "power", "torque"):
+            _check_numbers(d.get(key), key, words_ok=key == "torque")
+        if version > FORMAT_VERSION:
             raise ConfigError(
                 f"model format_version={d['format_version']} is newer than this locopower "
                 f"supports ({FORMAT_VERSION}); upgrade locopower."
@@ -179,22 +183,44 @@ class XrlModel:
     @classmethod
     def load(cls, path: str | Path) -> XrlModel:
         """Read a model file written by :meth:`save` (or ``locopower fit``)."""
+        from locopower.fileio import read_json
+
         p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"model file {str(p)!r} does not exist.")
-        try:
-            d = json.loads(p.read_text(encoding="utf-8"))
-        except json.JSONDecodeError as exc:
-            raise ConfigError(f"model file {str(p)!r} is not valid JSON: {exc}.") from None
-        except UnicodeDecodeError:
-            raise ConfigError(
-                f"model file {str(p)!r} is not UTF-8 text (a binary file?); pass the JSON "
-                "written by `locopower fit --out model.json`."
-            ) from None
+        d = read_json(
+            p, "model file", fix="pass the JSON written by `locopower fit --out model.json`",
+            error=ConfigError,
+        )  # fmt: skip
         try:
             return cls.from_dict(d)
         except LocopowerError as exc:
             raise type(exc)(f"model file {str(p)!r}: {exc}") from None
+
+
+#: Keys of a model file whose values are words (or free-form), not numbers.
+_WORD_KEYS = frozenset({"straight", "kind", "form", "uncertainty", "name", "source"})
+
+
+def _check_numbers(node: Any, path: str, *, words_ok: bool = False) -> None:
+    """Refuse, naming its key path, any value of a model's numeric parts that is not a finite
+    number: ``true``/``false``, text such as ``"heavy"``, ``nan``, ``inf`` or a 400-digit
+    integer (:func:`locopower.numbers.check_number`); ``None`` means "not given"."""
+    from locopower.numbers import check_number
+
+    if isinstance(node, dict):
+        for k, v in node.items():
+            if k not in _WORD_KEYS:
+                _check_numbers(v, f"{path}.{k}", words_ok=words_ok)
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            _check_numbers(v, f"{path}[{i}]", words_ok=words_ok)
+    elif node is not None:
+        if words_ok and isinstance(node, str):
+            try:
+                float(node)
+            except ValueError:
+                return
+        fix = "Regenerate the file with `locopower fit ... --out model.json`."
+        check_number(node, path, fix=fix)
 
 
 def power_from_dict(d: dict[str, Any]) -> PowerModel | PhysicsPowerModel:

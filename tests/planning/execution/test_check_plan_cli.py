@@ -252,7 +252,7 @@ def test_hostile_inputs(cli_plan, tmp_path, run_cli):
         (("check-plan", tmp_path, junk), "lacks"),
         (("check-plan", plan, junk), "binary"),
         (("check-plan", plan, nan), "NaN"),
-        (("check-plan", plan, tmp_path / "missing.csv"), "not found"),
+        (("check-plan", plan, tmp_path / "missing.csv"), "does not exist"),
         (("check-plan", plan), "missing RUN"),
         (("check-plan", plan, junk, "--bag", junk), "not both"),
         (("check-plan", plan, junk, "--topic", "battery=/b"), "--bag"),

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from locopower.errors import ConfigError, DataError
+from locopower.errors import ConfigError
 from locopower.planning.core.interfaces import FloatArray
 from locopower.planning.core.world import Polygon
 
@@ -86,13 +86,9 @@ class SurfaceImage:
         Every pixel colour must be in the legend (else a :class:`ConfigError` naming the first
         unknown colour, where it is, and the legend).
         """
-        from PIL import Image
+        from locopower.fileio import read_image
 
-        try:
-            with Image.open(path) as img:
-                rgb = np.asarray(img.convert("RGB"), dtype=np.int64)
-        except (OSError, ValueError) as exc:
-            raise DataError(f"cannot read surface image {path!s}: {exc}") from exc
+        rgb = read_image(path, "surface image", mode="RGB").astype(np.int64)
         code = (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]
         labels = np.full(code.shape, -1, dtype=np.int64)
         for (r, g, b), idx in legend.items():

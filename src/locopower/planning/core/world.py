@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from locopower.errors import ConfigError, DataError
+from locopower.errors import ConfigError
 from locopower.planning.core.interfaces import FloatArray, WorldBase
 
 
@@ -137,13 +137,9 @@ class OccupancyGrid:
         threshold: float = 0.5,
     ) -> OccupancyGrid:
         """Read an image; pixels darker than ``threshold`` (0..1 grey level) are obstacles."""
-        from PIL import Image
+        from locopower.fileio import read_image
 
-        try:
-            with Image.open(path) as img:
-                grey = np.asarray(img.convert("L"), dtype=float) / 255.0
-        except (OSError, ValueError) as exc:
-            raise DataError(f"cannot read occupancy image {path!s}: {exc}") from exc
+        grey = read_image(path, "occupancy image", mode="L").astype(float) / 255.0
         if not 0.0 < threshold <= 1.0:
             raise ConfigError(f"threshold={threshold!r} must be in (0, 1] (grey level).")
         return cls(grey < threshold, metres_per_pixel, origin_m)

@@ -173,44 +173,7 @@ def read_run(
 
 
 def _read_file(path: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
-    if not path.is_file():
-        raise DataError(
-            f"run log {str(path)!r} not found; pass a CSV or Parquet file (or a ROS bag with "
-            "--bag)."
-        )
-    suffix = path.suffix.lower()
-    if suffix in (".parquet", ".pq"):
-        import pyarrow.parquet as pq
+    from locopower.fileio import read_table
 
-        try:
-            table = pq.read_table(path)
-        except Exception as exc:  # pyarrow raises several unrelated types
-            raise DataError(
-                f"cannot read run log {str(path)!r} as Parquet ({' '.join(str(exc).split())})."
-            ) from None
-        md = table.schema.metadata or {}
-        meta = {
-            "synthetic": md.get(b"locopower.synthetic", b"false").decode(),
-            "label": md.get(b"locopower.label", b"").decode(),
-        }
-        return table.to_pandas(), meta
-    if suffix not in (".csv", ".txt"):
-        raise DataError(
-            f"run log {str(path)!r} has an unknown type {suffix!r}; use .csv or .parquet (or "
-            "--bag for a ROS bag)."
-        )
-    with path.open("rb") as fb:
-        if b"\x00" in fb.read(65536):
-            raise DataError(f"run log {str(path)!r} is binary (NUL bytes), not a CSV table.")
-    meta: dict[str, Any] = {}
-    try:
-        with path.open(encoding="utf-8") as fh:
-            for line in fh:
-                if not line.startswith("#"):
-                    break
-                key, sep, value = line[1:].partition(":")
-                if sep and key.strip():
-                    meta[key.strip()] = value.strip()
-        return pd.read_csv(path, comment="#", skipinitialspace=True), meta
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise DataError(f"cannot read run log {str(path)!r} ({exc}); expected CSV.") from None
+    df = read_table(path, "run log", fix="pass a CSV or Parquet file (or a ROS bag with --bag)")
+    return df, dict(df.attrs["meta"])

@@ -23,7 +23,6 @@ Files in a plan folder (``locopower plan ... --out DIR``):
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -292,10 +291,9 @@ def read_schedule(plan_dir: str | Path) -> CommandSchedule:
             f"plan folder {str(d)!r} lacks {', '.join(missing)}; it was not written by "
             "`locopower plan SCENARIO --out DIR` (a single plan, not --compare)."
         )
-    try:
-        meta = json.loads((d / META_JSON).read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise DataError(f"{str(d / META_JSON)!r} is not valid JSON ({exc}).") from None
+    from locopower.fileio import read_json
+
+    meta = read_json(d / META_JSON, "plan file", fix=_REWRITE, expect=None)
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise DataError(
             f"{str(d / META_JSON)!r} is not a locopower command schedule (format "
@@ -333,12 +331,10 @@ def read_schedule(plan_dir: str | Path) -> CommandSchedule:
     return CommandSchedule(edges, path, meta)
 
 
+_REWRITE = "write the plan again with `locopower plan SCENARIO --out DIR`"
+
+
 def _read_csv(p: Path) -> pd.DataFrame:
-    try:
-        with p.open("rb") as fb:
-            if b"\x00" in fb.read(65536):
-                raise DataError(f"{str(p)!r} is binary, not a CSV table; write the plan again.")
-        df = pd.read_csv(p)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise DataError(f"{str(p)!r} is not a readable CSV ({exc}).") from None
-    return df
+    from locopower.fileio import read_table
+
+    return read_table(p, "plan file", fix=_REWRITE, suffixes=(".csv",))

@@ -13,15 +13,24 @@ sidecar: drivers and computers, drawn whatever the robot does); energy is its in
 from __future__ import annotations
 
 import csv
-import json
+import io
 import math
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
 from locopower.errors import ConfigError, DataError
+from locopower.plausibility import MAX_POWER_W, MAX_SPEED_MPS
 
 MODES: tuple[str, ...] = ("walk", "skate")
+#: Range of each number of a row: (low, high, unit). A speed below 0.1 mm/s or above any
+#: robot's (:data:`locopower.plausibility.MAX_SPEED_MPS`) is a unit slip or junk, and would make
+#: the planner's step counts explode (1e-300 m/s, 1e9 m/s).
+_RANGES: dict[str, tuple[float, float, str]] = {
+    "speed_mps": (1e-4, MAX_SPEED_MPS, "m/s"),
+    "power_w": (0.0, MAX_POWER_W, "W"),
+    "cost_of_transport": (0.0, 1e4, ""),
+}
 #: Columns every table has (the contract's schema).
 COLUMNS: tuple[str, ...] = (
     "surface", "mode", "feasible", "speed_mps", "power_w", "cost_of_transport", "d0_m",
@@ -190,26 +199,48 @@ class ModeTable:
                 f"mode table {str(path)!r} has no sidecar {side.name} beside it (mass_kg, "
                 "basal_power_w, surfaces); write both with `locopower mode-table --out DIR`."
             )
+        from locopower.fileio import MAX_TABLE_BYTES, read_json, read_text
+        from locopower.numbers import check_number
+
+        fix = "write both files with `locopower mode-table --out DIR`"
+        meta = read_json(side, "mode table sidecar", fix=fix)
+        text = read_text(path, "mode table", fix=fix, max_bytes=MAX_TABLE_BYTES)
         try:
-            meta = json.loads(side.read_text(encoding="utf-8"))
-            with path.open(newline="", encoding="utf-8") as fh:
-                raw = list(csv.DictReader(fh))
-        except (OSError, ValueError) as exc:
-            raise DataError(f"cannot read mode table {path}: {exc}") from exc
+            raw = list(csv.DictReader(io.StringIO(text, newline="")))
+        except csv.Error as exc:
+            raise DataError(
+                f"mode table {str(path)!r} is not a readable CSV ({exc}); {fix}."
+            ) from None
         rows = tuple(_row(r, path, i) for i, r in enumerate(raw))
-        try:
-            return cls(
-                rows=rows,
-                mass_kg=float(meta["mass_kg"]),
-                basal_power_w=float(meta["basal_power_w"]),
-                g_mps2=float(meta.get("g_mps2", 9.81)),
-                surfaces=dict(meta.get("surfaces", {})),
-                provisional=bool(meta.get("provisional", False)),
-                source=str(path),
-                note=str(meta.get("source", "")),
-            )
-        except KeyError as exc:
-            raise DataError(f"mode table sidecar {side} lacks the key {exc}.") from None
+        where = f"mode table sidecar {side}: "
+        for key in ("mass_kg", "basal_power_w"):
+            if key not in meta:
+                raise DataError(f"mode table sidecar {side} lacks the key {key!r}; {fix}.")
+        provisional = meta.get("provisional", False)
+        if not isinstance(provisional, bool):
+            raise DataError(f"{where}provisional={provisional!r} must be true or false.")
+        surfaces = meta.get("surfaces", {})
+        if not isinstance(surfaces, dict):
+            raise DataError(f"{where}surfaces must be an object of surface entries.")
+        return cls(
+            rows=rows,
+            mass_kg=check_number(
+                meta["mass_kg"], "mass_kg", low=0.01, high=1e4, unit="kg", where=where,
+                error=DataError,
+            ),
+            basal_power_w=check_number(
+                meta["basal_power_w"], "basal_power_w", low=0, high=MAX_POWER_W, unit="W",
+                where=where, error=DataError,
+            ),
+            g_mps2=check_number(
+                meta.get("g_mps2", 9.81), "g_mps2", low=0.1, high=100, unit="m/s^2",
+                where=where, error=DataError,
+            ),
+            surfaces=dict(surfaces),
+            provisional=provisional,
+            source=str(path),
+            note=str(meta.get("source", "")),
+        )  # fmt: skip
 
 
 def _row(r: dict, path: Path, i: int) -> ModeRow:
@@ -224,12 +255,13 @@ def _row(r: dict, path: Path, i: int) -> ModeRow:
         v = (r.get(key) or "").strip()
         if v.lower() in ("", "nan", "none"):
             return math.nan
-        try:
-            return float(v)
-        except ValueError:
-            raise DataError(
-                f"mode table {path} row {i + 2}: {key}={v!r} is not a number."
-            ) from None
+        from locopower.numbers import check_number
+
+        low, high, unit = _RANGES[key]
+        return check_number(
+            v, key, low=low, high=high, unit=unit, where=f"mode table {path} row {i + 2}: ",
+            fix="Rebuild it with `locopower mode-table`.", error=DataError,
+        )  # fmt: skip
 
     return ModeRow(
         surface=str(r["surface"]).strip(),

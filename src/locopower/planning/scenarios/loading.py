@@ -207,13 +207,12 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
                 f"scenario file {str(p)!r} does not exist; give a path to a YAML file or one of "
                 f"the built-in names: {', '.join(builtin_scenarios())}."
             )
-        try:
-            text = p.read_text(encoding="utf-8")
-        except (UnicodeDecodeError, OSError) as exc:
-            raise ConfigError(
-                f"scenario file {str(p)!r} cannot be read as UTF-8 text ({exc}); give a YAML "
-                "scenario file (see `locopower scenarios` for templates)."
-            ) from None
+        from locopower.fileio import read_text
+
+        text = read_text(
+            p, "scenario file", fix="give a YAML scenario file (see `locopower scenarios`)",
+            error=ConfigError,
+        )  # fmt: skip
         source, base = str(p), p.parent
     else:
         entry = _builtin_path(str(name_or_path))
