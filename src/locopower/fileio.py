@@ -345,8 +345,10 @@ def read_image(
     max_bytes = MAX_IMAGE_BYTES if max_bytes is None else max_bytes
     max_pixels = MAX_IMAGE_PIXELS if max_pixels is None else max_pixels
     p = check_input_file(path, what, fix=fix, max_bytes=max_bytes, error=error)
+    limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None  # our cap, checked below
     try:
-        with Image.open(p) as img:
+        with Image.open(p) as img:  # reads the header only
+            Image.MAX_IMAGE_PIXELS = limit
             w, h = img.size
             if w <= 0 or h <= 0 or w * h > max_pixels:
                 raise _fail(
@@ -366,3 +368,5 @@ def read_image(
         raise _fail(error, what, p, f"is too large to decode ({_one_line(exc)})", fix) from None
     except (OSError, ValueError, SyntaxError, EOFError, MemoryError) as exc:
         raise _fail(error, what, p, f"cannot be decoded ({_one_line(exc)[:160]})", fix) from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit

@@ -440,10 +440,10 @@ def _file_cases() -> list[Case]:
     out.append(_c("terrain-image-ok", "plan", "{d}/terrain_ok.yaml", expect="ok"))
     # mode tables
     for tag, needles in (
-        ("speed_1e9", ("speed_mps=1e+09",)), ("speed_inf", ("speed_mps=inf",)),
-        ("speed_tiny", ("speed_mps=1e-300",)), ("speed_text", ("'fast'",)),
-        ("power_text", ("'lots'",)), ("power_neg", ("power_w=-5",)),
-        ("speed_digits", ("speed_mps",)), ("power_huge", ("power_w=1e+30",)),
+        ("speed_1e9", ("speed_mps='1e9'",)), ("speed_inf", ("speed_mps='inf'",)),
+        ("speed_tiny", ("speed_mps='1e-300'",)), ("speed_text", ("'fast'",)),
+        ("power_text", ("'lots'",)), ("power_neg", ("power_w='-5'",)),
+        ("speed_digits", ("speed_mps",)), ("power_huge", ("power_w='1e30'",)),
         ("mass_text", ("mass_kg='heavy'",)), ("mass_true", ("mass_kg=true",)),
         ("mass_digits", ("mass_kg=a 401-digit integer",)), ("mass_inf", ("mass_kg",)),
         ("basal_text", ("basal_power_w='some'",)), ("basal_neg", ("basal_power_w=-82",)),
@@ -522,10 +522,10 @@ def _file_cases() -> list[Case]:
         )
     # calibrate rows
     for tag, needles in (
-        ("speed_inf", ("speed_mps=inf",)), ("power_inf", ("power_total_w=inf",)),
+        ("speed_inf", ("speed_mps='inf'",)), ("power_inf", ("power_total_w=inf",)),
         ("speed_1000", ("speed_mps=1000",)), ("basal_neg", ("power_basal_w=-50",)),
         ("speed_text", ("speed_mps='fast'",)), ("power_text", ("power_total_w='lots'",)),
-        ("speed_tiny", ("speed_mps=1e-300",)), ("power_huge", ("power_total_w=1e+12",)),
+        ("speed_tiny", ("speed_mps='1e-300'",)), ("power_huge", ("power_total_w=1e+12",)),
         ("speed_digits", ("speed_mps",)), ("basal_nan", ("power_basal_w",)),
         ("speed_true", ("speed_mps=",)), ("power_neg", ("power_total_w=-452",)),
         ("mass_text", ("mass_kg='heavy'",)), ("mass_zero", ("mass_kg=0",)),
@@ -667,7 +667,8 @@ def _option_cases() -> list[Case]:
     for pre, opt, values in _OPTION_VALUES:
         for v in values:
             tag = "digits" if len(v) > 40 else v
-            needles = (f"{opt}|{opt[2:].replace('-', '_')}",)  # the option or the quantity
+            # the option or the quantity it sets
+            needles = (f"{opt}|{opt[2:].replace('-', '_')}|{opt[2:].replace('-', ' ')[:-4]}",)
             out.append(_c(f"{pre[0]}{opt}={tag}", *pre, opt, v, needles=needles, slow=True))
     return out
 

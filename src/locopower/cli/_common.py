@@ -17,6 +17,7 @@ __all__ = [
     "FLOAT",
     "INT",
     "NumberType",
+    "echo_columns",
     "echo_table",
     "emit_json",
     "ensure_out_dir",
@@ -61,6 +62,29 @@ class NumberType(click.ParamType):
 FLOAT = NumberType()
 #: An integer that fits 64 bits (``type=int``: 400-digit integers refused).
 INT = NumberType(integer=True, low=-(2**63), high=2**63 - 1)
+
+
+#: Units of the canonical column names, by suffix.
+_UNITS = {
+    "_mps": "m/s", "_hz": "Hz", "_m": "m", "_w": "W", "_nm": "N m", "_s": "s", "_a": "A",
+    "_v": "V", "_radps": "rad/s", "_rad": "rad", "_kg": "kg", "_ohm": "ohm",
+}  # fmt: skip
+
+
+def column_unit(canon: str) -> str:
+    """The unit of a canonical column name (``speed_mps`` -> ``m/s``; ``turn_gain`` -> ``-``)."""
+    for suffix in sorted(_UNITS, key=len, reverse=True):
+        if canon.endswith(suffix):
+            return _UNITS[suffix]
+    return "-"
+
+
+def echo_columns(columns: dict[str, str], what: str = "columns") -> None:
+    """Print on stderr which input column became which quantity, with its unit (so a column
+    in the wrong unit is seen before its numbers are believed)."""
+    if columns:
+        parts = [f"{canon} [{column_unit(canon)}] <- {col!r}" for canon, col in columns.items()]
+        click.echo(f"{what}: " + ", ".join(parts), err=True)
 
 
 def emit_json(obj: Any) -> None:

@@ -7,6 +7,7 @@ import click
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
 from locopower.cli._common import (
     FLOAT,
+    echo_columns,
     echo_table,
     emit_json,
     ensure_out_dir,
@@ -140,7 +141,15 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
     "--mass-kg",
     type=FLOAT,
     default=None,
-    help="Physics model: robot mass [kg] (default: nominal XRL, 8 kg).",
+    help="Robot mass [kg], for the physics model and the plausibility checks (power per kg, "
+    "cost of transport; default: nominal XRL, 8 kg).",
+)
+@click.option(
+    "--leg-length-m",
+    type=FLOAT,
+    default=None,
+    help="Leg length [m] for the plausibility check of the stride per gait cycle v/f "
+    "(default: the XRL's leg radius, 0.133 m).",
 )
 @click.option(
     "--truth",
@@ -176,6 +185,7 @@ def command(
     holdout_radius_below_m,
     holdout_speed_above_mps,
     mass_kg,
+    leg_length_m,
     truth_file,
     name,
     out_file,
@@ -219,10 +229,6 @@ def command(
     if extrapolating:
         _refuse_split_with_holdouts()
     if mass_kg is not None:
-        if power_model == "empirical":
-            raise ConfigError(
-                "--mass-kg applies to the physics model; add --power-model physics or both."
-            )
         if not (mass_kg > 0 and mass_kg < 1e4):
             raise ConfigError(f"--mass-kg={mass_kg:g} must be a robot's mass in (0, 1e4) kg.")
     truth = None
@@ -248,6 +254,7 @@ def command(
         holdout_radius_below_m=holdout_radius_below_m,
         holdout_speed_above_mps=holdout_speed_above_mps,
         mass_kg=mass_kg,
+        leg_length_m=leg_length_m,
         truth=truth,
     )
     written = {}
@@ -266,9 +273,11 @@ def command(
 
         matplotlib.use("Agg")
         written["plots"] = [str(p) for p in report.plot_all(ensure_out_dir(plots_dir))]
+    columns = report.model.meta.get("columns", {})
     if as_json:
-        emit_json({**report.to_dict(), "written": written})
+        emit_json({**report.to_dict(), "columns": columns, "written": written})
         return
+    echo_columns(columns, "columns read")
     _print_report(report, seed, written)
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
-from locopower.cli._common import FLOAT, INT, emit_json, ensure_out_dir, json_option
+from locopower.cli._common import FLOAT, INT, echo_columns, emit_json, ensure_out_dir, json_option
 from locopower.errors import ConfigError
 
 
@@ -179,7 +179,9 @@ def command(
     )
     win = parse_window(window, data.time_s) if window else None
     result = measure_specific_resistance(data, config, win)
-    summary = result.to_dict()
+    summary = {**result.to_dict(), "columns": data.columns}
+    if not as_json:
+        echo_columns(data.columns, "columns read")
     if demo:
         summary["demo"] = True
         for key in ("true_gross_specific_resistance", "true_net_specific_resistance"):

@@ -21,6 +21,7 @@ as metadata (``# synthetic: true`` marks a synthetic log).
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -32,10 +33,20 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from locopower.errors import DataError
+from locopower.plausibility import MAX_SPEED_MPS
 
 FloatArray = NDArray[np.float64]
 
 #: Canonical column -> accepted aliases (after normalisation to lower_snake_case).
+#: Range of each logged quantity (low, high, unit): a sample beyond it is junk or a unit slip
+#: whatever the robot (speeds: :data:`locopower.plausibility.MAX_SPEED_MPS`).
+SAMPLE_RANGES: dict[str, tuple[float, float, str]] = {
+    "time_s": (-1e9, 1e9, "s"),
+    "voltage_v": (-math.inf, 1e4, "V"),  # <= 0 V has its own message below
+    "current_a": (-1e4, 1e4, "A"),
+    "speed_mps": (-MAX_SPEED_MPS, MAX_SPEED_MPS, "m/s"),
+    "distance_m": (-1e7, 1e7, "m"),
+}
 COLUMN_ALIASES: dict[str, tuple[str, ...]] = {
     "time_s": ("time_s", "t_s", "t", "time", "timestamp_s", "time_sec", "seconds"),
     "voltage_v": (
@@ -121,6 +132,8 @@ class MeasurementLog:
     distance_m: FloatArray | None = None
     source: str = ""
     meta: dict[str, Any] = field(default_factory=dict)
+    #: which input column became which quantity: canonical name -> the log's column
+    columns: dict[str, str] = field(default_factory=dict)
 
     @property
     def power_w(self) -> FloatArray:
@@ -181,15 +194,14 @@ def read_log(
         label = str(source)
     cols = _map_columns(df, label)
     arrays: dict[str, FloatArray] = {}
+    from locopower.numbers import check_column
+
     for canon, col in cols.items():
-        values = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
-        bad = ~np.isfinite(values)
-        if bad.any():
-            raise LogValueError(
-                f"{label}: column {col!r} ({canon}) has {int(bad.sum())} NaN/inf/non-numeric "
-                f"value(s), first at data row(s) {_rows(bad)}; fill or drop those rows."
-            )
-        arrays[canon] = values
+        low, high, unit = SAMPLE_RANGES[canon]
+        arrays[canon] = check_column(
+            df[col], str(col), low=low, high=high, unit=unit, where=f"{label}: data ",
+            fix="Fill or drop that row, or check the column's units.", error=LogValueError,
+        )  # fmt: skip
     n = arrays["time_s"].size
     if n < MIN_SAMPLES:
         raise LogValueError(f"{label}: only {n} samples; need at least {MIN_SAMPLES}.")
@@ -218,6 +230,7 @@ def read_log(
         distance_m=arrays.get("distance_m"),
         source=label,
         meta=meta,
+        columns={canon: str(col) for canon, col in cols.items()},
     )
 
 

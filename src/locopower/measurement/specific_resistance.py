@@ -282,6 +282,16 @@ def plausibility_warnings(
             f"mean battery power {power_w:.4g} W is more than {PLAUSIBLE_POWER_PER_KG_W:g} W per "
             f"kg of the {mass_kg:g} kg robot: check the current and voltage units."
         )
+    # relative to the robot: a mass in g or a power in mW passes the bounds above
+    from locopower.plausibility import relative_checks
+
+    kinds = ("power_per_kg",) if power_w / mass_kg <= PLAUSIBLE_POWER_PER_KG_W else ()
+    if PLAUSIBLE_GROSS[0] <= gross <= PLAUSIBLE_GROSS[1]:
+        kinds += ("cost_of_transport",)
+    out += relative_checks(
+        speed_mps=[speed_mps], power_w=[power_w], mass_kg=mass_kg, refuse=False, kinds=kinds,
+        speed_column="speed",
+    )  # fmt: skip
     return out
 
 

@@ -270,6 +270,11 @@ def fit_power(
     return model, lines, fits, notes
 
 
+#: The XRL's leg length for the stride check [m]: the leg radius of the Buehler clock's stance
+#: sweep, ``r_leg = L / phi_s`` (nominal geometry: L = 0.104 m over phi_s = 0.785 rad).
+XRL_LEG_LENGTH_M = SkidSteerGeometry().stance_length_m / SkidSteerGeometry().sweep_rad
+
+
 def fit_xrl_models(
     summary: str | Path | pd.DataFrame | None = None,
     *,
@@ -289,6 +294,7 @@ def fit_xrl_models(
     geometry: SkidSteerGeometry | None = None,
     truth: XrlModel | None = None,
     mass_kg: float | None = None,
+    leg_length_m: float | None = None,
 ) -> FitReport:
     """Fit kinematic, torque and power models from a summary table or raw logs.
 
@@ -326,6 +332,7 @@ def fit_xrl_models(
             geometry=geometry,
             truth=truth,
             mass_kg=mass_kg,
+            leg_length_m=leg_length_m,
         )
         .fit(table)
         .report_
@@ -367,7 +374,11 @@ class XrlFitter:
         A known model (synthetic logs): each fit's predictions are compared with it over the
         data's range (``report_.truth_comparison``).
     mass_kg
-        Robot mass [kg] of the default physics geometry (ignored when ``geometry`` is given).
+        Robot mass [kg] of the default physics geometry (ignored when ``geometry`` is given)
+        and of the plausibility checks (default: nominal XRL, 8 kg).
+    leg_length_m
+        The robot's leg length [m] for the stride-per-cycle check (default:
+        :data:`XRL_LEG_LENGTH_M`); see :func:`locopower.plausibility.relative_checks`.
 
     Attributes
     ----------
@@ -391,6 +402,7 @@ class XrlFitter:
         geometry: SkidSteerGeometry | None = None,
         truth: XrlModel | None = None,
         mass_kg: float | None = None,
+        leg_length_m: float | None = None,
     ) -> None:
         self.seed = seed
         self.test_fraction = test_fraction
@@ -405,6 +417,7 @@ class XrlFitter:
         self.geometry = geometry
         self.truth = truth
         self.mass_kg = mass_kg
+        self.leg_length_m = leg_length_m
 
     def fit(self, summary: str | Path | pd.DataFrame) -> XrlFitter:
         """Fit on a summary table (file or DataFrame); returns ``self``."""
@@ -417,6 +430,7 @@ class XrlFitter:
                 "(CLI: --power-model)."
             )
         table = load_summary(summary)
+        implausible = self._check_relative(table)
         extrapolation = extrapolation_mask(
             table, self.holdout_radius_below_m, self.holdout_speed_above_mps
         )
@@ -470,6 +484,7 @@ class XrlFitter:
                 notes.append(note)
         curve_fits = {"turn_radius": radius_fit, **power_fits}
         notes.extend(identifiability_notes(curve_fits))
+        notes.extend(implausible)
         torque = None
         if "torque_inner_nm" in table:
             torque, tfits = fit_torque(
@@ -550,6 +565,7 @@ class XrlFitter:
                 "curve_forms": {k: v.form for k, v in curve_fits.items()},
                 "inner_torque_min_radius_m": self.inner_torque_min_radius_m,
                 "label": table.attrs.get("label", ""),
+                "columns": dict(table.attrs.get("columns", {})),
                 "power_model": "physics" if not empirical else "empirical",
             },
         )
@@ -594,6 +610,32 @@ class XrlFitter:
         )
         self.model_ = model if empirical else physics_model
         return self
+
+    def _check_relative(self, table: pd.DataFrame) -> list[str]:
+        """Stride per cycle, power per kg and cost of transport of the logs against the robot
+        (:func:`locopower.plausibility.relative_checks`): raises for a unit slip, returns
+        warnings for the notes."""
+        from locopower.numbers import check_number
+        from locopower.plausibility import relative_checks
+
+        leg = XRL_LEG_LENGTH_M if self.leg_length_m is None else self.leg_length_m
+        leg = check_number(leg, "leg_length_m", low=0.005, high=10, unit="m")
+        mass = self.geometry.mass_kg if self.geometry is not None else self.mass_kg
+        mass = SkidSteerGeometry().mass_kg if mass is None else mass
+        power = None
+        if "power_inner_w" in table:
+            power = (table["power_inner_w"] + table["power_outer_w"]).to_numpy()
+        columns = table.attrs.get("columns", {})
+        found = relative_checks(
+            speed_mps=table["speed_mps"].to_numpy(),
+            f_hz=table["f_hz"].to_numpy(),
+            leg_length_m=leg,
+            power_w=power,
+            mass_kg=mass,
+            where=f"summary table {table.attrs.get('source', 'DataFrame')}",
+            speed_column=columns.get("speed_mps", "speed_mps"),
+        )
+        return [f"implausible for this robot: {w}" for w in found]
 
     def predict(self, speed_mps, turn_radius_m, *, extrapolate: bool = False):
         """Inner and outer power [W] of the fitted model (see :meth:`PowerModel.side_powers_w`)."""

@@ -108,7 +108,12 @@ def normalise_columns(
                     f"{', '.join(map(str, df.columns)) or 'none'}."
                 )
     out = df[list(rename)].rename(columns=rename)
-    out.attrs = dict(df.attrs)
+    # which input column became which quantity (composed over repeated normalisation)
+    before = df.attrs.get("columns", {})
+    out.attrs = {
+        **df.attrs,
+        "columns": {canon: before.get(str(col), str(col)) for col, canon in rename.items()},
+    }
     return out
 
 
