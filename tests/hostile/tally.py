@@ -1,4 +1,4 @@
-"""Run every hostile case of ``cases.py`` in this process and count the verdicts.
+"""Run every hostile case of ``hostile_cases.py`` in this process and count the verdicts.
 
     python tests/hostile/tally.py [--timeout-s 20] [--only SUBSTRING] [--verbose]
 
@@ -23,7 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import cases as hostile
+import hostile_cases as hostile
 
 
 class _Timeout(BaseException):

@@ -522,10 +522,10 @@ def _file_cases() -> list[Case]:
         )
     # calibrate rows
     for tag, needles in (
-        ("speed_inf", ("speed_mps='inf'",)), ("power_inf", ("power_total_w=inf",)),
+        ("speed_inf", ("speed_mps=inf",)), ("power_inf", ("power_total_w=inf",)),
         ("speed_1000", ("speed_mps=1000",)), ("basal_neg", ("power_basal_w=-50",)),
         ("speed_text", ("speed_mps='fast'",)), ("power_text", ("power_total_w='lots'",)),
-        ("speed_tiny", ("speed_mps='1e-300'",)), ("power_huge", ("power_total_w=1e+12",)),
+        ("speed_tiny", ("speed_mps=1e-300",)), ("power_huge", ("power_total_w=1e+12",)),
         ("speed_digits", ("speed_mps",)), ("basal_nan", ("power_basal_w",)),
         ("speed_true", ("speed_mps=",)), ("power_neg", ("power_total_w=-452",)),
         ("mass_text", ("mass_kg='heavy'",)), ("mass_zero", ("mass_kg=0",)),
@@ -700,7 +700,7 @@ def _plausibility_cases() -> list[Case]:
             "--mass-kg",
             "0.0376",
             expect="warn",
-            needles=("W/kg",),
+            needles=("W per kg",),
         ),
     ]
 
