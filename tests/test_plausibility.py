@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
 from locopower.plausibility import MAX_POWER_W, MAX_SPEED_MPS
@@ -72,3 +73,66 @@ def test_usage_errors_are_one_line(user_error):
     user_error(["chart", "--add", "no-such-file.csv"], "--add", "locopower chart --help")
     user_error(["power"], "Missing option '--speed-mps'")
     user_error(["no-such-command"], "No such command")
+
+
+# -- relative plausibility (issue 27): unit slips the absolute bounds cannot see ---------------
+
+
+def test_literature_cost_of_transport_range_is_the_tables():
+    from locopower.literature.dataset import load_literature
+    from locopower.plausibility import LITERATURE_COST_OF_TRANSPORT
+
+    eps = load_literature()["specific_resistance"].dropna()
+    assert LITERATURE_COST_OF_TRANSPORT == (eps.min(), eps.max())
+
+
+def test_stride_per_cycle_against_the_leg():
+    from locopower.errors import DataError
+    from locopower.plausibility import relative_checks
+    from locopower.xrl.fitting import XRL_LEG_LENGTH_M
+
+    f = np.array([0.5, 0.8, 1.1])
+    # the XRL: v = 0.16 f, 1.2 leg lengths per cycle
+    assert relative_checks(speed_mps=0.16 * f, f_hz=f, leg_length_m=XRL_LEG_LENGTH_M) == []
+    # 6 leg lengths per cycle: warned, with the numbers
+    (w,) = relative_checks(speed_mps=0.795 * f, f_hz=f, leg_length_m=XRL_LEG_LENGTH_M)
+    assert "v/f = 0.795 m" in w and "6 leg lengths" in w
+    # the newcomer's cm/s column: 121 leg lengths, refused
+    with pytest.raises(DataError, match=r"v/f = 16 m .* 121 leg lengths .*v/f would be 0.16"):
+        relative_checks(speed_mps=16.0 * f, f_hz=f, leg_length_m=XRL_LEG_LENGTH_M)
+
+
+def test_power_per_kg_and_cost_of_transport():
+    from locopower.errors import DataError
+    from locopower.plausibility import relative_checks
+
+    # the Roller-Walker's hardware run: 452 W, 37.6 kg, 2.27 m/s -> 12 W/kg, eps 0.54
+    assert relative_checks(speed_mps=[2.27], power_w=[452.0], mass_kg=37.6) == []
+    # its mass typed in grams: 0.012 W/kg and eps 5.4e-4 are warned about
+    found = relative_checks(speed_mps=[2.27], power_w=[452.0], mass_kg=37600, refuse=False)
+    assert len(found) == 2 and "0.012 W/kg" in found[0] and "5.4e-04" not in found[1]
+    assert "P/(m g v) = 0.00054" in found[1]
+    # refused where fit calls it: eps 5.4e-4 is more than 10x below the literature's least
+    with pytest.raises(DataError, match="cost of transport"):
+        relative_checks(speed_mps=[2.27], power_w=[452.0], mass_kg=37600)
+
+
+def test_fit_refuses_a_speed_column_in_cm_per_s(user_error, tmp_path):
+    df = synthetic_summary(seed=0)
+    df["speed_mps"] *= 100  # logged in cm/s under the m/s name
+    path = tmp_path / "cms.csv"
+    df.to_csv(path, index=False)
+    user_error(["fit", "--summary", path], "stride per gait cycle", "leg lengths", "cm/s")
+
+
+def test_fit_and_measure_print_which_column_became_which_quantity(run_cli, tmp_path):
+    df = synthetic_summary(seed=0).rename(columns={"speed_mps": "v", "f_hz": "frequency"})
+    path = tmp_path / "aliased.csv"
+    df.to_csv(path, index=False)
+    code, out, err = run_cli("fit", "--summary", path)
+    assert code == 0, err
+    assert "speed_mps [m/s] <- 'v'" in err and "f_hz [Hz] <- 'frequency'" in err
+    code, out, err = run_cli("fit", "--summary", path, "--json")
+    assert json.loads(out)["columns"]["speed_mps"] == "v"
+    code, out, err = run_cli("measure", "--demo")
+    assert code == 0 and "voltage_v [V] <- 'voltage_v'" in err

@@ -64,7 +64,7 @@ SYNTHETIC_LABEL = "SYNTHETIC"
 
 
 def _mib(n: float) -> str:
-    return f"{n / (1 << 20):.4g} MiB"
+    return f"{n / (1 << 20):.4g} MiB" if n >= 1 << 20 else f"{int(n):,} bytes"
 
 
 def _fail(error: type[LocopowerError], what: str, path: Path, problem: str, fix: str):

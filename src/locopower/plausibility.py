@@ -193,7 +193,7 @@ def relative_checks(
                     "power_per_kg",
                     verdict,
                     f"the power per kilogram P/m = {p:.4g} W / {mass_kg:g} kg = {per_kg:.3g} W/kg "
-                    "is outside the {lo:g}-{hi:g} W/kg robots and animals draw; check "
+                    f"is outside the {lo:g}-{hi:g} W/kg robots and animals draw; check "
                     "the power units (W, not mW or kW) and the mass (kg, not g)",
                 )
             )

@@ -256,6 +256,23 @@ def make_files(d: Path) -> Path:
     for tag, img in (("bomb", "bomb.png"), ("binary", "bin.png"), ("text", "text.png")):
         (d / f"occ_{tag}.yaml").write_text(occ.format(img=img))
 
+    # numbers in a scenario file (YAML)
+    big = "9" * 400
+    for tag, old_text, new_text in (
+        ("expansions_digits", "max_expansions: 2000", f"max_expansions: {big}"),
+        ("switch_digits", "switch_duration_s: 8.0", f"switch_duration_s: {big}"),
+        ("switch_true", "switch_duration_s: 8.0", "switch_duration_s: true"),
+        ("switch_text", "switch_duration_s: 8.0", "switch_duration_s: slow"),
+        ("switch_nan", "switch_duration_s: 8.0", "switch_duration_s: .nan"),
+        ("radius_inf", "body_radius_m: 0.35", "body_radius_m: .inf"),
+        ("radius_neg", "body_radius_m: 0.35", "body_radius_m: -0.35"),
+        ("charge_text", "charge_fraction: 0.13", "charge_fraction: full"),
+        ("capacity_digits", "capacity_wh: 200.0", f"capacity_wh: {big}"),
+        ("expansions_float", "max_expansions: 2000", "max_expansions: 2000.5"),
+    ):
+        assert old_text in scenario_f, old_text
+        (d / f"scen_{tag}.yaml").write_text(scenario_f.replace(old_text, new_text))
+
     # measure logs
     from locopower.measurement.synthetic import write_synthetic_log
 
@@ -373,7 +390,7 @@ def _file_cases() -> list[Case]:
         ),
         _c("plan-scenario-binary", "plan", "{d}/scen_binary.yaml", needles=("scen_binary.yaml",)),
         _c("plan-scenario-latin1", "plan", "{d}/scen_latin1.yaml", needles=("scen_latin1.yaml",)),
-        _c("plan-scenario-big", "plan", "{d}/scen_big.yaml", needles=("scen_big.yaml", "MiB")),
+        _c("plan-scenario-big", "plan", "{d}/scen_big.yaml", needles=("scen_big.yaml", "bytes")),
         _c(
             "power-model-list",
             "power",
@@ -579,6 +596,16 @@ def _file_cases() -> list[Case]:
         ),
         _c("fit-summary-ok", "fit", "--summary", "{d}/summary.csv", expect="ok", slow=True),
     ]
+    # numbers in a scenario file
+    for tag, needles in (
+        ("expansions_digits", ("max_expansions", "400-digit")),
+        ("switch_digits", ("switch_duration_s", "400-digit")),
+        ("switch_true", ("switch_duration_s",)), ("switch_text", ("switch_duration_s",)),
+        ("switch_nan", ("switch_duration_s",)), ("radius_inf", ("body_radius_m",)),
+        ("radius_neg", ("body_radius_m",)), ("charge_text", ("charge_fraction",)),
+        ("capacity_digits", ("capacity_wh",)), ("expansions_float", ("max_expansions",)),
+    ):  # fmt: skip
+        out.append(_c(f"scenario-{tag}", "plan", f"{{d}}/scen_{tag}.yaml", needles=needles))
     # measure log cells
     for tag, needles in (
         ("voltage_text", ("voltage", "'high'")), ("current_inf", ("current", "inf")),
@@ -662,9 +689,24 @@ _OPTION_VALUES: list[tuple[tuple[str, ...], str, tuple[str, ...]]] = [
 ]
 
 
+#: integers typed on the command line: (command line, option, bad values)
+_INT_OPTION_VALUES: list[tuple[tuple[str, ...], str, tuple[str, ...]]] = [
+    (
+        ("measure", "{d}/log.csv", "--mass-kg", "37.6", "--uncertainty", "block-bootstrap"),
+        "--batches",
+        ("9" * 400, "2.5", "many"),
+    ),
+    (("sweep", "--d0-m", "0.05", "--no-plots", "--out", "{d}/swi"), "--seed", ("9" * 400, "1.5")),
+    (("fit", "--summary", "{d}/summary.csv"), "--seed", ("9" * 400,)),
+    (("mode-table", "--out", "{d}/mti"), "--max-skate-evals", ("9" * 400, "nan")),
+    (("calibrate", "--shipped", "--out", "{d}/cal.json"), "--max-evals", ("9" * 400, "inf")),
+    (("optimize", "--out", "{d}/opti"), "--max-evals", ("2.5", "9" * 400)),
+]
+
+
 def _option_cases() -> list[Case]:
     out = []
-    for pre, opt, values in _OPTION_VALUES:
+    for pre, opt, values in _OPTION_VALUES + _INT_OPTION_VALUES:
         for v in values:
             tag = "digits" if len(v) > 40 else v
             # the option or the quantity it sets

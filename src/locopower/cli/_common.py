@@ -16,6 +16,7 @@ from locopower.outdir import ensure_out_dir
 __all__ = [
     "FLOAT",
     "INT",
+    "SEED",
     "NumberType",
     "echo_columns",
     "echo_table",
@@ -62,6 +63,8 @@ class NumberType(click.ParamType):
 FLOAT = NumberType()
 #: An integer that fits 64 bits (``type=int``: 400-digit integers refused).
 INT = NumberType(integer=True, low=-(2**63), high=2**63 - 1)
+#: A random seed: an integer in [0, 2**63).
+SEED = NumberType(integer=True, low=0, high=2**63 - 1)
 
 
 #: Units of the canonical column names, by suffix.

@@ -7,6 +7,7 @@ import click
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
 from locopower.cli._common import (
     FLOAT,
+    SEED,
     echo_columns,
     echo_table,
     emit_json,
@@ -80,9 +81,7 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
     help="Raw logs: samples table (.csv or .parquet).",
 )
 @click.option("--resistance-ohm", type=FLOAT, help="Raw logs: motor resistance R [ohm].")
-@click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the split."
-)
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the split.")
 @click.option(
     "--test-fraction",
     type=FLOAT,

@@ -8,7 +8,15 @@ from pathlib import Path
 import click
 
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
-from locopower.cli._common import FLOAT, INT, echo_columns, emit_json, ensure_out_dir, json_option
+from locopower.cli._common import (
+    FLOAT,
+    INT,
+    SEED,
+    echo_columns,
+    emit_json,
+    ensure_out_dir,
+    json_option,
+)
 from locopower.errors import ConfigError
 
 
@@ -60,9 +68,7 @@ from locopower.errors import ConfigError
     help="Standard error from batch means (deterministic) or a block bootstrap (seeded).",
 )
 @click.option("--batches", type=INT, default=10, show_default=True, help="Batches (blocks).")
-@click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Bootstrap seed."
-)
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Bootstrap seed.")
 @click.option(
     "--tolerance",
     type=FLOAT,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from locopower.cli._common import FLOAT, INT, emit_json, json_option
+from locopower.cli._common import FLOAT, INT, SEED, emit_json, json_option
 from locopower.cli._synth_executed import (
     EXECUTED_HELP,
     executed_options,
@@ -55,9 +55,7 @@ from locopower.cli._synth_executed import (
     help="File format of the log tables (the truth is always JSON); rosbag2: a ROS 2 bag "
     "(MCAP), rosbag1: a ROS 1 .bag.",
 )
-@click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed."
-)
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Noise seed.")
 @click.option(
     "--truth",
     "truth_kind",

@@ -193,6 +193,9 @@ def parse_number(v: Any, path: str, source: str) -> float:
     """A YAML number or an arithmetic string over ``pi``/``inf`` as a float."""
     if isinstance(v, bool):
         raise _err(source, f"'{path}'={v!r} must be a number, not true/false")
+    if isinstance(v, int) and len(str(abs(v))) > 308:  # would overflow a float
+        digits = len(str(abs(v)))
+        raise _err(source, f"'{path}' is a {digits}-digit integer, far too large", "give a number")
     if isinstance(v, int | float):
         return float(v)
     if isinstance(v, str):
