@@ -60,8 +60,10 @@ def describe_range(
     """``"a number in (0, 30] m/s"``-style text for messages."""
     u = f" {unit}" if unit else ""
     kind = "an integer" if integer else "a number"
-    if integer and low == -(2**63) and high == 2**63 - 1:
-        return f"a 64-bit integer{u}"
+    if integer and high == 2**63 - 1:  # the 64-bit ceiling: not worth printing
+        if low == -(2**63):
+            return f"a 64-bit integer{u}"
+        high = math.inf
     if low == -math.inf and high == math.inf:
         return f"{kind}{u}" if integer else f"a finite number{u}"
     if high == math.inf:

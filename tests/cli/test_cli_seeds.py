@@ -23,4 +23,4 @@ def test_negative_seed_is_a_usage_error(run_cli, tmp_path, args):
     assert code == 2
     assert out == ""
     assert "Traceback" not in err
-    assert "'--seed': -1 is not in the range x>=0" in err
+    assert "--seed=-1 is outside the range; expected an integer >= 0" in err

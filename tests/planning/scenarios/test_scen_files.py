@@ -8,7 +8,7 @@ import pytest
 def test_binary_scenario_file(user_error, tmp_path):
     f = tmp_path / "map.png"
     f.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00binary")
-    user_error(["plan", f, "--json"], "cannot be read as UTF-8", "map.png")
+    user_error(["plan", f, "--json"], "is binary", "map.png")
 
 
 @pytest.mark.parametrize(
