@@ -54,11 +54,14 @@ def test_json_problems_are_one_line(tmp_path, content, needle):
     assert needle in msg and msg.endswith("; pass a model.") and "\n" not in msg
 
 
-@pytest.mark.parametrize("path", ["/dev/zero", "/dev/null"])
-def test_devices_are_not_read(path):
+def test_streams_are_read_up_to_the_cap(monkeypatch):
     # /dev/zero read to the end took 24 GB and the OOM killer (--params /dev/zero, before)
-    with pytest.raises(DataError, match="is not a regular file"):
-        fileio.read_text(path, "--params file")
+    monkeypatch.setattr(fileio, "MAX_DOCUMENT_BYTES", 1000)
+    with pytest.raises(DataError, match="holds more than the 1,000 bytes this input may be"):
+        fileio.read_text("/dev/zero", "--params file")
+    assert fileio.read_text("/dev/null", "--params file") == ""  # a pipe or device is fine
+    with pytest.raises(DataError, match="is not a regular file"):  # tables are files
+        fileio.check_input_file("/dev/zero", "log", max_bytes=fileio.MAX_TABLE_BYTES)
 
 
 def test_missing_and_folder(tmp_path):

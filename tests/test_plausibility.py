@@ -89,7 +89,7 @@ def test_literature_cost_of_transport_range_is_the_tables():
 def test_stride_per_cycle_against_the_leg():
     from locopower.errors import DataError
     from locopower.plausibility import relative_checks
-    from locopower.xrl.fitting import XRL_LEG_LENGTH_M
+    from locopower.xrl.skid_steer import XRL_LEG_LENGTH_M
 
     f = np.array([0.5, 0.8, 1.1])
     # the XRL: v = 0.16 f, 1.2 leg lengths per cycle

@@ -7,8 +7,9 @@ wrong with it and the fix; never a traceback, never a half-read file.
 
 What is checked, before anything is parsed:
 
-- the path names a regular file (not missing, not a folder, not ``/dev/zero`` or a pipe) that
-  can be opened;
+- the path names a regular file that can be opened (not missing, not a folder; documents may
+  also come from a pipe such as ``/dev/stdin``, read up to the cap, so ``/dev/zero`` is refused
+  after 64 MiB rather than read until the memory is gone);
 - its size is under a cap (:data:`MAX_TABLE_BYTES` for tables, :data:`MAX_DOCUMENT_BYTES` for
   JSON/YAML documents, :data:`MAX_IMAGE_BYTES` for images), so that a wrong file is refused
   before it is loaded into memory;
@@ -81,6 +82,7 @@ def check_input_file(
     fix: str = "",
     max_bytes: int | None = None,
     error: type[LocopowerError] = DataError,
+    streams: bool = False,
 ) -> Path:
     """Return ``path`` as a :class:`~pathlib.Path` if it is a readable regular file under the
     size cap; otherwise raise ``error`` saying what it is instead and ``fix``.
@@ -97,6 +99,9 @@ def check_input_file(
         Size cap [bytes]; default :data:`MAX_DOCUMENT_BYTES` (read when called).
     error
         The :class:`~locopower.errors.LocopowerError` subclass raised.
+    streams
+        Also accept a pipe or character device (``/dev/stdin``, ``<(...)``); the caller then
+        reads at most ``max_bytes`` from it (:func:`read_text` does).
     """
     p = Path(path)
     max_bytes = MAX_DOCUMENT_BYTES if max_bytes is None else max_bytes
@@ -110,7 +115,8 @@ def check_input_file(
         raise _fail(error, what, p, f"cannot be opened ({exc.strerror or exc})", fix) from None
     if stat.S_ISDIR(st.st_mode):
         raise _fail(error, what, p, "is a folder, not a file", fix)
-    if not stat.S_ISREG(st.st_mode):
+    stream = stat.S_ISFIFO(st.st_mode) or stat.S_ISCHR(st.st_mode)
+    if not stat.S_ISREG(st.st_mode) and not (streams and stream):
         raise _fail(error, what, p, "is not a regular file (a device, pipe or socket)", fix)
     if st.st_size > max_bytes:
         raise _fail(
@@ -125,11 +131,18 @@ def check_input_file(
     return p
 
 
-def _read_bytes(p: Path, what: str, fix: str, error: type[LocopowerError]) -> bytes:
+def _read_bytes(p: Path, what: str, fix: str, error: type[LocopowerError], max_bytes: int) -> bytes:
     try:
-        return p.read_bytes()
+        with p.open("rb") as fh:
+            data = fh.read(max_bytes + 1)  # bounded: a pipe or /dev/zero has no size
     except OSError as exc:
         raise _fail(error, what, p, f"cannot be read ({exc.strerror or exc})", fix) from None
+    if len(data) > max_bytes:
+        raise _fail(
+            error, what, p, f"holds more than the {_mib(max_bytes)} this input may be",
+            fix or "check that it is the right file",
+        )  # fmt: skip
+    return data
 
 
 def _check_text(
@@ -161,8 +174,10 @@ def read_text(
     error: type[LocopowerError] = DataError,
 ) -> str:
     """The UTF-8 text of a file (checked by :func:`check_input_file`; binary refused)."""
-    p = check_input_file(path, what, fix=fix, max_bytes=max_bytes, error=error)
-    return _check_text(_read_bytes(p, what, fix, error), p, what, fix, error, partial=False)
+    max_bytes = MAX_DOCUMENT_BYTES if max_bytes is None else max_bytes
+    p = check_input_file(path, what, fix=fix, max_bytes=max_bytes, error=error, streams=True)
+    data = _read_bytes(p, what, fix, error, max_bytes)
+    return _check_text(data, p, what, fix, error, partial=False)
 
 
 def _one_line(text: object) -> str:

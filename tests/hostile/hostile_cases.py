@@ -133,6 +133,8 @@ def make_files(d: Path) -> Path:
         ("version_text", ("format_version",), "one"),
         ("version_digits", ("format_version",), 10**400),
         ("coef_list", ("power", "outer", "a", "C"), [1, 2]),
+        ("cms", ("kinematics", "speed_per_hz"), 16.08),  # fitted from a speed in cm/s
+        ("leg_true", ("meta", "leg_length_m"), True),
     ):
         m = json.loads(json.dumps(model))
         node = m
@@ -478,7 +480,8 @@ def _file_cases() -> list[Case]:
         ("nan", ("nan",)), ("range_true", ("true",)), ("range_inf", ("inf",)),
         ("version_text", ("format_version='one'",)),
         ("version_digits", ("format_version=a 401-digit integer",)),
-        ("coef_list", ("C",)),
+        ("coef_list", ("C",)), ("cms", ("stride per gait cycle", "leg lengths")),
+        ("leg_true", ("leg_length_m=true",)),
     ):  # fmt: skip
         out.append(
             _c(

@@ -38,7 +38,7 @@ from locopower.xrl.logs import load_summary, summarise_raw
 from locopower.xrl.model import XrlModel
 from locopower.xrl.physics_fit import fit_physics
 from locopower.xrl.power_model import PowerModel, SidePowerModel
-from locopower.xrl.skid_steer import SkidSteerGeometry
+from locopower.xrl.skid_steer import XRL_LEG_LENGTH_M, SkidSteerGeometry
 from locopower.xrl.torque import TorqueModel
 from locopower.xrl.validation import (
     POOR_FIT_PCT,
@@ -268,11 +268,6 @@ def fit_power(
         radius_range_m=kinematics.radius_range_m,
     )
     return model, lines, fits, notes
-
-
-#: The XRL's leg length for the stride check [m]: the leg radius of the Buehler clock's stance
-#: sweep, ``r_leg = L / phi_s`` (nominal geometry: L = 0.104 m over phi_s = 0.785 rad).
-XRL_LEG_LENGTH_M = SkidSteerGeometry().stance_length_m / SkidSteerGeometry().sweep_rad
 
 
 def fit_xrl_models(
@@ -566,6 +561,9 @@ class XrlFitter:
                 "inner_torque_min_radius_m": self.inner_torque_min_radius_m,
                 "label": table.attrs.get("label", ""),
                 "columns": dict(table.attrs.get("columns", {})),
+                "leg_length_m": XRL_LEG_LENGTH_M
+                if self.leg_length_m is None
+                else self.leg_length_m,
                 "power_model": "physics" if not empirical else "empirical",
             },
         )

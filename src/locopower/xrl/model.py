@@ -160,6 +160,17 @@ class XrlModel:
 
         kin, pw = self.kinematics, self.power
         check_plausible("speed_mps", pw.speed_range_mps, MAX_SPEED_MPS, "m/s", where="model")
+        # the stride per gait cycle is speed_per_hz [m]: a speed logged in cm/s shows here
+        from locopower.numbers import check_number
+        from locopower.plausibility import relative_checks
+        from locopower.xrl.skid_steer import XRL_LEG_LENGTH_M
+
+        leg = self.meta.get("leg_length_m", XRL_LEG_LENGTH_M)
+        leg = check_number(leg, "meta.leg_length_m", low=0.005, high=10, unit="m")
+        relative_checks(
+            speed_mps=[kin.speed_per_hz], f_hz=[1.0], leg_length_m=leg, where="model",
+            speed_column="kinematics.speed_per_hz",
+        )  # fmt: skip
         f = np.linspace(*kin.frequency_range_hz, 9)
         check_plausible(
             "speed_mps", kin.speed_mps(f, extrapolate=True), MAX_SPEED_MPS, "m/s", where="model"

@@ -130,6 +130,12 @@ class SkidSteerGeometry:
         return [(*a, np.array([0, 0, 1])), (*b, np.array([0, 1, 1]))]
 
 
+#: The XRL's leg length for the stride-per-cycle plausibility check [m]: the leg radius of the
+#: Buehler clock's stance sweep, ``r_leg = L / phi_s`` of the nominal geometry (0.104 m over
+#: 0.785 rad), see :func:`locopower.plausibility.relative_checks`.
+XRL_LEG_LENGTH_M = SkidSteerGeometry().stance_length_m / SkidSteerGeometry().sweep_rad
+
+
 @dataclass(frozen=True)
 class SkidSteerParameters:
     """The fitted (terrain- and robot-dependent) parameters.
