@@ -305,6 +305,11 @@ def read_table(
         label = meta.get("label", "")
         synthetic = meta.get("synthetic", "").lower() == "true"
         attrs = dict(df.attrs)
+        if b"PANDAS_ATTRS" in md:  # DataFrame.attrs as pandas writes them (pd.read_parquet)
+            try:
+                attrs = {**attrs, **json.loads(md[b"PANDAS_ATTRS"])}
+            except (ValueError, TypeError):
+                pass
     else:
         try:
             with p.open("rb") as fb:
@@ -334,6 +339,8 @@ def read_table(
         label = first.lstrip("# ").strip() if first.startswith("#") else ""
         synthetic = first.lstrip("# ").upper().startswith(SYNTHETIC_LABEL)
         attrs = {}
+    synthetic = synthetic or str(attrs.get("synthetic", "")).lower() in ("true", "1")
+    label = label or str(attrs.get("label", ""))
     df.attrs = {**attrs, "source": str(p), "meta": meta, "label": label, "synthetic": synthetic}
     return df
 

@@ -37,7 +37,6 @@ from locopower.plausibility import MAX_SPEED_MPS
 
 FloatArray = NDArray[np.float64]
 
-#: Canonical column -> accepted aliases (after normalisation to lower_snake_case).
 #: Range of each logged quantity (low, high, unit): a sample beyond it is junk or a unit slip
 #: whatever the robot (speeds: :data:`locopower.plausibility.MAX_SPEED_MPS`).
 SAMPLE_RANGES: dict[str, tuple[float, float, str]] = {
@@ -47,6 +46,7 @@ SAMPLE_RANGES: dict[str, tuple[float, float, str]] = {
     "speed_mps": (-MAX_SPEED_MPS, MAX_SPEED_MPS, "m/s"),
     "distance_m": (-1e7, 1e7, "m"),
 }
+#: Canonical column -> accepted aliases (after normalisation to lower_snake_case).
 COLUMN_ALIASES: dict[str, tuple[str, ...]] = {
     "time_s": ("time_s", "t_s", "t", "time", "timestamp_s", "time_sec", "seconds"),
     "voltage_v": (
