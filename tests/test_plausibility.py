@@ -136,3 +136,11 @@ def test_fit_and_measure_print_which_column_became_which_quantity(run_cli, tmp_p
     assert json.loads(out)["columns"]["speed_mps"] == "v"
     code, out, err = run_cli("measure", "--demo")
     assert code == 0 and "voltage_v [V] <- 'voltage_v'" in err
+
+
+def test_calibrate_measurement_ceilings_are_the_plausibility_limits():
+    from locopower.studies.calibration import MEASUREMENT_RANGES
+
+    assert MEASUREMENT_RANGES["speed_mps"][1] == MAX_SPEED_MPS
+    assert MEASUREMENT_RANGES["power_total_w"][1] == MEASUREMENT_RANGES["power_basal_w"][1]
+    assert MEASUREMENT_RANGES["power_total_w"][1] == MAX_POWER_W

@@ -172,11 +172,15 @@ def load_mapping(
     legs: dict[str, int | None] = {}
     extra: dict[str, str] = {}
     if path is not None:
-        from locopower.fileio import read_yaml
+        import yaml
 
         p = Path(path)
-        doc = read_yaml(p, "topic mapping file", fix="see --help for its keys", error=ConfigError)
-        doc = {} if doc is None else doc
+        if not p.is_file():
+            raise ConfigError(f"topic mapping file {str(p)!r} does not exist.")
+        try:
+            doc = yaml.safe_load(p.read_text()) or {}
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"topic mapping file {str(p)!r} is not valid YAML: {exc}") from None
         if not isinstance(doc, dict):
             raise ConfigError(f"topic mapping file {str(p)!r} must hold a mapping (key: value).")
         if unknown := [k for k in doc if k not in FILE_KEYS]:

@@ -35,8 +35,6 @@ import numpy as np
 import pandas as pd
 
 from locopower.errors import ConfigError, DataError
-from locopower.numbers import check_column
-from locopower.plausibility import MAX_POWER_W, MAX_SPEED_MPS
 from locopower.sim.params import SimParams
 
 #: Parameters ``calibrate`` can fit (all positive; fitted in log space).
@@ -49,7 +47,7 @@ FITTABLE: tuple[str, ...] = (
 SKATING_COLUMNS: tuple[str, ...] = ("d0_m", "theta0_rad", "omega_radps", "phi_rad")
 #: Range of each number of a measurement row (low, high, unit): SI values of any robot that
 #: skates or walks; 1000 m/s, 1e-300 m/s, inf W or a negative basal power are refused with the
-#: row named.
+#: row named (ceilings: :data:`locopower.plausibility.MAX_SPEED_MPS` and ``MAX_POWER_W``).
 MEASUREMENT_RANGES: dict[str, tuple[float, float, str]] = {
     "d0_m": (0.0, 0.5, "m"),
     "theta0_rad": (-math.pi, math.pi, "rad"),
@@ -57,9 +55,9 @@ MEASUREMENT_RANGES: dict[str, tuple[float, float, str]] = {
     "phi_rad": (-2 * math.pi, 2 * math.pi, "rad"),
     "crawl_speed_mps": (1e-4, 1.0, "m/s"),
     "mass_kg": (0.01, 1e4, "kg"),
-    "speed_mps": (1e-4, MAX_SPEED_MPS, "m/s"),
-    "power_total_w": (0.0, MAX_POWER_W, "W"),
-    "power_basal_w": (0.0, MAX_POWER_W, "W"),
+    "speed_mps": (1e-4, 30.0, "m/s"),
+    "power_total_w": (0.0, 1e5, "W"),
+    "power_basal_w": (0.0, 1e5, "W"),
 }
 REQUIRED_COLUMNS: tuple[str, ...] = (
     "gait",
@@ -87,6 +85,7 @@ def load_measurements(path: str | Path) -> pd.DataFrame:
         For a missing file or column, an unknown gait, or a non-positive speed or power.
     """
     from locopower.fileio import read_table
+    from locopower.numbers import check_column
 
     p = Path(path)
     df = read_table(p, "measurement file", fix="give a CSV of measured runs (see --help)")

@@ -1,4 +1,4 @@
-"""Hostile files and numbers (issue 27): every case of ``hostile_cases.py`` run in-process.
+"""Hostile files and numbers (issue 27): every case of ``files_numbers_cases.py`` run in-process.
 
 A refused input exits 2 with one ``Error:`` line naming the file or value (and nothing on
 stdout, no traceback); a valid input next to them is accepted; a unit slip relative to the
@@ -7,7 +7,7 @@ robot is warned about or refused with the numbers.
 
 from __future__ import annotations
 
-import hostile_cases as hostile
+import files_numbers_cases as hostile
 import pytest
 
 

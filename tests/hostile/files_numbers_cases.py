@@ -8,8 +8,8 @@ lines (``{d}`` is that folder) with what must happen:
 - ``"ok"``: exit status 0 (a valid input next to the hostile ones, so that a check which refuses
   everything fails).
 
-``tests/hostile/tally.py`` runs them all and counts the verdicts (the report's before/after
-table); ``test_hostile.py`` asserts them.
+``tests/hostile/tally_files_numbers.py`` runs them all and counts the verdicts (the report's
+before/after table); ``test_hostile_files_numbers.py`` asserts them.
 """
 
 from __future__ import annotations

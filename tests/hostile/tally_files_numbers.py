@@ -1,6 +1,6 @@
-"""Run every hostile case of ``hostile_cases.py`` in this process and count the verdicts.
+"""Run every hostile case of ``files_numbers_cases.py`` in this process and count the verdicts.
 
-    python tests/hostile/tally.py [--timeout-s 20] [--only SUBSTRING] [--verbose]
+    python tests/hostile/tally_files_numbers.py [--timeout-s 20] [--only SUBSTRING] [--verbose]
 
 Verdicts: ``traceback`` (an exception escaped the CLI), ``silently accepted`` (exit 0 where an
 error was due), ``nonsense`` (a plausibility case answered with numbers and no warning),
@@ -23,7 +23,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import hostile_cases as hostile
+import files_numbers_cases as hostile
 
 
 class _Timeout(BaseException):
