@@ -259,6 +259,7 @@ def read_table(
     keep_default_na: bool = True,
     dtype: Any = None,
     suffixes: tuple[str, ...] = tuple(TABLE_SUFFIXES),
+    other_as_csv: bool = False,
 ):
     """Read a CSV/TSV (``#`` comment lines allowed) or Parquet table into a DataFrame.
 
@@ -275,11 +276,15 @@ def read_table(
         Passed to :func:`pandas.read_csv` (``str``: every cell as text, typed by the caller).
     suffixes
         File types accepted (keys of :data:`TABLE_SUFFIXES`).
+    other_as_csv
+        Read a file of any other type as CSV (``run.log``) instead of refusing it.
     """
     import pandas as pd
 
     p = Path(path)
     kind = TABLE_SUFFIXES.get(p.suffix.lower()) if p.suffix.lower() in suffixes else None
+    if kind is None and other_as_csv:
+        kind = "csv"
     if kind is None:
         types = ", ".join(dict.fromkeys(suffixes))
         raise _fail(error, what, p, f"has an unknown type {p.suffix!r} (expected {types})", fix)

@@ -175,7 +175,7 @@ def load_robot_csv(
 
     raw = read_table(
         p, what or "robot table", fix="pass the path of a CSV file", dtype=str,
-        keep_default_na=False, suffixes=(".csv", ".txt"),
+        keep_default_na=False, suffixes=(".csv", ".txt"), other_as_csv=True,
     )  # fmt: skip
     return validate_robot_table(
         raw, default_status=default_status, default_source=p.name, what=label

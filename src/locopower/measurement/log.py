@@ -318,7 +318,7 @@ def _map_columns(df: pd.DataFrame, label: str) -> dict[str, str]:
 def _read_file(path: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
     from locopower.fileio import read_table
 
-    df = read_table(path, "log file", fix="pass a CSV or Parquet log")
+    df = read_table(path, "log file", fix="pass a CSV or Parquet log", other_as_csv=True)
     attrs = {k: v for k, v in df.attrs.items() if k not in ("meta", "source", "label")}
     return df, {**attrs, **df.attrs["meta"]}
 

@@ -88,7 +88,9 @@ def load_measurements(path: str | Path) -> pd.DataFrame:
     from locopower.numbers import check_column
 
     p = Path(path)
-    df = read_table(p, "measurement file", fix="give a CSV of measured runs (see --help)")
+    df = read_table(
+        p, "measurement file", fix="give a CSV of measured runs (see --help)", other_as_csv=True
+    )
     missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
     if missing:
         raise DataError(
