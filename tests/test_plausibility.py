@@ -144,3 +144,12 @@ def test_calibrate_measurement_ceilings_are_the_plausibility_limits():
     assert MEASUREMENT_RANGES["speed_mps"][1] == MAX_SPEED_MPS
     assert MEASUREMENT_RANGES["power_total_w"][1] == MEASUREMENT_RANGES["power_basal_w"][1]
     assert MEASUREMENT_RANGES["power_total_w"][1] == MAX_POWER_W
+
+
+def test_fit_mass_applies_to_the_empirical_fit_through_the_checks(run_cli):
+    # --mass-kg is no longer physics-only: the power-per-kg and cost-of-transport checks use it
+    from importlib import resources
+
+    summary = resources.files("locopower") / "data" / "xrl_synthetic_summary.csv"
+    code, _, err = run_cli("fit", "--summary", summary, "--mass-kg", "8000")
+    assert code == 2 and ("power per kilogram" in err or "cost of transport" in err), err

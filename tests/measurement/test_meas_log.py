@@ -77,7 +77,7 @@ def test_unsorted_and_duplicate_times(frame):
 def test_nan_and_bad_values(frame):
     nan = frame.copy()
     nan.loc[[7, 9], "current_a"] = np.nan
-    with pytest.raises(LogValueError, match=r"'current_a'.*2 NaN.*data row\(s\) 8, 10"):
+    with pytest.raises(LogValueError, match=r"data row 8: current_a=nan A is not a number"):
         read_log(nan)
     with pytest.raises(LogValueError, match="voltage must be > 0"):
         read_log(frame.assign(voltage_v=-frame["voltage_v"]))

@@ -104,7 +104,7 @@ def test_every_option_says_the_tables_default_and_range(command):
 def test_cli_errors_name_the_tables_range(user_error, tmp_path):
     user_error(["simulate", "--d0-m", "0.1"], "d0_m=0.1 m", "[0, 0.08] m", "--extrapolate")
     user_error(["simulate", "--omega-radps", "-1", "--extrapolate"], "must be > 0")
-    user_error(["simulate", "--theta0-rad", "nan"], "theta0_rad", "finite")
+    user_error(["simulate", "--theta0-rad", "nan"], "--theta0-rad='nan'", "finite")
     user_error(
         ["simulate", "--gait", "crawl", "--speed-mps", "0.3"],
         "--speed-mps=0.3 m/s",

@@ -13,8 +13,12 @@ SUMMARY = resources.files("locopower") / "data" / "xrl_synthetic_summary.csv"
 def test_torque_inner_min_radius_must_be_positive_finite(user_error, radius):
     user_error(
         ["fit", "--summary", SUMMARY, "--torque-inner-min-radius-m", radius, "--json"],
-        f"inner_torque_min_radius_m={radius}",
-        "> 0 m",
+        # nan and inf are refused as numbers by the option's type, the others by the range
+        *(
+            [f"inner_torque_min_radius_m={radius}", "> 0 m"]
+            if radius in ("-3", "0")
+            else [f"--torque-inner-min-radius-m='{radius}'", "finite number"]
+        ),
     )
 
 

@@ -138,7 +138,6 @@ def test_cli_fit_text_and_bad_options(capsys, tmp_path):
     assert "held-out power error by family" in text and "mu_r = " in text and "(+-" in text
     for argv, msg in (
         (["--holdout-radius-below", "2", "--split", "random"], "--split does not apply"),
-        (["--power-model", "empirical", "--mass-kg", "8"], "--mass-kg applies to the physics"),
         (["--mass-kg", "-1"], "--mass-kg=-1"),
         (["--holdout-speed-above", "9"], "holds out no trial"),
     ):

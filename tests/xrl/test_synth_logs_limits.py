@@ -10,7 +10,7 @@ import pytest
     [
         (["--sample-rate-hz", "1e7"], ["sample_rate_hz=1e+07", "1.18e+10 sample rows", "limit"]),
         (["--cycles", "100000"], ["cycles=100000", "--cycles"]),
-        (["--sample-rate-hz", "nan"], ["sample_rate_hz=nan", "> 0 Hz"]),
+        (["--sample-rate-hz", "nan"], ["--sample-rate-hz='nan'", "finite number"]),
         (["--sample-rate-hz", "0"], ["sample_rate_hz=0"]),
         (["--cycles", "0"], ["cycles=0", ">= 1"]),
     ],

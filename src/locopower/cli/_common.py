@@ -56,7 +56,8 @@ class NumberType(click.ParamType):
         if value is None:
             return None
         name = (param.opts[0] if param is not None and param.opts else None) or "value"
-        return check_number(value, name, integer=self.integer, **self.kw)
+        fix = f"See --help for what {name} takes." if name != "value" else ""
+        return check_number(value, name, integer=self.integer, fix=fix, **self.kw)
 
 
 #: A finite float (the CLI's ``type=float``: nan, inf and overflow refused).

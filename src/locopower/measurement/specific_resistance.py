@@ -283,15 +283,20 @@ def plausibility_warnings(
             f"kg of the {mass_kg:g} kg robot: check the current and voltage units."
         )
     # relative to the robot: a mass in g or a power in mW passes the bounds above
-    from locopower.plausibility import relative_checks
+    from locopower.plausibility import LITERATURE_COST_OF_TRANSPORT, relative_checks
 
-    kinds = ("power_per_kg",) if power_w / mass_kg <= PLAUSIBLE_POWER_PER_KG_W else ()
-    if PLAUSIBLE_GROSS[0] <= gross <= PLAUSIBLE_GROSS[1]:
-        kinds += ("cost_of_transport",)
-    out += relative_checks(
-        speed_mps=[speed_mps], power_w=[power_w], mass_kg=mass_kg, refuse=False, kinds=kinds,
-        speed_column="speed",
-    )  # fmt: skip
+    if power_w / mass_kg <= PLAUSIBLE_POWER_PER_KG_W:  # else said above
+        out += relative_checks(
+            speed_mps=[speed_mps], power_w=[power_w], mass_kg=mass_kg, refuse=False,
+            kinds=("power_per_kg",),
+        )  # fmt: skip
+    lo, hi = LITERATURE_COST_OF_TRANSPORT
+    if PLAUSIBLE_GROSS[0] <= gross <= PLAUSIBLE_GROSS[1] and not lo <= gross <= hi:
+        out.append(
+            f"gross specific resistance (cost of transport) {gross:.3g} is outside the "
+            f"walking-robot literature's range {lo:g}-{hi:g}: check --mass-kg (kg, not g) and "
+            "the units of speed (m/s) and power (W)."
+        )
     return out
 
 

@@ -257,7 +257,7 @@ def test_hostile_inputs(cli_plan, tmp_path, run_cli):
         (("check-plan", plan, junk, "--bag", junk), "not both"),
         (("check-plan", plan, junk, "--topic", "battery=/b"), "--bag"),
         (("check-plan", plan, "--bag", junk), "not a ROS bag"),
-        (("check-plan", plan, junk, "--tolerance-pct", "nan"), "tolerance_pct"),
+        (("check-plan", plan, junk, "--tolerance-pct", "nan"), "--tolerance-pct='nan'"),
         (("check-plan", plan, junk, "--max-cross-track-m", "-1"), "max_cross_track_m"),
         (
             ("check-plan", plan, "--plan-source", "bag", "--bag", cli_plan / "schedule_bag"),
@@ -288,7 +288,7 @@ def test_hostile_inputs(cli_plan, tmp_path, run_cli):
                 "--out",
                 tmp_path / "s3",
             ),
-            "power_factor",
+            "--power-factor='inf' is infinite",
         ),
         (
             (
