@@ -6,7 +6,7 @@ import click
 
 from locopower.cli._bag_options import bag_options, refuse_bag_options_without_bag, split_bag_kwargs
 from locopower.cli._check_plan_output import print_check, public, write
-from locopower.cli._common import emit_json, json_option
+from locopower.cli._common import FLOAT, emit_json, json_option
 
 _HELP = """Compare a logged RUN of a plan with the plan in PLAN_DIR (from `plan ... --out DIR`).
 
@@ -59,7 +59,7 @@ check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv)
 )
 @click.option(
     "--time-offset-s",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Plan start in run time after the first sample [s] (default: estimated from "
     "the pose, else 0).",
@@ -71,21 +71,21 @@ check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv)
 )
 @click.option(
     "--start-tolerance-m",
-    type=float,
+    type=FLOAT,
     default=1.0,
     show_default=True,
     help="Largest distance of the run's first position from the plan's start [m].",
 )
 @click.option(
     "--max-cross-track-m",
-    type=float,
+    type=FLOAT,
     default=1.5,
     show_default=True,
     help="Largest median cross-track error of a run that follows the plan [m].",
 )
 @click.option(
     "--tolerance-pct",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Allowed total energy error [%] (default: the model's held-out error).",
 )
@@ -103,7 +103,7 @@ check_groups.csv, check.json (and with --refit model_corrected.json, replan.csv)
 )
 @click.option(
     "--logs-weight",
-    type=float,
+    type=FLOAT,
     default=None,
     help="--refit --logs: weight of the logs in (0, 1] [default: 1, the same robot].",
 )

@@ -5,7 +5,16 @@ from __future__ import annotations
 import click
 
 from locopower.cli._bag_options import bag_options, split_bag_kwargs
-from locopower.cli._common import echo_table, emit_json, ensure_out_dir, json_option, parse_values
+from locopower.cli._common import (
+    FLOAT,
+    SEED,
+    echo_columns,
+    echo_table,
+    emit_json,
+    ensure_out_dir,
+    json_option,
+    parse_values,
+)
 from locopower.errors import ConfigError
 from locopower.xrl.curvefit import CURVE_FORMS
 from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPLIT_METHODS
@@ -71,13 +80,11 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
     type=click.Path(dir_okay=False),
     help="Raw logs: samples table (.csv or .parquet).",
 )
-@click.option("--resistance-ohm", type=float, help="Raw logs: motor resistance R [ohm].")
-@click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the split."
-)
+@click.option("--resistance-ohm", type=FLOAT, help="Raw logs: motor resistance R [ohm].")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the split.")
 @click.option(
     "--test-fraction",
-    type=float,
+    type=FLOAT,
     default=0.2,
     show_default=True,
     help="Share of trials held out for validation, in [0, 1) (0: no validation).",
@@ -104,7 +111,7 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
 )
 @click.option(
     "--torque-inner-min-radius-m",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Leave inner torque below this radius out of the torque fit (XRL: 2.14).",
 )
@@ -118,22 +125,30 @@ from locopower.xrl.fitting import POWER_MODELS, SPEC_HOLDOUT_FREQUENCIES_HZ, SPL
 @click.option(
     "--holdout-radius-below",
     "holdout_radius_below_m",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Extrapolation test: hold out every trial with turn radius below this [m].",
 )
 @click.option(
     "--holdout-speed-above",
     "holdout_speed_above_mps",
-    type=float,
+    type=FLOAT,
     default=None,
     help="Extrapolation test: hold out every trial with speed above this [m/s].",
 )
 @click.option(
     "--mass-kg",
-    type=float,
+    type=FLOAT,
     default=None,
-    help="Physics model: robot mass [kg] (default: nominal XRL, 8 kg).",
+    help="Robot mass [kg], for the physics model and the plausibility checks (power per kg, "
+    "cost of transport; default: nominal XRL, 8 kg).",
+)
+@click.option(
+    "--leg-length-m",
+    type=FLOAT,
+    default=None,
+    help="Leg length [m] for the plausibility check of the stride per gait cycle v/f "
+    "(default: the XRL's leg radius, 0.133 m).",
 )
 @click.option(
     "--truth",
@@ -169,6 +184,7 @@ def command(
     holdout_radius_below_m,
     holdout_speed_above_mps,
     mass_kg,
+    leg_length_m,
     truth_file,
     name,
     out_file,
@@ -212,10 +228,6 @@ def command(
     if extrapolating:
         _refuse_split_with_holdouts()
     if mass_kg is not None:
-        if power_model == "empirical":
-            raise ConfigError(
-                "--mass-kg applies to the physics model; add --power-model physics or both."
-            )
         if not (mass_kg > 0 and mass_kg < 1e4):
             raise ConfigError(f"--mass-kg={mass_kg:g} must be a robot's mass in (0, 1e4) kg.")
     truth = None
@@ -241,6 +253,7 @@ def command(
         holdout_radius_below_m=holdout_radius_below_m,
         holdout_speed_above_mps=holdout_speed_above_mps,
         mass_kg=mass_kg,
+        leg_length_m=leg_length_m,
         truth=truth,
     )
     written = {}
@@ -259,9 +272,11 @@ def command(
 
         matplotlib.use("Agg")
         written["plots"] = [str(p) for p in report.plot_all(ensure_out_dir(plots_dir))]
+    columns = report.model.meta.get("columns", {})
     if as_json:
-        emit_json({**report.to_dict(), "written": written})
+        emit_json({**report.to_dict(), "columns": columns, "written": written})
         return
+    echo_columns(columns, "columns read")
     _print_report(report, seed, written)
 
 

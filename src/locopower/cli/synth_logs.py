@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import click
 
-from locopower.cli._common import emit_json, json_option
+from locopower.cli._common import FLOAT, INT, SEED, emit_json, json_option
 from locopower.cli._synth_executed import (
     EXECUTED_HELP,
     executed_options,
@@ -55,9 +55,7 @@ from locopower.cli._synth_executed import (
     help="File format of the log tables (the truth is always JSON); rosbag2: a ROS 2 bag "
     "(MCAP), rosbag1: a ROS 1 .bag.",
 )
-@click.option(
-    "--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Noise seed."
-)
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Noise seed.")
 @click.option(
     "--truth",
     "truth_kind",
@@ -70,13 +68,13 @@ from locopower.cli._synth_executed import (
 @click.option("--noise-free", is_flag=True, help="No noise: the truth exactly.")
 @click.option(
     "--noise-scale",
-    type=float,
+    type=FLOAT,
     default=1.0,
     show_default=True,
     help="Multiply every default noise level by this factor.",
 )
 @click.option(
-    "--repeats", type=int, default=1, show_default=True, help="Trials per (frequency, turn gain)."
+    "--repeats", type=INT, default=1, show_default=True, help="Trials per (frequency, turn gain)."
 )
 @click.option("--both-directions", is_flag=True, help="Alternate left and right turns.")
 @click.option(
@@ -84,14 +82,14 @@ from locopower.cli._synth_executed import (
 )
 @click.option(
     "--sample-rate-hz",
-    type=float,
+    type=FLOAT,
     default=100.0,
     show_default=True,
     help="Raw logs: sampling rate [Hz] (fit needs >= 8 samples per gait cycle: >= 8.8 Hz).",
 )
 @click.option(
     "--cycles",
-    type=int,
+    type=INT,
     default=3,
     show_default=True,
     help="Raw logs: whole gait cycles per trial.",

@@ -21,6 +21,7 @@ as metadata (``# synthetic: true`` marks a synthetic log).
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -32,9 +33,19 @@ import pandas as pd
 from numpy.typing import NDArray
 
 from locopower.errors import DataError
+from locopower.plausibility import MAX_SPEED_MPS
 
 FloatArray = NDArray[np.float64]
 
+#: Range of each logged quantity (low, high, unit): a sample beyond it is junk or a unit slip
+#: whatever the robot (speeds: :data:`locopower.plausibility.MAX_SPEED_MPS`).
+SAMPLE_RANGES: dict[str, tuple[float, float, str]] = {
+    "time_s": (-1e9, 1e9, "s"),
+    "voltage_v": (-math.inf, 1e4, "V"),  # <= 0 V has its own message below
+    "current_a": (-1e4, 1e4, "A"),
+    "speed_mps": (-MAX_SPEED_MPS, MAX_SPEED_MPS, "m/s"),
+    "distance_m": (-1e7, 1e7, "m"),
+}
 #: Canonical column -> accepted aliases (after normalisation to lower_snake_case).
 COLUMN_ALIASES: dict[str, tuple[str, ...]] = {
     "time_s": ("time_s", "t_s", "t", "time", "timestamp_s", "time_sec", "seconds"),
@@ -121,6 +132,8 @@ class MeasurementLog:
     distance_m: FloatArray | None = None
     source: str = ""
     meta: dict[str, Any] = field(default_factory=dict)
+    #: which input column became which quantity: canonical name -> the log's column
+    columns: dict[str, str] = field(default_factory=dict)
 
     @property
     def power_w(self) -> FloatArray:
@@ -181,15 +194,14 @@ def read_log(
         label = str(source)
     cols = _map_columns(df, label)
     arrays: dict[str, FloatArray] = {}
+    from locopower.numbers import check_column
+
     for canon, col in cols.items():
-        values = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
-        bad = ~np.isfinite(values)
-        if bad.any():
-            raise LogValueError(
-                f"{label}: column {col!r} ({canon}) has {int(bad.sum())} NaN/inf/non-numeric "
-                f"value(s), first at data row(s) {_rows(bad)}; fill or drop those rows."
-            )
-        arrays[canon] = values
+        low, high, unit = SAMPLE_RANGES[canon]
+        arrays[canon] = check_column(
+            df[col], str(col), low=low, high=high, unit=unit, where=f"{label}: data ",
+            fix="Fill or drop that row, or check the column's units.", error=LogValueError,
+        )  # fmt: skip
     n = arrays["time_s"].size
     if n < MIN_SAMPLES:
         raise LogValueError(f"{label}: only {n} samples; need at least {MIN_SAMPLES}.")
@@ -218,6 +230,7 @@ def read_log(
         distance_m=arrays.get("distance_m"),
         source=label,
         meta=meta,
+        columns={canon: str(col) for canon, col in cols.items()},
     )
 
 
@@ -303,37 +316,11 @@ def _map_columns(df: pd.DataFrame, label: str) -> dict[str, str]:
 
 
 def _read_file(path: Path) -> tuple[pd.DataFrame, dict[str, Any]]:
-    if not path.is_file():
-        raise DataError(f"log file {str(path)!r} not found; pass a CSV or Parquet file.")
-    suffix = path.suffix.lower()
-    if suffix in (".parquet", ".pq"):
-        try:
-            df = pd.read_parquet(path)
-        except (OSError, ValueError) as exc:  # pyarrow's ArrowInvalid is a ValueError
-            raise DataError(
-                f"cannot read log {str(path)!r} as Parquet ({' '.join(str(exc).split())}); "
-                "pass a valid Parquet file or a CSV log."
-            ) from None
-        return df, dict(df.attrs)
-    try:
-        meta = _header_meta(path)
-        return pd.read_csv(path, comment="#", skipinitialspace=True), meta
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, OSError) as exc:
-        raise DataError(
-            f"cannot read log {str(path)!r} ({exc}); expected CSV or Parquet."
-        ) from None
+    from locopower.fileio import read_table
 
-
-def _header_meta(path: Path) -> dict[str, Any]:
-    meta: dict[str, Any] = {}
-    with path.open(encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            if not line.startswith("#"):
-                break
-            key, sep, value = line[1:].partition(":")
-            if sep and key.strip():
-                meta[key.strip()] = value.strip()
-    return meta
+    df = read_table(path, "log file", fix="pass a CSV or Parquet log", other_as_csv=True)
+    attrs = {k: v for k, v in df.attrs.items() if k not in ("meta", "source", "label")}
+    return df, {**attrs, **df.attrs["meta"]}
 
 
 def _rows(mask: NDArray[np.bool_], limit: int = 5) -> str:
