@@ -87,7 +87,19 @@ class Problem:
         )
 
     def validate(self) -> tuple[PlannerStatus | None, str]:
-        """``(None, "")`` when the problem is well posed, else ``(status, explanation)``."""
+        """``(None, "")`` when the problem is well posed, else ``(status, explanation)``.
+
+        Checked on the first call and remembered (a problem and its parts are immutable), so
+        re-planning one problem does not check it again.
+        """
+        verdict = self.__dict__.get("_verdict")
+        if verdict is None:
+            verdict = self._check()
+            self.__dict__["_verdict"] = verdict
+        return verdict
+
+    def _check(self) -> tuple[PlannerStatus | None, str]:
+        """:meth:`validate`, computed."""
         n, m = self.n_states, self.n_controls
         dims = tuple(self.model.position_dims)
         if not dims or any(not (0 <= d < n) for d in dims):

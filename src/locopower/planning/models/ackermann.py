@@ -14,6 +14,10 @@ from locopower.planning.models.registry import MIN_CHECK_SPACING_M, RobotSpec, r
 from locopower.planning.models.unicycle import planar_objective, speed_reach_m, substep_count
 
 
+def _given(value):
+    return value
+
+
 @dataclass(frozen=True)
 class AckermannCar(SystemModelBase):
     """State ``(x_m, y_m, yaw_rad, v_mps, steer_rad)``; controls ``(accel_mps2, steer_rate_radps)``.
@@ -98,9 +102,20 @@ class AckermannCar(SystemModelBase):
 
     def _relative_uncached(self, controls: FloatArray, durations_s: FloatArray, v0: float,
                            d0: float):  # fmt: skip
+        k = self._substeps(controls, durations_s, v0)
+        rx, ry, dyaw, template, valid = self._shapes(
+            controls, durations_s, k, np.array([v0]), np.array([d0])
+        )
+        out = (rx[0], ry[0], dyaw[0], template[0], valid[0])
+        for arr in out:
+            arr.setflags(write=False)
+        return (k, *out)
+
+    def _substeps(self, controls: FloatArray, durations_s: FloatArray, v0: float) -> int:
+        """RK4 sub-steps of the edges from speed ``v0`` (the same for every ``v0`` when the
+        speed limits are finite)."""
         u = np.asarray(controls, dtype=float)
-        dur = np.asarray(durations_s, dtype=float)
-        tmax = float(dur.max())
+        tmax = float(np.asarray(durations_s, dtype=float).max())
         # Sub-steps: the speed of a *valid* edge never exceeds the speed limits, so with
         # finite limits the count depends on the duration only and every control's edge is
         # the same whichever other controls share the batch (so ``propagate`` of one control
@@ -109,44 +124,90 @@ class AckermannCar(SystemModelBase):
         vmax = max(abs(lo), abs(hi))
         if not math.isfinite(vmax):
             vmax = abs(v0) + float(np.abs(u[:, 0]).max()) * tmax
-        k = max(
+        return max(
             substep_count(vmax * tmax, self.check_spacing_m),
             math.ceil(tmax / self.max_substep_s - 1e-12),
         )
+
+    def _shapes(self, controls: FloatArray, durations_s: FloatArray, k: int, v0, d0):
+        """The edge shapes of :meth:`edge_shapes` for ``p`` (speed, steering) pairs at once
+        (``v0``, ``d0``: ``(p,)``), all with ``k`` sub-steps: ``rx, ry, dyaw`` ``(p, b, k)``,
+        ``template`` ``(p, b, k+1, 5)``, ``valid`` ``(p, b (k+1))``. Element by element the
+        same arithmetic for every ``p`` (so one pair's shapes are the same bits alone or in a
+        batch)."""
         h, at, atm, rt, rtm = self._time_grid(controls, durations_s, k)
+        v0 = np.asarray(v0, dtype=float)[:, None, None]
+        d0 = np.asarray(d0, dtype=float)[:, None, None]
         inv_l = 1.0 / self.wheelbase_m
         v = at + v0
         vm = atm + v0
         steer = rt + d0
         g = v * np.tan(steer) * inv_l  # yaw rate at the nodes
         gm = vm * np.tan(rtm + d0) * inv_l  # and at the sub-step midpoints
-        b = u.shape[0]
+        p, b = v.shape[0], v.shape[1]
         h6 = h / 6.0
         # RK4 on yaw' = g(t) (Simpson per sub-step), cumulated over sub-steps (relative yaw).
-        dyaw = np.cumsum(h6 * (g[:, :-1] + 4.0 * gm + g[:, 1:]), axis=1)
+        dyaw = np.cumsum(h6 * (g[:, :, :-1] + 4.0 * gm + g[:, :, 1:]), axis=2)
         # The four RK4 stage headings of every sub-step relative to the edge's initial heading
         # (one complex exp), and the position increments they give, cumulated: the edge's
         # shape in the frame of its initial state. ``propagate_batch`` rotates and translates
         # it (the compiled planner kernel does the same arithmetic).
-        yaw_sub = np.zeros((b, k))
-        yaw_sub[:, 1:] = dyaw[:, :-1]
-        offsets = np.zeros((4, b, k))
-        offsets[1] = 0.5 * h * g[:, :-1]
+        yaw_sub = np.zeros((p, b, k))
+        yaw_sub[:, :, 1:] = dyaw[:, :, :-1]
+        offsets = np.zeros((4, p, b, k))
+        offsets[1] = 0.5 * h * g[:, :, :-1]
         offsets[2] = 0.5 * h * gm
         offsets[3] = h * gm
         z = np.exp(1j * (offsets + yaw_sub))
-        dz = v[:, :-1] * z[0] + (2.0 * vm) * (z[1] + z[2]) + v[:, 1:] * z[3]
+        dz = v[:, :, :-1] * z[0] + (2.0 * vm) * (z[1] + z[2]) + v[:, :, 1:] * z[3]
         dz *= h6
-        pos = np.cumsum(dz, axis=1)
+        pos = np.cumsum(dz, axis=2)
         rx = np.ascontiguousarray(pos.real)
         ry = np.ascontiguousarray(pos.imag)
-        template = np.empty((b, k + 1, 5))
-        template[:, :, 3] = v
-        template[:, :, 4] = steer
-        valid = self.states_valid(template.reshape(-1, 5))  # reads v and steer only
-        for arr in (rx, ry, dyaw, template, valid):
-            arr.setflags(write=False)
-        return (k, rx, ry, dyaw, template, valid)
+        template = np.empty((p, b, k + 1, 5))
+        template[..., 3] = v
+        template[..., 4] = steer
+        valid = self.states_valid(template.reshape(-1, 5)).reshape(p, -1)  # reads v, steer
+        return rx, ry, dyaw, template, valid
+
+    def edge_shapes_many(
+        self, controls: FloatArray, durations_s: FloatArray, v0s: FloatArray, steer0s: FloatArray
+    ) -> list[tuple[FloatArray, FloatArray, FloatArray, FloatArray, np.ndarray]]:
+        """:meth:`edge_shapes` of many (speed, steering) pairs, vectorised over the pairs
+        (the compiled backend tabulates every pair reachable from a start this way).
+
+        Parameters
+        ----------
+        controls, durations_s
+            Controls ``(b, 2)`` and durations ``(b,)`` [s].
+        v0s, steer0s
+            Initial speeds [m/s] and steering angles [rad], ``(p,)``.
+
+        Returns
+        -------
+        list
+            Per pair, ``(rx, ry, dyaw, template, valid)`` as :meth:`edge_shapes` returns them
+            (the same values, bit for bit, read-only), and cached as theirs: a later
+            :meth:`edge_shapes` or :meth:`propagate_batch` from one of these pairs reuses them.
+        """
+        v0s = np.asarray(v0s, dtype=float).reshape(-1)
+        steer0s = np.asarray(steer0s, dtype=float).reshape(-1)
+        ks = [self._substeps(controls, durations_s, v) for v in v0s.tolist()]
+        out: list = [None] * v0s.size
+        for k in sorted(set(ks)):  # one batch per sub-step count (one with finite limits)
+            rows = [i for i, ki in enumerate(ks) if ki == k]
+            shapes = self._shapes(controls, durations_s, k, v0s[rows], steer0s[rows])
+            for arr in shapes:
+                arr.setflags(write=False)
+            for j, i in enumerate(rows):
+                rel = (k, *(a[j] for a in shapes))
+                v0, d0 = float(v0s[i]), float(steer0s[i])
+                rel = memo_per_arrays(
+                    self, "_rel_cache", controls, durations_s, _given, rel,
+                    extra=(v0, d0), max_entries=4096,
+                )  # fmt: skip
+                out[i] = rel[1:]
+        return out
 
     def edge_shapes(
         self, controls: FloatArray, durations_s: FloatArray, v0: float, steer0: float

@@ -44,6 +44,7 @@ valid paths (the tests bound the effect: same status, same cost to 1e-9).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -173,8 +174,40 @@ def kernel() -> tuple[Any, str, str]:
     return jit_kernel.search, "jit", note
 
 
+#: Kernel inputs kept per problem (in its ``__dict__``, under this name), one per config.
+_FITS_SLOT = "_kernel_fits"
+_MAX_FITS = 8  # configs per problem (a sweep over weights or limits re-plans one problem)
+
+
 def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
-    """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``."""
+    """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``.
+
+    The tables are built once per problem and config (a :class:`Problem` and its parts are
+    immutable, and the kernel only reads its inputs) and kept on the problem, so re-planning
+    one problem costs the search only; the kernel itself is looked up on every call (the
+    ahead-of-time one may have been built since).
+    """
+    fits = problem.__dict__.setdefault(_FITS_SLOT, {})
+    hit = fits.get(config)
+    if hit is not None:
+        global _import_s
+        search, kind, note = kernel()
+        if search is None:
+            return None, note
+        import_s, _import_s = _import_s, 0.0
+        return dataclasses.replace(
+            hit, search=search, kernel=kind, note=note, import_s=import_s
+        ), ""
+    inputs, why = _fit(problem, config)
+    if inputs is not None:
+        if len(fits) >= _MAX_FITS:
+            fits.clear()
+        fits[config] = inputs
+    return inputs, why
+
+
+def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
+    """:func:`fit` without the per-problem cache."""
     from locopower.planning.backends.compiled import tables as ki
     from locopower.planning.core.samplers import ExplicitSampler
     from locopower.planning.models import robot_of

@@ -72,8 +72,12 @@ class ShapeTable:
         return self.index[key]
 
     def _grow(self) -> None:
-        """Breadth-first: tabulate every state not tabulated yet, adding its successors."""
-        model, obj, u, d = self.model, self.obj, self.u, self.d
+        """Breadth-first: tabulate every state not tabulated yet, adding its successors.
+
+        The states waiting to be tabulated are shaped in batches
+        (:meth:`AckermannCar.edge_shapes_many`, vectorised over the states, as are the cost
+        functions), then numbered one by one in the order of a state-by-state search."""
+        model, u, d = self.model, self.u, self.d
         b = u.shape[0]
         while len(self.rows) < len(self.pairs):
             if len(self.pairs) > self.max_states:
@@ -82,26 +86,44 @@ class ShapeTable:
                     "(the control increments a T and steer_rate T are not commensurate)"
                 )
                 return
-            v0, s0 = self.pairs[len(self.rows)]
-            rx, ry, dyaw, template, valid = model.edge_shapes(u, d, v0, s0)
-            ok = np.asarray(valid).reshape(b, -1).all(axis=1)
-            child = np.zeros(b, dtype=np.int64)
-            extra = np.tile([v0, s0], (b, 1))
-            for j in np.flatnonzero(ok):
-                exact = (float(template[j, -1, 3]), float(template[j, -1, 4]))
-                key = lattice_key(*exact)
-                c = self.index.get(key)
-                if c is None:
-                    c = self._add(key, exact)
-                child[j] = c
-                extra[j] = self.pairs[c]
-            # The tabulated cost functions read the edges' speeds only, which the template holds.
-            self.rows.append(
-                (rx, ry, dyaw, extra, ok, child,
-                 np.asarray(obj.edge_costs(template, u, d), dtype=float),
-                 np.asarray(obj.tie_break_costs(template, u, d), dtype=float),
-                 float(model.reach_m(template[0, 0], u, d)))
-            )  # fmt: skip
+            todo = self.pairs[len(self.rows) : self.max_states + 1]
+            v0s, s0s = np.array(todo).T
+            shapes = model.edge_shapes_many(u, d, v0s, s0s)
+            c_edge, c_tie = self._costs([sh[3] for sh in shapes])
+            for q, (pair, shape) in enumerate(zip(todo, shapes, strict=True)):
+                rx, ry, dyaw, template, valid = shape
+                ok = valid.reshape(b, -1).all(axis=1)
+                child = np.zeros(b, dtype=np.int64)
+                extra = [pair] * b
+                ends = template[:, -1, 3:5].tolist()
+                for j in np.flatnonzero(ok).tolist():
+                    exact = tuple(ends[j])
+                    key = lattice_key(*exact)
+                    c = self.index.get(key)
+                    if c is None:
+                        c = self._add(key, exact)
+                    child[j] = c
+                    extra[j] = self.pairs[c]
+                self.rows.append(
+                    (rx, ry, dyaw, np.array(extra), ok, child, c_edge[q], c_tie[q],
+                     float(model.reach_m(template[0, 0], u, d)))
+                )  # fmt: skip
+
+    def _costs(self, templates: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """Edge and tie-break costs ``(p, b)`` of the states' edges (``templates``: ``p`` of
+        ``(b, k+1, 5)``). The tabulated cost functions read the edges' speeds only, which the
+        templates hold: one call per sub-step count (controls and durations repeated)."""
+        obj, u, d = self.obj, self.u, self.d
+        b = u.shape[0]
+        c_edge = np.empty((len(templates), b))
+        c_tie = np.empty((len(templates), b))
+        for k in {t.shape[1] for t in templates}:
+            rows = [i for i, t in enumerate(templates) if t.shape[1] == k]
+            edges = np.concatenate([templates[i] for i in rows])
+            uu, dd = np.tile(u, (len(rows), 1)), np.tile(d, len(rows))
+            c_edge[rows] = np.asarray(obj.edge_costs(edges, uu, dd), dtype=float).reshape(-1, b)
+            c_tie[rows] = np.asarray(obj.tie_break_costs(edges, uu, dd), dtype=float).reshape(-1, b)
+        return c_edge, c_tie
 
     def _stack(self) -> dict[str, np.ndarray]:
         rows = self.rows

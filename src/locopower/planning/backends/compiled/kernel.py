@@ -53,6 +53,7 @@ from locopower.planning.backends.compiled.kernel_store import (  # noqa: E402
     FOUND_V,
     GROW,
     HSIZE,
+    INITIAL_VERTICES,
     MAX_DEPTH,
     N_IV,
     NGL,
@@ -120,7 +121,7 @@ def search(start, model, objective, goal, world, limits, t0):
     Returns the fields of :class:`~.kernel_types.KernelOutput`, in order."""
     n = start.shape[0]
     b = objective.c_edge.shape[1]
-    verts, heap, goals, table = new_store(n, 1 << 14)
+    verts, heap, goals, table = new_store(n, INITIAL_VERTICES)
     vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate, vkey = verts
     (g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0, g_t1, h_mode,
      h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = _goal_terms(goal, objective)  # fmt: skip

@@ -26,6 +26,11 @@ NV, HSIZE, NGL, COUNTER, EXPANSIONS, MAX_DEPTH, PRUNED, FOUND_V, STATUS = range(
 N_IV = 9
 #: The loop's return code asking for :func:`grow`.
 GROW = -1
+#: Vertices the arrays hold before the first :func:`grow`. Small on purpose: arrays of 64 KiB
+#: and more are mapped fresh from the system on every call (about 0.22 ms per search at
+#: 16 384 vertices on the 2-core CI machine, a fifth of a small plan), while doubling on demand
+#: costs the large searches almost nothing.
+INITIAL_VERTICES = 1 << 12
 
 
 @njit(cache=True)
