@@ -17,6 +17,9 @@ Model (:class:`SystemModelBase`):
 - ``propagate_batch(state (n,), controls (b, m), durations (b,)) -> (b, k+1, n)``; edges of
   one batch share ``k`` (default: one ``propagate`` per control, padded, see
   :func:`batch_propagator`).
+- ``path_edges(states (E, n), controls (b, m), durations (b,), which (E,)) -> E arrays``:
+  edge ``e`` is ``propagate_batch(states[e], controls, durations)[which[e]]``, bit for bit,
+  for all of a result's edges at once (a result's dense path).
 - ``edge_states_valid(state, controls, durations) -> (b (k+1),)``: the model's
   ``states_valid`` of the flattened rows of ``propagate_batch`` (e.g. cached).
 - ``reach_m(state, controls, durations) -> float``: an upper bound [m] on the distance between
@@ -133,6 +136,7 @@ class SystemModelBase:
     angle_dims: tuple[int, ...] = ()
     always_valid: bool = False
     propagate_batch = None
+    path_edges = None
     edge_states_valid = None
     reach_m = None
     edge_lengths_m = None

@@ -135,13 +135,12 @@ class AckermannCar(SystemModelBase):
         ``template`` ``(p, b, k+1, 5)``, ``valid`` ``(p, b (k+1))``. Element by element the
         same arithmetic for every ``p`` (so one pair's shapes are the same bits alone or in a
         batch)."""
-        h, at, atm, rt, rtm = self._time_grid(controls, durations_s, k)
+        h, _, atm, _, rtm = self._time_grid(controls, durations_s, k)
         v0 = np.asarray(v0, dtype=float)[:, None, None]
         d0 = np.asarray(d0, dtype=float)[:, None, None]
+        v, steer, template, valid = self._speed_steer(controls, durations_s, k, v0, d0)
         inv_l = 1.0 / self.wheelbase_m
-        v = at + v0
         vm = atm + v0
-        steer = rt + d0
         g = v * np.tan(steer) * inv_l  # yaw rate at the nodes
         gm = vm * np.tan(rtm + d0) * inv_l  # and at the sub-step midpoints
         p, b = v.shape[0], v.shape[1]
@@ -158,17 +157,63 @@ class AckermannCar(SystemModelBase):
         offsets[1] = 0.5 * h * g[:, :, :-1]
         offsets[2] = 0.5 * h * gm
         offsets[3] = h * gm
-        z = np.exp(1j * (offsets + yaw_sub))
-        dz = v[:, :, :-1] * z[0] + (2.0 * vm) * (z[1] + z[2]) + v[:, :, 1:] * z[3]
-        dz *= h6
-        pos = np.cumsum(dz, axis=2)
-        rx = np.ascontiguousarray(pos.real)
-        ry = np.ascontiguousarray(pos.imag)
-        template = np.empty((p, b, k + 1, 5))
+        # (Real arithmetic on the stage directions (cos, sin): the bits of the complex form
+        # v exp(i yaw) summed, at a third of its cost.)
+        yaw = offsets + yaw_sub
+        cz, sz = np.cos(yaw), np.sin(yaw)
+        v0s, v1s, vm2 = v[:, :, :-1], v[:, :, 1:], 2.0 * vm
+        dx = v0s * cz[0] + vm2 * (cz[1] + cz[2]) + v1s * cz[3]
+        dy = v0s * sz[0] + vm2 * (sz[1] + sz[2]) + v1s * sz[3]
+        dx *= h6
+        dy *= h6
+        rx = np.cumsum(dx, axis=2)
+        ry = np.cumsum(dy, axis=2)
+        return rx, ry, dyaw, template, valid
+
+    def _speed_steer(self, controls: FloatArray, durations_s: FloatArray, k: int, v0, d0):
+        """Speed ``v`` and steering ``steer`` ``(p, b, k+1)`` of every node of the edges from
+        ``p`` pairs (``v0``, ``d0``: ``(p, 1, 1)``), both also in ``template``
+        ``(p, b, k+1, 5)`` (the pose columns unset), and :meth:`states_valid` of each node
+        ``(p, b (k+1))``."""
+        _, at, _, rt, _ = self._time_grid(controls, durations_s, k)
+        v = at + v0
+        steer = rt + d0
+        template = np.empty((*v.shape, 5))
         template[..., 3] = v
         template[..., 4] = steer
-        valid = self.states_valid(template.reshape(-1, 5)).reshape(p, -1)  # reads v, steer
-        return rx, ry, dyaw, template, valid
+        valid = self.states_valid(template.reshape(-1, 5)).reshape(v.shape[0], -1)
+        return v, steer, template, valid
+
+    def _substeps_many(self, controls: FloatArray, durations_s: FloatArray, v0s) -> list[int]:
+        """:meth:`_substeps` of each speed of ``v0s`` (computed once with finite limits)."""
+        if all(math.isfinite(x) for x in self.speed_limits_mps):
+            return [self._substeps(controls, durations_s, 0.0)] * len(v0s)
+        return [self._substeps(controls, durations_s, v) for v in v0s]
+
+    def edge_ends_many(
+        self, controls: FloatArray, durations_s: FloatArray, v0s: FloatArray, steer0s: FloatArray
+    ) -> tuple[FloatArray, FloatArray, np.ndarray]:
+        """Where the edges from ``p`` (speed, steering) pairs end, without their shapes (the
+        compiled backend's breadth-first search over the pairs reachable from a start).
+
+        Returns ``(v_end, steer_end, ok)``, each ``(p, b)``: the last node's speed [m/s] and
+        steering [rad] (the bits of :meth:`edge_shapes`' ``template[:, -1, 3:5]``), and whether
+        every node of the edge is valid (:meth:`states_valid`).
+        """
+        v0s = np.asarray(v0s, dtype=float).reshape(-1)
+        steer0s = np.asarray(steer0s, dtype=float).reshape(-1)
+        b = np.asarray(controls).shape[0]
+        ends = np.empty((v0s.size, b, 2))
+        ok = np.empty((v0s.size, b), dtype=bool)
+        ks = self._substeps_many(controls, durations_s, v0s.tolist())
+        for k in sorted(set(ks)):  # one batch per sub-step count (one with finite limits)
+            rows = [i for i, ki in enumerate(ks) if ki == k]
+            _, _, template, valid = self._speed_steer(
+                controls, durations_s, k, v0s[rows, None, None], steer0s[rows, None, None]
+            )
+            ends[rows] = template[:, :, -1, 3:5]
+            ok[rows] = valid.reshape(len(rows), b, k + 1).all(axis=2)
+        return ends[..., 0], ends[..., 1], ok
 
     def edge_shapes_many(
         self, controls: FloatArray, durations_s: FloatArray, v0s: FloatArray, steer0s: FloatArray
@@ -192,7 +237,7 @@ class AckermannCar(SystemModelBase):
         """
         v0s = np.asarray(v0s, dtype=float).reshape(-1)
         steer0s = np.asarray(steer0s, dtype=float).reshape(-1)
-        ks = [self._substeps(controls, durations_s, v) for v in v0s.tolist()]
+        ks = self._substeps_many(controls, durations_s, v0s.tolist())
         out: list = [None] * v0s.size
         for k in sorted(set(ks)):  # one batch per sub-step count (one with finite limits)
             rows = [i for i, ki in enumerate(ks) if ki == k]
@@ -246,6 +291,38 @@ class AckermannCar(SystemModelBase):
         np.remainder(yaw + np.pi, 2.0 * np.pi, out=yaw)
         yaw -= np.pi
         return out
+
+    def path_edges(
+        self, states: FloatArray, controls: FloatArray, durations_s: FloatArray, which
+    ) -> tuple[FloatArray, ...]:
+        """Edge ``e`` is ``propagate_batch(states[e], controls, durations_s)[which[e]]``, bit
+        for bit (the same cached shapes and arithmetic, for the chosen control of each state
+        only and vectorised over the states): a result's dense path, ``E`` arrays
+        ``(k+1, 5)``."""
+        states = np.asarray(states, dtype=float).reshape(-1, 5)
+        which = np.asarray(which, dtype=np.int64).reshape(-1).tolist()
+        rows = states.tolist()
+        picked = []
+        for (_, _, yaw0, v0, d0), j in zip(rows, which, strict=True):
+            _, rx, ry, dyaw, template, _ = self._relative(controls, durations_s, v0, d0)
+            picked.append((rx[j], ry[j], dyaw[j], template[j], math.cos(yaw0), math.sin(yaw0)))
+        out: list = [None] * len(rows)
+        for k in {p[0].shape[0] for p in picked}:  # one batch per sub-step count
+            idx = [e for e, p in enumerate(picked) if p[0].shape[0] == k]
+            rx, ry, dyaw, edges = (np.array([picked[e][i] for e in idx]) for i in range(4))
+            c0 = np.array([picked[e][4] for e in idx])[:, None]
+            s0 = np.array([picked[e][5] for e in idx])[:, None]
+            x0, y0, yaw0 = (states[idx, i : i + 1] for i in range(3))
+            edges[:, 0, :3] = states[idx, :3]
+            edges[:, 1:, 0] = (rx * c0 - ry * s0) + x0
+            edges[:, 1:, 1] = (rx * s0 + ry * c0) + y0
+            edges[:, 1:, 2] = dyaw + yaw0
+            yaw = edges[:, :, 2]
+            np.remainder(yaw + np.pi, 2.0 * np.pi, out=yaw)
+            yaw -= np.pi
+            for i, e in enumerate(idx):
+                out[e] = edges[i]
+        return tuple(out)
 
     def edge_lengths_m(
         self, edges: FloatArray, controls: FloatArray, durations_s: FloatArray

@@ -131,6 +131,30 @@ class Unicycle(SystemModelBase):
             yaw -= math.pi
         return out.reshape(shape)
 
+    def path_edges(
+        self, states: FloatArray, controls: FloatArray, durations_s: FloatArray, which
+    ) -> tuple[FloatArray, ...]:
+        """Edge ``e`` is ``propagate_batch(states[e], controls, durations_s)[which[e]]``, bit
+        for bit (the chosen control's cached arc of each state, rotated by one stacked matrix
+        product and wrapped where that batch would be): a result's dense path, ``E`` arrays
+        ``(k+1, 3)``."""
+        flat, shape, dmin, dmax, _ = self._body_frame(controls, durations_s)
+        states = np.asarray(states, dtype=float).reshape(-1, 3)
+        body = flat.reshape(shape)[np.asarray(which, dtype=np.int64).reshape(-1)]
+        yaw0 = states[:, 2].tolist()
+        cs = [(math.cos(y), math.sin(y)) for y in yaw0]
+        rot = np.array([[[c0, s0, 0.0], [-s0, c0, 0.0], [0.0, 0.0, 1.0]] for c0, s0 in cs])
+        out = np.matmul(body, rot.reshape(-1, 3, 3))
+        out += states[:, None, :]
+        wrap = [not (-math.pi <= y + dmin and y + dmax < math.pi) for y in yaw0]
+        if any(wrap):
+            yaw = out[wrap, :, 2]
+            yaw += math.pi
+            np.remainder(yaw, 2.0 * math.pi, out=yaw)
+            yaw -= math.pi
+            out[wrap, :, 2] = yaw
+        return tuple(out)
+
     def reach_m(self, state: FloatArray, controls: FloatArray, durations_s: FloatArray) -> float:
         """Upper bound [m] on the distance from ``state``'s position to any state of the edges
         of ``propagate_batch(state, controls, durations_s)``: ``max |v| T`` (cached)."""

@@ -383,8 +383,13 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     )  # fmt: skip
     chain = vertex_chain(end, vpar)
     u, d = inputs.controls, inputs.durations_s
-    idx = np.asarray([int(vctl[w]) for w in chain[1:]], dtype=np.int64)
-    dense = tuple(model.propagate_batch(vs[int(vpar[w])], u, d)[int(vctl[w])] for w in chain[1:])
+    idx = np.asarray(vctl[chain[1:]], dtype=np.int64)
+    parents, which = vpar[chain[1:]], vctl[chain[1:]]
+    if model.path_edges is not None:  # all edges at once (the chosen controls only)
+        dense = model.path_edges(vs[parents], u, d, which)
+    else:
+        pairs = zip(parents, which, strict=True)
+        dense = tuple(model.propagate_batch(vs[p], u, d)[j] for p, j in pairs)
     return SearchOutcome(
         status=status,
         states=vs[chain].reshape(len(chain), n),

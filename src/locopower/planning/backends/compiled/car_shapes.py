@@ -22,7 +22,11 @@ import numpy as np
 
 def lattice_key(v: float, steer: float) -> tuple[float, float]:
     """The automaton state of a (speed, steering) pair: both rounded to 11 decimals."""
-    return (round(v, 11) + 0.0, round(steer, 11) + 0.0)
+    return (_rounded(v), _rounded(steer))
+
+
+def _rounded(x: float) -> float:
+    return round(x, 11) + 0.0  # (+ 0.0: -0.0 and 0.0 are one key)
 
 
 class ShapeTable:
@@ -47,7 +51,8 @@ class ShapeTable:
         self.max_states = int(max_states)
         self.index: dict[tuple[float, float], int] = {}
         self.pairs: list[tuple[float, float]] = []  # each state's representative values
-        self.rows: list[tuple[Any, ...]] = []
+        self.links: list[tuple[Any, ...]] = []  # each state's successors (and validity)
+        self.rows: list[tuple[Any, ...]] = []  # each state's shapes and costs
         self.failed = ""
         self._arrays: dict[str, np.ndarray] | None = None
 
@@ -74,40 +79,53 @@ class ShapeTable:
     def _grow(self) -> None:
         """Breadth-first: tabulate every state not tabulated yet, adding its successors.
 
-        The states waiting to be tabulated are shaped in batches
-        (:meth:`AckermannCar.edge_shapes_many`, vectorised over the states, as are the cost
-        functions), then numbered one by one in the order of a state-by-state search."""
+        First the automaton, from where the edges end (:meth:`AckermannCar.edge_ends_many`,
+        vectorised over the states waiting, numbered one by one in the order of a
+        state-by-state search); then the edge shapes and costs of all its new states at once
+        (:meth:`AckermannCar.edge_shapes_many`)."""
         model, u, d = self.model, self.u, self.d
         b = u.shape[0]
-        while len(self.rows) < len(self.pairs):
+        while len(self.links) < len(self.pairs):
             if len(self.pairs) > self.max_states:
                 self.failed = (
                     f"the car's speed/steering lattice has more than {self.max_states} states "
                     "(the control increments a T and steer_rate T are not commensurate)"
                 )
                 return
-            todo = self.pairs[len(self.rows) : self.max_states + 1]
+            todo = self.pairs[len(self.links) : self.max_states + 1]
             v0s, s0s = np.array(todo).T
-            shapes = model.edge_shapes_many(u, d, v0s, s0s)
-            c_edge, c_tie = self._costs([sh[3] for sh in shapes])
-            for q, (pair, shape) in enumerate(zip(todo, shapes, strict=True)):
-                rx, ry, dyaw, template, valid = shape
-                ok = valid.reshape(b, -1).all(axis=1)
-                child = np.zeros(b, dtype=np.int64)
+            v_end, s_end, ok = model.edge_ends_many(u, d, v0s, s0s)
+            v_end, s_end = v_end.tolist(), s_end.tolist()
+            rounded: dict[float, float] = {}  # lattice_key per value (few distinct ones)
+            for q, pair in enumerate(todo):
+                child = [0] * b
                 extra = [pair] * b
-                ends = template[:, -1, 3:5].tolist()
-                for j in np.flatnonzero(ok).tolist():
-                    exact = tuple(ends[j])
-                    key = lattice_key(*exact)
-                    c = self.index.get(key)
+                for j in np.flatnonzero(ok[q]).tolist():
+                    exact = (v_end[q][j], s_end[q][j])
+                    kv, ks = rounded.get(exact[0]), rounded.get(exact[1])
+                    if kv is None:
+                        kv = rounded[exact[0]] = _rounded(exact[0])
+                    if ks is None:
+                        ks = rounded[exact[1]] = _rounded(exact[1])
+                    c = self.index.get((kv, ks))
                     if c is None:
-                        c = self._add(key, exact)
+                        c = self._add((kv, ks), exact)
                     child[j] = c
                     extra[j] = self.pairs[c]
-                self.rows.append(
-                    (rx, ry, dyaw, np.array(extra), ok, child, c_edge[q], c_tie[q],
-                     float(model.reach_m(template[0, 0], u, d)))
-                )  # fmt: skip
+                self.links.append((extra, ok[q], child))
+        todo = self.pairs[len(self.rows) :]
+        if not todo:
+            return
+        v0s, s0s = np.array(todo).T
+        shapes = model.edge_shapes_many(u, d, v0s, s0s)
+        c_edge, c_tie = self._costs([sh[3] for sh in shapes])
+        first = len(self.rows)
+        for q, (rx, ry, dyaw, template, _) in enumerate(shapes):
+            extra, ok, child = self.links[first + q]
+            self.rows.append(
+                (rx, ry, dyaw, extra, ok, child, c_edge[q], c_tie[q],
+                 float(model.reach_m(template[0, 0], u, d)))
+            )  # fmt: skip
 
     def _costs(self, templates: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Edge and tie-break costs ``(p, b)`` of the states' edges (``templates``: ``p`` of
@@ -131,7 +149,11 @@ class ShapeTable:
         kmax = max(r[0].shape[1] for r in rows) + 1
         body = np.zeros((len(rows), b, kmax, 3))
         nodes = np.empty(len(rows), dtype=np.int64)
-        for q, (rx, ry, dyaw, *_rest) in enumerate(rows):
+        if all(r[0].shape[1] == kmax - 1 for r in rows):  # one sub-step count: one copy each
+            nodes[:] = kmax
+            for i in range(3):
+                body[:, :, 1:, i] = [r[i] for r in rows]
+        for q, (rx, ry, dyaw, *_rest) in enumerate(rows if nodes[0] != kmax else ()):
             k = rx.shape[1]
             nodes[q] = k + 1
             body[q, :, 1 : k + 1, 0] = rx
@@ -140,9 +162,9 @@ class ShapeTable:
         return {
             "body": body,
             "nodes": nodes,
-            "shape_extra": np.stack([r[3] for r in rows]),
+            "shape_extra": np.array([r[3] for r in rows], dtype=float).reshape(len(rows), b, 2),
             "shape_ok": np.stack([r[4] for r in rows]),
-            "shape_child": np.stack([r[5] for r in rows]),
+            "shape_child": np.array([r[5] for r in rows], dtype=np.int64),
             "c_edge": np.stack([r[6] for r in rows]),
             "c_tie": np.stack([r[7] for r in rows]),
             "reach_m": np.array([r[8] for r in rows]),
