@@ -41,7 +41,9 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import itertools
+import os
 import statistics
+import subprocess
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -65,19 +67,25 @@ class Case:
     ref_cost: float | None = None
     ref_expansions: int | None = None
     ref_time_ms: float | None = None
+    cpp: str | None = None  # the case's name for benchmarks/cpp_sbmpo_driver.cpp (``--cpp``)
 
 
 _A_REFS = {0.10: (15.03, 26258, 170), 0.20: (14.92, 7650, 36), 0.25: (15.09, 4380, 19),
            0.30: (15.32, 3426, 15)}  # fmt: skip
 
 CASES: list[Case] = [
-    Case(f"A r={r:.2f}", (lambda r=r: problem_a(r)), *_A_REFS.get(r, (None, None, None)))
+    Case(
+        f"A r={r:.2f}",
+        (lambda r=r: problem_a(r)),
+        *_A_REFS.get(r, (None, None, None)),
+        cpp=f"A{r:.2f}",
+    )
     for r in PROBLEM_A_RESOLUTIONS_M
 ]
 CASES += [
-    Case("B", problem_b, 8.43, 706, 1.4),
-    Case("C", problem_c, 7.0, 1250, 3.5),
-    Case("D", problem_d, 6.5, 2397, 5.0),
+    Case("B", problem_b, 8.43, 706, 1.4, cpp="B"),
+    Case("C", problem_c, 7.0, 1250, 3.5, cpp="C"),
+    Case("D", problem_d, 6.5, 2397, 5.0, cpp="D"),
 ]
 
 
@@ -105,6 +113,22 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
+def run_cpp(driver: str, name: str, repeats: int) -> list[dict]:
+    """``repeats`` runs of the C++ library on case ``name`` (one process of
+    benchmarks/cpp_sbmpo_driver.cpp): per run its own timer [ms], cost and expansions."""
+    out = subprocess.run(
+        [driver, name, str(repeats)], capture_output=True, text=True, check=True, timeout=600
+    ).stdout
+    runs = []
+    for line in out.splitlines():
+        _, _, time_us, cost, iterations, exit_code, _ = line.split()
+        runs.append(
+            {"ms": int(time_us) / 1e3, "cost": float(cost), "expansions": int(iterations),
+             "exit": int(exit_code)}
+        )  # fmt: skip
+    return runs
+
+
 def run(
     cases: list[Case],
     repeats: int,
@@ -112,9 +136,13 @@ def run(
     backends=("auto",),
     quanta=("on",),
     fresh_modes=("off",),
+    cpp: str | None = None,
+    rounds: int = 1,
 ) -> list[dict]:
     """Plan each case ``repeats`` times per heuristic weight, backend, quantum setting and
-    fresh mode (``"on"``: a newly built problem per run)."""
+    fresh mode (``"on"``: a newly built problem per run), in ``rounds`` rounds; with ``cpp``
+    (the side-by-side driver) each round's plans are followed by ``repeats`` runs of the C++
+    library on the same case."""
     rows = []
     cold_done: set[str] = set()
     for case in cases:
@@ -136,13 +164,22 @@ def run(
                 cold = 1e3 * (time.perf_counter() - t)
                 cold_done.add(backend)
             fresh = plan(case.build()[0], config).plan_time_s * 1e3
-            times, cpus = [], []
-            for _ in range(repeats):
-                p = case.build()[0] if fm == "on" else problem
-                c0 = time.process_time()
-                result = plan(p, config)
-                cpus.append(time.process_time() - c0)
-                times.append(result.plan_time_s * 1e3)
+            times, cpus, cpp_runs, round_ratios = [], [], [], []
+            for _ in range(rounds):
+                ours = []
+                for _ in range(repeats):
+                    p = case.build()[0] if fm == "on" else problem
+                    c0 = time.process_time()
+                    result = plan(p, config)
+                    cpus.append(time.process_time() - c0)
+                    ours.append(result.plan_time_s * 1e3)
+                times += ours
+                if cpp and case.cpp:
+                    theirs = run_cpp(cpp, case.cpp, repeats)
+                    cpp_runs += theirs
+                    round_ratios.append(
+                        statistics.median(ours) / statistics.median(r["ms"] for r in theirs)
+                    )
             rows.append(
                 {
                     "case": case.name,
@@ -162,6 +199,10 @@ def run(
                     "cpu_ms": 1e3 * min(cpus),
                     "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
                     "ref": case,
+                    "cpp_ms": statistics.median(r["ms"] for r in cpp_runs) if cpp_runs else None,
+                    "cpp_cost": cpp_runs[-1]["cost"] if cpp_runs else None,
+                    "cpp_expansions": cpp_runs[-1]["expansions"] if cpp_runs else None,
+                    "round_ratios": round_ratios,
                 }
             )
     return rows
@@ -175,7 +216,8 @@ def print_table(rows: list[dict]) -> None:
         f"{'edges':>5s} "
         f"{'expans.':>8s} {'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} "
         f"{'cpu ms':>7s} {'C++ ms':>6s} {'x C++':>5s} {'us/exp':>6s} {'fresh ms':>8s} "
-        f"{'cold ms':>8s}"
+        f"{'cold ms':>8s} {'C++here':>7s} {'x here':>6s} {'rounds':>11s} {'C++cost':>7s} "
+        f"{'C++exp':>6s}"
     )
     print(head)
     print("-" * len(head))
@@ -190,8 +232,16 @@ def print_table(rows: list[dict]) -> None:
             f"{_fmt(ref.ref_expansions, '6d')} {r['vertices']:8d} {r['median_ms']:9.1f} "
             f"{r['best_ms']:8.1f} {r['cpu_ms']:7.1f} {_fmt(ref.ref_time_ms, '6.1f')} "
             f"{_fmt(ratio, '5.2f')} "
-            f"{r['us_per_exp']:6.1f} {r['fresh_ms']:8.1f} {_fmt(r['cold_ms'], '8.1f')}"
+            f"{r['us_per_exp']:6.1f} {r['fresh_ms']:8.1f} {_fmt(r['cold_ms'], '8.1f')} "
+            f"{_fmt(r['cpp_ms'], '7.2f')} "
+            f"{_fmt(r['median_ms'] / r['cpp_ms'] if r['cpp_ms'] else None, '6.2f')} "
+            f"{_ratio_range(r['round_ratios']):>11s} {_fmt(r['cpp_cost'], '7.3f')} "
+            f"{_fmt(r['cpp_expansions'], '6d')}"
         )
+
+
+def _ratio_range(ratios: list[float]) -> str:
+    return f"{min(ratios):.2f}-{max(ratios):.2f}" if ratios else "-"
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -216,6 +266,17 @@ def main(argv: list[str] | None = None) -> None:
         default="off",
         help="comma-separated: off (repeated plans of one problem), on (a new problem per run)",
     )
+    parser.add_argument(
+        "--cpp",
+        default="",
+        help="side by side: the C++ driver built by benchmarks/cpp_sbmpo.sh (cases A-D)",
+    )
+    parser.add_argument(
+        "--rounds",
+        type=int,
+        default=1,
+        help="alternating rounds of --repeats plans each (with --cpp: then the C++ runs)",
+    )
     args = parser.parse_args(argv)
     fresh_modes = [f.strip() for f in args.fresh.split(",") if f.strip()]
     if not fresh_modes or set(fresh_modes) - {"on", "off"}:
@@ -227,7 +288,11 @@ def main(argv: list[str] | None = None) -> None:
     weights = [float(w) for w in args.weights.split(",") if w.strip()]
     wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
     cases = [c for c in CASES if not wanted or c.name in wanted or c.name.split()[0] in wanted]
-    print_table(run(cases, max(1, args.repeats), weights, backends, quanta, fresh_modes))
+    if args.cpp and not os.access(args.cpp, os.X_OK):
+        parser.error(f"--cpp {args.cpp!r} is not an executable; build it: benchmarks/cpp_sbmpo.sh")
+    rows = run(cases, max(1, args.repeats), weights, backends, quanta, fresh_modes,
+               cpp=args.cpp or None, rounds=max(1, args.rounds))  # fmt: skip
+    print_table(rows)
 
 
 if __name__ == "__main__":
