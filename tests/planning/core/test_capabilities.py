@@ -37,6 +37,7 @@ def test_the_base_classes_declare_every_capability_as_not_provided():
     assert SystemModelBase.always_valid is False and SystemModelBase.angle_dims == ()
     for name in (
         "propagate_batch",
+        "path_edges",
         "edge_states_valid",
         "reach_m",
         "edge_lengths_m",

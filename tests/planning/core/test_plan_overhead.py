@@ -1,0 +1,229 @@
+"""The per-plan set-up done once, and its vectorised parts, change nothing.
+
+Oracles: the plain calls they replace (``propagate_batch`` row by row, ``edge_shapes`` pair by
+pair, a state-by-state breadth-first build of the car's shape table written here), bit for
+bit; a second plan of one problem against the first and against a fresh problem.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from locopower.planning import PlannerStatus, plan
+from locopower.planning.backends.compiled import backend as compiled
+from locopower.planning.backends.compiled.car_shapes import ShapeTable, lattice_key
+from locopower.planning.core.objectives import DistanceObjective, TimeObjective
+from locopower.planning.core.problem import Problem
+from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
+from locopower.planning.scenarios.reference import problem_a, problem_b, problem_c, problem_d
+
+RNG = np.random.default_rng(25)
+
+
+def _bits_equal(a, b) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    return (
+        a.shape == b.shape and np.array_equal(a, b) and np.array_equal(np.signbit(a), np.signbit(b))
+    )
+
+
+def _read_only(*arrays):
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
+
+
+def _car_controls(grid, duration_s):
+    u = np.array(list(itertools.product(*grid)), dtype=float)
+    return _read_only(u, np.full(len(u), duration_s))
+
+
+def test_a_problem_is_validated_once(monkeypatch):
+    problem, config = problem_b()
+    calls = []
+    check = Problem._check
+    monkeypatch.setattr(Problem, "_check", lambda self: calls.append(1) or check(self))
+    first = plan(problem, config)
+    second = plan(problem, config)
+    assert len(calls) == 1
+    assert problem.validate() == (None, "")
+    plan(problem.with_start(problem.start + 0.1), config)  # another problem: checked again
+    assert len(calls) == 2
+    assert first.cost == second.cost and first.expansions == second.expansions
+
+
+def test_an_invalid_problem_stays_invalid_on_every_plan():
+    problem, config = problem_b()
+    bad = problem.with_start(np.array([0.0, 0.0, 0.0]))  # inside the centre obstacle
+    for _ in range(2):
+        result = plan(bad, config)
+        assert result.status is PlannerStatus.INVALID_START
+
+
+@pytest.mark.parametrize("build", [lambda: problem_a(0.3), problem_b, problem_c, problem_d])
+def test_kernel_tables_are_built_once_per_problem_and_config(build):
+    problem, config = build()
+    first = plan(problem, config)
+    if first.backend != "compiled":
+        pytest.skip("no compiled kernel here")
+    inputs, _ = compiled.fit(problem, config)
+    again, _ = compiled.fit(problem, config)
+    assert all(a is b for a, b in zip(inputs.args, again.args, strict=True))  # the same tables
+    other = dataclasses.replace(config, heuristic_weight=1.5)
+    assert compiled.fit(problem, other)[0].args[-1].h_weight == 1.5  # a config of its own
+    second, fresh = plan(problem, config), plan(build()[0], config)
+    for r in (second, fresh):
+        assert (r.status, r.cost, r.expansions, r.vertices) == (
+            first.status,
+            first.cost,
+            first.expansions,
+            first.vertices,
+        )
+        assert _bits_equal(r.states, first.states)
+    assert plan(problem, other).cost <= 1.5 * first.cost + 1e-9
+
+
+def _random_states(n, speeds=(0.0,), steers=(0.0,)):
+    cols = [RNG.uniform(-5, 5, n), RNG.uniform(-5, 5, n), RNG.uniform(-3.3, 3.3, n)]
+    if len(speeds) > 1 or speeds != (0.0,):
+        cols += [RNG.choice(speeds, n), RNG.choice(steers, n)]
+    return np.column_stack(cols)
+
+
+@pytest.mark.parametrize("turning", [True, False])
+def test_unicycle_path_edges_are_propagate_batch_rows(turning):
+    model = Unicycle(check_spacing_m=0.05)
+    b = 12
+    u = np.column_stack([RNG.uniform(-1.5, 1.5, b), RNG.uniform(-1, 1, b) * turning])
+    u, d = _read_only(u, RNG.uniform(0.1, 1.0, b))
+    states = _random_states(40)
+    states[:5, 2] = [math.pi - 1e-3, -math.pi, -math.pi + 1e-3, 3.0, -3.0]  # wrapped or not
+    which = RNG.integers(0, b, 40)
+    edges = model.path_edges(states, u, d, which)
+    assert len(edges) == 40
+    for s, j, e in zip(states, which, edges, strict=True):
+        assert _bits_equal(e, model.propagate_batch(s, u, d)[j])
+    assert model.path_edges(states[:0], u, d, which[:0]) == ()
+
+
+@pytest.mark.parametrize("limits", [(0.0, 5.0), (-2.0, math.inf)])
+def test_car_path_edges_are_propagate_batch_rows(limits):
+    model = AckermannCar(speed_limits_mps=limits)
+    u, d = _car_controls([[1.0, 0.0, -1.0], [0.3, 0.0, -0.3]], 0.5)
+    states = _random_states(30, speeds=(0.0, 0.5, 1.0, 3.0, 7.5), steers=(0.0, 0.15, -0.3))
+    which = RNG.integers(0, len(u), 30)
+    edges = model.path_edges(states, u, d, which)
+    if not math.isfinite(limits[1]):
+        assert len({e.shape for e in edges}) > 1  # sub-step counts differ by speed
+    for s, j, e in zip(states, which, edges, strict=True):
+        assert _bits_equal(e, model.propagate_batch(s, u, d)[j])
+
+
+def test_car_shapes_many_are_edge_shapes_pair_by_pair():
+    u, d = _car_controls([[2.5, 0.0, -1.25], [0.523, 0.0, -0.523]], 0.5)
+    v0s = np.array([0.0, 1.25, 2.5, 5.0, 0.625])
+    s0s = np.array([0.0, 0.2615, -0.523, 0.0, -0.2615])
+    many = AckermannCar().edge_shapes_many(u, d, v0s, s0s)
+    ends = AckermannCar().edge_ends_many(u, d, v0s, s0s)
+    one = AckermannCar()  # cold caches: computed pair by pair
+    for i, (v0, s0) in enumerate(zip(v0s, s0s, strict=True)):
+        ref = one.edge_shapes(u, d, v0, s0)
+        for k, (a, b) in enumerate(zip(many[i], ref, strict=True)):
+            if k == 3:  # the template: only speed and steering are set
+                a, b = a[..., 3:], b[..., 3:]
+            assert _bits_equal(a, b), k
+        template, valid = ref[3], ref[4]
+        assert _bits_equal(ends[0][i], template[:, -1, 3]) and _bits_equal(
+            ends[1][i], template[:, -1, 4]
+        )
+        assert np.array_equal(ends[2][i], valid.reshape(len(u), -1).all(axis=1))
+
+
+def _reference_table(model, obj, u, d, v0, s0, max_states):
+    """The car's automaton state by state, from ``edge_shapes`` (the oracle)."""
+    index, pairs, rows = {lattice_key(v0, s0): 0}, [(v0, s0)], []
+    while len(rows) < len(pairs):
+        if len(pairs) > max_states:
+            return None
+        p0 = pairs[len(rows)]
+        rx, ry, dyaw, template, valid = model.edge_shapes(u, d, *p0)
+        ok = np.asarray(valid).reshape(len(u), -1).all(axis=1)
+        child = np.zeros(len(u), dtype=np.int64)
+        extra = np.tile(p0, (len(u), 1))
+        for j in np.flatnonzero(ok):
+            exact = (float(template[j, -1, 3]), float(template[j, -1, 4]))
+            c = index.setdefault(lattice_key(*exact), len(pairs))
+            if c == len(pairs):
+                pairs.append(exact)
+            child[j], extra[j] = c, pairs[c]
+        costs = (obj.edge_costs(template, u, d), obj.tie_break_costs(template, u, d))
+        rows.append((rx, ry, dyaw, extra, ok, child, *costs, model.reach_m(template[0, 0], u, d)))
+    k = max(r[0].shape[1] for r in rows)
+    body = np.zeros((len(rows), len(u), k + 1, 3))
+    for q, r in enumerate(rows):
+        body[q, :, 1 : r[0].shape[1] + 1] = np.stack(r[:3], axis=-1)
+    return {
+        "body": body,
+        "nodes": np.array([r[0].shape[1] + 1 for r in rows]),
+        "shape_extra": np.stack([r[3] for r in rows]),
+        "shape_ok": np.stack([r[4] for r in rows]),
+        "shape_child": np.stack([r[5] for r in rows]),
+        "c_edge": np.stack([r[6] for r in rows]),
+        "c_tie": np.stack([r[7] for r in rows]),
+        "reach_m": np.array([r[8] for r in rows]),
+    }
+
+
+@pytest.mark.parametrize(
+    "model, grid, duration_s, start",
+    [
+        (AckermannCar(), [[2.5, 0.0, -1.25], [0.523, 0.0, -0.523]], 0.5, (0.0, 0.0)),
+        (AckermannCar(wheelbase_m=2.0, check_spacing_m=0.1, max_lateral_accel_mps2=4.0),
+         [[1.0, 0.0, -1.0], [0.3, 0.0, -0.3]], 0.4, (0.4, 0.12)),
+        (AckermannCar(speed_limits_mps=(-2.0, math.inf)), [[1.0, -1.0], [0.2, -0.2]], 0.5,
+         (0.0, 0.0)),
+    ],
+)  # fmt: skip
+@pytest.mark.parametrize("cost", ["time", "distance"])
+def test_car_shape_table_equals_a_state_by_state_build(model, grid, duration_s, start, cost):
+    u, d = _car_controls(grid, duration_s)
+    if cost == "time":
+        obj = TimeObjective(5.0, tie_break="distance", speed_dim=3, max_accel_mps2=2.5,
+                            length_fn=model.edge_lengths_m)  # fmt: skip
+    else:
+        obj = DistanceObjective((0, 1), length_fn=model.edge_lengths_m, tie_break="time")
+    want = _reference_table(AckermannCar(**_fields(model)), obj, u, d, *start, 300)
+    got, start_index, why = ShapeTable(model, obj, u, d, 300).arrays_from(*start)
+    assert why == "" and start_index == 0
+    assert sorted(got) == sorted(want)
+    for key in want:
+        assert _bits_equal(got[key], want[key]), key
+        assert got[key].dtype == np.asarray(want[key]).dtype, key
+
+
+def _fields(model):
+    return {f.name: getattr(model, f.name) for f in dataclasses.fields(model) if f.init}
+
+
+def test_car_shape_table_refuses_incommensurate_increments():
+    u, d = _car_controls([[1.0, -math.pi / 3], [0.2, -0.2]], 0.5)
+    obj = DistanceObjective((0, 1), length_fn=AckermannCar().edge_lengths_m, tie_break="time")
+    arrays, index, why = ShapeTable(AckermannCar(), obj, u, d, 300).arrays_from(0.0, 0.0)
+    assert arrays is None and index == -1 and "more than 300 states" in why
+    assert _reference_table(AckermannCar(), obj, u, d, 0.0, 0.0, 300) is None
+
+
+def test_double_integrator_keeps_the_row_by_row_edges():
+    # No path_edges: the result's edges come from propagate_batch, as before.
+    assert DoubleIntegrator.path_edges is None
+    problem, config = problem_d()
+    result = plan(problem, config)
+    u, d = problem.sampler.samples(problem.start)
+    for i, e in enumerate(result.edges):
+        j = int(np.flatnonzero((u == result.controls[i]).all(axis=1))[0])
+        assert _bits_equal(e, problem.model.propagate_batch(result.states[i], u, d)[j])
