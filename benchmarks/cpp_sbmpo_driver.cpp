@@ -4,6 +4,12 @@
 //
 // Usage: sbmpo_driver CASE REPEATS     (CASE: A0.10 A0.15 A0.20 A0.25 A0.30 B C D)
 // Prints one line per run: case run time_us cost iterations exit_code path_edges
+//
+// The library's own models are used as they are: on A and B its heuristic (distance plus
+// heading error) is not admissible for the distance cost and its goal test is that heuristic
+// below the goal radius; on C its goal test is left at its default (heuristic <= 0.25 s), which
+// reproduces the reference figures of shared/benchmarks/planner-problems.md (7.0 s, 1 250
+// expansions); D matches the sheet exactly (6.5 s, 2 397 expansions).
 #include <sbmpo/SBMPO.hpp>
 #include <sbmpo/benchmarks/models/Obstacles2DModel.hpp>
 #include <sbmpo/models/AckermannSteeringModel.hpp>

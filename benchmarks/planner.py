@@ -8,6 +8,8 @@ Usage::
     python benchmarks/planner.py --backend python,compiled --repeats 9   # side by side
     python benchmarks/planner.py --quantum on,off    # with and without the cost quantum
     python benchmarks/planner.py --fresh on,off --weights 1   # fresh problems, then repeats
+    python benchmarks/planner.py --cases A,B,C,D --cpp /tmp/sbmpo-side-by-side/sbmpo_driver \
+        --rounds 5 --repeats 10 --fresh on,off     # side by side with the C++ library
 
 Each case is a named entry of ``CASES`` (a builder returning ``(Problem, PlannerConfig)`` and
 the C++ reference figures of shared/benchmarks/planner-problems.md). Other modules add cases
@@ -30,6 +32,15 @@ elsewhere: an order of magnitude, not a side-by-side run). With ``--fresh on`` e
 run plans a problem built afresh by the case's builder (the build itself untimed, as a user
 who makes a new problem per query; for problem C the car's edge-shape table is then rebuilt
 inside each plan); ``--fresh on,off`` gives both rows (``fresh`` column: ``y``/``n``).
+
+``--cpp DRIVER`` runs the C++ SBMPO library on cases A-D side by side (the driver of
+``benchmarks/cpp_sbmpo_driver.cpp``, built by ``benchmarks/cpp_sbmpo.sh`` from a checkout of
+the library): each of ``--rounds`` rounds plans ``--repeats`` times here, then runs the library
+``--repeats`` times in one process, timed by its own clock (``SearchResults::time_us``: the
+search and its path, as ``plan_time_s`` here). ``C++here`` is the median of its runs, ``x
+here`` our median over it, ``rounds`` the range of the per-round ratios; ``C++cost`` and
+``C++exp`` are its cost and expansions (its heuristic is not admissible on A and B and its
+goal test differs, see the driver).
 
 ``q`` is ``PlannerConfig.cost_quantum``: ``--quantum on`` runs the cases as defined (problems
 A-D declare the common step of their edge costs, which lets the exact search round its

@@ -381,21 +381,21 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         status, config, int(expansions), int(found), gl.tolist(), vgoal, vg, vtb,
         lambda: goal_distance_fn(goal, model.position_dims)(vs), lambda: vg,
     )  # fmt: skip
-    chain = vertex_chain(end, vpar)
+    chain = np.asarray(vertex_chain(end, vpar), dtype=np.int64)
     u, d = inputs.controls, inputs.durations_s
-    idx = np.asarray(vctl[chain[1:]], dtype=np.int64)
-    parents, which = vpar[chain[1:]], vctl[chain[1:]]
+    steps = chain[1:]
+    idx = vctl[steps]  # each edge's control
     if model.path_edges is not None:  # all edges at once (the chosen controls only)
-        dense = model.path_edges(vs[parents], u, d, which)
+        dense = model.path_edges(vs[vpar[steps]], u, d, idx)
     else:
-        pairs = zip(parents, which, strict=True)
+        pairs = zip(vpar[steps], idx, strict=True)
         dense = tuple(model.propagate_batch(vs[p], u, d)[j] for p, j in pairs)
     return SearchOutcome(
         status=status,
         states=vs[chain].reshape(len(chain), n),
         controls=np.asarray(u, dtype=float)[idx].reshape(len(idx), m),
         durations_s=np.asarray(d, dtype=float)[idx],
-        edge_costs=vce[chain[1:]].astype(float),
+        edge_costs=vce[steps].astype(float),
         cost=float(vg[end]),
         tie_break_cost=float(vtb[end]),
         expansions=int(expansions),

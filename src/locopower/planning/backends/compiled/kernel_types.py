@@ -22,6 +22,7 @@ invalidates the JIT cache and the ahead-of-time build.
 
 from __future__ import annotations
 
+import functools
 from collections import namedtuple
 from typing import Any
 
@@ -140,6 +141,12 @@ def parse_type(kind: str) -> tuple[str, int]:
     return kind, 0
 
 
+@functools.cache
+def _parsed(table_name: str) -> tuple[tuple[str, tuple[str, int]], ...]:
+    """Each field of a table with its parsed type (:func:`parse_type`), in order."""
+    return tuple((name, parse_type(kind)) for name, kind in FIELD_TYPES[table_name].items())
+
+
 def make(table: type, **values: Any):
     """``table(**values)`` with every field converted to its declared type.
 
@@ -147,14 +154,13 @@ def make(table: type, **values: Any):
     field is missing or unknown (a programming error of a table builder, never user input).
     """
     kinds = FIELD_TYPES[table.__name__]
-    if set(values) != set(kinds):
+    if values.keys() != kinds.keys():
         raise ValueError(
             f"{table.__name__}: missing {sorted(set(kinds) - set(values))}, "
             f"unknown {sorted(set(values) - set(kinds))}"
         )
     out = {}
-    for name, kind in kinds.items():
-        base, nd = parse_type(kind)
+    for name, (base, nd) in _parsed(table.__name__):
         v = values[name]
         if nd == 0:
             out[name] = _SCALARS[base](v)
