@@ -140,7 +140,9 @@ class Problem:
             return PlannerStatus.INVALID_PARAMETERS, (
                 "sampler controls must be finite and durations positive and finite [s]."
             )
-        h = float(self.objective.heuristic(s, g))
+        scalar = self.objective.scalar_heuristic_fn  # (its bit-identical scalar twin)
+        one = scalar(g) if scalar is not None else None
+        h = float(one(s.tolist())) if one is not None else float(self.objective.heuristic(s, g))
         if not (h >= 0 and np.isfinite(h)):
             return PlannerStatus.INVALID_PARAMETERS, (
                 f"heuristic at the start is {h!r}; it must be finite and >= 0."
