@@ -38,7 +38,8 @@ inside each plan); ``--fresh on,off`` gives both rows (``fresh`` column: ``y``/`
 the library): each of ``--rounds`` rounds plans ``--repeats`` times here, then runs the library
 ``--repeats`` times in one process, timed by its own clock (``SearchResults::time_us``: the
 search and its path, as ``plan_time_s`` here). ``C++here`` is the median of its runs, ``x
-here`` our median over it, ``rounds`` the range of the per-round ratios; ``C++cost`` and
+here`` our median over it, ``rounds`` the range of the per-round ratios, ``x best`` our
+best run over its best (less sensitive to a loaded machine's preemptions); ``C++cost`` and
 ``C++exp`` are its cost and expansions (its heuristic is not admissible on A and B and its
 goal test differs, see the driver).
 
@@ -211,6 +212,7 @@ def run(
                     "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
                     "ref": case,
                     "cpp_ms": statistics.median(r["ms"] for r in cpp_runs) if cpp_runs else None,
+                    "cpp_best_ms": min(r["ms"] for r in cpp_runs) if cpp_runs else None,
                     "cpp_cost": cpp_runs[-1]["cost"] if cpp_runs else None,
                     "cpp_expansions": cpp_runs[-1]["expansions"] if cpp_runs else None,
                     "round_ratios": round_ratios,
@@ -227,7 +229,8 @@ def print_table(rows: list[dict]) -> None:
         f"{'edges':>5s} "
         f"{'expans.':>8s} {'C++':>6s} {'vertices':>8s} {'median ms':>9s} {'best ms':>8s} "
         f"{'cpu ms':>7s} {'C++ ms':>6s} {'x C++':>5s} {'us/exp':>6s} {'fresh ms':>8s} "
-        f"{'cold ms':>8s} {'C++here':>7s} {'x here':>6s} {'rounds':>11s} {'C++cost':>7s} "
+        f"{'cold ms':>8s} {'C++here':>7s} {'x here':>6s} {'rounds':>11s} {'x best':>6s} "
+        f"{'C++cost':>7s} "
         f"{'C++exp':>6s}"
     )
     print(head)
@@ -246,7 +249,9 @@ def print_table(rows: list[dict]) -> None:
             f"{r['us_per_exp']:6.1f} {r['fresh_ms']:8.1f} {_fmt(r['cold_ms'], '8.1f')} "
             f"{_fmt(r['cpp_ms'], '7.2f')} "
             f"{_fmt(r['median_ms'] / r['cpp_ms'] if r['cpp_ms'] else None, '6.2f')} "
-            f"{_ratio_range(r['round_ratios']):>11s} {_fmt(r['cpp_cost'], '7.3f')} "
+            f"{_ratio_range(r['round_ratios']):>11s} "
+            f"{_fmt(r['best_ms'] / r['cpp_best_ms'] if r['cpp_best_ms'] else None, '6.2f')} "
+            f"{_fmt(r['cpp_cost'], '7.3f')} "
             f"{_fmt(r['cpp_expansions'], '6d')}"
         )
 
