@@ -17,6 +17,10 @@ here=$(cd "$(dirname "$0")" && pwd)
 mkdir -p "$out"
 if [ -f "$src/CMakeLists.txt" ]; then
     lib_src=$src
+elif ! git --git-dir="$src" rev-parse --verify -q HEAD >/dev/null 2>&1; then
+    echo "Error: $src is neither a checkout of the SBMPO library (no CMakeLists.txt) nor its" \
+        "git directory; clone github.com/JTylerBoylan/sbmpo and pass its path." >&2
+    exit 2
 else  # a bare git directory
     lib_src=$out/src
     rm -rf "$lib_src" && mkdir -p "$lib_src"

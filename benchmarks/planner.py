@@ -56,6 +56,7 @@ import itertools
 import os
 import statistics
 import subprocess
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -125,19 +126,37 @@ def _fmt(v, spec):
     return "-" if v is None else format(v, spec)
 
 
+def _die(message: str) -> None:
+    """One ``Error:`` line on stderr, exit status 2."""
+    print(f"Error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def run_cpp(driver: str, name: str, repeats: int) -> list[dict]:
     """``repeats`` runs of the C++ library on case ``name`` (one process of
     benchmarks/cpp_sbmpo_driver.cpp): per run its own timer [ms], cost and expansions."""
-    out = subprocess.run(
-        [driver, name, str(repeats)], capture_output=True, text=True, check=True, timeout=600
-    ).stdout
+    proc = subprocess.run(
+        [driver, name, str(repeats)], capture_output=True, text=True, check=False, timeout=600
+    )
     runs = []
-    for line in out.splitlines():
-        _, _, time_us, cost, iterations, exit_code, _ = line.split()
-        runs.append(
-            {"ms": int(time_us) / 1e3, "cost": float(cost), "expansions": int(iterations),
-             "exit": int(exit_code)}
-        )  # fmt: skip
+    try:
+        for line in proc.stdout.splitlines():
+            case, _, time_us, cost, iterations, exit_code, _ = line.split()
+            runs.append(
+                {"ms": int(time_us) / 1e3, "cost": float(cost), "expansions": int(iterations),
+                 "exit": int(exit_code)}
+            )  # fmt: skip
+            if case != name:
+                raise ValueError(f"case {case!r}")
+    except ValueError as exc:
+        _die(f"--cpp {driver}: unexpected output line {line!r} ({exc}); build the driver "
+             "with benchmarks/cpp_sbmpo.sh")  # fmt: skip
+    if proc.returncode != 0 or len(runs) != repeats:
+        _die(
+            f"--cpp {driver} {name} {repeats} exited with {proc.returncode} after "
+            f"{len(runs)} of {repeats} runs ({proc.stderr.strip()[:200]!r}); build the driver "
+            "with benchmarks/cpp_sbmpo.sh"
+        )
     return runs
 
 
@@ -304,10 +323,12 @@ def main(argv: list[str] | None = None) -> None:
     weights = [float(w) for w in args.weights.split(",") if w.strip()]
     wanted = {c.strip() for c in args.cases.split(",") if c.strip()}
     cases = [c for c in CASES if not wanted or c.name in wanted or c.name.split()[0] in wanted]
-    if args.cpp and not os.access(args.cpp, os.X_OK):
+    if args.rounds < 1:
+        parser.error(f"--rounds {args.rounds}: must be at least 1")
+    if args.cpp and not (os.path.isfile(args.cpp) and os.access(args.cpp, os.X_OK)):
         parser.error(f"--cpp {args.cpp!r} is not an executable; build it: benchmarks/cpp_sbmpo.sh")
     rows = run(cases, max(1, args.repeats), weights, backends, quanta, fresh_modes,
-               cpp=args.cpp or None, rounds=max(1, args.rounds))  # fmt: skip
+               cpp=args.cpp or None, rounds=args.rounds)  # fmt: skip
     print_table(rows)
 
 
