@@ -87,7 +87,19 @@ class Problem:
         )
 
     def validate(self) -> tuple[PlannerStatus | None, str]:
-        """``(None, "")`` when the problem is well posed, else ``(status, explanation)``."""
+        """``(None, "")`` when the problem is well posed, else ``(status, explanation)``.
+
+        Checked on the first call and remembered (a problem and its parts are immutable), so
+        re-planning one problem does not check it again.
+        """
+        verdict = self.__dict__.get("_verdict")
+        if verdict is None:
+            verdict = self._check()
+            self.__dict__["_verdict"] = verdict
+        return verdict
+
+    def _check(self) -> tuple[PlannerStatus | None, str]:
+        """:meth:`validate`, computed."""
         n, m = self.n_states, self.n_controls
         dims = tuple(self.model.position_dims)
         if not dims or any(not (0 <= d < n) for d in dims):
@@ -128,7 +140,9 @@ class Problem:
             return PlannerStatus.INVALID_PARAMETERS, (
                 "sampler controls must be finite and durations positive and finite [s]."
             )
-        h = float(self.objective.heuristic(s, g))
+        scalar = self.objective.scalar_heuristic_fn  # (its bit-identical scalar twin)
+        one = scalar(g) if scalar is not None else None
+        h = float(one(s.tolist())) if one is not None else float(self.objective.heuristic(s, g))
         if not (h >= 0 and np.isfinite(h)):
             return PlannerStatus.INVALID_PARAMETERS, (
                 f"heuristic at the start is {h!r}; it must be finite and >= 0."

@@ -44,6 +44,7 @@ valid paths (the tests bound the effect: same status, same cost to 1e-9).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import time
@@ -173,8 +174,40 @@ def kernel() -> tuple[Any, str, str]:
     return jit_kernel.search, "jit", note
 
 
+#: Kernel inputs kept per problem (in its ``__dict__``, under this name), one per config.
+_FITS_SLOT = "_kernel_fits"
+_MAX_FITS = 8  # configs per problem (a sweep over weights or limits re-plans one problem)
+
+
 def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
-    """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``."""
+    """Kernel inputs for ``problem`` under ``config``, or ``(None, reason it does not fit)``.
+
+    The tables are built once per problem and config (a :class:`Problem` and its parts are
+    immutable, and the kernel only reads its inputs) and kept on the problem, so re-planning
+    one problem costs the search only; the kernel itself is looked up on every call (the
+    ahead-of-time one may have been built since).
+    """
+    fits = problem.__dict__.setdefault(_FITS_SLOT, {})
+    hit = fits.get(config)
+    if hit is not None:
+        global _import_s
+        search, kind, note = kernel()
+        if search is None:
+            return None, note
+        import_s, _import_s = _import_s, 0.0
+        return dataclasses.replace(
+            hit, search=search, kernel=kind, note=note, import_s=import_s
+        ), ""
+    inputs, why = _fit(problem, config)
+    if inputs is not None:
+        if len(fits) >= _MAX_FITS:
+            fits.clear()
+        fits[config] = inputs
+    return inputs, why
+
+
+def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
+    """:func:`fit` without the per-problem cache."""
     from locopower.planning.backends.compiled import tables as ki
     from locopower.planning.core.samplers import ExplicitSampler
     from locopower.planning.models import robot_of
@@ -348,16 +381,21 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         status, config, int(expansions), int(found), gl.tolist(), vgoal, vg, vtb,
         lambda: goal_distance_fn(goal, model.position_dims)(vs), lambda: vg,
     )  # fmt: skip
-    chain = vertex_chain(end, vpar)
+    chain = np.asarray(vertex_chain(end, vpar), dtype=np.int64)
     u, d = inputs.controls, inputs.durations_s
-    idx = np.asarray([int(vctl[w]) for w in chain[1:]], dtype=np.int64)
-    dense = tuple(model.propagate_batch(vs[int(vpar[w])], u, d)[int(vctl[w])] for w in chain[1:])
+    steps = chain[1:]
+    idx = vctl[steps]  # each edge's control
+    if model.path_edges is not None:  # all edges at once (the chosen controls only)
+        dense = model.path_edges(vs[vpar[steps]], u, d, idx)
+    else:
+        pairs = zip(vpar[steps], idx, strict=True)
+        dense = tuple(model.propagate_batch(vs[p], u, d)[j] for p, j in pairs)
     return SearchOutcome(
         status=status,
         states=vs[chain].reshape(len(chain), n),
         controls=np.asarray(u, dtype=float)[idx].reshape(len(idx), m),
         durations_s=np.asarray(d, dtype=float)[idx],
-        edge_costs=vce[chain[1:]].astype(float),
+        edge_costs=vce[steps].astype(float),
         cost=float(vg[end]),
         tie_break_cost=float(vtb[end]),
         expansions=int(expansions),
