@@ -438,9 +438,15 @@ def test_refit_logs_hostile(fitted_model, cli_plan, tmp_path, run_cli):
         (("check-plan", plan, run, "--logs-weight", "0.5"), "--refit"),
         (("check-plan", plan, run, "--refit", "--logs-weight", "0.5"), "--logs"),
         (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "0"), "(0, 1]"),
-        (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "nan"), "(0, 1]"),
+        (
+            ("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "nan"),
+            "finite number",
+        ),
         (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "2"), "(0, 1]"),
-        (("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "x"), "float"),
+        (
+            ("check-plan", plan, run, "--refit", "--logs", logs, "--logs-weight", "x"),
+            "not a number",
+        ),
         (("check-plan", plan, run, "--refit", "--logs", junk), "binary"),
         (("check-plan", plan, run, "--refit", "--logs", tmp_path / "none.csv"), "does not exist"),
         (("check-plan", plan, run, "--refit", "--logs", nopower), "power"),
@@ -478,7 +484,7 @@ def test_hostile_schedule_power_columns(cli_plan, tmp_path, run_cli):
             (
                 ("synth-logs", "--kind", "executed", "--plan", cli_plan, "--stop-after-s", v,
                  "--out", tmp_path / f"s{v}"),
-                "stop_after_s",
+                "--stop-after-s",
             )
         )  # fmt: skip
     cases.append((("check-plan", run, run), "is a file, not a folder"))
