@@ -51,9 +51,13 @@ def sim_params_options(command):
 
     The wrapped command receives one ``sim_params`` keyword: the parameters of ``--params FILE``
     (default: the built-in calibrated defaults) with every option given on the command line
-    applied over them.
+    applied over them. An option of another lateral law or gear model than the one in force
+    (e.g. ``--cornering-stiffness-per-rad`` with ``--lateral-law rigid``) is refused
+    (:mod:`locopower.cli._applies`).
     """
     import functools
+
+    from locopower.cli._applies import refuse_inapplicable
 
     options = [
         click.option(
@@ -142,9 +146,12 @@ def sim_params_options(command):
         params_file = kwargs.pop("params_file")
         given = {n: kwargs.pop(n) for n in names}
         base = load_params_file(params_file) if params_file else SimParams()
-        kwargs["sim_params"] = SimParams.from_mapping(
+        params = SimParams.from_mapping(
             {k: v for k, v in given.items() if v is not None}, base=base
         )
+        # Options of another lateral law or gear model than the one in force are refused.
+        refuse_inapplicable({"lateral_law": params.lateral_law, "gear_model": params.gear_model})
+        kwargs["sim_params"] = params
         return command(*args, **kwargs)
 
     for opt in reversed(options):

@@ -16,9 +16,15 @@ from locopower.cli._common import emit_json, json_option
     "cache ($LOCOPOWER_KERNEL_CACHE, else ~/.cache/locopower/kernels). Optional: the first plan "
     "starts this build in the background by itself, and without a C compiler the planner runs "
     "numba's JIT kernel. A plan with the built kernel starts in a fraction of a second; its "
-    "--json output says which kernel ran ('kernel': 'aot' or 'jit'). --check only reports.",
+    "--json output says which kernel ran ('kernel': 'aot' or 'jit'). A build counts only with "
+    "its stamp (the extension's SHA-256 and size, written after a complete build): a truncated "
+    "or damaged extension is reported, never loaded, and rebuilt. --check only reports.",
 )
-@click.option("--check", is_flag=True, help="Only say whether it is built (exit 1 if not).")
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Only say whether it is built and matches its stamp (exit 1 if not).",
+)
 @json_option
 def command(check: bool, as_json: bool) -> None:
     from locopower.errors import ConfigError
@@ -26,10 +32,12 @@ def command(check: bool, as_json: bool) -> None:
 
     path = aot.extension_path()
     ok, why = aot.can_build()
-    built = path.is_file()
+    built, unverified = aot.verify()
     doc = {"path": str(path), "key": aot.build_key(), "built": built, "buildable": ok}
     if not ok:
         doc["reason"] = why
+    if not built:
+        doc["not_built"] = unverified
     if not check and not built:
         if not ok:
             raise ConfigError(f"the kernel cannot be built ahead of time here: {why}.")
@@ -39,12 +47,14 @@ def command(check: bool, as_json: bool) -> None:
         except aot.BuildError as exc:
             raise ConfigError(f"the ahead-of-time kernel build failed: {exc}") from None
         doc.update(built=True, build_s=round(time.perf_counter() - t, 1))
+        doc.pop("not_built")
     if as_json:
         emit_json(doc)
     elif doc["built"]:
         what = f"built in {doc['build_s']} s" if "build_s" in doc else "already built"
         click.echo(f"planner kernel {what}: {path}")
     else:
-        click.echo(f"planner kernel not built ({why or 'run locopower build-kernel'}): {path}")
+        fix = why or "run locopower build-kernel"
+        click.echo(f"planner kernel not built: {unverified} ({fix})")
     if check and not doc["built"]:
         raise click.exceptions.Exit(1)

@@ -89,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(argv: list[str] | None) -> int:
     try:
-        cli.main(args=argv, prog_name="locopower", standalone_mode=False)
+        _check_environment()
+        rv = cli.main(args=argv, prog_name="locopower", standalone_mode=False)
     except click.exceptions.Abort:
         click.echo("Aborted.", err=True)
         return 130
@@ -106,7 +107,26 @@ def _run(argv: list[str] | None) -> int:
         return 2
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    return 0
+    # Without standalone mode click returns a command's ``click.exceptions.Exit(code)`` as
+    # the code (e.g. ``build-kernel --check`` when not built): keep it as the exit status.
+    return rv if isinstance(rv, int) and not isinstance(rv, bool) else 0
+
+
+def _check_environment() -> None:
+    """Refuse environment settings the commands would otherwise ignore or misread, before any
+    work (``LOCOPOWER_KERNEL``: one of its modes)."""
+    import os
+
+    from locopower.errors import ConfigError
+
+    value = os.environ.get("LOCOPOWER_KERNEL")
+    modes = ("auto", "aot", "jit")  # :data:`...compiled.backend.KERNEL_MODES` (not imported)
+    if value is not None and value.strip().lower() not in ("", *modes):
+        raise ConfigError(
+            f"LOCOPOWER_KERNEL={value!r} is not one of {', '.join(modes)} (which planner "
+            "kernel runs: auto = the ahead-of-time one when built, else the JIT); unset it or "
+            "pick one."
+        )
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -133,7 +133,7 @@ def command(
     max_duration_s, max_energy_j, within_battery, tradeoff_time_s, refine, refine_time_s, pareto,
     out_dir, schedule_format, command_topics, as_json
 ) -> None:  # fmt: skip
-    from locopower.errors import ConfigError
+    from locopower.cli._applies import refuse_inapplicable
     from locopower.planning.scenarios.bounds import lower_bound
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import (
@@ -142,11 +142,11 @@ def command(
         recharge_scenario,
     )
 
-    if compare and cost is not None:
-        raise ConfigError(
-            f"--cost {cost} does not apply with --compare, which plans both a minimum-energy "
-            "and a minimum-distance path; drop --cost (or drop --compare to plan one cost)."
-        )
+    mode = _plan_mode(compare, compare_modes, max_duration_s, max_energy_j, within_battery,
+                      pareto)  # fmt: skip
+    refuse_inapplicable(
+        {"plan_mode": mode, "refine": "--refine" if refine else "a plan without --refine"}
+    )
     scen = _load(scenario, model_file, straight, load_scenario)
     if refine and scen.model_name == "legwheel":
         from locopower.planning.scenarios.tradeoff import refine_outcome
@@ -156,16 +156,7 @@ def command(
     single = not (compare or compare_modes or tradeoff)
     check_schedule_options(schedule_format, command_topics, out_dir, single)
     out = ensure_out_dir(out_dir) if out_dir else None
-    if compare_modes:
-        if (
-            compare
-            or cost is not None
-            or wants_tradeoff(max_duration_s, max_energy_j, within_battery, pareto)
-        ):
-            raise ConfigError(
-                "--compare-modes plans its own three costs; drop --compare, --cost and the "
-                "trade-off options."
-            )
+    if compare_modes:  # its options and exclusivity: checked above (_plan_mode, _applies)
         run_compare_modes(scen, out, as_json, _write_csv, _save_fig)
         return
     if wants_tradeoff(max_duration_s, max_energy_j, within_battery, pareto):
@@ -219,6 +210,32 @@ def command(
         emit_json(doc)
     else:
         _print_human(doc, compare)
+
+
+def _plan_mode(compare, compare_modes, max_duration_s, max_energy_j, within_battery,
+               pareto) -> str:  # fmt: skip
+    """The planning mode the options choose (as :mod:`locopower.cli._applies` names it); more
+    than one is refused."""
+    chosen = [
+        flag
+        for flag, on in (
+            ("--compare", compare),
+            ("--compare-modes", compare_modes),
+            ("--pareto", pareto),
+            ("--max-duration-s", max_duration_s is not None),
+            ("--max-energy-j", max_energy_j is not None),
+            ("--within-battery", within_battery),
+        )
+        if on
+    ]
+    if len(chosen) > 1:
+        from locopower.errors import ConfigError
+
+        raise ConfigError(
+            f"{', '.join(chosen)} are exclusive planning modes; give one (or none for a single "
+            "plan)."
+        )
+    return chosen[0] if chosen else "a single plan"
 
 
 def _refuse_invalid(name: str, *summaries: dict) -> None:

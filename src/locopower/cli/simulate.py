@@ -81,21 +81,11 @@ def command(
     as_json: bool,
     sim_params,
 ) -> None:
+    from locopower.cli._applies import refuse_inapplicable
     from locopower.errors import ConfigError
-    from locopower.sim import gait_table
     from locopower.sim.skating import simulate_skating
 
-    wrong = [
-        p.option
-        for p in gait_table.parameters()
-        if p.gait != gait and gait_values[p.name] is not None
-    ]
-    if gait == "crawl" and from_rest:
-        wrong.append("--from-rest")
-    if wrong:
-        verb = "applies" if len(wrong) == 1 else "apply"
-        other = "crawl" if gait == "skating" else "skating"
-        raise ConfigError(f"{'/'.join(wrong)} {verb} to --gait {other} only; leave it out.")
+    refuse_inapplicable({"gait": gait})  # options of the other gait
     given = {k: v for k, v in gait_values.items() if v is not None}
     if gait == "crawl":
         _crawl(
@@ -109,8 +99,6 @@ def command(
             posture=(lateral_reach_m, ride_height_m),
         )
         return
-    if lateral_reach_m is not None or ride_height_m is not None:
-        raise ConfigError("--lateral-reach-m/--ride-height-m apply to --gait crawl only.")
     p = resolve_skating_point(given, extrapolate=extrapolate)
     if duration_s is None:
         duration_s = default_duration_s(p["omega_radps"])

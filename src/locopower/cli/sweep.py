@@ -125,6 +125,7 @@ def command(
     as_json: bool,
     sim_params,
 ) -> None:
+    from locopower.cli._applies import refuse_inapplicable
     from locopower.errors import ConfigError
     from locopower.sim import gait_table
     from locopower.studies.grid import ParameterGrid, check_bounds
@@ -144,13 +145,8 @@ def command(
     if preset and preset.gait != gait:
         raise ConfigError(f"--study {study} is a {preset.gait} study; it cannot run --gait {gait}.")
     names = tuple(p.name for p in gait_table.parameters(gait))
-    wrong = [k for k, v in given.items() if v is not None and k not in names]
-    if wrong:
-        opts = ", ".join("--" + k.replace("_", "-") for k in wrong)
-        raise ConfigError(f"{opts} does not apply to the {gait} gait; leave it out.")
+    refuse_inapplicable({"gait": gait})  # options of the other gait
     posture = {"lateral_reach_m": lateral_reach_m, "ride_height_m": ride_height_m}
-    if gait == "skating" and any(v is not None for v in posture.values()):
-        raise ConfigError("--lateral-reach-m/--ride-height-m apply to the crawl gait only.")
     fn = point_function(
         gait,
         negative_power=negative_power,

@@ -18,6 +18,12 @@ robot is reported as a failed run with its reason, never as a result. Two checks
 - *moving backwards*: the mean speed opposes the direction the gait propels in (``sign(sin
   phi)``: ``phi = pi/2`` skates forward, ``phi = -pi/2`` is the mirrored gait and skates
   backwards; near ``phi = 0, pi`` there is no expected direction and nothing is checked);
+- *stalled*: the mean speed is below :data:`STALL_SPEED_MPS` in magnitude: the gait does not
+  move the robot, and a specific resistance ``P / (m g V)`` of a standing robot is a division
+  by (almost) zero, not a number of its locomotion;
+- *off the commanded speed* (a gait with a commanded speed, the crawl): the measured mean speed
+  is outside :data:`COMMANDED_SPEED_FRACTION` of the commanded one (e.g. a crawl posture whose
+  feet cannot push: 0.2 % of 0.06 m/s, eps_e 352);
 - *beyond the actuators*: the motor terminal voltage ``V_a = R_a i_a + K omega_m`` a joint
   needs (from its torque and speed through the motor model) exceeds the supply
   :attr:`ActuatorLimits.supply_voltage_v` for more than 1 % of the averaging window. The
@@ -46,6 +52,7 @@ if TYPE_CHECKING:
 __all__ = [
     "MAX_BODY_SPEED_MPS",
     "MAX_TILT_RAD",
+    "STALL_SPEED_MPS",
     "YAW_LIMIT_RAD",
     "ActuatorLimits",
     "NonPhysicalRunError",
@@ -66,14 +73,21 @@ YAW_LIMIT_RAD = math.pi / 2
 MAX_BODY_SPEED_MPS = 25.0
 #: Body tilt (angle of its z axis from the vertical) beyond which the robot has tipped over.
 MAX_TILT_RAD = math.pi / 4
+#: Mean speed below which a run is taken as stalled [m/s] (the backwards check's floor; the
+#: slowest validated gaits move at 0.01 m/s).
+STALL_SPEED_MPS = 0.002
+#: Range of measured / commanded mean speed a gait with a commanded speed must keep (the
+#: validated crawls keep it within 1 %; half or twice the command is another motion).
+COMMANDED_SPEED_FRACTION = (0.5, 1.5)
 #: Fraction of the averaging window that may exceed the actuator envelope (spikes at contact
 #: events are single samples; a gait beyond the actuators exceeds it every period).
 ACTUATOR_EXCESS_FRACTION = 0.01
 
 
 class NonPhysicalRunError(LocopowerError):
-    """The run did not skate (diverged, tipped over, moved backwards, or needed more than the
-    actuators can give): its numbers describe no robot. The message gives the reason."""
+    """The run did not skate (diverged, tipped over, moved backwards, stalled, missed its
+    commanded speed, or needed more than the actuators can give): its numbers describe no
+    robot. The message gives the reason."""
 
 
 @dataclass(frozen=True)
@@ -219,6 +233,7 @@ def run_problems(
             f"moving backwards: mean speed {speed:.3g} m/s against the direction the gait "
             f"propels ({where} for phi_rad={phi:.3g})"
         )
+    reasons += _speed_problems(speed, res.metrics.get("commanded_speed_mps"))
     sel = (res.t_s > res.window.start_s) & (res.t_s <= res.window.end_s)
     if not sel.any():
         sel = np.ones_like(res.t_s, dtype=bool)
@@ -238,6 +253,28 @@ def run_problems(
             f"the window, above the {limits.supply_voltage_v:g} V supply"
         )
     return reasons
+
+
+def _speed_problems(speed_mps: float, commanded_mps: float | None) -> list[str]:
+    """The stalled and off-the-commanded-speed checks (see the module docstring)."""
+    if not math.isfinite(speed_mps):
+        return []  # no averaging window (a fall or a short run): reported elsewhere
+    out = []
+    if commanded_mps is not None and math.isfinite(commanded_mps) and commanded_mps > 0:
+        ratio = speed_mps / commanded_mps
+        low, high = COMMANDED_SPEED_FRACTION
+        if not low <= ratio <= high:
+            out.append(
+                f"off the commanded speed: moved {100 * ratio:.3g} % of the commanded speed "
+                f"({speed_mps:.3g} of {commanded_mps:.3g} m/s; expected {100 * low:g}-"
+                f"{100 * high:g} %)"
+            )
+    if abs(speed_mps) < STALL_SPEED_MPS and not out:
+        out.append(
+            f"stalled: mean speed {speed_mps:.3g} m/s (below {STALL_SPEED_MPS:g} m/s): the gait "
+            "does not move the robot, so its specific resistances are undefined"
+        )
+    return out
 
 
 def check_run(

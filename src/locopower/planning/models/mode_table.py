@@ -50,10 +50,13 @@ class ModeRow:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise DataError(f"mode table row mode={self.mode!r} must be one of {MODES}.")
-        if self.feasible and not (self.speed_mps > 0 and self.power_w >= 0):
+        finite = math.isfinite(self.speed_mps) and math.isfinite(self.power_w)
+        if self.feasible and not (finite and self.speed_mps > 0 and self.power_w >= 0):
             raise DataError(
                 f"mode table row ({self.surface}, {self.mode}) is feasible but has speed_mps="
-                f"{self.speed_mps!r} (must be > 0 m/s) and power_w={self.power_w!r} (>= 0 W)."
+                f"{self.speed_mps!r} (must be a finite speed > 0 m/s) and power_w="
+                f"{self.power_w!r} (a finite power >= 0 W); a mode the robot cannot use is a "
+                "row with feasible=false and its reason."
             )
 
 

@@ -14,6 +14,12 @@ extension:
 - :func:`load` imports the extension of the *current* key only: after any edit or upgrade of a
   kernel source the key changes, the old build is never imported, and the JIT kernel serves
   until the new one is built.
+- A build is complete only with its stamp (:func:`verify`): ``<module>.stamp``, the SHA-256 and
+  size of the extension, written after the extension is in place. :func:`load` checks the
+  stamp before importing (a truncated shared object is mapped past its end by the dynamic
+  loader, which kills the process with SIGBUS); an extension without a stamp or with another
+  size or hash is never imported: it is rebuilt (in the background, or by ``locopower
+  build-kernel``) and replaced, and the JIT kernel plans meanwhile.
 - :func:`start_background_build` runs :func:`build` in a detached, low-priority process
   (``python -m locopower.planning.backends.compiled.aot``), one at a time (a lock file), so the
   first plans of a fresh installation run on the JIT kernel while the extension is built; a
@@ -51,6 +57,7 @@ __all__ = [
     "load",
     "signature",
     "start_background_build",
+    "verify",
 ]
 
 #: Environment variable naming the folder of the ahead-of-time builds.
@@ -167,10 +174,11 @@ def load(key: str | None = None):
     """The ahead-of-time ``search`` of the current sources, or ``(None, why not)``."""
     key = key or build_key()
     path = extension_path(key)
-    if not path.is_file():
-        return None, f"no ahead-of-time kernel built for these sources ({path} absent)"
     if str(path) in _loaded:
         return _loaded[str(path)], ""
+    ok, why = verify(key)
+    if not ok:  # absent, partial or damaged: never imported (:func:`build` replaces it)
+        return None, why
     import importlib.machinery
     import importlib.util
 
@@ -185,6 +193,69 @@ def load(key: str | None = None):
         return None, f"the ahead-of-time kernel {path} could not be loaded ({exc})"
     _loaded[str(path)] = search
     return search, ""
+
+
+def _stamp_path(key: str) -> Path:
+    return _marker(key, "stamp")
+
+
+def _file_digest(path: Path) -> tuple[str, int]:
+    """SHA-256 (hex) and size [bytes] of ``path`` (about 2 ms for the 1 MB extension)."""
+    h = hashlib.sha256()
+    size = 0
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+            size += len(block)
+    return h.hexdigest(), size
+
+
+def verify(key: str | None = None) -> tuple[bool, str]:
+    """Whether the extension of ``key`` (default: the current one) is a complete build: present,
+    with a stamp (written after the build) whose size and SHA-256 match. Returns ``(ok, why
+    not)``; never imports the extension."""
+    import json
+
+    key = key or build_key()
+    path = extension_path(key)
+    try:
+        if not path.is_file():
+            return False, f"no ahead-of-time kernel built for these sources ({path} absent)"
+        stamp = _stamp_path(key)
+        if not stamp.is_file():
+            return False, f"{path} has no build stamp {stamp.name} (an incomplete build)"
+        doc = json.loads(stamp.read_text(encoding="utf-8"))
+        want_hash, want_size = str(doc["sha256"]), int(doc["size"])
+        have_hash, have_size = _file_digest(path)
+    except OSError as exc:
+        return False, f"the ahead-of-time kernel {path} cannot be read ({exc})"
+    except (ValueError, KeyError, TypeError, UnicodeDecodeError):
+        return False, f"{path} has an unreadable build stamp (an incomplete build)"
+    if have_size != want_size:
+        return False, f"{path} is {have_size} bytes, its build stamp says {want_size} (truncated)"
+    if have_hash != want_hash:
+        return False, f"{path} does not match its build stamp's SHA-256 (damaged)"
+    return True, ""
+
+
+def _discard(key: str) -> None:
+    """Remove the extension of ``key`` and its stamp (an unverified build), if possible."""
+    for p in (extension_path(key), _stamp_path(key)):
+        try:
+            p.unlink(missing_ok=True)
+        except OSError:
+            pass
+
+
+def _write_stamp(key: str, path: Path) -> None:
+    """Write the stamp of the complete build ``path`` (atomically: a temporary file replaced)."""
+    import json
+
+    digest, size = _file_digest(path)
+    stamp = _stamp_path(key)
+    tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}")
+    tmp.write_text(json.dumps({"sha256": digest, "size": size}) + "\n", encoding="utf-8")
+    os.replace(tmp, stamp)
 
 
 def signature():
@@ -215,15 +286,22 @@ def build() -> Path:
         raise BuildError(why)
     key = build_key(fresh=True)
     final = extension_path(key)
-    if final.is_file():
+    if verify(key)[0]:
         return final
     folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
     import shutil
     import tempfile
     import warnings
 
-    tmp = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
+    except OSError as exc:
+        raise BuildError(
+            f"the kernel cache folder {folder} is not a writable folder ({exc}); set "
+            f"{ENV_CACHE} to one"
+        ) from None
+    _discard(key)  # an unverified extension of this key (partial or damaged) is replaced
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # numba.pycc's pending-deprecation warning
@@ -248,6 +326,7 @@ def build() -> Path:
         if not built:
             raise BuildError(f"numba.pycc wrote no extension into {tmp}")
         os.replace(built[0], final)  # atomic: a reader never sees a partial file
+        _write_stamp(key, final)  # last: the build is complete (see :func:`verify`)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return final
@@ -291,7 +370,10 @@ def start_background_build() -> str:
             return "the ahead-of-time kernel is being built by another process"
         log = open(_marker(key, "log"), "w")
     except OSError as exc:
-        return f"no ahead-of-time build: the cache folder is not writable ({exc})"
+        return (
+            f"no ahead-of-time build: the kernel cache folder {cache_dir()} is not a writable "
+            f"folder ({exc}); set {ENV_CACHE} to one"
+        )
     import subprocess
 
     with log:
