@@ -111,8 +111,8 @@ def test_cli_errors_name_the_tables_range(user_error, tmp_path):
         "[0.01, 0.12] m/s",
         "--extrapolate",
     )
-    user_error(["simulate", "--gait", "crawl", "--d0-m", "0.05"], "--d0-m", "skating only")
-    user_error(["simulate", "--speed-mps", "0.05"], "--speed-mps", "crawl only")
+    user_error(["simulate", "--gait", "crawl", "--d0-m", "0.05"], "--d0-m", "skating gait only")
+    user_error(["simulate", "--speed-mps", "0.05"], "--speed-mps", "crawl gait only")
     user_error(
         ["sweep", "--gait", "crawl", "--speed-mps", "0.01:0.2:3", "--out", tmp_path / "x"],
         "--speed-mps",

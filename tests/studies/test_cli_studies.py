@@ -71,7 +71,7 @@ def test_sweep_human_output_and_presets(tmp_path, capsys):
     ],
 )
 def test_sweep_user_errors_exit_2(tmp_path, capsys, args, needle):
-    assert main(["sweep", *args, "--out", str(tmp_path), "--duration-s", "1"]) == 2
+    assert main(["sweep", *args, "--out", str(tmp_path), "--duration-s", "4"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("Error:") and needle in err and "Traceback" not in err
 

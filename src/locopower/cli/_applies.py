@@ -63,7 +63,11 @@ def _plan_rules() -> tuple[Rule, ...]:
             "refine",
             "plan_mode",
             ("a single plan",),
-            {m: "refinement improves one lattice plan" for m in _PLAN_ALL[1:]},
+            {
+                **{m: "refinement improves one lattice plan" for m in _PLAN_ALL[1:]},
+                "--compare-modes": "the legwheel robot's mode plans carry discrete mode "
+                "controls, which a continuous refinement would blur",
+            },
         ),
         Rule(
             "refine_time_s",

@@ -56,10 +56,16 @@ from locopower.cli._sim_options import duration_option, negative_power_option, s
     type=int,
     default=40,
     show_default=True,
-    help="Budget of simulations of the data set.",
+    help="Most evaluations of the data set (each simulates every measured run once), a hard "
+    "cap; at least 1 + 2 x the number of --fit parameters (the start point and its slopes).",
 )
 @duration_option
 @negative_power_option
+@click.option(
+    "--extrapolate",
+    is_flag=True,
+    help="Simulate measured runs whose gait parameters lie outside the validated ranges.",
+)
 @sim_params_options
 @click.option(
     "--out",
@@ -79,6 +85,7 @@ def command(
     max_evals: int,
     duration_s: float | None,
     negative_power: str,
+    extrapolate: bool,
     out_file: str,
     as_json: bool,
     sim_params,
@@ -104,6 +111,7 @@ def command(
         duration_s=duration_s,
         negative_power=negative_power,
         max_evals=max_evals,
+        extrapolate=extrapolate,
     )
     res = est.fit(
         df, source="locopower/data/roller_walker_hardware.csv" if shipped else str(path)

@@ -168,6 +168,7 @@ def command(
     grid = ParameterGrid.from_specs(specs)
     if not extrapolate:
         check_bounds(grid, parameter_bounds(gait), units=UNITS)
+    _check_grid(grid, gait, duration_s, extrapolate, posture)
     out = ensure_out_dir(out_dir)
     result = run_sweep(
         grid,
@@ -233,3 +234,21 @@ def command(
         click.echo(f"optimum {m} = {best['value']:.4g} at {at}{extra}")
     for p in [*figures, out / "summary.json"]:
         click.echo(f"wrote {p}")
+
+
+def _check_grid(grid, gait: str, duration_s, extrapolate: bool, posture: dict) -> None:
+    """Every point of ``grid`` checked as ``simulate`` checks its one run (posture, workspace,
+    window), before the first run: a value ``simulate`` refuses is refused, not a failed row."""
+    from locopower.errors import LocopowerError
+    from locopower.sim.api import check_point
+
+    kw = {k: v for k, v in posture.items() if v is not None} if gait == "crawl" else {}
+    points = grid.points()
+    for point in points:
+        try:
+            check_point(gait, point, duration_s=duration_s, extrapolate=extrapolate, **kw)
+        except LocopowerError as exc:
+            if len(points) == 1:
+                raise
+            at = ", ".join(f"{k}={v:g}" for k, v in point.items())
+            raise type(exc)(f"grid point {at}: {exc}") from None

@@ -215,26 +215,11 @@ def run_crawl_point(
     """
     from locopower.sim.crawl_sim import simulate_crawl
 
-    unknown = set(point) - {"speed_mps"}
-    if unknown or "speed_mps" not in point:
-        raise ConfigError(
-            f"crawl point {dict(point)!r} must be exactly {{'speed_mps': v}} with v in m/s."
-        )
-    v = gait_table.parameter("speed_mps").check(point["speed_mps"], extrapolate=extrapolate)
+    v, cfg, gait = _crawl_setup(point, extrapolate, lateral_reach_m, ride_height_m, surface)
     if negative_power not in NEGATIVE_POWER_CHOICES:
         raise ConfigError(
             f"negative_power={negative_power!r} must be one of {NEGATIVE_POWER_CHOICES}."
         )
-    from dataclasses import replace
-
-    from locopower.sim.crawl import CrawlGait
-
-    cfg = _floor(surface)["config"]
-    if ride_height_m is not None:
-        cfg = replace(cfg, ride_height_m=float(ride_height_m))
-    gait = (
-        CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
-    )
     res = simulate_crawl(
         v,
         duration_s=duration_s,
@@ -249,3 +234,61 @@ def run_crawl_point(
             out[k] = val
     out["seed"] = int(seed)
     return out
+
+
+def _crawl_setup(point, extrapolate, lateral_reach_m, ride_height_m, surface):
+    """The checked commanded speed, robot configuration and gait of a crawl point."""
+    from dataclasses import replace
+
+    from locopower.sim.crawl import CrawlGait
+
+    unknown = set(point) - {"speed_mps"}
+    if unknown or "speed_mps" not in point:
+        raise ConfigError(
+            f"crawl point {dict(point)!r} must be exactly {{'speed_mps': v}} with v in m/s."
+        )
+    v = gait_table.parameter("speed_mps").check(point["speed_mps"], extrapolate=extrapolate)
+    cfg = _floor(surface)["config"]
+    if ride_height_m is not None:
+        cfg = replace(cfg, ride_height_m=float(ride_height_m))
+    gait = (
+        CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
+    )
+    return v, cfg, gait
+
+
+def check_point(
+    gait: str,
+    point: Mapping[str, float],
+    *,
+    duration_s: float | None = None,
+    extrapolate: bool = False,
+    lateral_reach_m: float | None = None,
+    ride_height_m: float | None = None,
+) -> None:
+    """Refuse a point as its run would, without simulating (a sweep checks its whole grid
+    before the first run, so a value ``simulate`` refuses is refused, not a failed row).
+
+    Checks the validity ranges (unless ``extrapolate``), the skating workspace and window
+    (:func:`locopower.sim.validity.check_gait_workspace`, always; ``duration_s`` default: the
+    run's) and the crawl posture (``lateral_reach_m``, ``ride_height_m``).
+
+    Raises
+    ------
+    LocopowerError
+        :class:`ConfigError` or :class:`~locopower.errors.OutOfValidityRangeError`, the
+        message of the run's own check.
+    """
+    if gait == "crawl":
+        _crawl_setup(point, extrapolate, lateral_reach_m, ride_height_m, None)
+        return
+    from locopower.sim.model import RollerWalkerConfig
+    from locopower.sim.validity import check_gait_workspace
+
+    p = resolve_skating_point(point, extrapolate=extrapolate)
+    if duration_s is None:
+        duration_s = default_duration_s(p["omega_radps"])
+    check_gait_workspace(
+        p["d0_m"], p["theta0_rad"], p["omega_radps"], p["phi_rad"], float(duration_s),
+        RollerWalkerConfig(),
+    )  # fmt: skip

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from locopower.errors import ConfigError, DataError
+from locopower.errors import ConfigError, DataError, OutOfValidityRangeError
 from locopower.sim.params import SimParams
 
 #: Parameters ``calibrate`` can fit (all positive; fitted in log space).
@@ -105,24 +105,46 @@ def load_measurements(path: str | Path) -> pd.DataFrame:
     return df
 
 
+def _row_point(row: pd.Series) -> dict[str, float]:
+    """The gait parameters of a measured run (names of :mod:`locopower.sim.gait_table`)."""
+    if row["gait"] == "crawl":
+        return {"speed_mps": float(row["crawl_speed_mps"])}
+    return {k: float(row[k]) for k in SKATING_COLUMNS}
+
+
+def _check_rows(rows: Sequence[pd.Series], extrapolate: bool) -> None:
+    """Refuse, before any simulation, a measured run outside the gait's validity range (unless
+    ``extrapolate``), naming the run and the fix."""
+    from locopower.sim import gait_table
+
+    for i, r in enumerate(rows):
+        for name, v in _row_point(r).items():
+            p = gait_table.parameter(name)
+            if not extrapolate and not (p.low <= v <= p.high):
+                raise OutOfValidityRangeError(
+                    f"measured run {i}: {name}={v:g} {p.unit} is outside the {p.gait} gait's "
+                    f"validity range {p.range_text()}; calibrate against runs inside it, or "
+                    "pass extrapolate=True (calibrate --extrapolate) to simulate them anyway."
+                )
+            p.check(v, extrapolate=True, what=f"measured run {i}: {name}")  # finite, > 0
+
+
 def _simulate_row(
-    row: pd.Series, params: SimParams, duration_s: float | None, negative_power: str
+    row: pd.Series,
+    params: SimParams,
+    duration_s: float | None,
+    negative_power: str,
+    extrapolate: bool = False,
 ) -> dict[str, Any]:
     from locopower.sim.api import run_crawl_point, run_skating_point
 
-    if row["gait"] == "crawl":
-        return run_crawl_point(
-            {"speed_mps": float(row["crawl_speed_mps"])},
-            duration_s=duration_s,
-            negative_power=negative_power,  # type: ignore[arg-type]
-            params=params,
-        )
-    point = {k: float(row[k]) for k in SKATING_COLUMNS}
-    return run_skating_point(
-        point,
+    run = run_crawl_point if row["gait"] == "crawl" else run_skating_point
+    return run(
+        _row_point(row),
         duration_s=duration_s,
         negative_power=negative_power,  # type: ignore[arg-type]
         params=params,
+        extrapolate=extrapolate,
     )
 
 
@@ -291,6 +313,7 @@ def calibrate(
     simulate: Callable[..., dict[str, Any]] | None = None,
     source: str = "",
     diff_step: float = 0.1,
+    extrapolate: bool = False,
 ) -> CalibrationResult:
     """Fit the parameters ``fit`` of the simulation to measured runs.
 
@@ -309,7 +332,8 @@ def calibrate(
     negative_power
         ``"count"`` or ``"clip"`` regenerated power in the simulated ``P_e``.
     max_evals
-        Budget of simulations of the whole data set.
+        Most evaluations of the whole data set (each simulates every run), a hard cap; at
+        least ``1 + 2 len(fit)`` (the start point and its central-difference slopes).
     simulate
         ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo).
     source
@@ -317,6 +341,9 @@ def calibrate(
     diff_step
         Step of the central finite differences in the log-parameters (0.1: +-10 %, wide
         enough that the simulation's small non-smoothness does not swamp the derivative).
+    extrapolate
+        Simulate measured runs whose gait parameters lie outside the validated ranges
+        (refused by default, before any simulation).
 
     Returns
     -------
@@ -331,11 +358,22 @@ def calibrate(
     for name, s in (("speed_sigma_rel", speed_sigma_rel), ("power_sigma_rel", power_sigma_rel)):
         if not (math.isfinite(s) and 0 < s < 1):
             raise ConfigError(f"{name}={s!r} must lie in (0, 1) (a relative uncertainty).")
-    if max_evals < len(fit) + 1:
-        raise ConfigError(f"max_evals={max_evals} must be at least {len(fit) + 1}.")
+    need = 1 + 2 * len(fit)  # the start point and its central-difference Jacobian
+    if isinstance(max_evals, bool) or not isinstance(max_evals, int) or max_evals < need:
+        raise ConfigError(
+            f"max_evals={max_evals!r} is below the {need} evaluations of the data set the first "
+            f"step needs when fitting {len(fit)} parameter(s) (the start point and 2 per "
+            f"parameter for the slopes); give --max-evals >= {need}. It is a hard cap."
+        )
     start = start or SimParams()
-    sim = simulate or _simulate_row
     rows = [r for _, r in measurements.iterrows()]
+    _check_rows(rows, extrapolate)
+    if simulate is None:
+        import functools
+
+        sim = functools.partial(_simulate_row, extrapolate=extrapolate)
+    else:
+        sim = simulate
     from locopower.sim.model import RollerWalkerConfig
 
     robot_kg = RollerWalkerConfig().total_mass_kg
@@ -481,11 +519,14 @@ class SimCalibrator:
     negative_power
         ``"count"`` or ``"clip"`` regenerated power in the simulated ``P_e``.
     max_evals
-        Budget of simulations of the whole data set.
+        Most evaluations of the whole data set (each simulates every run), a hard cap; at
+        least ``1 + 2 len(fit)`` (the start point and its central-difference slopes).
     simulate
         ``simulate(row, params, duration_s, negative_power) -> metrics`` (tests; default MuJoCo).
     diff_step
         Step of the central finite differences in the log-parameters (see :func:`calibrate`).
+    extrapolate
+        Simulate measured runs outside the validated gait ranges (see :func:`calibrate`).
 
     Attributes
     ----------
@@ -509,6 +550,7 @@ class SimCalibrator:
         max_evals: int = 40,
         simulate: Callable[..., dict[str, Any]] | None = None,
         diff_step: float = 0.1,
+        extrapolate: bool = False,
     ) -> None:
         self.parameters = tuple(parameters)
         self.start = start
@@ -519,6 +561,7 @@ class SimCalibrator:
         self.max_evals = max_evals
         self.simulate = simulate
         self.diff_step = diff_step
+        self.extrapolate = extrapolate
 
     def fit(
         self, measurements: str | Path | pd.DataFrame, *, source: str | None = None
@@ -542,6 +585,7 @@ class SimCalibrator:
             simulate=self.simulate,
             source=name if source is None else source,
             diff_step=self.diff_step,
+            extrapolate=self.extrapolate,
         )
         self.params_ = self.result_.params
         self.fitted_ = dict(self.result_.fitted)
