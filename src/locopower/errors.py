@@ -62,3 +62,15 @@ def check_range(
             msg += f" {fix}"
         raise error(msg)
     return v
+
+
+def yaml_error_line(exc: Exception) -> str:
+    """One line from a PyYAML error (``yaml.YAMLError``): what went wrong and where (1-based line
+    and column), instead of PyYAML's multi-line report with the offending source lines."""
+    problem = getattr(exc, "problem", None)
+    mark = getattr(exc, "problem_mark", None)
+    if problem is None:
+        return " ".join(str(exc).split())
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    context = getattr(exc, "context", None)
+    return f"{problem}{where}" + (f" ({context})" if context else "") + "; fix the syntax there."

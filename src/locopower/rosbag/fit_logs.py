@@ -425,6 +425,13 @@ def _joint_samples(reader: Any, path: Path, mapping: BagMapping, plan: _Plan):
         raise ConfigError("motor_current cannot be 'none': the power model needs the current.")
     ctype = reader.topics[cref.topic].msgtype
     fld = cref.field or "effort"
+    if cref.topic == jref.topic:  # its effort is the torque: never read it as current
+        what = {"effort": "torque [N m]", "velocity": "angular velocity [rad/s]"}.get(fld, fld)
+        raise ConfigError(
+            f"motor_current={cref} is the joints topic itself: its {fld} field is the joints' "
+            f"{what}, not a motor current [A]; map motor_current to the topic of the currents "
+            "(a JointState with currents in effort, or a Float64MultiArray of 6 currents)."
+        )
     if ctype == JOINT_STATE:
         if fld not in JOINT_FIELDS:
             raise ConfigError(
@@ -443,8 +450,9 @@ def _joint_samples(reader: Any, path: Path, mapping: BagMapping, plan: _Plan):
         plan.add(cref.topic, Request(_array_item, "log"))
 
     def step(data: dict[str, TopicData]) -> pd.DataFrame:
-        per_leg = _per_leg(data[jref.topic], mapping, ("effort", "velocity"))
         cur = data[cref.topic]
+        _check_mapped_joints(mapping, data[jref.topic], cur if ctype == JOINT_STATE else None)
+        per_leg = _per_leg(data[jref.topic], mapping, ("effort", "velocity"))
         if ctype == JOINT_STATE:
             current = {leg: (t, v[:, 0]) for leg, (t, v) in _per_leg(cur, mapping, (fld,)).items()}
         else:
@@ -462,6 +470,18 @@ def _joint_samples(reader: Any, path: Path, mapping: BagMapping, plan: _Plan):
 
 
 JOINT_FIELDS = ("effort", "velocity", "position")
+
+
+def _check_mapped_joints(mapping: BagMapping, *topics: TopicData | None) -> None:
+    """Refuse a joint of the mapping (``--leg``, ``legs:``) that no JointState message of the
+    bag names (a typo would otherwise be ignored), listing the joints there."""
+    seen = {n for data in topics if data is not None for item in data.items for n in item[0]}
+    if unknown := sorted(set(mapping.legs) - seen):
+        raise ConfigError(
+            f"the leg mapping names joint(s) {', '.join(map(repr, unknown))}, which no JointState "
+            f"message of the bag has; the joints there: {', '.join(sorted(seen)) or 'none'}. "
+            "Fix the name (--leg JOINT=LEG or the 'legs:' entry of the --topics file)."
+        )
 
 
 def _joint_item(m: Any) -> tuple[Any, ...]:

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, yaml_error_line
 from locopower.xrl.clock import LEGS
 
 FIT_KEYS = ("joints", "motor_current", "odometry", "trial_marker", "gait_frequency", "turn_gain")
@@ -47,6 +47,9 @@ DEFAULT_TOPICS: dict[str, str] = {
     "turn_gain": "/gait/turn_gain",
     "battery": "/battery",
 }
+#: Keys read as one value per message, so a ``:FIELD`` names it; the others read whole messages
+#: of their type (JointState, Odometry/PoseStamped, String, BatteryState) and take no field.
+FIELD_KEYS = ("motor_current", "gait_frequency", "turn_gain", "voltage", "current")
 TIME_SOURCES = ("header", "log")
 FILE_KEYS = ("topics", "legs", "time", "discharge_current")
 
@@ -111,6 +114,19 @@ class BagMapping:
             if key not in TOPIC_KEYS:
                 raise ConfigError(
                     f"unknown topic key {key!r}; expected one of {', '.join(TOPIC_KEYS)}."
+                )
+        for key, ref in self.topics.items():
+            if ref is not None and ref.field is not None and key not in FIELD_KEYS:
+                hint = (
+                    f"; for one field of it map voltage={ref.topic}:voltage and current="
+                    f"{ref.topic}:current"
+                    if key == "battery"
+                    else ""
+                )
+                raise ConfigError(
+                    f"topic {key}={ref}: the field {ref.field!r} does not apply to {key}, which "
+                    f"reads whole messages of its type (a FIELD applies to "
+                    f"{', '.join(FIELD_KEYS)}); map {key}={ref.topic}{hint}."
                 )
         for name, leg in self.legs.items():
             if leg is not None and leg not in LEGS:
@@ -180,7 +196,9 @@ def load_mapping(
         try:
             doc = yaml.safe_load(p.read_text()) or {}
         except yaml.YAMLError as exc:
-            raise ConfigError(f"topic mapping file {str(p)!r} is not valid YAML: {exc}") from None
+            raise ConfigError(
+                f"topic mapping file {str(p)!r} is not valid YAML: {yaml_error_line(exc)}"
+            ) from None
         if not isinstance(doc, dict):
             raise ConfigError(f"topic mapping file {str(p)!r} must hold a mapping (key: value).")
         if unknown := [k for k in doc if k not in FILE_KEYS]:

@@ -238,14 +238,10 @@ def scenario_from_yaml(text: str, *, source: str = "<text>", base_dir: Path | No
 
 
 def _yaml_error_line(exc: yaml.YAMLError) -> str:
-    """One line from a PyYAML error: what went wrong and where (1-based line and column)."""
-    problem = getattr(exc, "problem", None)
-    mark = getattr(exc, "problem_mark", None)
-    if problem is None:
-        return " ".join(str(exc).split())
-    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-    context = getattr(exc, "context", None)
-    return f"{problem}{where}" + (f" ({context})" if context else "") + "; fix the syntax there."
+    """One line from a PyYAML error (:func:`locopower.errors.yaml_error_line`)."""
+    from locopower.errors import yaml_error_line
+
+    return yaml_error_line(exc)
 
 
 def scenario_from_dict(data: dict, *, source: str = "<dict>", base_dir: Path | None = None):
