@@ -153,15 +153,24 @@ def kernel() -> tuple[Any, str, str]:
                 return None, "", why
         if search is not None:
             return search, "aot", ""
+        if aot.extension_path().exists():  # present but unverified or unloadable: say why
+            note = f"the ahead-of-time kernel is not used: {why}"
         if os.environ.get(ENV_BUILD, "1").strip() != "0" and _build_note is None:
             # Once per process; the plan that started it says so in its backend_note.
-            note = _build_note = aot.start_background_build()
-            if "being built in the background" in note:
-                import logging
+            _build_note = aot.start_background_build()
+            note = f"{note}; {_build_note}" if note else _build_note
+            import logging
 
+            if "being built in the background" in note:
                 logging.getLogger(__name__).warning(
                     "locopower: %s (once, about 20 s of CPU; meanwhile the JIT kernel plans; "
                     "%s=jit skips it).",
+                    note,
+                    ENV_KERNEL,
+                )
+            elif "not a writable folder" in note or "is not used" in note:
+                logging.getLogger(__name__).warning(
+                    "locopower: %s; the JIT kernel plans (%s=jit skips the ahead-of-time kernel).",
                     note,
                     ENV_KERNEL,
                 )

@@ -21,6 +21,12 @@ wins). :func:`install` puts three locators in front, for the same three places n
 only the kernels' files and overriding ``get_source_stamp``. That list is numba's internal API
 (checked with numba 0.68); if it is missing, :func:`install` raises ``ImportError`` and the
 planner falls back to the Python backend saying why, rather than risk a stale kernel.
+
+A damaged cache file (truncated, random bytes: a full disk, a copy cut short) made numba's
+``IndexDataCacheFile`` raise ``UnpicklingError`` from inside the first plan, a traceback.
+:func:`install` also makes an unreadable index or data file a cache miss (one warning naming
+the file): numba then compiles the kernel again and overwrites the file. This applies to
+every numba-cached function of the process (the simulation's too), never to a readable file.
 """
 
 from __future__ import annotations
@@ -129,4 +135,44 @@ def install() -> None:
         return KernelSourcesLocator
 
     classes[:0] = [kernel_locator(b) for b in bases]
+    _guard_cache_files(caching)
     _installed = True
+
+
+def _guard_cache_files(caching) -> None:
+    """Make an unreadable numba cache file a cache miss (see the module docstring)."""
+    cls = getattr(caching, "IndexDataCacheFile", None)
+    if cls is None or getattr(cls, "_locopower_guarded", False):
+        return
+    import logging
+    import pickle
+
+    load_index, load_data = cls._load_index, cls._load_data
+    damaged = (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError,
+               ImportError, IndexError, KeyError, MemoryError)  # fmt: skip
+
+    def warn(path, exc) -> None:
+        logging.getLogger(__name__).warning(
+            "locopower: numba cache file %s is damaged (%s: %s); compiling again (it is "
+            "overwritten).",
+            path,
+            type(exc).__name__,
+            exc,
+        )
+
+    def _load_index(self):
+        try:
+            return load_index(self)
+        except damaged as exc:
+            warn(self._index_path, exc)
+            return {}  # a miss: compiled and saved again
+
+    def _load_data(self, name):
+        try:
+            return load_data(self, name)
+        except damaged as exc:
+            warn(self._data_path(name), exc)
+            raise OSError(f"damaged numba cache file {name}") from exc  # load(): a miss
+
+    cls._load_index, cls._load_data = _load_index, _load_data
+    cls._locopower_guarded = True
