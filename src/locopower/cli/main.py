@@ -35,6 +35,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+#: ``LOCOPOWER_KERNEL``'s values (:data:`locopower.planning.backends.compiled.backend.
+#: KERNEL_MODES`, not imported here: ``locopower --help`` stays fast; a test keeps them equal).
+KERNEL_MODES = ("auto", "aot", "jit")
+
+
 class LazyGroup(click.Group):
     """A click group that imports a command's module only when that command runs."""
 
@@ -120,7 +125,7 @@ def _check_environment() -> None:
     from locopower.errors import ConfigError
 
     value = os.environ.get("LOCOPOWER_KERNEL")
-    modes = ("auto", "aot", "jit")  # :data:`...compiled.backend.KERNEL_MODES` (not imported)
+    modes = KERNEL_MODES
     if value is not None and value.strip().lower() not in ("", *modes):
         raise ConfigError(
             f"LOCOPOWER_KERNEL={value!r} is not one of {', '.join(modes)} (which planner "

@@ -126,6 +126,7 @@ ENV_BUILD = "LOCOPOWER_KERNEL_BUILD"
 KERNEL_MODES = ("auto", "aot", "jit")
 
 _build_note: str | None = None  # what starting the background build said (once per process)
+_warned: set[str] = set()  # the kernel notes already warned about in this process
 
 
 def kernel() -> tuple[Any, str, str]:
@@ -159,19 +160,18 @@ def kernel() -> tuple[Any, str, str]:
             # Once per process; the plan that started it says so in its backend_note.
             _build_note = aot.start_background_build()
             note = f"{note}; {_build_note}" if note else _build_note
+        if note and note not in _warned:  # each reason once per process, on stderr
+            _warned.add(note)
             import logging
 
-            if "being built in the background" in note:
+            building = "being built in the background" in note
+            if building or "not a writable folder" in note or "is not used" in note:
                 logging.getLogger(__name__).warning(
-                    "locopower: %s (once, about 20 s of CPU; meanwhile the JIT kernel plans; "
-                    "%s=jit skips it).",
+                    "locopower: %s (%s; %s=jit skips it).",
                     note,
-                    ENV_KERNEL,
-                )
-            elif "not a writable folder" in note or "is not used" in note:
-                logging.getLogger(__name__).warning(
-                    "locopower: %s; the JIT kernel plans (%s=jit skips the ahead-of-time kernel).",
-                    note,
+                    "once, about 20 s of CPU; meanwhile the JIT kernel plans"
+                    if building
+                    else "the JIT kernel plans",
                     ENV_KERNEL,
                 )
     ok, why = numba_available()
