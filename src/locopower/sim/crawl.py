@@ -155,8 +155,9 @@ class CrawlGait:
                 "quadruped crawl has two legs in the air and cannot be statically stable."
             )
         for name in ("step_length_m", "step_height_m", "lateral_reach_m"):
-            if not (getattr(self, name) > 0):
-                raise ConfigError(f"{name}={getattr(self, name)!r} must be > 0 m.")
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise ConfigError(f"{name}={v!r} must be a finite length > 0 m.")
 
     @property
     def period_s(self) -> float:
