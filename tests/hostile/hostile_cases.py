@@ -328,6 +328,14 @@ def cases(f: dict[str, str]) -> list[Case]:
     add(Case("calibrate:--max-evals 2 one parameter", ("calibrate", "--shipped", "--fit",
              "rotor_inertia_kgm2", "--max-evals", "2", "--out", f"{o}/cal.json"),
              needles=(">= 3",)))  # fmt: skip
+    for law_args, fit in (
+        (("--lateral-law", "rigid"), "cornering_stiffness_per_rad,rotor_inertia_kgm2"),
+        (("--lateral-law", "fds"), "cornering_stiffness_per_rad"),
+        ((), "fds_k_mps_per_n,rotor_inertia_kgm2"),
+    ):
+        add(Case(f"calibrate:{'/'.join(law_args) or 'default'} --fit {fit}", ("calibrate",
+                 "--shipped", *law_args, "--fit", fit, "--max-evals", "5", "--duration-s", "4",
+                 "--out", f"{o}/cal.json"), needles=("--fit", "lateral law")))  # fmt: skip
     add(Case("calibrate:out of range suggests its own --extrapolate", ("calibrate",
              f["cal_out_of_range"], "--out", f"{o}/cal.json"), needles=("theta0_rad=0.5",
              "calibrate --extrapolate")))  # fmt: skip

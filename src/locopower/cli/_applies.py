@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import click
 
-__all__ = ["MODE_KINDS", "Rule", "given_options", "refuse_inapplicable", "rules"]
+__all__ = ["MODE_KINDS", "Rule", "given_options", "inapplicable", "refuse_inapplicable", "rules"]
 
 
 @dataclass(frozen=True)
@@ -104,6 +104,19 @@ def rules() -> tuple[Rule, ...]:
     if _rules is None:
         _rules = (*_plan_rules(), *_sim_rules())
     return _rules
+
+
+def inapplicable(param: str, modes: Mapping[str, str]) -> str:
+    """Why ``param`` does not apply to ``modes`` (empty if it does, or if no rule covers it):
+    e.g. a ``calibrate --fit`` name of another lateral law than the one in force."""
+    for rule in rules():
+        if rule.param == param and rule.mode in modes and modes[rule.mode] not in rule.values:
+            allowed = " or ".join(_phrase(rule.mode, v) for v in rule.values)
+            return (
+                f"it does not apply to {_phrase(rule.mode, modes[rule.mode])}: it applies to "
+                f"{allowed} only"
+            )
+    return ""
 
 
 def given_options(ctx: click.Context) -> set[str]:

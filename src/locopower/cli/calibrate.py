@@ -101,6 +101,12 @@ def command(
 
     if shipped == (measured is not None):
         raise ConfigError("give exactly one of MEASURED.csv or --shipped.")
+    from locopower.cli._applies import inapplicable
+
+    modes = {"lateral_law": sim_params.lateral_law, "gear_model": sim_params.gear_model}
+    for name in (f.strip() for f in fit_names.split(",")):
+        if why := inapplicable(name, modes):
+            raise ConfigError(f"--fit {name}: {why} (it would not move the fit); leave it out.")
     path = shipped_measurement() if shipped else Path(measured)
     df = load_measurements(path)
     est = SimCalibrator(
