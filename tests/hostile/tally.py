@@ -1,6 +1,6 @@
 """Count the verdicts of the hostile cases (:mod:`hostile_cases`), one subprocess per case.
 
-    python tests/hostile/tally.py [--src SRC] [--timeout S] [--jobs N] [--out FILE]
+    python tests/hostile/tally.py [--src SRC] [--timeout S] [--jobs N] [--out FILE] [--ids FILE]
 
 ``--src`` runs another tree's ``locopower`` (``PYTHONPATH=SRC``: e.g. the code before the
 change, extracted with ``git archive``); a case still running after ``--timeout`` seconds was
@@ -44,10 +44,14 @@ def main() -> None:
     ap.add_argument("--timeout", type=float, default=20.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--ids", default=None, help="only the case ids listed in this file")
     args = ap.parse_args()
     root = Path(tempfile.mkdtemp(prefix="hostile-"))
     files = {**hc.make_files(root / "files"), **hc.make_bags(root / "bags")}
     cases = hc.cases(files)
+    if args.ids:
+        wanted = set(Path(args.ids).read_text().splitlines())
+        cases = [c for c in cases if c.id in wanted]
     with ThreadPoolExecutor(args.jobs) as pool:
         results = list(pool.map(lambda c: run_case(c, args.src, args.timeout), cases))
     counts = collections.Counter(v for v, _ in results)
