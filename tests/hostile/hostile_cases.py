@@ -165,11 +165,18 @@ def cases(f: dict[str, str]) -> list[Case]:
     add = out.append
     o = f["out"]
 
+    def so() -> str:  # the output folder of the next case
+        return f"{o}/s-{len(out)}"
+
+    def co() -> str:  # the calibrate parameter file of the next case
+        return f"{o}/cal-{len(out)}.json"
+
     def with_out(cmd: str, *argv: str) -> tuple[str, ...]:
+        n = len(out)  # a folder per case: no case sees another's results
         if cmd in ("sweep", "mode-table", "reproduce"):
-            return (*argv, "--out", f"{o}/{cmd}")
+            return (*argv, "--out", f"{o}/{cmd}-{n}")
         if cmd == "calibrate":
-            return (*argv, "--out", f"{o}/cal.json")
+            return (*argv, "--out", f"{o}/cal-{n}.json")
         return argv
 
     # lateral laws and gear models, on every command that takes them
@@ -194,17 +201,17 @@ def cases(f: dict[str, str]) -> list[Case]:
     for opt in SKATING_OPTS:
         add(Case(f"simulate:crawl+{opt[0]}", ("simulate", "--gait", "crawl", *opt),
                  needles=(opt[0], "crawl gait")))  # fmt: skip
-        add(Case(f"sweep:crawl+{opt[0]}", ("sweep", "--gait", "crawl", *opt, "--out", f"{o}/s"),
+        add(Case(f"sweep:crawl+{opt[0]}", ("sweep", "--gait", "crawl", *opt, "--out", so()),
                  needles=(opt[0], "crawl gait")))  # fmt: skip
     for opt in CRAWL_OPTS:
         add(Case(f"simulate:skating+{opt[0]}", ("simulate", "--gait", "skating", *opt),
                  needles=(opt[0], "skating gait")))  # fmt: skip
         add(Case(f"sweep:skating+{opt[0]}", ("sweep", "--gait", "skating", *opt, "--out",
-                 f"{o}/s"), needles=(opt[0], "skating gait")))  # fmt: skip
+                 so()), needles=(opt[0], "skating gait")))  # fmt: skip
     add(Case("simulate:crawl+--from-rest", ("simulate", "--gait", "crawl", "--from-rest"),
              needles=("--from-rest", "crawl gait")))  # fmt: skip
     add(Case("sweep:study-map+--ride-height-m", ("sweep", "--study", "map", "--ride-height-m",
-             "0.2", "--out", f"{o}/s"), needles=("--ride-height-m",)))  # fmt: skip
+             "0.2", "--out", so()), needles=("--ride-height-m",)))  # fmt: skip
     # planning modes
     for cost in ("distance", "energy", "time"):
         add(Case(f"plan:pareto+cost-{cost}", ("plan", "E", "--pareto", "--cost", cost),
@@ -301,32 +308,32 @@ def cases(f: dict[str, str]) -> list[Case]:
                        ("--lateral-reach-m", "nan"), ("--ride-height-m", "0"),
                        ("--ride-height-m", "-1"), ("--lateral-reach-m", "inf")):  # fmt: skip
         add(Case(f"sweep:crawl {opt} {value}", ("sweep", "--gait", "crawl", "--speed-mps", "0.06",
-                 opt, value, "--no-plots", "--out", f"{o}/s"), needles=(opt[2:].replace("-", "_")
+                 opt, value, "--no-plots", "--out", so()), needles=(opt[2:].replace("-", "_")
                  .removesuffix("_m"),)))  # fmt: skip
         add(Case(f"simulate:crawl {opt} {value}", ("simulate", "--gait", "crawl", opt, value),
                  needles=(opt[2:].replace("-", "_").removesuffix("_m"),)))  # fmt: skip
     add(
         Case(
             "sweep:d0 beyond the workspace (extrapolated)",
-            ("sweep", "--d0-m", "0.05,0.09", "--extrapolate", "--no-plots", "--out", f"{o}/s"),
+            ("sweep", "--d0-m", "0.05,0.09", "--extrapolate", "--no-plots", "--out", so()),
             needles=("workspace",),
         )
     )
     add(
         Case(
             "sweep:theta0 beyond the yaw range",
-            ("sweep", "--theta0-rad", "0.1,2", "--extrapolate", "--no-plots", "--out", f"{o}/s"),
+            ("sweep", "--theta0-rad", "0.1,2", "--extrapolate", "--no-plots", "--out", so()),
             needles=("leg-yaw",),
         )
     )
     add(Case("sweep:window too short", ("sweep", "--d0-m", "0.05", "--duration-s", "1",
-             "--no-plots", "--out", f"{o}/s"), needles=("--duration-s",)))  # fmt: skip
+             "--no-plots", "--out", so()), needles=("--duration-s",)))  # fmt: skip
     # calibrate
     for n in ("0", "1", "3", "4"):
         add(Case(f"calibrate:--max-evals {n}", ("calibrate", "--shipped", "--max-evals", n,
-                 "--out", f"{o}/cal.json"), needles=("max_evals", ">= 5")))  # fmt: skip
+                 "--out", co()), needles=("max_evals", ">= 5")))  # fmt: skip
     add(Case("calibrate:--max-evals 2 one parameter", ("calibrate", "--shipped", "--fit",
-             "rotor_inertia_kgm2", "--max-evals", "2", "--out", f"{o}/cal.json"),
+             "rotor_inertia_kgm2", "--max-evals", "2", "--out", co()),
              needles=(">= 3",)))  # fmt: skip
     for law_args, fit in (
         (("--lateral-law", "rigid"), "cornering_stiffness_per_rad,rotor_inertia_kgm2"),
@@ -335,9 +342,9 @@ def cases(f: dict[str, str]) -> list[Case]:
     ):
         add(Case(f"calibrate:{'/'.join(law_args) or 'default'} --fit {fit}", ("calibrate",
                  "--shipped", *law_args, "--fit", fit, "--max-evals", "5", "--duration-s", "4",
-                 "--out", f"{o}/cal.json"), needles=("--fit", "lateral law")))  # fmt: skip
+                 "--out", co()), needles=("--fit", "lateral law")))  # fmt: skip
     add(Case("calibrate:out of range suggests its own --extrapolate", ("calibrate",
-             f["cal_out_of_range"], "--out", f"{o}/cal.json"), needles=("theta0_rad=0.5",
+             f["cal_out_of_range"], "--out", co()), needles=("theta0_rad=0.5",
              "calibrate --extrapolate")))  # fmt: skip
     # YAML syntax errors: one line
     for name in ("yaml_bad1", "yaml_bad2", "yaml_bad3", "yaml_tab"):
@@ -407,8 +414,9 @@ def check_failed_row(case: Case) -> bool:
     return ok
 
 
-def classify(case: Case, code: int | None, out: str, err: str) -> str:
-    """The verdict of one run (``code`` None: killed by the timeout, i.e. it ran on)."""
+def classify(case: Case, code: int | None, out: str, err: str, *, strict: bool = True) -> str:
+    """The verdict of one run (``code`` None: killed by the timeout, i.e. it ran on); with
+    ``strict`` a clean error must also hold the case's needles (its reason)."""
     if code is not None and code < 0:
         return "hard crash"
     if "Traceback (most recent call last)" in err:
@@ -417,7 +425,8 @@ def classify(case: Case, code: int | None, out: str, err: str) -> str:
     clean = code == 2 and len(lines) == 1 and lines[0].startswith("Error:")
     if case.expect == "refuse":
         if clean:
-            return "clean error" if all(n in lines[0] for n in case.needles) else "other"
+            reason = all(n in lines[0] for n in case.needles)
+            return "clean error" if reason or not strict else "other"
         return "silently accepted" if code in (0, None) else "other"
     if case.expect == "exit1":
         return "correct" if code == 1 else "other"

@@ -4,8 +4,9 @@
 
 ``--src`` runs another tree's ``locopower`` (``PYTHONPATH=SRC``: e.g. the code before the
 change, extracted with ``git archive``); a case still running after ``--timeout`` seconds was
-accepted and doing work (a refusal is immediate). Prints the count per verdict and, with
-``--out``, one line per case (verdict, id).
+accepted and doing work (a refusal is immediate). A clean error counts whatever its wording
+(the test, not the tally, checks the reason). Prints the count per verdict and, with ``--out``,
+one line per case (verdict, id, exit status and last stderr line).
 """
 
 from __future__ import annotations
@@ -35,7 +36,9 @@ def run_case(case: hc.Case, src: str | None, timeout: float) -> tuple[str, hc.Ca
         code, out, err = p.returncode, p.stdout, p.stderr
     except subprocess.TimeoutExpired:
         code, out, err = None, "", ""
-    return hc.classify(case, code, out, err), case
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    what = f"rc={code} {lines[-1][:160] if lines else ''}"
+    return hc.classify(case, code, out, err, strict=False), case, what
 
 
 def main() -> None:
@@ -54,13 +57,13 @@ def main() -> None:
         cases = [c for c in cases if c.id in wanted]
     with ThreadPoolExecutor(args.jobs) as pool:
         results = list(pool.map(lambda c: run_case(c, args.src, args.timeout), cases))
-    counts = collections.Counter(v for v, _ in results)
+    counts = collections.Counter(v for v, _, _ in results)
     print(f"{len(cases)} cases")
     for v in hc.VERDICTS:
         if counts[v]:
             print(f"{v:20s} {counts[v]}")
     if args.out:
-        Path(args.out).write_text("".join(f"{v}\t{c.id}\n" for v, c in results))
+        Path(args.out).write_text("".join(f"{v}\t{c.id}\t{w}\n" for v, c, w in results))
 
 
 if __name__ == "__main__":
