@@ -13,6 +13,7 @@ import pytest
 from locopower.sim.contact import MU_T_VINYL
 from locopower.sim.params import SimParams
 from locopower.sim.skating import simulate_skating as _simulate
+from locopower.sim.validity import STALL_SPEED_MPS, NonPhysicalRunError
 
 PI = math.pi
 RIGID = SimParams(lateral_law="rigid")
@@ -64,11 +65,13 @@ def test_energy_balance_joint_work_equals_contact_dissipation(base):
 
 
 def test_no_propulsion_without_steering():
-    mt = simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=8.0, warm_start=False).metrics
-    assert abs(mt["speed_mps"]) < 0.01
+    # the body creeps by a fraction of a mm/s either way (numerical drift): a stalled run is a
+    # failed run (issue 27), its specific resistance undefined (NaN, speed <= 0) or absurd
+    with pytest.raises(NonPhysicalRunError, match="stalled: mean speed") as exc:
+        simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=8.0, warm_start=False)
+    mt = exc.value.result.metrics
+    assert abs(mt["speed_mps"]) < STALL_SPEED_MPS
     assert mt["steady_state"] is False
-    # the body creeps by a fraction of a mm/s either way (numerical drift): its specific
-    # resistance is undefined (NaN, speed <= 0) or absurd, never a plausible value
     assert math.isnan(mt["eps_wh"]) or mt["eps_wh"] > 100 * MU_T_VINYL
 
 
@@ -123,7 +126,9 @@ def test_warm_start_search_keeps_the_no_slip_speed_when_sustainable(base):
 
 
 def test_warm_start_search_finds_no_propulsion_without_steering():
-    mt = simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=6.0).metrics
+    with pytest.raises(NonPhysicalRunError, match="stalled") as exc:
+        simulate_skating(0.05, 0.0, PI, PI / 2, duration_s=6.0)
+    mt = exc.value.result.metrics
     # no propulsion: the search stops at speed 0 (never negative); 2e-3 m/s is its tolerance
     assert 0.0 <= mt["start_speed_mps"] <= 2e-3
     assert mt["warm_start_probes"] == 2

@@ -87,7 +87,10 @@ ACTUATOR_EXCESS_FRACTION = 0.01
 class NonPhysicalRunError(LocopowerError):
     """The run did not skate (diverged, tipped over, moved backwards, stalled, missed its
     commanded speed, or needed more than the actuators can give): its numbers describe no
-    robot. The message gives the reason."""
+    robot. The message gives the reason; ``result`` is the void run (:class:`SimResult`, for
+    inspection only; ``None`` when not raised by :func:`check_run`)."""
+
+    result: SimResult | None = None
 
 
 @dataclass(frozen=True)
@@ -290,7 +293,9 @@ def check_run(
     reasons = run_problems(res, motor, root_quat_wxyz=root_quat_wxyz, limits=limits)
     if reasons:
         p = ", ".join(f"{k}={v:.4g}" for k, v in res.params.items())
-        raise NonPhysicalRunError(
+        err = NonPhysicalRunError(
             f"the run at {p} did not {gait}: {'; '.join(reasons)}. Its numbers are void; choose "
             "gait parameters inside the validated ranges (drop --extrapolate)."
         )
+        err.result = res
+        raise err

@@ -368,12 +368,14 @@ def calibrate(
     start = start or SimParams()
     rows = [r for _, r in measurements.iterrows()]
     _check_rows(rows, extrapolate)
-    if simulate is None:
+    if simulate is not None:
+        sim = simulate
+    elif extrapolate:
         import functools
 
-        sim = functools.partial(_simulate_row, extrapolate=extrapolate)
+        sim = functools.partial(_simulate_row, extrapolate=True)
     else:
-        sim = simulate
+        sim = _simulate_row
     from locopower.sim.model import RollerWalkerConfig
 
     robot_kg = RollerWalkerConfig().total_mass_kg
