@@ -131,6 +131,7 @@ def command(
     sim_params,
     robot,
 ) -> None:
+    from locopower.cli._applies import refuse_inapplicable
     from locopower.errors import ConfigError
     from locopower.sim import gait_table
     from locopower.studies.grid import ParameterGrid, check_bounds
@@ -151,13 +152,8 @@ def command(
     if preset and preset.gait != gait:
         raise ConfigError(f"--study {study} is a {preset.gait} study; it cannot run --gait {gait}.")
     names = tuple(p.name for p in gait_table.parameters(gait))
-    wrong = [k for k, v in given.items() if v is not None and k not in names]
-    if wrong:
-        opts = ", ".join("--" + k.replace("_", "-") for k in wrong)
-        raise ConfigError(f"{opts} does not apply to the {gait} gait; leave it out.")
+    refuse_inapplicable({"gait": gait})  # options of the other gait
     posture = {"lateral_reach_m": lateral_reach_m, "ride_height_m": ride_height_m}
-    if gait == "skating" and any(v is not None for v in posture.values()):
-        raise ConfigError("--lateral-reach-m/--ride-height-m apply to the crawl gait only.")
     design = parse_robot_params(robot_params, names)
     fn = point_function(
         gait,
@@ -186,6 +182,7 @@ def command(
     grid = ParameterGrid.from_specs({**design_axes, **specs})
     if not extrapolate:
         check_bounds(grid, parameter_bounds(gait, robot), units=UNITS)
+    _check_grid(grid, gait, duration_s, extrapolate, posture, robot)
     out = ensure_out_dir(out_dir)
     check_robot_rows(out / "results.csv", robot)
     result = run_sweep(
@@ -259,3 +256,33 @@ def command(
         click.echo(f"optimum {m} = {best['value']:.4g} at {at}{extra}")
     for p in [*figures, out / "summary.json"]:
         click.echo(f"wrote {p}")
+
+
+def _check_grid(grid, gait: str, duration_s, extrapolate: bool, posture: dict, robot) -> None:
+    """Every point of ``grid`` checked as ``simulate`` checks its one run (posture, workspace,
+    window), before the first run: a value ``simulate`` refuses is refused, not a failed row.
+    A point with design parameters is checked on its designed robot; a design the robot
+    checks reject stays a failed row with the reason (as ``--robot-param`` says)."""
+    from locopower.errors import ConfigError, LocopowerError
+    from locopower.sim.api import check_point
+    from locopower.sim.design import split_point
+    from locopower.sim.robot import with_design
+
+    kw = {k: v for k, v in posture.items() if v is not None} if gait == "crawl" else {}
+    points = grid.points()
+    for point in points:
+        gait_point, design = split_point(point)
+        try:
+            designed = with_design(robot, design) if design else robot
+        except ConfigError:
+            continue
+        try:
+            check_point(
+                gait, gait_point, duration_s=duration_s, extrapolate=extrapolate, robot=designed,
+                **kw,
+            )  # fmt: skip
+        except LocopowerError as exc:
+            if len(points) == 1:
+                raise
+            at = ", ".join(f"{k}={v:g}" for k, v in point.items())
+            raise type(exc)(f"grid point {at}: {exc}") from None

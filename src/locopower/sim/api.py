@@ -229,26 +229,11 @@ def run_crawl_point(
     """
     from locopower.sim.crawl_sim import simulate_crawl
 
-    unknown = set(point) - {"speed_mps"}
-    if unknown or "speed_mps" not in point:
-        raise ConfigError(
-            f"crawl point {dict(point)!r} must be exactly {{'speed_mps': v}} with v in m/s."
-        )
-    v = gait_table.parameter("speed_mps").check(point["speed_mps"], extrapolate=extrapolate)
+    v, base, cfg, gait = _crawl_setup(point, extrapolate, lateral_reach_m, ride_height_m, robot)
     if negative_power not in NEGATIVE_POWER_CHOICES:
         raise ConfigError(
             f"negative_power={negative_power!r} must be one of {NEGATIVE_POWER_CHOICES}."
         )
-    from locopower.sim.crawl import CrawlGait
-    from locopower.sim.robot import builtin_robot
-
-    base = robot or builtin_robot()
-    cfg = base
-    if ride_height_m is not None:  # a posture of the gait: the rows still record ``base``
-        cfg = cfg.with_(ride_height_m=float(ride_height_m))
-    gait = (
-        CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
-    )
     res = simulate_crawl(
         v,
         duration_s=duration_s,
@@ -263,3 +248,64 @@ def run_crawl_point(
     out.update(robot_name=base.name, robot_hash=base.hash)
     out["seed"] = int(seed)
     return out
+
+
+def _crawl_setup(point, extrapolate, lateral_reach_m, ride_height_m, robot):
+    """The checked commanded speed, the robot (as given, and in the gait's posture) and the
+    gait of a crawl point."""
+    from locopower.sim.crawl import CrawlGait
+    from locopower.sim.robot import builtin_robot
+
+    unknown = set(point) - {"speed_mps"}
+    if unknown or "speed_mps" not in point:
+        raise ConfigError(
+            f"crawl point {dict(point)!r} must be exactly {{'speed_mps': v}} with v in m/s."
+        )
+    v = gait_table.parameter("speed_mps").check(point["speed_mps"], extrapolate=extrapolate)
+    base = robot or builtin_robot()
+    cfg = base
+    if ride_height_m is not None:  # a posture of the gait: the rows still record ``base``
+        cfg = cfg.with_(ride_height_m=float(ride_height_m))
+    gait = (
+        CrawlGait(v) if lateral_reach_m is None else CrawlGait(v, lateral_reach_m=lateral_reach_m)
+    )
+    return v, base, cfg, gait
+
+
+def check_point(
+    gait: str,
+    point: Mapping[str, float],
+    *,
+    duration_s: float | None = None,
+    extrapolate: bool = False,
+    lateral_reach_m: float | None = None,
+    ride_height_m: float | None = None,
+    robot: Robot | None = None,
+) -> None:
+    """Refuse a point as its run would, without simulating (a sweep checks its whole grid
+    before the first run, so a value ``simulate`` refuses is refused, not a failed row).
+
+    Checks the validity ranges (unless ``extrapolate``), the skating workspace and window
+    (:func:`locopower.sim.validity.check_gait_workspace`, always; ``duration_s`` default: the
+    run's) and the crawl posture (``lateral_reach_m``, ``ride_height_m``), for ``robot``
+    (default: the built-in Roller-Walker).
+
+    Raises
+    ------
+    LocopowerError
+        :class:`ConfigError` or :class:`~locopower.errors.OutOfValidityRangeError`, the
+        message of the run's own check.
+    """
+    if gait == "crawl":
+        _crawl_setup(point, extrapolate, lateral_reach_m, ride_height_m, robot)
+        return
+    from locopower.sim.robot import builtin_robot
+    from locopower.sim.validity import check_gait_workspace
+
+    p = resolve_skating_point(point, extrapolate=extrapolate, robot=robot)
+    if duration_s is None:
+        duration_s = default_duration_s(p["omega_radps"])
+    check_gait_workspace(
+        p["d0_m"], p["theta0_rad"], p["omega_radps"], p["phi_rad"], float(duration_s),
+        robot or builtin_robot(),
+    )  # fmt: skip

@@ -127,6 +127,7 @@ ENV_BUILD = "LOCOPOWER_KERNEL_BUILD"
 KERNEL_MODES = ("auto", "aot", "jit")
 
 _build_note: str | None = None  # what starting the background build said (once per process)
+_warned: set[str] = set()  # the kernel notes already warned about in this process
 
 
 def kernel() -> tuple[Any, str, str]:
@@ -154,16 +155,24 @@ def kernel() -> tuple[Any, str, str]:
                 return None, "", why
         if search is not None:
             return search, "aot", ""
+        if aot.extension_path().exists():  # present but unverified or unloadable: say why
+            note = f"the ahead-of-time kernel is not used: {why}"
         if os.environ.get(ENV_BUILD, "1").strip() != "0" and _build_note is None:
             # Once per process; the plan that started it says so in its backend_note.
-            note = _build_note = aot.start_background_build()
-            if "being built in the background" in note:
-                import logging
+            _build_note = aot.start_background_build()
+            note = f"{note}; {_build_note}" if note else _build_note
+        if note and note not in _warned:  # each reason once per process, on stderr
+            _warned.add(note)
+            import logging
 
+            building = "being built in the background" in note
+            if building or "not a writable folder" in note or "is not used" in note:
                 logging.getLogger(__name__).warning(
-                    "locopower: %s (once, about 20 s of CPU; meanwhile the JIT kernel plans; "
-                    "%s=jit skips it).",
+                    "locopower: %s (%s; %s=jit skips it).",
                     note,
+                    "once, about 20 s of CPU; meanwhile the JIT kernel plans"
+                    if building
+                    else "the JIT kernel plans",
                     ENV_KERNEL,
                 )
     ok, why = numba_available()
