@@ -289,29 +289,33 @@ def cases(f: dict[str, str]) -> list[Case]:
         Case(
             "simulate:crawl ride-height 0.05",
             ("simulate", "--gait", "crawl", "--speed-mps", "0.06", "--ride-height-m", "0.05"),
-            needles=("did not crawl", "% of the commanded"),
+            # refused by the robot's checks before a run (the wheel would not hang below the
+            # hip): the degenerate crawl (0.2 % of its commanded speed) is never simulated
+            needles=("ride_height_m = 0.05", "wheel"),
         )
     )
     add(Case("simulate:skating theta0 0 (no propulsion)", ("simulate", "--theta0-rad", "0",
              "--duration-s", "4"), needles=("did not skate", "stalled")))  # fmt: skip
     add(Case("sweep:crawl ride-height 0.05 failed row", ("sweep", "--gait", "crawl",
              "--speed-mps", "0.06", "--ride-height-m", "0.05", "--no-plots", "--workers", "1",
-             "--out", f"{o}/crawl05"), "failed-row"))  # fmt: skip
+             "--out", f"{o}/crawl05"), needles=("ride_height_m = 0.05", "wheel")))  # fmt: skip
     add(Case("simulate:crawl ok", ("simulate", "--gait", "crawl", "--speed-mps", "0.06",
              "--json"), "ok", check="crawl_speed"))  # fmt: skip
-    for name in ("mt_inf_power", "mt_neg_inf_power", "mt_nan_power", "mt_inf_speed"):
-        add(Case(f"plan:mode table {name}", ("plan", f[name]), needles=("feasible", "finite")))
+    for name, col in (("mt_inf_power", "power_w"), ("mt_neg_inf_power", "power_w"),
+                      ("mt_nan_power", "power_w"), ("mt_inf_speed", "speed_mps")):  # fmt: skip
+        # the table's reader names the row and the column (fileio / numbers)
+        add(Case(f"plan:mode table {name}", ("plan", f[name]), needles=(col, "row")))
         add(Case(f"plan:mode table {name} compare-modes", ("plan", f[name], "--compare-modes"),
-                 needles=("feasible",)))  # fmt: skip
+                 needles=(col, "row")))  # fmt: skip
     # sweep checks its grid as simulate checks its run
     for opt, value in (("--lateral-reach-m", "0"), ("--lateral-reach-m", "-0.1"),
                        ("--lateral-reach-m", "nan"), ("--ride-height-m", "0"),
                        ("--ride-height-m", "-1"), ("--lateral-reach-m", "inf")):  # fmt: skip
         add(Case(f"sweep:crawl {opt} {value}", ("sweep", "--gait", "crawl", "--speed-mps", "0.06",
-                 opt, value, "--no-plots", "--out", so()), needles=(opt[2:].replace("-", "_")
-                 .removesuffix("_m"),)))  # fmt: skip
+                 opt, value, "--no-plots", "--out", so()),
+                 needles=(opt.split("-")[3],)))  # fmt: skip
         add(Case(f"simulate:crawl {opt} {value}", ("simulate", "--gait", "crawl", opt, value),
-                 needles=(opt[2:].replace("-", "_").removesuffix("_m"),)))  # fmt: skip
+                 needles=(opt.split("-")[3],)))  # fmt: skip
     add(
         Case(
             "sweep:d0 beyond the workspace (extrapolated)",
