@@ -228,10 +228,9 @@ def read_yaml(
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or _one_line(exc)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise _fail(error, what, p, f"is not valid YAML ({problem}{where})", fix) from None
+        from locopower.errors import yaml_error_line
+
+        raise _fail(error, what, p, f"is not valid YAML: {yaml_error_line(exc)}", fix) from None
     except RecursionError:
         raise _fail(error, what, p, "is not valid YAML (nested too deeply)", fix) from None
 

@@ -90,7 +90,7 @@ BAD_FILES = [
     ("name: [1, 2]\n", ["name=[1, 2]", "text"]),
     ("- 1\n- 2\n", ["expected a mapping of sections"]),
     ("wheel: 0.05\n", ["section 'wheel' must be a mapping"]),
-    ("wheel: {radius_m: [0.05\n", ["not valid YAML at line"]),
+    ("wheel: {radius_m: [0.05\n", ["not valid YAML", "at line"]),
     ("", ["is empty"]),
 ]
 
@@ -104,14 +104,14 @@ def test_invalid_robot_files_give_one_clear_error(tmp_path, user_error, text, ne
 
 
 def test_unreadable_robot_files(tmp_path, user_error):
-    user_error(["robot", "show", str(tmp_path / "none.yaml")], "no such file")
+    user_error(["robot", "show", str(tmp_path / "none.yaml")], "does not exist")
     (tmp_path / "bin.yaml").write_bytes(b"\x00\x01\x02robot")
     user_error(["robot", "show", str(tmp_path / "bin.yaml")], "binary")
     (tmp_path / "latin.yaml").write_bytes(b"name: caf\xe9\n")
     user_error(["robot", "show", str(tmp_path / "latin.yaml")], "UTF-8")
     (tmp_path / "huge.yaml").write_text("# " + "x" * 300_000 + "\n")
     user_error(["robot", "show", str(tmp_path / "huge.yaml")], "bytes")
-    user_error(["simulate", "--robot", str(tmp_path / "none.yaml")], "--robot", "no such file")
+    user_error(["simulate", "--robot", str(tmp_path / "none.yaml")], "--robot", "does not exist")
 
 
 def test_every_built_in_key_is_needed_by_the_reader():

@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from locopower.errors import ConfigError, yaml_error_line
+from locopower.errors import ConfigError
 from locopower.xrl.clock import LEGS
 
 FIT_KEYS = ("joints", "motor_current", "odometry", "trial_marker", "gait_frequency", "turn_gain")
@@ -188,17 +188,10 @@ def load_mapping(
     legs: dict[str, int | None] = {}
     extra: dict[str, str] = {}
     if path is not None:
-        import yaml
+        from locopower.fileio import read_yaml
 
         p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"topic mapping file {str(p)!r} does not exist.")
-        try:
-            doc = yaml.safe_load(p.read_text()) or {}
-        except yaml.YAMLError as exc:
-            raise ConfigError(
-                f"topic mapping file {str(p)!r} is not valid YAML: {yaml_error_line(exc)}"
-            ) from None
+        doc = read_yaml(p, "topic mapping file", error=ConfigError) or {}
         if not isinstance(doc, dict):
             raise ConfigError(f"topic mapping file {str(p)!r} must hold a mapping (key: value).")
         if unknown := [k for k in doc if k not in FILE_KEYS]:

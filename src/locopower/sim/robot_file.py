@@ -58,21 +58,14 @@ def robot_from_mapping(doc: Any, *, where: str = "robot", base: Robot | None = N
 
 def load_robot(path: str | Path) -> Robot:
     """Read a robot file (defaults: the built-in robot). Raises ConfigError on any problem."""
+    from locopower.fileio import read_text
+
     p = Path(path)
     where = f"--robot {p}"
-    if not p.exists():
-        raise _err(where, "no such file; give a robot YAML file (see `locopower robot show`).")
-    if not p.is_file():
-        raise _err(where, "is not a regular file; give a robot YAML file.")
-    if p.stat().st_size > MAX_BYTES:
-        raise _err(where, f"is {p.stat().st_size} bytes, more than a robot file's {MAX_BYTES}; "
-                   "is it the right file?")  # fmt: skip
-    try:
-        text = p.read_bytes().decode("utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise _err(where, f"cannot read it as UTF-8 text ({type(exc).__name__}).") from None
-    if "\x00" in text:
-        raise _err(where, "is a binary file, not a YAML robot file.")
+    text = read_text(
+        p, "--robot file", fix="give a robot YAML file (see `locopower robot show`)",
+        max_bytes=MAX_BYTES, error=ConfigError,
+    )  # fmt: skip
     doc = parse_yaml(text, where)
     if doc is None:
         raise _err(where, "is empty; give at least the values that differ from the built-in.")

@@ -177,7 +177,6 @@ def parse_yaml(text: str, where: str) -> Any:
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or type(exc).__name__
-        raise _err(where, f"not valid YAML{at} ({problem}); fix the syntax.") from None
+        from locopower.errors import yaml_error_line
+
+        raise _err(where, f"not valid YAML: {yaml_error_line(exc)}") from None
