@@ -22,7 +22,7 @@ names what is missing. This module imports nothing heavy and no numba.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,6 +60,9 @@ class CompiledWorld:
         ``(H, W)`` pixels blocked for the body (row 0 at the top), or ``None``.
     grid_origin_m, metres_per_pixel
         The image's lower-left corner [m] and its resolution.
+    index
+        The grid buckets of ``discs`` (:class:`~locopower.planning.core.spatial.DiscGrid`) the
+        reach filter queries; ``None``: built from ``discs``.
     """
 
     bounds_m: tuple[float, float, float, float] | None
@@ -72,6 +75,7 @@ class CompiledWorld:
     blocked: NDArray[np.bool_] | None = None
     grid_origin_m: tuple[float, float] = (0.0, 0.0)
     metres_per_pixel: float = 1.0
+    index: Any = None
 
 
 @dataclass(frozen=True)

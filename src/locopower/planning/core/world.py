@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 
 from locopower.errors import ConfigError, DataError
 from locopower.planning.core.interfaces import FloatArray, WorldBase
+from locopower.planning.core.spatial import DiscGrid
 
 
 def _self_intersects(v: NDArray[np.float64]) -> bool:
@@ -232,6 +233,7 @@ class PlanarWorld(WorldBase):
         if self.bounds_m is not None:
             scale = max(scale, *(abs(b) for b in self.bounds_m))
         object.__setattr__(self, "_discs", tuple(discs))
+        object.__setattr__(self, "_index", DiscGrid.build(np.asarray(discs, float)))
         # Squared bounding-circle radii of the polygons, with a margin (a pre-filter only).
         object.__setattr__(
             self,
@@ -346,6 +348,7 @@ class PlanarWorld(WorldBase):
             blocked=None if occ is None else np.asarray(self._blocked, dtype=bool),
             grid_origin_m=(0.0, 0.0) if occ is None else tuple(map(float, occ.origin_m)),
             metres_per_pixel=1.0 if occ is None else float(occ.metres_per_pixel),
+            index=self._index,
         )
 
     def local_check(self, position: FloatArray, reach_m: float):
@@ -368,14 +371,14 @@ class PlanarWorld(WorldBase):
         hypot = math.hypot
         nc = len(self.circles)
         discs = self._discs
-        circles = [
-            k for k in range(nc) if hypot(x - discs[k][0], y - discs[k][1]) - discs[k][2] <= lim
-        ]
-        polys = [
-            k
-            for k in range(len(self.polygons))
-            if hypot(x - discs[nc + k][0], y - discs[nc + k][1]) - discs[nc + k][2] <= lim
-        ]
+        circles, polys = [], []
+        for k in self._index.candidates(x, y, lim):  # the discs near: grid buckets
+            d = discs[k]
+            if hypot(x - d[0], y - d[1]) - d[2] <= lim:
+                if k < nc:
+                    circles.append(k)
+                else:
+                    polys.append(k - nc)
         if not (use_bounds or circles or polys):
             return None
         free = self._free

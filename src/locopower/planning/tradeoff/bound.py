@@ -41,13 +41,10 @@ def _check_spacing_m(model) -> float:
 
 
 @functools.lru_cache(maxsize=32)
-def _visibility(circles, polygons, body_r, start, goal, radius, spacing) -> float:
-    from locopower.planning.core.world import PlanarWorld, Polygon
-    from locopower.planning.tradeoff.visibility import shortest_length_m
+def _visibility(world, start, goal, radius, spacing):
+    from locopower.planning.tradeoff.visibility import shortest_path_bound
 
-    world = PlanarWorld(circles=circles, polygons=tuple(Polygon(v) for v in polygons),
-                        body_radius_m=body_r)  # fmt: skip
-    return shortest_length_m(world, start, goal, radius, spacing)
+    return shortest_path_bound(world, start, goal, radius, spacing)
 
 
 def visibility_length_m(scenario) -> float | None:
@@ -65,9 +62,7 @@ def visibility_length_m(scenario) -> float | None:
         return None
     start = tuple(float(v) for v in np.asarray(scenario.start, float)[:2])
     centre = tuple(float(v) for v in np.asarray(goal.center, float)[:2])
-    return _visibility(tuple(w.circles), tuple(p.vertices for p in w.polygons),
-                       float(w.body_radius_m), start, centre, float(goal.radius),
-                       _check_spacing_m(model))  # fmt: skip
+    return _visibility(w, start, centre, float(goal.radius), _check_spacing_m(model)).length_m
 
 
 def path_length_bound(scenario) -> tuple[float, str]:

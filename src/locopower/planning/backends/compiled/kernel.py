@@ -197,6 +197,7 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
     pbounds, clear_tol = world.pbounds, world.clear_tol
     use_grid, grid_blocked = world.use_grid, world.grid_blocked
     grid_origin, grid_mpp = world.grid_origin, world.grid_mpp
+    idx_f, idx_i = world.idx_f, world.idx_i
     gdims, inv_res, gridded = limits.gdims, limits.inv_res, limits.gridded
     quantum, h_weight, rtol = limits.quantum, limits.h_weight, limits.rtol
     max_exp, max_gen, max_time = limits.max_exp, limits.max_gen, limits.max_time
@@ -259,8 +260,8 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
             any_ok = edges_free(
                 mode, body, arc_r, straight, shape_ok, sh, nodes[sh], vs[vid, 0], vs[vid, 1],
                 pyaw, wrap, reach_m[sh], use_bounds, bounds, body_r, circles, discs, pverts,
-                poff, pbounds, clear_tol, use_grid, grid_blocked, grid_origin, grid_mpp, near,
-                near_p, ok, cs,
+                poff, pbounds, clear_tol, use_grid, grid_blocked, grid_origin, grid_mpp, idx_f,
+                idx_i, near, near_p, ok, cs,
             )  # fmt: skip
             if n > 3:
                 for j in range(b):

@@ -70,7 +70,7 @@ def edge_state(mode, body, arc_r, straight, sh, j, t, px, py, pyaw, c0, s0):
 def edges_free(
     mode, body, arc_r, straight, shape_ok, sh, kk, px, py, pyaw, wrap, reach,  # the edges
     use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol,  # the world
-    use_grid, grid_blocked, grid_origin, grid_mpp,
+    use_grid, grid_blocked, grid_origin, grid_mpp, idx_f, idx_i,
     near, near_p, ok, cs,  # scratch (nc,), (np,); out (b,), (b, >= 3)
 ):  # fmt: skip
     """Which edges from ``(px, py, pyaw)`` in shape ``sh`` (``kk`` nodes each) are valid
@@ -89,16 +89,41 @@ def edges_free(
         chk_bounds = m - body_r <= lim
     nc = circles.shape[0]
     nn = 0
-    for q in range(nc):
-        if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
-            near[nn] = q
-            nn += 1
     npn = 0
-    for q in range(pbounds.shape[0]):
-        dq = math.hypot(px - discs[nc + q, 0], py - discs[nc + q, 1])
-        if dq - discs[nc + q, 2] <= lim:
-            near_p[npn] = q
-            npn += 1
+    # The discs within reach, from the grid buckets of the query box (core.spatial.DiscGrid:
+    # each disc once, from the first cell of the box it overlaps).
+    nx, ny = idx_i[0], idx_i[1]
+    if nx > 0:
+        inv = idx_f[2]
+        ix0 = int(np.floor((px - lim - idx_f[0]) * inv))
+        ix1 = int(np.floor((px + lim - idx_f[0]) * inv))
+        iy0 = int(np.floor((py - lim - idx_f[1]) * inv))
+        iy1 = int(np.floor((py + lim - idx_f[1]) * inv))
+        if ix1 >= 0 and iy1 >= 0 and ix0 < nx and iy0 < ny:
+            ix0 = ix0 if ix0 > 0 else 0
+            iy0 = iy0 if iy0 > 0 else 0
+            ix1 = ix1 if ix1 < nx - 1 else nx - 1
+            iy1 = iy1 if iy1 < ny - 1 else ny - 1
+            o_items = 2 + nx * ny + 1
+            nd = discs.shape[0]
+            o_cx = o_items + idx_i[2 + nx * ny]
+            o_cy = o_cx + nd
+            for iy in range(iy0, iy1 + 1):
+                for ix in range(ix0, ix1 + 1):
+                    c = 2 + iy * nx + ix
+                    for e in range(idx_i[c], idx_i[c + 1]):
+                        q = idx_i[o_items + e]
+                        fx = idx_i[o_cx + q]
+                        fy = idx_i[o_cy + q]
+                        if (fx if fx > ix0 else ix0) != ix or (fy if fy > iy0 else iy0) != iy:
+                            continue  # met in an earlier cell of the box
+                        if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
+                            if q < nc:
+                                near[nn] = q
+                                nn += 1
+                            else:
+                                near_p[npn] = q - nc
+                                npn += 1
     check = use_grid or chk_bounds or nn > 0 or npn > 0
     unicycle = mode == 0
     grid_h = grid_blocked.shape[0]

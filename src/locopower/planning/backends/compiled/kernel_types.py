@@ -88,6 +88,8 @@ FIELD_TYPES: dict[str, dict[str, str]] = {
         "grid_blocked": "b1[2]",  # (H, W) pixels blocked for the body, row 0 at the top
         "grid_origin": "f8[1]",  # (2,) world position of the image's lower-left corner [m]
         "grid_mpp": "f8",  # metres per pixel
+        "idx_f": "f8[1]",  # (3,) the disc index's corner x0, y0 [m] and 1 / cell [1/m]
+        "idx_i": "i8[1]",  # nx, ny, CSR offsets (nx ny + 1), items, first column, first row
     },
     "SearchTable": {
         "gdims": "i8[1]",  # (3,) state index of each grid slot (any index where not gridded)

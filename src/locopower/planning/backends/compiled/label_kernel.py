@@ -190,6 +190,7 @@ def run(
     pbounds, clear_tol = world.pbounds, world.clear_tol
     use_grid, grid_blocked = world.use_grid, world.grid_blocked
     grid_origin, grid_mpp = world.grid_origin, world.grid_mpp
+    idx_f, idx_i = world.idx_f, world.idx_i
     finite_b = math.isfinite(bound_b)
     bound_lim = bound_b + rtol * (bound_b if bound_b > 1.0 else 1.0) if finite_b else math.inf
     lb_safe = 1.0 - 1e-9  # bounds shaved by round-off before comparing
@@ -251,7 +252,8 @@ def run(
             successors(
                 px, py, pyaw, ckey[r0], mode, body, arc_r, straight, shape_ok, inv_res, gridded,
                 use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol,
-                use_grid, grid_blocked, grid_origin, grid_mpp, reach, goal_c, goal_r, l_min,
+                use_grid, grid_blocked, grid_origin, grid_mpp, idx_f, idx_i, reach, goal_c,
+                goal_r, l_min,
                 l_max, near, near_p, ok, cs,
                 sx, sy, sw, sflag, skey, scell, sgoal, sdist, base,
             )  # fmt: skip

@@ -32,7 +32,8 @@ INVALID, SAME_CELL, VALID = 0, 1, 2
 def successors(
     px, py, pyaw, pkey, mode, body, arc_r, straight, shape_ok, inv_res, gridded,  # the edges
     use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol, use_grid,
-    grid_blocked, grid_origin, grid_mpp, reach,  # the world (a WorldTable's fields), reach [m]
+    grid_blocked, grid_origin, grid_mpp, idx_f, idx_i,  # the world (a WorldTable's fields)
+    reach,  # [m]
     goal_c, goal_r, l_min, l_max,  # goal and the remaining-length bound
     near, near_p, ok, cs,  # scratch (nc,), (np,), (b,), (b, 3)
     sx, sy, sw, flag, skey, scell, sgoal, sdist, base,  # the cache block from ``base``
@@ -47,7 +48,7 @@ def successors(
     edges_free(
         mode, body, arc_r, straight, shape_ok, 0, body.shape[2], px, py, pyaw, True, reach,
         use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol, use_grid,
-        grid_blocked, grid_origin, grid_mpp, near, near_p, ok, cs,
+        grid_blocked, grid_origin, grid_mpp, idx_f, idx_i, near, near_p, ok, cs,
     )  # fmt: skip
     for j in range(b):
         i = base + j

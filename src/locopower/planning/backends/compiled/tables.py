@@ -184,6 +184,7 @@ def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
         }
     use_bounds = cw.bounds_m is not None
     pv = list(cw.polygons)
+    idx_f, idx_i = disc_index_arrays(cw)
     return {
         "use_bounds": use_bounds,
         "bounds": np.asarray(cw.bounds_m if use_bounds else (0.0, 0.0, 0.0, 0.0), float),
@@ -195,7 +196,21 @@ def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
         "pbounds": cw.polygon_bounds,
         "clear_tol": float(cw.clear_tol),
         **grid,
+        "idx_f": idx_f,
+        "idx_i": idx_i,
     }, ""
+
+
+def disc_index_arrays(cw) -> tuple[np.ndarray, np.ndarray]:
+    """The grid buckets of ``cw.discs`` (:class:`~locopower.planning.core.spatial.DiscGrid`)
+    as the kernel reads them: ``(x0, y0, 1 / cell)`` and ``(nx, ny, offsets, items, first
+    columns, first rows)``."""
+    from locopower.planning.core.spatial import DiscGrid
+
+    g = cw.index if cw.index is not None else DiscGrid.build(cw.discs)
+    f = np.array([g.x0, g.y0, g.inv_cell], float)
+    i = np.concatenate([[g.nx, g.ny], g.start, g.items, g.cx0, g.cy0]).astype(np.int64)
+    return f, i
 
 
 def world_table(world, planar: bool = True):
