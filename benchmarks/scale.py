@@ -17,8 +17,10 @@ disc of radius 1 m around ``(S - 1, S - 1)``; bounds ``[0, S]^2``):
 - ``polygons``: ``S`` = 20, 40, 80 m with 40, 160, 640 random convex polygons (3 to 6 corners,
   circumradius 0.3 to 1.2 m);
 - ``occupancy``: images at 5 cm per pixel, ``S`` = 40 and 80 m (800 and 1600 px): random
-  discs and wall segments rasterised (the walls make dead ends, the case a straight-line
-  heuristic handles worst).
+  discs and wall segments rasterised;
+- ``maze``: images at 5 cm per pixel, 40 and 80 m: 5 x 5 and 10 x 10 rooms joined by doors
+  along a random spanning tree (dead ends everywhere: the case a straight-line heuristic
+  handles worst).
 
 Per world and backend, each in its own worker process (so peak memory is that plan's): the
 search time (``plan_time_s``), expansions, time per expansion, the time of the lower bound
@@ -61,9 +63,9 @@ class World:
 
     @property
     def name(self) -> str:
-        if self.kind == "occupancy":
+        if self.kind in ("occupancy", "maze"):
             px = round(self.size_m / 0.05)
-            return f"occupancy {self.size_m:g} m ({px} px)"
+            return f"{self.kind} {self.size_m:g} m ({px} px)"
         return f"{self.kind} {self.size_m:g} m, {self.n}"
 
 
@@ -78,6 +80,8 @@ WORLDS = [
     World("polygons", 80, 640, 14),
     World("occupancy", 40, 160, 23),
     World("occupancy", 80, 640, 24),
+    World("maze", 40, 25, 33),
+    World("maze", 80, 100, 34),
 ]
 
 
@@ -158,6 +162,49 @@ def occupancy_of(w: World) -> np.ndarray:
     return occ
 
 
+def maze_of(w: World) -> np.ndarray:
+    """``(H, W)`` booleans at 5 cm per pixel: ``sqrt(n)`` x ``sqrt(n)`` rooms whose walls
+    (0.2 m thick) have a 2 m door where a random spanning tree (depth-first) joins two rooms."""
+    rng = np.random.default_rng(w.seed)
+    mpp = 0.05
+    px = round(w.size_m / mpp)
+    k = max(2, round(math.sqrt(w.n)))
+    room = px // k
+    occ = np.zeros((px, px), dtype=bool)
+    t = max(1, round(0.1 / mpp))
+    door = round(1.0 / mpp)
+    seen = {(0, 0)}
+    stack = [(0, 0)]
+    open_walls = set()
+    while stack:
+        i, j = stack[-1]
+        nxt = [(i + a, j + b) for a, b in ((1, 0), (-1, 0), (0, 1), (0, -1))
+               if 0 <= i + a < k and 0 <= j + b < k and (i + a, j + b) not in seen]  # fmt: skip
+        if not nxt:
+            stack.pop()
+            continue
+        n = nxt[int(rng.integers(len(nxt)))]
+        open_walls.add(frozenset(((i, j), n)))
+        seen.add(n)
+        stack.append(n)
+    for i in range(k):  # column i, row j (row 0 at the bottom)
+        for j in range(k):
+            x0, y0 = i * room, j * room
+            if i + 1 < k:  # wall between (i, j) and (i + 1, j), at x = x0 + room
+                xs = slice(x0 + room - t, x0 + room + t)
+                occ[px - (y0 + room) : px - y0, xs] = True
+                if frozenset(((i, j), (i + 1, j))) in open_walls:
+                    m = y0 + room // 2
+                    occ[px - (m + door) : px - (m - door), xs] = False
+            if j + 1 < k:
+                ys = slice(px - (y0 + room + t), px - (y0 + room - t))
+                occ[ys, x0 : x0 + room] = True
+                if frozenset(((i, j), (i, j + 1))) in open_walls:
+                    m = x0 + room // 2
+                    occ[ys, m - door : m + door] = False
+    return occ
+
+
 def scenario_dict(w: World, folder: Path) -> dict:
     """The scenario of world ``w`` (an occupancy image is written into ``folder``)."""
     s = float(w.size_m)
@@ -170,8 +217,8 @@ def scenario_dict(w: World, folder: Path) -> dict:
     else:
         from PIL import Image
 
-        occ = occupancy_of(w)
-        path = folder / f"occupancy_{int(s)}m.png"
+        occ = occupancy_of(w) if w.kind == "occupancy" else maze_of(w)
+        path = folder / f"{w.kind}_{int(s)}m.png"
         Image.fromarray(np.where(occ, 0, 255).astype(np.uint8)).save(path)
         world["occupancy"] = {"image": path.name, "metres_per_pixel": 0.05}
     return {
@@ -211,17 +258,21 @@ def worker(path: str, backend: str, heuristic: str, bound: bool) -> None:
     import dataclasses
 
     from locopower.planning import plan
-    from locopower.planning.scenarios.bounds import lower_bound
+    from locopower.planning.scenarios import bounds
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import build_problem, outcome_of, planner_config
 
+    import scipy.sparse.csgraph  # noqa: F401  (imports are not the bound's time)
+
     scen = load_scenario(path)
-    problem = build_problem(scen)
-    cfg = planner_config(scen)
-    kw = {"backend": backend}
     if heuristic != "default":
-        kw["heuristic"] = heuristic
-    cfg = dataclasses.replace(cfg, **kw)
+        scen = dataclasses.replace(
+            scen, planner=dataclasses.replace(scen.planner, heuristic=heuristic)
+        )
+    t = time.perf_counter()
+    problem = build_problem(scen)
+    build_s = time.perf_counter() - t
+    cfg = dataclasses.replace(planner_config(scen), backend=backend)
     if backend == "compiled":  # the kernel's load or compile is not the search's time
         small = dataclasses.replace(cfg, max_expansions=1)
         plan(problem, small)
@@ -237,11 +288,13 @@ def worker(path: str, backend: str, heuristic: str, bound: bool) -> None:
         "plan_wall_s": wall,
         "energy_j": outcome.energy_j,
         "peak_mb_plan": _peak_mb(),
+        "problem_s": build_s,
     }
     print(json.dumps(row), flush=True)
     if bound:
         t = time.perf_counter()
-        doc = lower_bound(scen, "energy", outcome)
+        budget = bounds.bound_budget_s(outcome) if hasattr(bounds, "bound_budget_s") else None
+        doc = bounds.lower_bound(scen, "energy", outcome, *([budget] if budget else []))
         row = {
             "bound_s": time.perf_counter() - t,
             "bound_j": doc["bound"],
@@ -299,10 +352,10 @@ def _fmt(v, spec, none="-"):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--max-size", type=float, default=160.0, help="largest world side [m]")
-    ap.add_argument("--kinds", default="circles,polygons,occupancy")
+    ap.add_argument("--kinds", default="circles,polygons,occupancy,maze")
     ap.add_argument("--backends", default="compiled,python")
     ap.add_argument(
-        "--heuristics", default="default", help="PlannerConfig.heuristic values ('default': unset)"
+        "--heuristics", default="default", help="planner.heuristic values ('default': the file's)"
     )
     ap.add_argument("--budget-s", type=float, default=300.0, help="per worker [s]")
     ap.add_argument(
@@ -327,7 +380,7 @@ def main(argv=None) -> int:
           f"budget {args.budget_s:g} s per worker, files in {folder}")  # fmt: skip
     head = (f"{'world':<28} {'backend':<9} {'heur':<8} {'status':<16} {'exp':>8} "
             f"{'search s':>9} {'us/exp':>7} {'bound s':>8} {'bnd/srch':>8} {'peak MB':>8} "
-            f"{'energy J':>9} {'bound J':>9} {'proc s':>7} {'proc MB':>7}")  # fmt: skip
+            f"{'energy J':>9} {'bound J':>9} {'prob s':>7} {'proc s':>7} {'proc MB':>7}")  # fmt: skip
     print(head)
     rows = []
     for w in worlds:
@@ -354,6 +407,7 @@ def main(argv=None) -> int:
                       f"{_fmt(r.get('peak_mb', r.get('peak_mb_plan')), '8.0f', bud):>8} "
                       f"{_fmt(r.get('energy_j'), '9.1f', bud):>9} "
                       f"{_fmt(r.get('bound_j'), '9.1f', bud):>9} "
+                      f"{_fmt(r.get('problem_s'), '7.2f', bud):>7} "
                       f"{_fmt(proc.get('proc_s'), '7.1f', bud if proc else '-'):>7} "
                       f"{_fmt(proc.get('proc_mb'), '7.0f', '-'):>7}", flush=True)  # fmt: skip
     if args.json_out:

@@ -86,12 +86,16 @@ class CompiledHeuristic:
     ``kind``: ``"scaled-gap"`` (``params = (scale,)``: scale x the goal gap),
     ``"speed-aware-time"`` (``params = (max_speed_mps, max_accel_mps2)``, the speed read from
     state ``speed_dim``), or ``"bang-bang-box"`` (``params = (x_lo, x_hi, v_lo, v_hi,
-    max_accel_mps2)``: minimum time of a double integrator into the goal box).
+    max_accel_mps2)``: minimum time of a double integrator into the goal box), or ``"field"``
+    (``params = (rate, x0, y0, 1 / h, nx, ny)``, ``table (ny, nx)`` the distance field's bound
+    [m]: rate x max(ball gap, table at the state's cell), 0 outside the table;
+    :mod:`locopower.planning.core.field_objective`).
     """
 
     kind: str
     params: tuple[float, ...]
     speed_dim: int | None = None
+    table: Any = None
 
 
 @runtime_checkable

@@ -22,14 +22,23 @@ from locopower.planning.scenarios.running import build_objective
 from locopower.planning.tradeoff.bound import path_length_bound
 from locopower.planning.tradeoff.tradeoff_bound import chord, energy_within, time_within
 
-__all__ = ["constrained_bound", "front_bounds", "lower_bound"]
+__all__ = ["bound_budget_s", "constrained_bound", "front_bounds", "lower_bound"]
 
 
-def lower_bound(scenario, cost: str, outcome=None) -> dict[str, Any]:
+def bound_budget_s(outcome) -> float:
+    """The time budget [s] of a plan's reported bound: 10 % of its search time, at least
+    0.05 s (below that the whole process's start-up dominates anyway)."""
+    return max(0.1 * float(outcome.result.plan_time_s), 0.05)
+
+
+def lower_bound(scenario, cost: str, outcome=None,
+                time_budget_s: float | None = None) -> dict[str, Any]:  # fmt: skip
     """``{"cost", "bound", "method", "value", "gap_pct"}`` for ``cost`` (energy, distance or
     time); ``value`` and ``gap_pct`` come from ``outcome`` (a
-    :class:`~locopower.planning.scenarios.running.PlanOutcome`) when given and found."""
-    length, how = path_length_bound(scenario)
+    :class:`~locopower.planning.scenarios.running.PlanOutcome`) when given and found.
+    ``time_budget_s``: the path-length bound's budget (``None``: exact; see
+    :func:`~locopower.planning.tradeoff.bound.path_length_bound`)."""
+    length, how = path_length_bound(scenario, time_budget_s)
     if cost == "energy":
         if scenario.has_power_model:
             from locopower.planning.energy.bound import xrl_energy_per_metre_bound

@@ -33,6 +33,7 @@ expressions such as ``"pi/32"``; value lists may be ``{linspace: [a, b, n]}``)::
       #        or controls: [[u1, u2], ...]; duration_s or step_length_m
     planner: {resolution: [...], max_expansions, max_generations, max_time_s,
               cost_quantum: {distance: 0.25, time: 0.5}}   # per cost: edge costs' common step
+              # heuristic: straight (default, proven) | field (distance field, estimate)
     power_limits: {max_side_power_w, max_left_power_w, max_right_power_w, max_total_power_w}
     battery: {capacity_wh, usable_fraction, charge_fraction, efficiency}
     stations: [{name, xy_m: [x, y], charge_power_w}, ...]     # needs battery

@@ -67,13 +67,20 @@ def build_problem(
     start: np.ndarray | None = None,
     goal: GoalRegion | None = None,
 ) -> Problem:
-    """The planning problem of ``scenario`` (optionally from another start or to another goal)."""
+    """The planning problem of ``scenario`` (optionally from another start or to another goal),
+    with the scenario's heuristic (``planner.heuristic``)."""
+    from locopower.planning.core.field_objective import with_heuristic
+
+    goal = scenario.goal if goal is None else goal
+    objective = with_heuristic(build_objective(scenario, cost, tie_break),
+                               scenario.planner.heuristic, scenario.world, goal,
+                               scenario.model)  # fmt: skip
     return Problem(
         model=scenario.model,
         start=scenario.start if start is None else start,
-        goal=scenario.goal if goal is None else goal,
+        goal=goal,
         world=scenario.world,
-        objective=build_objective(scenario, cost, tie_break),
+        objective=objective,
         sampler=scenario.sampler,
         name=scenario.name,
     )

@@ -36,6 +36,10 @@ class PlannerSettings:
     cost_quantum
         ``(cost name, quantum)`` pairs: for plans with that cost every edge cost is a whole
         multiple of the quantum (:attr:`PlannerConfig.cost_quantum`); other costs use none.
+    heuristic
+        ``"straight"`` (straight-line distance x the least cost per metre: proven admissible,
+        the default) or ``"field"`` (a grid distance field around the obstacles, an estimate:
+        :mod:`locopower.planning.core.field_objective`).
     """
 
     resolution: tuple[float, ...]
@@ -43,6 +47,7 @@ class PlannerSettings:
     max_generations: int | None = None
     max_time_s: float | None = None
     cost_quantum: tuple[tuple[str, float], ...] = ()
+    heuristic: str = "straight"
 
     def quantum_for(self, cost: str) -> float:
         """The cost quantum of plans with ``cost`` (0: none)."""
@@ -231,6 +236,7 @@ def build_planner(p: Node, n: int, model_name: str) -> PlannerSettings:
         max_generations=_opt_int(p, "max_generations"),
         max_time_s=p.number("max_time_s", None, low=0, low_open=True, unit="s"),
         cost_quantum=_cost_quanta(p),
+        heuristic=p.string("heuristic", "straight", choices=("straight", "field")),
     )
     p.finish()
     return out

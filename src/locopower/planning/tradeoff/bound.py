@@ -41,16 +41,18 @@ def _check_spacing_m(model) -> float:
 
 
 @functools.lru_cache(maxsize=32)
-def _visibility(world, start, goal, radius, spacing):
+def _visibility(world, start, goal, radius, spacing, budget):
     from locopower.planning.tradeoff.visibility import shortest_path_bound
 
-    return shortest_path_bound(world, start, goal, radius, spacing)
+    return shortest_path_bound(world, start, goal, radius, spacing, budget)
 
 
-def visibility_length_m(scenario) -> float | None:
-    """The visibility-graph lower bound on the path length [m] (see the module docstring), or
-    ``None`` where it does not apply (not a planar world of circles and polygons, or a goal
-    that is not a ball on the position)."""
+def visibility_length_m(scenario, time_budget_s: float | None = None):
+    """The visibility-graph lower bound on the path length
+    (:class:`~locopower.planning.tradeoff.visibility.VisibilityBound`, see the module
+    docstring; ``time_budget_s``: its budget, ``None`` exact), or ``None`` where it does not
+    apply (not a planar world of circles and polygons, or a goal that is not a ball on the
+    position)."""
     from locopower.planning.core.world import PlanarWorld
 
     w, goal, model = scenario.world, scenario.goal, scenario.model
@@ -62,17 +64,26 @@ def visibility_length_m(scenario) -> float | None:
         return None
     start = tuple(float(v) for v in np.asarray(scenario.start, float)[:2])
     centre = tuple(float(v) for v in np.asarray(goal.center, float)[:2])
-    return _visibility(w, start, centre, float(goal.radius), _check_spacing_m(model)).length_m
+    return _visibility(w, start, centre, float(goal.radius), _check_spacing_m(model),
+                       time_budget_s)  # fmt: skip
 
 
-def path_length_bound(scenario) -> tuple[float, str]:
-    """``(L [m], how)``: the larger of the straight line and the visibility-graph length."""
+def path_length_bound(scenario, time_budget_s: float | None = None) -> tuple[float, str]:
+    """``(L [m], how)``: the larger of the straight line and the visibility-graph length
+    (``time_budget_s``: the visibility graph's budget, ``None``: exact; past it the graph
+    holds only the obstacles added so far, a weaker bound that ``how`` names)."""
     line = straight_line_m(scenario)
-    vis = visibility_length_m(scenario)
+    res = visibility_length_m(scenario, time_budget_s)
+    vis = None if res is None else res.length_m
+    part = ""
+    if res is not None and not res.exact:
+        part = (f"; time budget {time_budget_s:.3g} s reached: only {res.used} of the "
+                f"{res.total} obstacles in the graph (a relaxation, weaker)")  # fmt: skip
     if vis is not None and vis > line * (1 + 1e-12):
         rho = max(scenario.world.body_radius_m - 0.5 * _check_spacing_m(scenario.model), 0.0)
         return vis, (
             f"visibility-graph shortest path {vis:.4g} m around the obstacles inflated by "
-            f"{rho:.3g} m (body radius less half the check spacing; straight line {line:.4g} m)"
+            f"{rho:.3g} m (body radius less half the check spacing; straight line "
+            f"{line:.4g} m{part})"
         )
-    return line, f"straight-line {line:.4g} m (obstacles ignored)"
+    return line, f"straight-line {line:.4g} m (obstacles ignored{part})"

@@ -50,6 +50,7 @@ __all__ = ["Obstacles", "VisibilityBound", "relaxed_obstacles", "shortest_length
            "shortest_path_bound"]  # fmt: skip
 
 _CHUNK = 1 << 16  # segments tested against the discs at once
+_COMPILED_FROM = 20_000_000  # segment-disc pairs from which the compiled loop is used
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,9 +270,11 @@ def _seg_disc_blocked(a, b, discs, tol) -> np.ndarray:
     out = np.zeros(a.shape[0], dtype=bool)
     if not discs.shape[0]:
         return out
-    try:
+    try:  # the compiled loop pays numba's start-up (about a second) once per process
+        if a.shape[0] * discs.shape[0] < _COMPILED_FROM:
+            raise ImportError
         from locopower.planning.tradeoff.visibility_kernel import segments_enter_discs
-    except ImportError:  # no numba: the same test in NumPy
+    except ImportError:  # small or no numba: the same test in NumPy
         pass
     else:
         return segments_enter_discs(np.ascontiguousarray(a, float),
@@ -591,11 +594,15 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     rounds = 0
     while True:
         rounds += 1
+        t_round = time.perf_counter()
         length, pts, arcs = _shortest(*obs.gather(used), s, g, tol)
         hits = np.zeros(obs.n_units, bool)
         if math.isfinite(length):
             hits = _units_hit(pts, arcs, obs, used | drop, tol)
-        over = time_budget_s is not None and time.perf_counter() - t0 > time_budget_s
+        now = time.perf_counter()
+        # stop when the next round (its graph grows: about twice this one's time) would
+        # end past the budget
+        over = time_budget_s is not None and now + 2.0 * (now - t_round) - t0 > time_budget_s
         if not hits.any() or over:
             return VisibilityBound(max(length - goal_radius_m, 0.0), not hits.any(),
                                    int(used.sum()), int(keep.sum()), rounds)  # fmt: skip

@@ -41,6 +41,7 @@ from locopower.planning.backends.compiled.kernel_parts import (  # noqa: E402
     box_gap,
     box_min_time,
     cell_key,
+    field_h,
     find,
     now,
     sift_down,
@@ -76,7 +77,8 @@ def _goal_terms(goal, objective):
     nb = bdims.shape[0]
     d1, c1, t1 = (bdims[1], bc[1], bt[1]) if nb > 1 else (0, 0.0, 0.0)
     p = np.zeros(6)
-    p[: hpar.shape[0]] = hpar
+    k = min(6, hpar.shape[0])
+    p[:k] = hpar[:k]
     return (goal.gmode, goal.goal_c[0], goal.goal_c[1], goal.goal_r, nb, bdims[0], d1, bc[0],
             c1, bt[0], t1, objective.hmode, p[0], p[1], p[2], p[3], p[4], p[5],
             objective.speed_dim)  # fmt: skip
@@ -94,7 +96,7 @@ def _gap_h(s, i, gmode, gx, gy, gr, nb, d0, d1, c0, c1, t0, t1, hmode, p0, p1, p
         gd = ball_gap(s[i, 0], s[i, 1], gx, gy, gr)
     else:
         gd = box_gap(s[i, d0], s[i, d1], nb, c0, c1, t0, t1)
-    if hmode == 0:
+    if hmode == 0 or hmode == 3:  # (3: the caller applies the field, field_h)
         return gd, (gd if p0 == 1.0 else p0 * gd)
     if hmode == 1:
         h = speed_aware_time(gd, s[i, speed_dim], p0, p1)
@@ -126,6 +128,8 @@ def search(start, model, objective, goal, world, limits, t0):
      h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = _goal_terms(goal, objective)  # fmt: skip
     d0, h0 = _gap_h(start.reshape((1, n)), 0, g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1,
                     g_t0, g_t1, h_mode, h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim)  # fmt: skip
+    if h_mode == 3:
+        h0 = field_h(start[0], start[1], d0, objective.hpar)
     vs[0] = start
     vg[0] = 0.0
     vtb[0] = 0.0
@@ -192,6 +196,7 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
     di_acc, di_dur, v_limit = model.di_acc, model.di_dur, model.v_limit
     dyaw_min, dyaw_max, reach_m = model.dyaw_min, model.dyaw_max, model.reach_m
     c_edge, c_tie = objective.c_edge, objective.c_tie
+    hpar = objective.hpar
     use_bounds, bounds, body_r = world.use_bounds, world.bounds, world.body_r
     circles, discs, pverts, poff = world.circles, world.discs, world.pverts, world.poff
     pbounds, clear_tol = world.pbounds, world.clear_tol
@@ -335,6 +340,8 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
             r = kept_v[q]
             gd, hj = _gap_h(cs, j, g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0,
                             g_t1, h_mode, h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim)  # fmt: skip
+            if h_mode == 3:
+                hj = field_h(cs[j, 0], cs[j, 1], gd, hpar)
             fj = _f_value(gpar + c_edge[sh, j], hj, quantum, h_weight)
             hf[hsize] = fj
             hh[hsize] = hj

@@ -231,6 +231,24 @@ def speed_aware_time(gap, v, vmax, a):
     return (vmax - v0) / a + (gap - d_acc) / vmax
 
 
+@njit(cache=True, inline="always")
+def field_h(x, y, gd, hpar):
+    """``FieldHeuristicObjective.scalar_heuristic_fn``: ``rate x max(gd, bound)``, the bound
+    the table entry of ``(x, y)``'s cell (0 outside), ``hpar = (rate, weight, x0, y0, 1 / h,
+    nx, ny, table...)``; the weight applied last, as the Python backend does."""
+    fx = (x - hpar[2]) * hpar[4]
+    fy = (y - hpar[3]) * hpar[4]
+    b = 0.0
+    if fx >= 0.0 and fy >= 0.0:
+        ix = int(np.floor(fx))
+        iy = int(np.floor(fy))
+        nx = int(hpar[5])
+        if ix < nx and iy < int(hpar[6]):
+            b = hpar[7 + iy * nx + ix]
+    h = hpar[0] * (gd if gd >= b else b)
+    return h if hpar[1] == 1.0 else hpar[1] * h
+
+
 @njit(cache=True)
 def _bang_bang(x0, v0, x1, v1, vv0, one_av0, a):
     dx = x1 - x0

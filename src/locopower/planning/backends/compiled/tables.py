@@ -287,6 +287,10 @@ def goal_arrays(
         out.update(hmode=1, hpar=np.array([*map(float, h.params), weight]), speed_dim=speed_dim)
     elif h.kind == "scaled-gap":
         out.update(hmode=0, hpar=np.array([weighted(h.params[0]), 1.0]))
+    elif h.kind == "field":  # rate, weight, x0, y0, 1 / h, nx, ny, then the table's rows
+        rate, x0, y0, inv, nx, ny = map(float, h.params)
+        table = np.asarray(h.table, dtype=float).ravel()
+        out.update(hmode=3, hpar=np.concatenate([[rate, weight, x0, y0, inv, nx, ny], table]))
     else:
         return None, f"heuristic kind {h.kind!r} is not compiled"
     return out, ""
