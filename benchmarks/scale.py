@@ -257,12 +257,12 @@ def worker(path: str, backend: str, heuristic: str, bound: bool) -> None:
     """Plan one scenario file and print JSON lines: the plan, then the bound."""
     import dataclasses
 
+    import scipy.sparse.csgraph  # noqa: F401  (imports are not the bound's time)
+
     from locopower.planning import plan
     from locopower.planning.scenarios import bounds
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import build_problem, outcome_of, planner_config
-
-    import scipy.sparse.csgraph  # noqa: F401  (imports are not the bound's time)
 
     scen = load_scenario(path)
     if heuristic != "default":
@@ -380,7 +380,8 @@ def main(argv=None) -> int:
           f"budget {args.budget_s:g} s per worker, files in {folder}")  # fmt: skip
     head = (f"{'world':<28} {'backend':<9} {'heur':<8} {'status':<16} {'exp':>8} "
             f"{'search s':>9} {'us/exp':>7} {'bound s':>8} {'bnd/srch':>8} {'peak MB':>8} "
-            f"{'energy J':>9} {'bound J':>9} {'prob s':>7} {'proc s':>7} {'proc MB':>7}")  # fmt: skip
+            f"{'energy J':>9} {'bound J':>9} {'prob s':>7} {'proc s':>7} "
+            f"{'proc MB':>7}")  # fmt: skip
     print(head)
     rows = []
     for w in worlds:
