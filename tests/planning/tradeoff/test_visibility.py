@@ -1,17 +1,26 @@
-"""Visibility-graph lower bound on the path length: closed forms and the planner's plans."""
+"""Visibility-graph lower bound on the path length: closed forms, the former polygon
+implementation (``polygon_visibility_oracle.py``, inscribed and circumscribed 24-gons) as
+brackets, the lazily grown graph against the full one, the time budget, and the planner's
+plans."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import polygon_visibility_oracle as oracle  # the former implementation (same folder)
 import pytest
 
 from locopower.planning.core.world import PlanarWorld, Polygon
 from locopower.planning.scenarios.bounds import lower_bound
 from locopower.planning.scenarios.loading import load_scenario
 from locopower.planning.tradeoff.bound import path_length_bound, straight_line_m
-from locopower.planning.tradeoff.visibility import shortest_length_m
+from locopower.planning.tradeoff.visibility import (
+    _shortest,
+    relaxed_obstacles,
+    shortest_length_m,
+    shortest_path_bound,
+)
 
 
 def test_obstacle_free_field_equals_the_straight_line():
@@ -41,8 +50,11 @@ def test_wall_with_a_gap_equals_the_closed_form_detour(r):
     theta = alpha - math.acos(r / dist)  # tangent point, upper left of the corner
     exact = 2.0 * (tangent + r * (theta - math.pi / 2)) + 0.2 - 0.5
     got = shortest_length_m(_wall_with_gap(r), (0.0, 0.0), (10.0, 0.0), 0.5)
-    # Inscribed 24-gons of the corner circles: never longer, shorter by < 1e-3 m here.
-    assert exact - 1e-3 < got <= exact + 1e-12
+    # Exact tangents and arcs of the corner circles (round-off only).
+    assert got == pytest.approx(exact, abs=1e-9)
+    # The former inscribed 24-gons: shorter, by < 1e-3 m here.
+    old = oracle.shortest_length_m(_wall_with_gap(r), (0.0, 0.0), (10.0, 0.0), 0.5)
+    assert exact - 1e-3 < old <= got
     assert got > 9.5 + 0.2  # a real detour over the straight line (9.5 m)
 
 
@@ -74,3 +86,74 @@ def test_no_plan_beats_the_bound(name, cost):
     b = lower_bound(scen, cost, out)
     assert b["gap_pct"] is not None and b["gap_pct"] >= 0.0
     assert "visibility-graph" in b["method"]
+
+
+def _circle_world(seed: int, n: int, body: float) -> PlanarWorld:
+    rng = np.random.default_rng(seed)
+    c = zip(rng.uniform(1, 9, n), rng.uniform(-3, 3, n), rng.uniform(0.2, 1.2, n), strict=True)
+    return PlanarWorld(circles=tuple(c), body_radius_m=body)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_circles_bracketed_by_inscribed_and_circumscribed_polygons(seed):
+    """Exact circles: at least the shortest path around inscribed 24-gons (subsets of the
+    discs), at most the one around circumscribed 24-gons (supersets), the former code's."""
+    n = 1 + seed % 11
+    w = _circle_world(seed, n, body=0.25)
+    s, g, gr, sp = (0.0, 0.0), (10.0, 0.5), 0.5, 0.1
+    got = shortest_length_m(w, s, g, gr, sp)
+    inner = oracle.shortest_length_m(w, s, g, gr, sp, n_arc=24)
+    rho = 0.25 - 0.05
+    grow = 1.0 / math.cos(math.pi / 24)  # a 24-gon inscribed in R' holds the disc of R
+    outer_w = PlanarWorld(circles=tuple((x, y, (r + rho) * grow - rho) for x, y, r in w.circles),
+                          body_radius_m=0.25)  # fmt: skip
+    outer = oracle.shortest_length_m(outer_w, s, g, gr, sp, n_arc=24)
+    assert inner - 1e-9 <= got <= outer + 1e-9
+    assert outer - inner < 0.02 * got + 1e-9  # the brackets are tight: the test has teeth
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_convex_polygons_equal_the_former_code_without_inflation(seed):
+    """Body radius 0: convex polygons are taken as they are by both implementations."""
+    rng = np.random.default_rng(100 + seed)
+    polys = []
+    for _ in range(4):
+        cx, cy, rr = rng.uniform(2, 8), rng.uniform(-2, 2), rng.uniform(0.4, 1.0)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 5))
+        polys.append(Polygon(tuple((cx + rr * np.cos(a), cy + rr * np.sin(a)) for a in ang)))
+    w = PlanarWorld(polygons=tuple(polys))
+    got = shortest_length_m(w, (0.0, 0.0), (10.0, 0.3), 0.5)
+    old = oracle.shortest_length_m(w, (0.0, 0.0), (10.0, 0.3), 0.5)
+    assert got == pytest.approx(old, abs=1e-9)
+
+
+def test_concave_polygon_blocks_its_interior():
+    """A U-shaped wall across the line: the path goes round it (its corners), not through
+    its arms along a diagonal of the triangulation."""
+    u = Polygon(((4, -1), (6, -1), (6, 2), (5.5, 2), (5.5, 0), (4.5, 0), (4.5, 2), (4, 2)))
+    w = PlanarWorld(polygons=(u,))
+    got = shortest_length_m(w, (0.0, 0.0), (10.0, 0.5), 0.5)
+    below = math.hypot(4, 1) + 2.0 + math.hypot(4, 1.5) - 0.5  # along the bottom edge
+    assert got == pytest.approx(below, abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_lazy_graph_equals_the_graph_of_every_obstacle(seed):
+    w = _circle_world(50 + seed, 10, body=0.3)
+    s, g = np.array([0.0, 0.0]), np.array([10.0, 0.5])
+    lazy = shortest_path_bound(w, s, g, 0.5, 0.1)
+    obs = relaxed_obstacles(w, 0.1)
+    keep = np.ones(obs.n_units, dtype=bool)
+    c, r = obs.circles[:, :2], obs.circles[:, 2]
+    keep &= (np.hypot(*(c - g).T) - r > 0.5) & (np.hypot(*(c - s).T) - r > 0)
+    full, _, _ = _shortest(*obs.gather(keep), s, g, 1e-8)
+    assert lazy.exact
+    assert lazy.length_m == pytest.approx(full - 0.5, abs=1e-9)
+
+
+def test_time_budget_gives_a_weaker_valid_bound_named_as_such():
+    w = _circle_world(7, 40, body=0.3)
+    exact = shortest_path_bound(w, (0, 0), (10, 0.5), 0.5, 0.1)
+    cut = shortest_path_bound(w, (0, 0), (10, 0.5), 0.5, 0.1, time_budget_s=0.0)
+    assert exact.exact and not cut.exact and cut.rounds == 1
+    assert math.hypot(10, 0.5) - 0.5 <= cut.length_m + 1e-12 <= exact.length_m + 1e-12
