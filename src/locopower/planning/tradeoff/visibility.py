@@ -50,7 +50,7 @@ __all__ = ["Obstacles", "VisibilityBound", "relaxed_obstacles", "shortest_length
            "shortest_path_bound"]  # fmt: skip
 
 _CHUNK = 1 << 16  # segments tested against the discs at once
-_COMPILED_FROM = 20_000_000  # segment-disc pairs from which the compiled loop is used
+_COMPILED_FROM = 2_000_000  # segment-disc pairs from which the compiled loop is used
 
 
 @dataclass(frozen=True, eq=False)
@@ -296,7 +296,16 @@ def _seg_disc_blocked(a, b, discs, tol) -> np.ndarray:
     return out
 
 
-def _seg_blocker_blocked(a, b, blockers, tol) -> np.ndarray:
+class _OverBudget(Exception):
+    """A round of the lazy search passed its deadline (its result is dropped)."""
+
+
+def _check(deadline: float) -> None:
+    if time.perf_counter() > deadline:
+        raise _OverBudget
+
+
+def _seg_blocker_blocked(a, b, blockers, tol, deadline: float = math.inf) -> np.ndarray:
     """``(m,)``: whether segment ``a[i] -> b[i]`` enters some convex blocker's interior."""
     out = np.zeros(a.shape[0], dtype=bool)
     if not blockers:
@@ -308,6 +317,7 @@ def _seg_blocker_blocked(a, b, blockers, tol) -> np.ndarray:
     nz = ln > 0
     nrm[nz] /= ln[nz, None]
     for p in blockers:
+        _check(deadline)
         t = np.clip(((p.centre - a) * d).sum(axis=1) / np.where(len2 > 0, len2, 1.0), 0.0, 1.0)
         gap = np.linalg.norm(a + t[:, None] * d - p.centre, axis=1)
         near = np.flatnonzero((gap < p.radius) & ~out)
@@ -425,31 +435,51 @@ def _bitangents(discs: np.ndarray):
 def _arcs_blocked(disc, t0, dt, discs, blockers, tol) -> np.ndarray:
     """``(a,)``: whether the arc of disc ``disc[q]`` (row of ``discs``, whose first two rows are
     the start and the goal) from angle ``t0[q]`` counter-clockwise by ``dt[q]`` has one of five
-    sample points strictly inside another disc or a blocker (then no path follows it)."""
+    sample points strictly inside another disc or a blocker (then no path follows it). Only
+    the discs and blockers that overlap the arc's disc are tested."""
     out = np.zeros(disc.size, dtype=bool)
-    if discs.shape[0] <= 3 and not blockers:
+    if not disc.size or (discs.shape[0] <= 3 and not blockers):
         return out
     frac = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
-    step = max(1, _CHUNK // (5 * max(1, discs.shape[0])))
-    for s in range(0, disc.size, step):
-        d = disc[s : s + step]
-        t = t0[s : s + step, None] + dt[s : s + step, None] * frac[None, :]
-        c, r = discs[d, :2], discs[d, 2]
-        p = c[:, None, :] + r[:, None, None] * np.stack([np.cos(t), np.sin(t)], axis=2)
-        p = p.reshape(-1, 2)
-        own = np.repeat(d, frac.size)
-        cc, rr = discs[2:, :2], discs[2:, 2]
-        d2 = ((p[:, None, :] - cc[None, :, :]) ** 2).sum(axis=2)
-        lim = rr - tol
-        inside = (lim > 0) & (d2 < lim * lim)
-        inside[np.arange(own.size), own - 2] = False
-        hit = inside.any(axis=1)
-        hit |= _points_in_blockers(p, blockers, tol)
-        out[s : s + step] = hit.reshape(-1, frac.size).any(axis=1)
+    t = t0[:, None] + dt[:, None] * frac[None, :]
+    c, r = discs[disc, :2], discs[disc, 2]
+    pts = c[:, None, :] + r[:, None, None] * np.stack([np.cos(t), np.sin(t)], axis=2)  # (a, 5, 2)
+    # overlapping pairs of discs (d, q), d != q, q a real disc (row >= 2)
+    k = discs.shape[0]
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(discs[:, :2])
+    rmax = float(discs[:, 2].max())
+    pairs = tree.query_pairs(2.0 * rmax, output_type="ndarray")
+    if pairs.size:
+        pd = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        pq = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        gap = np.hypot(*(discs[pd, :2] - discs[pq, :2]).T)
+        keep = (gap < discs[pd, 2] + discs[pq, 2]) & (pq >= 2) & (discs[pq, 2] > tol)
+        pd, pq = pd[keep], pq[keep]
+        order = np.argsort(pd, kind="stable")
+        pd, pq = pd[order], pq[order]
+        counts = np.bincount(pd, minlength=k)
+        first = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        cnt = counts[disc]
+        total = int(cnt.sum())
+        if total:
+            arc_rep = np.repeat(np.arange(disc.size), cnt)
+            within = np.arange(total) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            q = pq[first[disc][arc_rep] + within]
+            lim = discs[q, 2] - tol
+            d2 = ((pts[arc_rep] - discs[q, None, :2]) ** 2).sum(axis=2)  # (total, 5)
+            hit = np.any(d2 < (lim * lim)[:, None], axis=1)
+            out[arc_rep[hit]] = True
+    for b in blockers:
+        near = np.flatnonzero(~out & (np.hypot(*(c - b.centre).T) < r + b.radius))
+        if near.size:
+            inside = _points_in_blockers(pts[near].reshape(-1, 2), (b,), tol)
+            out[near] |= inside.reshape(-1, frac.size).any(axis=1)
     return out
 
 
-def _shortest(obs_discs, blockers, concave, start, goal, tol):
+def _shortest(obs_discs, blockers, concave, start, goal, tol, deadline: float = math.inf):
     """Shortest path start -> goal among ``obs``: ``(length, points (p, 2), arc samples (q, 2))``
     (``inf`` and empty arrays when there is none)."""
     from scipy.sparse import coo_matrix
@@ -457,11 +487,13 @@ def _shortest(obs_discs, blockers, concave, start, goal, tol):
 
     discs = np.vstack([[start[0], start[1], 0.0], [goal[0], goal[1], 0.0], obs_discs])
     i, j, pi, pj = _bitangents(discs)
+    _check(deadline)
     blocked = _seg_disc_blocked(pi, pj, discs[2:], tol)
     free = ~blocked
+    _check(deadline)
     if blockers:
         idx = np.flatnonzero(free)
-        free[idx] = ~_seg_blocker_blocked(pi[idx], pj[idx], blockers, tol)
+        free[idx] = ~_seg_blocker_blocked(pi[idx], pj[idx], blockers, tol, deadline)
     if concave:
         idx = np.flatnonzero(free)
         free[idx] = ~_seg_concave_blocked(pi[idx], pj[idx], concave, tol)
@@ -499,6 +531,7 @@ def _shortest(obs_discs, blockers, concave, start, goal, tol):
         arc_disc.append(np.full(ids.size, dsc))
         arc_t0.append(ang)
         arc_dt.append(gaps)
+    _check(deadline)
     if arc_a:
         a_, b_, w_ = np.concatenate(arc_a), np.concatenate(arc_b), np.concatenate(arc_w)
         ok = ~_arcs_blocked(np.concatenate(arc_disc), np.concatenate(arc_t0),
@@ -564,6 +597,8 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     goal disc that is collision-checked at most ``check_spacing_m`` apart (module docstring).
     ``time_budget_s``: stop adding obstacles after this long (the bound then holds for the
     subset used; ``None``: until exact)."""
+    import scipy.sparse.csgraph  # noqa: F401  (its import is not part of the budget)
+
     t0 = time.perf_counter()
     obs = relaxed_obstacles(world, check_spacing_m)
     g = np.asarray(goal_xy, float).reshape(2)
@@ -592,20 +627,30 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     keep = ~drop
     used = np.zeros(obs.n_units, dtype=bool)
     rounds = 0
+    last, last_used = 0.0, 0  # the last completed round's length and obstacle count
     while True:
         rounds += 1
         t_round = time.perf_counter()
-        length, pts, arcs = _shortest(*obs.gather(used), s, g, tol)
+        deadline = math.inf if time_budget_s is None or rounds == 1 else t0 + time_budget_s
+        try:  # (the first round, the straight line among no obstacle, always completes)
+            length, pts, arcs = _shortest(*obs.gather(used), s, g, tol, deadline)
+        except _OverBudget:
+            return VisibilityBound(max(last - goal_radius_m, 0.0), False, int(last_used),
+                                   int(keep.sum()), rounds - 1)  # fmt: skip
         hits = np.zeros(obs.n_units, bool)
         if math.isfinite(length):
             hits = _units_hit(pts, arcs, obs, used | drop, tol)
         now = time.perf_counter()
-        # stop when the next round (its graph grows: about twice this one's time) would
-        # end past the budget
-        over = time_budget_s is not None and now + 2.0 * (now - t_round) - t0 > time_budget_s
+        # stop when the next round would end past the budget: its graph has (m'/m)^2 times
+        # the tangents, each tested against (m'/m) times the discs
+        m_now = 2 + int(used[:nc].sum()) + 5 * int(used[nc:].sum())
+        m_next = m_now + int(hits[:nc].sum()) + 5 * int(hits[nc:].sum())
+        grow = (m_next / m_now) ** 3 if m_now >= 20 else 2.0  # (small graphs: overheads)
+        over = time_budget_s is not None and now + grow * (now - t_round) - t0 > time_budget_s
         if not hits.any() or over:
             return VisibilityBound(max(length - goal_radius_m, 0.0), not hits.any(),
                                    int(used.sum()), int(keep.sum()), rounds)  # fmt: skip
+        last, last_used = length, used.sum()
         used |= hits
 
 
