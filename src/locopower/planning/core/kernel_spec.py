@@ -22,7 +22,7 @@ names what is missing. This module imports nothing heavy and no numba.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,6 +60,9 @@ class CompiledWorld:
         ``(H, W)`` pixels blocked for the body (row 0 at the top), or ``None``.
     grid_origin_m, metres_per_pixel
         The image's lower-left corner [m] and its resolution.
+    index
+        The grid buckets of ``discs`` (:class:`~locopower.planning.core.spatial.DiscGrid`) the
+        reach filter queries; ``None``: built from ``discs``.
     """
 
     bounds_m: tuple[float, float, float, float] | None
@@ -72,6 +75,7 @@ class CompiledWorld:
     blocked: NDArray[np.bool_] | None = None
     grid_origin_m: tuple[float, float] = (0.0, 0.0)
     metres_per_pixel: float = 1.0
+    index: Any = None
 
 
 @dataclass(frozen=True)
@@ -82,12 +86,16 @@ class CompiledHeuristic:
     ``kind``: ``"scaled-gap"`` (``params = (scale,)``: scale x the goal gap),
     ``"speed-aware-time"`` (``params = (max_speed_mps, max_accel_mps2)``, the speed read from
     state ``speed_dim``), or ``"bang-bang-box"`` (``params = (x_lo, x_hi, v_lo, v_hi,
-    max_accel_mps2)``: minimum time of a double integrator into the goal box).
+    max_accel_mps2)``: minimum time of a double integrator into the goal box), or ``"field"``
+    (``params = (rate, x0, y0, 1 / h, nx, ny)``, ``table (ny, nx)`` the distance field's bound
+    [m]: rate x max(ball gap, table at the state's cell), 0 outside the table;
+    :mod:`locopower.planning.core.field_objective`).
     """
 
     kind: str
     params: tuple[float, ...]
     speed_dim: int | None = None
+    table: Any = None
 
 
 @runtime_checkable
