@@ -109,18 +109,9 @@ def print_check(check, doc) -> None:
             f"{s['tolerance_pct']:.3g} % tolerance ({s['tolerance_source']})"
         )
     if len(check.groups):
-        g = check.groups[
-            [
-                "by",
-                "group",
-                "edges",
-                "predicted_energy_j",
-                "measured_energy_j",
-                "residual_pct",
-                "excess_share_pct",
-            ]
-        ]
-        echo_table(g.to_dict("records"))
+        from locopower.planning.execution.attribution import GROUP_COLUMNS
+
+        echo_table(check.groups[list(GROUP_COLUMNS)].to_dict("records"))
     if "correction" in s:
         c = s["correction"]
         click.echo(

@@ -25,21 +25,23 @@ def turn_class(turn_radius_m: float, radii: np.ndarray | None = None) -> str:
     return "gentle turn (> 5 m)"
 
 
+#: Columns of :func:`residual_groups`' table, in order.
+GROUP_COLUMNS: tuple[str, ...] = (
+    "by",
+    "group",
+    "edges",
+    "predicted_energy_j",
+    "measured_energy_j",
+    "residual_pct",
+    "excess_share_pct",
+)
+
+
 def residual_groups(c: pd.DataFrame) -> pd.DataFrame:
     """Residuals of the complete edges by turn class and by speed, with their share of the
     total energy difference."""
     if c["predicted_energy_j"].isna().all():
-        return pd.DataFrame(
-            columns=[
-                "by",
-                "group",
-                "edges",
-                "predicted_energy_j",
-                "measured_energy_j",
-                "residual_pct",
-                "excess_share_pct",
-            ]
-        )
+        return pd.DataFrame(columns=list(GROUP_COLUMNS))
     total = float(c["residual_j"].sum())
     rows = []
     keys = {
