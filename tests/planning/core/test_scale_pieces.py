@@ -170,3 +170,26 @@ def test_field_heuristic_admissible_against_exhaustive_search():
 def test_heuristic_option_is_validated():
     with pytest.raises(ConfigError, match="heuristic"):
         _scenario(WALLS, "fast")
+
+
+def test_compiled_grid_dijkstra_equals_scipys_on_a_random_grid():
+    """The compiled Dijkstra (used above 100k cells) against SciPy's on the same 16-move graph:
+    a second method. 18 000 cells with two seeds make the heap grow past its first 1 024 slots;
+    the distances are sums of the same few move lengths, equal to rounding (1e-9 m)."""
+    pytest.importorskip("numba")
+    from locopower.planning.core import distance_field as df
+    from locopower.planning.core.distance_field_kernel import grid_dijkstra
+
+    rng = np.random.default_rng(1)
+    open_ = rng.random((120, 150)) > 0.25
+    seed = np.full(open_.shape, np.inf)
+    seed[60, 75], seed[5, 5] = 0.0, 0.3
+    open_[60, 75] = open_[5, 5] = True
+    h = 0.05
+    w = h * np.hypot(df._MOVES[:, 0], df._MOVES[:, 1]).astype(float)
+    got = grid_dijkstra(open_, seed, df._MOVES, w)
+    want = df._dijkstra_scipy(open_, seed, h)
+    assert np.array_equal(np.isfinite(got), np.isfinite(want))
+    fin = np.isfinite(want)
+    assert fin.sum() > 10_000
+    np.testing.assert_allclose(got[fin], want[fin], rtol=0, atol=1e-9)
