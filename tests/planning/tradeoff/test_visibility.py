@@ -16,11 +16,11 @@ from locopower.planning.scenarios.bounds import lower_bound
 from locopower.planning.scenarios.loading import load_scenario
 from locopower.planning.tradeoff.bound import path_length_bound, straight_line_m
 from locopower.planning.tradeoff.visibility import (
-    _shortest,
     relaxed_obstacles,
     shortest_length_m,
     shortest_path_bound,
 )
+from locopower.planning.tradeoff.visibility_graph import graph_shortest_path as _shortest
 
 
 def test_obstacle_free_field_equals_the_straight_line():

@@ -1,5 +1,6 @@
 """Compiled loop of the visibility bound (:mod:`.visibility`): which tangent segments enter a
-disc. Imported lazily (it imports numba); :mod:`.visibility` falls back to NumPy without it."""
+disc. Imported lazily (it imports numba); :mod:`.visibility_blocking` falls back to NumPy
+without it."""
 
 from __future__ import annotations
 

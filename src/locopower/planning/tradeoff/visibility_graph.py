@@ -1,0 +1,146 @@
+"""The tangent visibility graph of the bound (:mod:`.visibility`): the bitangent segments of the
+discs, the arcs between angularly adjacent tangent points of a disc, the blocked ones removed
+(:mod:`.visibility_blocking`), and the shortest path through it (Dijkstra, SciPy)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from locopower.planning.tradeoff.visibility_blocking import (
+    arcs_blocked,
+    check_deadline,
+    seg_blocker_blocked,
+    seg_concave_blocked,
+    seg_disc_blocked,
+)
+
+__all__ = ["graph_shortest_path"]
+
+
+def _bitangents(discs: np.ndarray):
+    """Every tangent segment between two discs: ``(i, j, p_i (m, 2), p_j (m, 2))``."""
+    k = discs.shape[0]
+    i, j = np.triu_indices(k, k=1)
+    ci, cj = discs[i, :2], discs[j, :2]
+    ri, rj = discs[i, 2], discs[j, 2]
+    delta = cj - ci
+    dist = np.hypot(delta[:, 0], delta[:, 1])
+    ok = dist > 0
+    i, j, ci, cj, ri, rj, delta, dist = (x[ok] for x in (i, j, ci, cj, ri, rj, delta, dist))
+    u = delta / dist[:, None]
+    uperp = np.stack([-u[:, 1], u[:, 0]], axis=1)
+    out_i, out_j, out_pi, out_pj = [], [], [], []
+    for s2 in (1.0, -1.0):
+        cosp = (s2 * rj - ri) / dist
+        for sgn in (1.0, -1.0):
+            good = np.abs(cosp) <= 1.0
+            # points: one tangent line (the four coincide); a point and a disc: two
+            if s2 < 0:
+                good &= rj > 0
+                good &= ri > 0
+            if sgn < 0:
+                good &= (ri > 0) | (rj > 0)
+            if not good.any():
+                continue
+            c = cosp[good]
+            sn = np.sqrt(np.maximum(1.0 - c * c, 0.0))
+            n = c[:, None] * u[good] + (sgn * sn)[:, None] * uperp[good]
+            out_i.append(i[good])
+            out_j.append(j[good])
+            out_pi.append(ci[good] - ri[good, None] * n)
+            out_pj.append(cj[good] - (s2 * rj[good])[:, None] * n)
+    if not out_i:
+        z = np.zeros(0, np.int64)
+        return z, z, np.zeros((0, 2)), np.zeros((0, 2))
+    return (np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_pi),
+            np.concatenate(out_pj))  # fmt: skip
+
+
+def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline: float = math.inf):
+    """Shortest path start -> goal among ``obs``: ``(length, points (p, 2), arc samples (q, 2))``
+    (``inf`` and empty arrays when there is none)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    discs = np.vstack([[start[0], start[1], 0.0], [goal[0], goal[1], 0.0], obs_discs])
+    i, j, pi, pj = _bitangents(discs)
+    check_deadline(deadline)
+    blocked = seg_disc_blocked(pi, pj, discs[2:], tol)
+    free = ~blocked
+    check_deadline(deadline)
+    if blockers:
+        idx = np.flatnonzero(free)
+        free[idx] = ~seg_blocker_blocked(pi[idx], pj[idx], blockers, tol, deadline)
+    if concave:
+        idx = np.flatnonzero(free)
+        free[idx] = ~seg_concave_blocked(pi[idx], pj[idx], concave, tol)
+    i, j, pi, pj = i[free], j[free], pi[free], pj[free]
+    m = i.size
+    # vertices: 0 .. m - 1 the i ends, m .. 2m - 1 the j ends; 2m the source, 2m + 1 the sink
+    node_disc = np.concatenate([i, j])
+    node_pt = np.vstack([pi, pj])
+    rows = [np.arange(m)]
+    cols = [np.arange(m) + m]
+    w = [np.maximum(np.hypot(*(pj - pi).T), 1e-300)]
+    order = np.argsort(node_disc, kind="stable")
+    nd = node_disc[order]
+    starts = np.flatnonzero(np.r_[True, nd[1:] != nd[:-1]])
+    ends = np.r_[starts[1:], nd.size]
+    arc_a, arc_b, arc_w, arc_disc, arc_t0, arc_dt = [], [], [], [], [], []
+    for s, e in zip(starts, ends, strict=True):
+        ids = order[s:e]
+        dsc = nd[s]
+        if dsc < 2:  # the start or the goal: joined to the source or sink at no cost
+            rows.append(np.full(ids.size, 2 * m + dsc))
+            cols.append(ids)
+            w.append(np.full(ids.size, 1e-300))
+            continue
+        if ids.size < 2:
+            continue
+        c, r = discs[dsc, :2], discs[dsc, 2]
+        ang = np.arctan2(node_pt[ids, 1] - c[1], node_pt[ids, 0] - c[0])
+        o = np.argsort(ang)
+        ids, ang = ids[o], ang[o]
+        gaps = np.diff(np.r_[ang, ang[0] + 2 * math.pi])  # counter-clockwise to the next
+        arc_a.append(ids)
+        arc_b.append(np.roll(ids, -1))
+        arc_w.append(np.maximum(gaps * r, 1e-300))
+        arc_disc.append(np.full(ids.size, dsc))
+        arc_t0.append(ang)
+        arc_dt.append(gaps)
+    check_deadline(deadline)
+    if arc_a:
+        a_, b_, w_ = np.concatenate(arc_a), np.concatenate(arc_b), np.concatenate(arc_w)
+        ok = ~arcs_blocked(np.concatenate(arc_disc), np.concatenate(arc_t0),
+                            np.concatenate(arc_dt), discs, blockers, tol)  # fmt: skip
+        rows.append(a_[ok])
+        cols.append(b_[ok])
+        w.append(w_[ok])
+    n = 2 * m + 2
+    g = coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
+                   shape=(n, n)).tocsr()  # fmt: skip
+    dist, pred = dijkstra(g, directed=False, indices=2 * m, return_predecessors=True)
+    length = float(dist[2 * m + 1])
+    if not math.isfinite(length):
+        return math.inf, np.zeros((0, 2)), np.zeros((0, 2))
+    seq = []
+    v = int(pred[2 * m + 1])
+    while v >= 0 and v != 2 * m:
+        seq.append(v)
+        v = int(pred[v])
+    seq.reverse()
+    pts = node_pt[seq]
+    arcs = []
+    for a, b in itertools.pairwise(seq):
+        dsc = node_disc[a]
+        if dsc == node_disc[b] and dsc >= 2 and discs[dsc, 2] > 0:
+            c, r = discs[dsc, :2], discs[dsc, 2]
+            a0 = math.atan2(*(node_pt[a] - c)[::-1])
+            a1 = math.atan2(*(node_pt[b] - c)[::-1])
+            da = (a1 - a0 + math.pi) % (2 * math.pi) - math.pi  # the arc used (< pi: shorter)
+            t = a0 + da * np.linspace(0.0, 1.0, 9)[1:-1]
+            arcs.append(c + r * np.stack([np.cos(t), np.sin(t)], axis=1))
+    return length, pts, (np.vstack(arcs) if arcs else np.zeros((0, 2)))
