@@ -27,17 +27,39 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from locopower.errors import ConfigError, DataError, OutOfValidityRangeError
+from locopower.errors import ConfigError, DataError
 from locopower.sim.params import SimParams
 from locopower.sim.robot import Robot, builtin_robot
+from locopower.studies.calibration_data import (
+    MEASUREMENT_RANGES,
+    REQUIRED_COLUMNS,
+    SKATING_COLUMNS,
+    check_rows,
+    load_measurements,
+    row_point,
+    shipped_measurement,
+)
+from locopower.studies.calibration_fit import fit_uncertainty, levenberg_marquardt
+from locopower.studies.calibration_result import CalibrationResult
+
+__all__ = [
+    "FITTABLE",
+    "MEASUREMENT_RANGES",
+    "REQUIRED_COLUMNS",
+    "SKATING_COLUMNS",
+    "CalibrationResult",
+    "SimCalibrator",
+    "calibrate",
+    "levenberg_marquardt",
+    "load_measurements",
+    "shipped_measurement",
+]
 
 #: Parameters ``calibrate`` can fit (all positive; fitted in log space).
 FITTABLE: tuple[str, ...] = (
@@ -46,109 +68,6 @@ FITTABLE: tuple[str, ...] = (
     "rotor_inertia_kgm2",
     "eta_forward",
 )
-SKATING_COLUMNS: tuple[str, ...] = ("d0_m", "theta0_rad", "omega_radps", "phi_rad")
-#: Range of each number of a measurement row (low, high, unit): SI values of any robot that
-#: skates or walks; 1000 m/s, 1e-300 m/s, inf W or a negative basal power are refused with the
-#: row named (ceilings: :data:`locopower.plausibility.MAX_SPEED_MPS` and ``MAX_POWER_W``).
-MEASUREMENT_RANGES: dict[str, tuple[float, float, str]] = {
-    "d0_m": (0.0, 0.5, "m"),
-    "theta0_rad": (-math.pi, math.pi, "rad"),
-    "omega_radps": (1e-3, 200.0, "rad/s"),
-    "phi_rad": (-2 * math.pi, 2 * math.pi, "rad"),
-    "crawl_speed_mps": (1e-4, 1.0, "m/s"),
-    "mass_kg": (0.01, 1e4, "kg"),
-    "speed_mps": (1e-4, 30.0, "m/s"),
-    "power_total_w": (0.0, 1e5, "W"),
-    "power_basal_w": (0.0, 1e5, "W"),
-}
-REQUIRED_COLUMNS: tuple[str, ...] = (
-    "gait",
-    "mass_kg",
-    "speed_mps",
-    "power_total_w",
-    "power_basal_w",
-)
-
-
-def shipped_measurement() -> Path:
-    """Path of the shipped Roller-Walker hardware measurement (``locopower/data/
-    roller_walker_hardware.csv``; source in its header: the seed paper's experiments)."""
-    from importlib import resources
-
-    return Path(str(resources.files("locopower").joinpath("data/roller_walker_hardware.csv")))
-
-
-def load_measurements(path: str | Path) -> pd.DataFrame:
-    """Read and check a measurement file (see the module docstring).
-
-    Raises
-    ------
-    DataError
-        For a missing file or column, an unknown gait, or a non-positive speed or power.
-    """
-    from locopower.fileio import read_table
-    from locopower.numbers import check_column
-
-    p = Path(path)
-    df = read_table(
-        p, "measurement file", fix="give a CSV of measured runs (see --help)", other_as_csv=True
-    )
-    missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
-    if missing:
-        raise DataError(
-            f"{p}: missing column(s) {missing}; a measured run needs {list(REQUIRED_COLUMNS)} "
-            f"plus {list(SKATING_COLUMNS)} (skating) or crawl_speed_mps (crawl)."
-        )
-    if df.empty:
-        raise DataError(f"{p}: no measured runs (the file has a header only).")
-    for i, gait in enumerate(df["gait"]):
-        if gait not in ("skating", "crawl"):
-            raise DataError(f"{p} row {i + 1}: gait={gait!r} must be 'skating' or 'crawl'.")
-        need = SKATING_COLUMNS if gait == "skating" else ("crawl_speed_mps",)
-        for c in need:
-            if c not in df.columns or pd.isna(df[c].iloc[i]):
-                raise DataError(f"{p} row {i + 1}: {gait} needs a number in column {c!r}.")
-    df = df.copy()
-    for c, (low, high, unit) in MEASUREMENT_RANGES.items():
-        if c in df.columns:
-            df[c] = check_column(
-                df[c], c, low=low, high=high, unit=unit, allow_missing=c not in REQUIRED_COLUMNS,
-                where=f"{p} ", fix="Check the units (SI: m, rad, rad/s, kg, m/s, W).",
-                error=DataError,
-            )  # fmt: skip
-    net = df["power_total_w"] - df["power_basal_w"]
-    bad = np.flatnonzero(~(net > 0))
-    if bad.size:
-        i = int(bad[0])
-        raise DataError(
-            f"{p} row {i + 1}: power_total_w - power_basal_w = {net.iloc[i]:g} W must be > 0 "
-            "(the simulation is compared with the net power)."
-        )
-    return df
-
-
-def _row_point(row: pd.Series) -> dict[str, float]:
-    """The gait parameters of a measured run (names of :mod:`locopower.sim.gait_table`)."""
-    if row["gait"] == "crawl":
-        return {"speed_mps": float(row["crawl_speed_mps"])}
-    return {k: float(row[k]) for k in SKATING_COLUMNS}
-
-
-def _check_rows(rows: Sequence[pd.Series], extrapolate: bool, robot: Robot | None) -> None:
-    """Refuse, before any simulation, a measured run outside the gait's validity range for
-    ``robot``'s workspace (unless ``extrapolate``), naming the run and the fix."""
-    from locopower.sim import gait_table
-
-    for i, r in enumerate(rows):
-        for name, v in _row_point(r).items():
-            p = gait_table.for_robot(gait_table.parameter(name), robot)
-            if not extrapolate and not (p.low <= v <= p.high):
-                raise OutOfValidityRangeError(
-                    f"measured run {i}: {name}={v:g} {p.unit} is outside the {p.gait} gait's "
-                    f"validity range {p.range_text()}; calibrate against runs inside it, or "
-                    "pass extrapolate=True (calibrate --extrapolate) to simulate them anyway."
-                )
-            p.check(v, extrapolate=True, what=f"measured run {i}: {name}")  # finite, > 0
 
 
 def _simulate_row(
@@ -164,165 +83,13 @@ def _simulate_row(
 
     run = run_crawl_point if row["gait"] == "crawl" else run_skating_point
     return run(
-        _row_point(row),
+        row_point(row),
         duration_s=duration_s,
         negative_power=negative_power,  # type: ignore[arg-type]
         params=params,
         robot=robot,
         extrapolate=extrapolate,
     )
-
-
-@dataclass(frozen=True)
-class CalibrationResult:
-    """Fitted parameters, their uncertainty, and the per-run residuals.
-
-    Attributes
-    ----------
-    params
-        The calibrated :class:`~locopower.sim.params.SimParams` (start values for the rest).
-    fitted
-        Fitted value of each parameter, by name.
-    rel_std
-        Relative standard deviation of each fitted value (linearised; NaN if not identifiable).
-    identifiable
-        Whether the data determine each parameter.
-    runs
-        One row per measured run: measured and simulated speed [m/s] and net power [W], their
-        residuals (simulated - measured) absolute and in sigmas.
-    dof
-        Residuals minus fitted parameters (0: exactly determined).
-    n_evals, converged, message
-        Simulations of the whole data set, solver verdict and its message.
-    notes
-        Plain-language statements about the fit (assumed sigmas, determinacy, identifiability).
-    settings
-        What produced the fit (file, sigmas, duration, start parameters).
-    """
-
-    params: SimParams
-    fitted: dict[str, float]
-    rel_std: dict[str, float]
-    identifiable: dict[str, bool]
-    runs: pd.DataFrame
-    dof: int
-    n_evals: int
-    converged: bool
-    message: str
-    notes: tuple[str, ...] = ()
-    settings: dict[str, Any] = field(default_factory=dict)
-
-    def to_dataframe(self) -> pd.DataFrame:
-        """The per-run table (measured, simulated, residuals)."""
-        return self.runs.copy()
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary (the parameter-file format of :meth:`write_params_file`)."""
-        return {
-            "params": self.params.to_dict(),
-            "fit": {
-                "fitted": self.fitted,
-                "rel_std": self.rel_std,
-                "identifiable": self.identifiable,
-                "dof": self.dof,
-                "n_evals": self.n_evals,
-                "converged": self.converged,
-                "message": self.message,
-                "notes": list(self.notes),
-                "runs": self.runs.to_dict(orient="records"),
-            },
-            "provenance": {
-                **self.settings,
-                "created_utc": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
-            },
-        }
-
-    def write_params_file(self, path: str | Path) -> Path:
-        """Write the parameter file that ``--params FILE`` reads (with the fit's provenance)."""
-        from locopower.jsonio import to_json
-
-        p = Path(path)
-        p.write_text(to_json(self.to_dict()) + "\n", encoding="utf-8")
-        return p
-
-    def plot(self, ax=None):
-        """Measured versus simulated speed and net power of every run (relative to measured)."""
-        import matplotlib.pyplot as plt
-
-        if ax is None:
-            _, ax = plt.subplots(figsize=(6, 3.5))
-        n = len(self.runs)
-        x = np.arange(n)
-        speed_ratio = self.runs["speed_sim_mps"] / self.runs["speed_meas_mps"]
-        ax.bar(x - 0.2, speed_ratio, 0.4, label="speed")
-        ax.bar(
-            x + 0.2, self.runs["power_sim_w"] / self.runs["power_meas_w"], 0.4, label="net power"
-        )
-        ax.axhline(1.0, color="k", lw=0.8)
-        ax.set_xticks(x, [f"run {i}" for i in range(n)])
-        ax.set_ylabel("simulated / measured")
-        ax.set_title("calibration: " + ", ".join(f"{k}={v:.3g}" for k, v in self.fitted.items()))
-        ax.legend(fontsize=8)
-        return ax
-
-
-def levenberg_marquardt(
-    residuals: Callable[[np.ndarray], np.ndarray],
-    n: int,
-    *,
-    step: float,
-    max_evals: int,
-    xtol: float = 1e-3,
-    ftol: float = 1e-6,
-    max_iter: int = 30,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, str]:
-    """Minimise ``sum(residuals(u)**2)`` from ``u = 0`` by damped Gauss-Newton.
-
-    The Jacobian comes from central differences of half-width ``step`` (a wide, noise-robust
-    step: the residuals of a simulation are slightly non-smooth in its parameters, which made
-    SciPy's default narrow differences stall). Returns ``(u, residuals, jacobian at u,
-    converged, message)``; ``residuals`` caches nothing itself (the caller's does).
-    """
-    u = np.zeros(n)
-    r = residuals(u)
-    cost = float(r @ r)
-    evals = 1
-    lam = 1e-3
-
-    def jacobian(x: np.ndarray) -> np.ndarray:
-        cols = []
-        for k in range(n):
-            e = np.zeros(n)
-            e[k] = step
-            cols.append((residuals(x + e) - residuals(x - e)) / (2 * step))
-        return np.stack(cols, axis=1)
-
-    jac = jacobian(u)
-    evals += 2 * n
-    for _ in range(max_iter):
-        if evals + 1 > max_evals:
-            return u, r, jac, False, f"stopped after {evals} evaluations (max_evals)"
-        g = jac.T @ r
-        a = jac.T @ jac
-        delta = np.linalg.solve(a + lam * np.diag(np.maximum(np.diag(a), 1e-12)), -g)
-        r_new = residuals(u + delta)
-        evals += 1
-        cost_new = float(r_new @ r_new)
-        if cost_new < cost:
-            small = np.max(np.abs(delta)) < xtol or cost - cost_new <= ftol * max(cost, 1e-300)
-            u, r, cost = u + delta, r_new, cost_new
-            lam = max(lam / 10.0, 1e-9)
-            if evals + 2 * n > max_evals:
-                return u, r, jac, False, f"stopped after {evals} evaluations (max_evals)"
-            jac = jacobian(u)
-            evals += 2 * n
-            if small or cost <= ftol:
-                return u, r, jac, True, "converged (step or cost change below tolerance)"
-        else:
-            lam *= 10.0
-            if lam > 1e8:
-                return u, r, jac, True, "converged (no step lowers the cost)"
-    return u, r, jac, False, f"stopped after {max_iter} iterations"
 
 
 def calibrate(
@@ -399,7 +166,7 @@ def calibrate(
     robot = robot or builtin_robot()
     start = (start or SimParams()).for_robot(robot)
     rows = [r for _, r in measurements.iterrows()]
-    _check_rows(rows, extrapolate, robot)
+    check_rows(rows, extrapolate, robot)
     sim = simulate or functools.partial(_simulate_row, robot=robot, extrapolate=extrapolate)
     from locopower.sim.model import model_mass_kg
 
@@ -448,47 +215,8 @@ def calibrate(
         f"assumed measurement uncertainty: speed {100 * speed_sigma_rel:g} %, net electrical "
         f"power {100 * power_sigma_rel:g} % (the data give none)."
     ]
-    col_norm = np.linalg.norm(jac, axis=0)
-    # a parameter whose residuals do not move (over a 3 % step) is not seen by the data
-    seen = col_norm > max(1e-6, 1e-3 * float(col_norm.max(initial=0.0)))
-    identifiable = {n: bool(seen[k]) for k, n in enumerate(fit)}
-    rel_std = {n: math.nan for n in fit}
-    sub = jac[:, seen]
-    sv = np.linalg.svd(sub, compute_uv=False) if sub.size else np.zeros(0)
-    if sv.size and sv.min() > 1e-6 * sv.max():
-        cov = np.linalg.inv(sub.T @ sub)
-        dof_seen = n_res - sub.shape[1]
-        if dof_seen > 0:
-            cov *= max(float(np.sum(fun**2)) / dof_seen, 1.0)
-        for j, k in enumerate(np.flatnonzero(seen)):
-            rel_std[fit[k]] = float(math.sqrt(max(cov[j, j], 0.0)))
-    elif sub.size:
-        for k in np.flatnonzero(seen):
-            identifiable[fit[k]] = False
-        notes.append(
-            "the data do not determine the fitted parameters jointly (collinear effects): "
-            "measure more runs (other theta0, omega) or fit fewer parameters."
-        )
-    for n, ok in identifiable.items():
-        if not ok:
-            notes.append(f"{n} is not identifiable from these data: its value is the start value.")
-    worst = float(np.max(np.abs(fun))) if fun.size else 0.0
-    if worst > 1.0:
-        notes.append(
-            f"the best fit leaves a residual of {worst:.2g} sigma: within the start point's "
-            "other parameters the model cannot match every measured quantity."
-        )
-    if dof == 0 and worst <= 1.0:
-        notes.append(
-            "exactly determined: as many measured quantities as parameters, so the residuals "
-            "are ~0 by construction and do not test the model; the uncertainties only "
-            "propagate the assumed measurement errors."
-        )
-    elif dof < 0:
-        notes.append(
-            f"under-determined: {n_res} measured quantities for {n_par} parameters; the "
-            "values are one solution among many."
-        )
+    identifiable, rel_std, fit_notes = fit_uncertainty(jac, fun, fit)
+    notes += fit_notes
     v, pe = model(u)
     runs = pd.DataFrame(
         {
