@@ -157,3 +157,33 @@ def test_time_budget_gives_a_weaker_valid_bound_named_as_such():
     cut = shortest_path_bound(w, (0, 0), (10, 0.5), 0.5, 0.1, time_budget_s=0.0)
     assert exact.exact and not cut.exact and cut.rounds == 1
     assert math.hypot(10, 0.5) - 0.5 <= cut.length_m + 1e-12 <= exact.length_m + 1e-12
+
+
+def test_small_graph_dijkstra_equals_scipys():
+    """The bound's SciPy-free Dijkstra (small graphs) against SciPy's on random undirected
+    graphs with parallel edges (the shorter of a pair counts in both): a second method. Both
+    add the same edge lengths along a shortest path, so the distances agree to rounding."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    from locopower.planning.tradeoff.visibility_graph import _dijkstra_small
+
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        n = int(rng.integers(2, 300))
+        m = int(rng.integers(1, 4 * n))
+        r, c, w = rng.integers(0, n, m), rng.integers(0, n, m), rng.random(m) + 1e-3
+        keep = r != c
+        r, c, w = r[keep], c[keep], w[keep]
+        got, pred = _dijkstra_small(n, r, c, w, 0)
+        best: dict[tuple[int, int], float] = {}
+        for a, b, x in zip(r.tolist(), c.tolist(), w.tolist(), strict=True):
+            best[(a, b)] = min(best.get((a, b), np.inf), x)  # COO would sum duplicates
+        rr = np.array([k[0] for k in best], dtype=int)
+        cc = np.array([k[1] for k in best], dtype=int)
+        g = coo_matrix((np.array(list(best.values())), (rr, cc)), shape=(n, n)).tocsr()
+        want, pred_s = dijkstra(g, directed=False, indices=0, return_predecessors=True)
+        assert np.array_equal(np.isfinite(got), np.isfinite(want))
+        fin = np.isfinite(want)
+        np.testing.assert_allclose(got[fin], want[fin], rtol=1e-12, atol=0)
+        assert np.array_equal(pred < 0, pred_s < 0)

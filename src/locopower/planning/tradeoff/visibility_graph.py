@@ -1,6 +1,8 @@
 """The tangent visibility graph of the bound (:mod:`.visibility`): the bitangent segments of the
 discs, the arcs between angularly adjacent tangent points of a disc, the blocked ones removed
-(:mod:`.visibility_blocking`), and the shortest path through it (Dijkstra, SciPy)."""
+(:mod:`.visibility_blocking`), and the shortest path through it (Dijkstra: SciPy's on large
+graphs, a binary heap in Python on small ones, where importing ``scipy.sparse.csgraph``, about
+0.3 s, would cost more than the whole search and double a small plan's process time)."""
 
 from __future__ import annotations
 
@@ -17,7 +19,15 @@ from locopower.planning.tradeoff.visibility_blocking import (
     seg_disc_blocked,
 )
 
-__all__ = ["graph_shortest_path"]
+__all__ = ["SCIPY_MIN_DISCS", "SMALL_GRAPH_VERTICES", "graph_shortest_path"]
+
+#: Graphs of at most this many vertices are searched without SciPy (:func:`_dijkstra_small`;
+#: a few milliseconds at this size).
+SMALL_GRAPH_VERTICES = 4000
+#: Worlds of more discs (circles plus polygon vertices) than this may need SciPy's Dijkstra;
+#: :func:`locopower.planning.tradeoff.visibility.shortest_path_bound` imports it before its
+#: clock starts (``4 C(k, 2)`` bitangents: 33 discs give about 4 000 vertices).
+SCIPY_MIN_DISCS = 32
 
 
 def _bitangents(discs: np.ndarray):
@@ -62,9 +72,6 @@ def _bitangents(discs: np.ndarray):
 def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline: float = math.inf):
     """Shortest path start -> goal among ``obs``: ``(length, points (p, 2), arc samples (q, 2))``
     (``inf`` and empty arrays when there is none)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
-
     discs = np.vstack([[start[0], start[1], 0.0], [goal[0], goal[1], 0.0], obs_discs])
     i, j, pi, pj = _bitangents(discs)
     check_deadline(deadline)
@@ -120,9 +127,15 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
         cols.append(b_[ok])
         w.append(w_[ok])
     n = 2 * m + 2
-    g = coo_matrix((np.concatenate(w), (np.concatenate(rows), np.concatenate(cols))),
-                   shape=(n, n)).tocsr()  # fmt: skip
-    dist, pred = dijkstra(g, directed=False, indices=2 * m, return_predecessors=True)
+    rows_, cols_, w_all = np.concatenate(rows), np.concatenate(cols), np.concatenate(w)
+    if n <= SMALL_GRAPH_VERTICES:
+        dist, pred = _dijkstra_small(n, rows_, cols_, w_all, 2 * m)
+    else:
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import dijkstra
+
+        g = coo_matrix((w_all, (rows_, cols_)), shape=(n, n)).tocsr()
+        dist, pred = dijkstra(g, directed=False, indices=2 * m, return_predecessors=True)
     length = float(dist[2 * m + 1])
     if not math.isfinite(length):
         return math.inf, np.zeros((0, 2)), np.zeros((0, 2))
@@ -144,3 +157,32 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
             t = a0 + da * np.linspace(0.0, 1.0, 9)[1:-1]
             arcs.append(c + r * np.stack([np.cos(t), np.sin(t)], axis=1))
     return length, pts, (np.vstack(arcs) if arcs else np.zeros((0, 2)))
+
+
+def _dijkstra_small(n: int, rows, cols, w, source: int):
+    """Distances and predecessors (``-9999``: none, as SciPy's) from ``source`` over the
+    undirected edges ``rows[e] -- cols[e]`` of lengths ``w[e]`` (a parallel pair: the shorter
+    counts, as ``dijkstra(directed=False)``); a binary heap with lazy deletion."""
+    import heapq
+
+    a = np.concatenate([rows, cols])
+    order = np.argsort(a, kind="stable")
+    to = np.concatenate([cols, rows])[order].tolist()
+    length = np.concatenate([w, w])[order].tolist()
+    first = np.searchsorted(a[order], np.arange(n + 1)).tolist()
+    dist = [math.inf] * n
+    pred = [-9999] * n
+    done = [False] * n
+    dist[source] = 0.0
+    heap = [(0.0, source)]
+    while heap:
+        d, u = heapq.heappop(heap)
+        if done[u]:
+            continue
+        done[u] = True
+        for e in range(first[u], first[u + 1]):
+            v, nd = to[e], d + length[e]
+            if nd < dist[v]:
+                dist[v], pred[v] = nd, u
+                heapq.heappush(heap, (nd, v))
+    return np.array(dist), np.array(pred, dtype=np.int64)
