@@ -6,6 +6,7 @@ import click
 
 from locopower.cli._common import FLOAT, INT
 from locopower.sim import gait_table
+from locopower.sim.params import LATERAL_LAWS
 
 #: How ``sweep`` reads a gait parameter's value.
 VALUES_SPEC = "a number, a list 'a,b,c' or a range 'start:stop:count' (inclusive)"
@@ -82,7 +83,7 @@ def sim_params_options(command):
         ),
         click.option(
             "--lateral-law",
-            type=click.Choice(["slip-angle", "fds", "rigid"]),
+            type=click.Choice(LATERAL_LAWS),
             default=None,
             help="Sideways (axle-direction) wheel contact law: slip-angle (cornering stiffness, "
             "default), fds (ODE force-dependent slip) or rigid (MuJoCo's Coulomb cone, no slip "

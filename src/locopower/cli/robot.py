@@ -7,6 +7,7 @@ import json
 import click
 
 from locopower.cli._common import emit_json, ensure_out_dir, json_option
+from locopower.sim.params import LATERAL_LAWS
 
 
 @click.group("robot", help="Robot files: inspect the robot a file describes.")
@@ -37,7 +38,7 @@ def command() -> None:
 )
 @click.option(
     "--lateral-law",
-    type=click.Choice(["slip-angle", "fds", "rigid"]),
+    type=click.Choice(LATERAL_LAWS),
     default="slip-angle",
     show_default=True,
     help="Which model to write: the explicit laws' (condim-1 tyres, no wheel hinges) or "

@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from locopower.errors import ConfigError
+from locopower.errors import ConfigError, yaml_error_line
 from locopower.planning.core.interfaces import GoalRegion
 from locopower.planning.energy.battery import Battery
 from locopower.planning.energy.objectives import COST_NAMES, PowerLimits
@@ -190,12 +190,16 @@ def builtin_scenarios() -> dict[str, str]:
 
 
 def _builtin_path(name: str):
-    for entry in _scenario_dir().iterdir():
-        if entry.name.endswith((".yaml", ".yml")):
-            stem = entry.name.rsplit(".", 1)[0]
-            data = yaml.safe_load(entry.read_text()) or {}
-            if name in (stem, str(data.get("name", stem))):
-                return entry
+    """The built-in scenario file named ``name`` (its file stem, else its ``name:`` key; only
+    files whose stem does not match are parsed)."""
+    entries = [e for e in _scenario_dir().iterdir() if e.name.endswith((".yaml", ".yml"))]
+    for entry in entries:
+        if entry.name.rsplit(".", 1)[0] == name:
+            return entry
+    for entry in entries:
+        data = yaml.safe_load(entry.read_text()) or {}
+        if str(data.get("name", "")) == name:
+            return entry
     return None
 
 
@@ -231,17 +235,10 @@ def scenario_from_yaml(text: str, *, source: str = "<text>", base_dir: Path | No
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ConfigError(f"scenario {source}: not valid YAML: {_yaml_error_line(exc)}") from None
+        raise ConfigError(f"scenario {source}: not valid YAML: {yaml_error_line(exc)}") from None
     if data is None:
         raise ConfigError(f"scenario {source}: the file is empty; see `locopower plan --help`.")
     return _build(data, source, base_dir or Path("."))
-
-
-def _yaml_error_line(exc: yaml.YAMLError) -> str:
-    """One line from a PyYAML error (:func:`locopower.errors.yaml_error_line`)."""
-    from locopower.errors import yaml_error_line
-
-    return yaml_error_line(exc)
 
 
 def scenario_from_dict(data: dict, *, source: str = "<dict>", base_dir: Path | None = None):
