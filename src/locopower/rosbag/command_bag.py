@@ -43,8 +43,9 @@ import pandas as pd
 
 from locopower.errors import ConfigError
 from locopower.rosbag.bagfile import BagError, Request, open_bag, read_topics, resolve_topic
-from locopower.rosbag.fit_logs import LABEL_TOPIC, ODOMETRY, POSE_TYPES, SCALAR_TYPES, STRING
+from locopower.rosbag.fit_logs import LABEL_TOPIC, ODOMETRY, POSE_TYPES, STRING
 from locopower.rosbag.mapping import BagMapping, TopicRef
+from locopower.rosbag.measure_log import battery_requests
 from locopower.rosbag.writer import START_NS, BagWriter
 
 FIXED_TOPICS: dict[str, str] = {
@@ -57,7 +58,6 @@ FIXED_TOPICS: dict[str, str] = {
     "path": "/plan/path",
     "meta": "/plan/meta",
 }
-BATTERY = "sensor_msgs/msg/BatteryState"
 
 
 def command_topics(control_names, overrides: Mapping[str, str] | None = None) -> dict[str, str]:
@@ -308,26 +308,7 @@ def read_run_bag(path: str | Path, mapping: BagMapping) -> pd.DataFrame:
     p = Path(path)
     with open_bag(p) as reader:
         t0 = int(reader.start_time)
-        battery = resolve_topic(reader, mapping, "battery", (BATTERY,), required=False)
-        req: dict[str, Request] = {}
-        if battery is not None:
-            req[battery.topic] = Request(
-                lambda m: (float(m.voltage), float(m.current)), mapping.time
-            )
-            vref = cref = None
-        else:
-            vref = resolve_topic(reader, mapping, "voltage", SCALAR_TYPES, required=False)
-            cref = resolve_topic(reader, mapping, "current", SCALAR_TYPES, required=False)
-            if vref is None or cref is None or vref.topic == cref.topic:
-                have = ", ".join(f"{t} ({i.msgtype})" for t, i in sorted(reader.topics.items()))
-                raise BagError(
-                    f"{p}: no battery data (a sensor_msgs/BatteryState topic, default /battery, "
-                    f"or two voltage + current topics); the bag holds: {have}. Map them with "
-                    "--topic battery=TOPIC or --topic voltage=TOPIC --topic current=TOPIC."
-                )
-            for ref in (vref, cref):
-                fld = ref.field or "data"
-                req[ref.topic] = Request(lambda m, f=fld: float(getattr(m, f)), mapping.time)
+        battery, vref, cref, req = battery_requests(reader, mapping, p)
         oref = resolve_topic(reader, mapping, "odometry", (ODOMETRY, *POSE_TYPES))
         otype = reader.topics[oref.topic].msgtype
 

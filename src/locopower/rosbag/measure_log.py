@@ -68,6 +68,47 @@ def _pose(msg: Any) -> tuple[float, float, float]:
     return (float("nan"), float(p.x), float(p.y))
 
 
+def battery_requests(
+    reader: Any, mapping: BagMapping, p: Path
+) -> tuple[Any, Any, Any, dict[str, Request]]:
+    """The battery source of an open bag and the requests that read it: ``(battery, voltage,
+    current, requests)``, either a ``sensor_msgs/BatteryState`` topic (``voltage``, ``current``
+    None) or a pair of scalar topics (``battery`` None), as the module docstring says; a
+    missing, ambiguous or doubly mapped source is refused naming the bag's topics."""
+    requests: dict[str, Request] = {}
+    battery = resolve_topic(reader, mapping, "battery", (BATTERY,), required=False)
+    explicit_pair = [k for k in ("voltage", "current") if mapping.topics.get(k)]
+    if battery is not None and explicit_pair and not mapping.explicit("battery"):
+        battery = None  # the user chose the two scalar topics
+    if battery is not None:
+        if explicit_pair:
+            raise BagError(
+                f"battery topic {battery.topic} and a {explicit_pair[0]} topic are both "
+                "mapped; use BatteryState or the two scalar topics, not both."
+            )
+        requests[battery.topic] = Request(_battery, mapping.time)
+        vref = cref = None
+    else:
+        vref = resolve_topic(reader, mapping, "voltage", SCALAR_TYPES, required=False)
+        cref = resolve_topic(reader, mapping, "current", SCALAR_TYPES, required=False)
+        if vref is None or cref is None:
+            have = ", ".join(f"{t} ({i.msgtype})" for t, i in sorted(reader.topics.items()))
+            raise BagError(
+                f"{p}: no battery data: no sensor_msgs/BatteryState topic (default "
+                "/battery) and no voltage + current topic pair is mapped; the bag holds: "
+                f"{have}. Map them with --topic battery=TOPIC, or --topic voltage=TOPIC "
+                "--topic current=TOPIC (each TOPIC[:FIELD])."
+            )
+        if vref.topic == cref.topic:
+            raise BagError(
+                f"voltage and current are both mapped to {vref.topic}; give two topics, or "
+                "map battery to a sensor_msgs/BatteryState topic."
+            )
+        for ref in (vref, cref):
+            requests[ref.topic] = Request(_scalar(ref.field or "data", ref.topic), mapping.time)
+    return battery, vref, cref, requests
+
+
 def read_measure_bag(path: str | Path, mapping: BagMapping) -> pd.DataFrame:
     """Columns ``time_s, voltage_v, current_a, speed_mps`` (Odometry only) ``, distance_m``.
 
@@ -78,37 +119,7 @@ def read_measure_bag(path: str | Path, mapping: BagMapping) -> pd.DataFrame:
     p = Path(path)
     with open_bag(p) as reader:
         t0 = int(reader.start_time)
-        requests: dict[str, Request] = {}
-        battery = resolve_topic(reader, mapping, "battery", (BATTERY,), required=False)
-        explicit_pair = [k for k in ("voltage", "current") if mapping.topics.get(k)]
-        if battery is not None and explicit_pair and not mapping.explicit("battery"):
-            battery = None  # the user chose the two scalar topics
-        if battery is not None:
-            if explicit_pair:
-                raise BagError(
-                    f"battery topic {battery.topic} and a {explicit_pair[0]} topic are both "
-                    "mapped; use BatteryState or the two scalar topics, not both."
-                )
-            requests[battery.topic] = Request(_battery, mapping.time)
-            vref = cref = None
-        else:
-            vref = resolve_topic(reader, mapping, "voltage", SCALAR_TYPES, required=False)
-            cref = resolve_topic(reader, mapping, "current", SCALAR_TYPES, required=False)
-            if vref is None or cref is None:
-                have = ", ".join(f"{t} ({i.msgtype})" for t, i in sorted(reader.topics.items()))
-                raise BagError(
-                    f"{p}: no battery data: no sensor_msgs/BatteryState topic (default "
-                    "/battery) and no voltage + current topic pair is mapped; the bag holds: "
-                    f"{have}. Map them with --topic battery=TOPIC, or --topic voltage=TOPIC "
-                    "--topic current=TOPIC (each TOPIC[:FIELD])."
-                )
-            if vref.topic == cref.topic:
-                raise BagError(
-                    f"voltage and current are both mapped to {vref.topic}; give two topics, or "
-                    "map battery to a sensor_msgs/BatteryState topic."
-                )
-            for ref in (vref, cref):
-                requests[ref.topic] = Request(_scalar(ref.field or "data", ref.topic), mapping.time)
+        battery, vref, cref, requests = battery_requests(reader, mapping, p)
         oref = resolve_topic(reader, mapping, "odometry", (ODOMETRY, *POSE_TYPES))
         otype = reader.topics[oref.topic].msgtype
         requests[oref.topic] = Request(_odom if otype == ODOMETRY else _pose, mapping.time)
