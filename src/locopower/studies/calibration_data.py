@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 
 from locopower.errors import DataError, OutOfValidityRangeError
+from locopower.plausibility import MAX_POWER_W, MAX_SPEED_MPS
 from locopower.sim.robot import Robot
 
 __all__ = [
@@ -34,9 +35,9 @@ MEASUREMENT_RANGES: dict[str, tuple[float, float, str]] = {
     "phi_rad": (-2 * math.pi, 2 * math.pi, "rad"),
     "crawl_speed_mps": (1e-4, 1.0, "m/s"),
     "mass_kg": (0.01, 1e4, "kg"),
-    "speed_mps": (1e-4, 30.0, "m/s"),
-    "power_total_w": (0.0, 1e5, "W"),
-    "power_basal_w": (0.0, 1e5, "W"),
+    "speed_mps": (1e-4, MAX_SPEED_MPS, "m/s"),
+    "power_total_w": (0.0, MAX_POWER_W, "W"),
+    "power_basal_w": (0.0, MAX_POWER_W, "W"),
 }
 REQUIRED_COLUMNS: tuple[str, ...] = (
     "gait",
