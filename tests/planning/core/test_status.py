@@ -41,8 +41,18 @@ def test_generation_limit(lattice):
 
 
 def test_time_limit():
+    # A 4x finer grid than A's makes a search of ~1.3 million expansions (tens of seconds on
+    # this 2-core machine); 0.25 s stops it on any machine, yet is long enough for the first
+    # expansions even under heavy load (a 20 ms limit flaked when the search had not started).
     problem, config = problem_a(0.10)
-    result = plan(problem, dataclasses.replace(config, max_time_s=0.02))
+    fine = dataclasses.replace(
+        config,
+        grid_resolution=tuple(g / 4 for g in config.grid_resolution),
+        max_expansions=50_000_000,
+        max_generations=10_000_000,
+        max_time_s=0.25,
+    )
+    result = plan(problem, fine)
     assert result.status is PlannerStatus.TIME_LIMIT
     assert result.n_edges >= 1 and not result.goal_reached
 
