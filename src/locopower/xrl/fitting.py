@@ -31,19 +31,25 @@ import pandas as pd
 
 from locopower import __version__
 from locopower.errors import ConfigError, DataError, NotFittedError
-from locopower.xrl.curvefit import CURVE_FORMS, CurveFit, CurveForm, fit_exp_curve
+from locopower.xrl.component_fits import (
+    check_inner_min_radius,
+    fit_kinematics,
+    fit_power,
+    fit_torque,
+    identifiability_notes,
+    radius_lines,
+)
+from locopower.xrl.curvefit import CURVE_FORMS, CurveForm
 from locopower.xrl.fit_report import FitReport
 from locopower.xrl.kinematics import KinematicModel
 from locopower.xrl.logs import load_summary, summarise_raw
 from locopower.xrl.model import XrlModel
-from locopower.xrl.physics_fit import fit_physics
-from locopower.xrl.power_model import PowerModel, SidePowerModel
+from locopower.xrl.physics_fit import PhysicsFit, fit_physics
 from locopower.xrl.skid_steer import XRL_LEG_LENGTH_M, SkidSteerGeometry
 from locopower.xrl.torque import TorqueModel
 from locopower.xrl.validation import (
     POOR_FIT_PCT,
     POWER_MODELS,
-    SIDES,
     SPEC_HOLDOUT_FREQUENCIES_HZ,
     SPLIT_METHODS,
     compare_with_truth,
@@ -55,7 +61,6 @@ from locopower.xrl.validation import (
     predict_trials,
     relative_errors_pct,
     split_trials,
-    turn_gain_key,
 )
 
 #: Duty factor of the XRL walking gait (xrl-hexapod.md s. 2): stance length ``k_v d_f``.
@@ -74,200 +79,6 @@ __all__ = [
     "radius_lines",
     "split_trials",
 ]
-
-
-# --- individual fits -----------------------------------------------------------------------------
-def fit_kinematics(summary: pd.DataFrame) -> tuple[KinematicModel, CurveFit]:
-    """Fit ``v = k f`` and ``rho(t_g) = A exp(-B t_g) + C`` (curved trials only)."""
-    f = summary["f_hz"].to_numpy(float)
-    v = summary["speed_mps"].to_numpy(float)
-    if np.unique(f).size < 2:
-        raise DataError(
-            f"kinematic fit: all trials have f_hz={f[0]:g}; speed v = k*f needs at least 2 "
-            "distinct gait frequencies."
-        )
-    if np.ptp(v) <= 1e-9 * np.mean(v):
-        raise DataError(
-            f"kinematic fit: speed_mps does not vary (all {v[0]:g} m/s) although f_hz does; "
-            "check the speed column (speed should grow with frequency)."
-        )
-    k = float(f @ v / (f @ f))
-    curved = np.isfinite(summary["turn_radius_m"].to_numpy(float))
-    g = summary["turn_gain"].to_numpy(float)[curved]
-    rho = summary["turn_radius_m"].to_numpy(float)[curved]
-    if np.unique(g).size < 3:
-        raise DataError(
-            f"kinematic fit: the turn radius curve needs curved trials at >= 3 distinct turn "
-            f"gains; got {np.unique(g).size} ({', '.join(f'{x:g}' for x in np.unique(g))})."
-        )
-    fit = fit_exp_curve(g, rho, form="exp", name="turn_radius_m", x_name="turn_gain")
-    if not (fit.curve.A > 0 and fit.curve.B > 0):
-        raise DataError(
-            f"kinematic fit: turn radius does not decrease with turn gain (fit {fit.curve}); "
-            "check that turn_gain and turn_radius_m belong together."
-        )
-    model = KinematicModel(
-        speed_per_hz=k,
-        radius=fit.curve,
-        frequency_range_hz=(float(f.min()), float(f.max())),
-        turn_gain_range=(float(g.min()), float(g.max())),
-    )
-    return model, fit
-
-
-def _check_inner_min_radius(radius_m: float | None) -> None:
-    """``inner_torque_min_radius_m`` must be ``None`` or a finite radius > 0 m."""
-    if radius_m is not None and not (np.isfinite(radius_m) and radius_m > 0):
-        raise ConfigError(
-            f"inner_torque_min_radius_m={radius_m:g} m must be a finite turn radius > 0 m "
-            "(XRL: 2.14); leave it out (CLI: omit --torque-inner-min-radius-m) to use every trial."
-        )
-
-
-def fit_torque(
-    summary: pd.DataFrame,
-    *,
-    curve_form: CurveForm = "auto",
-    inner_min_radius_m: float | None = None,
-) -> tuple[TorqueModel, dict[str, CurveFit]]:
-    """Fit ``tau(rho) = A exp(-B rho) + C`` per side; the valid range is the fitted radii.
-
-    ``inner_min_radius_m`` leaves inner-side trials below that radius out of the fit (and out of
-    the valid range), for robots whose inner side misbehaves in tight turns.
-    """
-    _check_inner_min_radius(inner_min_radius_m)
-    for col in ("torque_inner_nm", "torque_outer_nm"):
-        if col not in summary:
-            raise DataError(f"torque fit: the summary has no {col!r} column.")
-    fits: dict[str, CurveFit] = {}
-    ranges: dict[str, tuple[float, float]] = {}
-    for side in SIDES:
-        rho = summary["turn_radius_m"].to_numpy(float)
-        keep = np.ones(rho.size, dtype=bool)
-        if side == "inner" and inner_min_radius_m is not None:
-            keep = rho >= inner_min_radius_m
-        gains = np.unique(summary["turn_gain"].to_numpy(float)[keep])
-        finite = rho[keep & np.isfinite(rho)]
-        if gains.size < 3 or np.unique(finite).size < 2:
-            raise DataError(
-                f"torque fit ({side} side): needs trials at >= 3 distinct turn gains with >= 2 "
-                f"finite radii; got {gains.size} turn gains"
-                + (
-                    f" at radius >= {inner_min_radius_m:g} m"
-                    if side == "inner" and inner_min_radius_m is not None
-                    else ""
-                )
-                + "."
-            )
-        y = summary[f"torque_{side}_nm"].to_numpy(float)[keep]
-        fits[side] = fit_exp_curve(
-            rho[keep], y, form=curve_form, name=f"torque_{side}_nm", x_name="turn_radius_m"
-        )
-        ranges[side] = (float(finite.min()), float(finite.max()))
-    model = TorqueModel(
-        inner=fits["inner"].curve,
-        outer=fits["outer"].curve,
-        inner_radius_range_m=ranges["inner"],
-        outer_radius_range_m=ranges["outer"],
-    )
-    return model, fits
-
-
-def identifiability_notes(fits: dict[str, CurveFit], limit: float = 0.95) -> list[str]:
-    """Notes on curve coefficients the data cannot separate (``|correlation| > limit``)."""
-    out = []
-    for name, fit in fits.items():
-        for pair, r in fit.correlation.items():
-            if np.isfinite(r) and abs(r) > limit:
-                a, b = pair.split(",")
-                out.append(
-                    f"{name}: coefficients {a} and {b} are not separately identifiable from "
-                    f"these logs (correlation {r:+.3f}); compare such fits by their predictions."
-                )
-    return out
-
-
-def radius_lines(summary: pd.DataFrame) -> tuple[pd.DataFrame, list[str]]:
-    """Stage 1 of the power fit: per turn-gain group a line ``P = a v + b`` per side.
-
-    Returns the table (``turn_gain, turn_radius_m`` (mean; ``inf`` for straight), ``n_trials,
-    a_inner, b_inner, a_outer, b_outer``) and notes on groups left out (< 2 distinct speeds).
-    """
-    for col in ("power_inner_w", "power_outer_w"):
-        if col not in summary:
-            raise DataError(
-                f"power fit: the summary has no {col!r} column; log side power or give raw "
-                "samples (--trials/--samples) so it can be computed."
-            )
-    rows, notes = [], []
-    for g, grp in summary.groupby(turn_gain_key(summary["turn_gain"])):
-        rho = grp["turn_radius_m"].to_numpy(float)
-        straight = np.isinf(rho)
-        if straight.any() and not straight.all():
-            raise DataError(
-                f"power fit: turn_gain={g:g} has both straight (inf) and finite-radius trials; "
-                "log a group either as straight or with its measured radius."
-            )
-        v = grp["speed_mps"].to_numpy(float)
-        if np.unique(v).size < 2:
-            notes.append(
-                f"turn_gain={g:g} left out of the power fit: fewer than 2 distinct speeds."
-            )
-            continue
-        row: dict[str, Any] = {
-            "turn_gain": float(g),
-            "turn_radius_m": float(np.inf if straight.all() else rho.mean()),
-            "n_trials": len(grp),
-        }
-        for side in SIDES:
-            a, b = np.polyfit(v, grp[f"power_{side}_w"].to_numpy(float), 1)
-            row[f"a_{side}"], row[f"b_{side}"] = float(a), float(b)
-        rows.append(row)
-    table = pd.DataFrame(
-        rows,
-        columns=[
-            "turn_gain",
-            "turn_radius_m",
-            "n_trials",
-            "a_inner",
-            "b_inner",
-            "a_outer",
-            "b_outer",
-        ],
-    )
-    return table, notes
-
-
-def fit_power(
-    summary: pd.DataFrame, kinematics: KinematicModel, *, curve_form: CurveForm = "auto"
-) -> tuple[PowerModel, pd.DataFrame, dict[str, CurveFit], list[str]]:
-    """Two-stage power fit; validity ranges are the kinematic model's speed and radius ranges."""
-    lines, notes = radius_lines(summary)
-    n_groups = len(lines)
-    n_finite = int(np.isfinite(lines["turn_radius_m"]).sum())
-    if n_groups < 3 or n_finite < 2:
-        raise DataError(
-            f"power fit: a(rho) and b(rho) need >= 3 tested turn radii (>= 2 finite) that each "
-            f"have >= 2 distinct speeds; got {n_groups} radius group(s) "
-            f"({', '.join(f'{r:g} m' for r in lines['turn_radius_m'])}). Log more turn gains."
-        )
-    fits = {}
-    for side in SIDES:
-        for coef in ("a", "b"):
-            fits[f"{coef}_{side}"] = fit_exp_curve(
-                lines["turn_radius_m"],
-                lines[f"{coef}_{side}"],
-                form=curve_form,
-                name=f"{coef}_{side}",
-                x_name="turn_radius_m",
-            )
-    model = PowerModel(
-        inner=SidePowerModel(fits["a_inner"].curve, fits["b_inner"].curve),
-        outer=SidePowerModel(fits["a_outer"].curve, fits["b_outer"].curve),
-        speed_range_mps=kinematics.speed_range_mps,
-        radius_range_m=kinematics.radius_range_m,
-    )
-    return model, lines, fits, notes
 
 
 def fit_xrl_models(
@@ -416,109 +227,33 @@ class XrlFitter:
 
     def fit(self, summary: str | Path | pd.DataFrame) -> XrlFitter:
         """Fit on a summary table (file or DataFrame); returns ``self``."""
-        if self.curve_form not in CURVE_FORMS:
-            raise ConfigError(f"curve_form={self.curve_form!r} must be one of {CURVE_FORMS}.")
-        _check_inner_min_radius(self.inner_torque_min_radius_m)
-        if self.power_model not in POWER_MODELS:
-            raise ConfigError(
-                f"power_model={self.power_model!r} must be one of {', '.join(POWER_MODELS)} "
-                "(CLI: --power-model)."
-            )
+        self._check_params()
         table = load_summary(summary)
         implausible = self._check_relative(table)
-        extrapolation = extrapolation_mask(
-            table, self.holdout_radius_below_m, self.holdout_speed_above_mps
-        )
-        if extrapolation is not None:
-            test = extrapolation
-        else:
-            test = split_trials(
-                table,
-                test_fraction=self.test_fraction,
-                seed=self.seed,
-                method=self.split,
-                holdout_frequencies_hz=self.holdout_frequencies_hz,
-            )
+        test, extrapolating = self._split(table)
         train = table[~test].reset_index(drop=True)
-        if len(train) < 3:
-            raise DataError(f"only {len(train)} trial(s) left for fitting; log more trials.")
-        if (
-            extrapolation is None
-            and self.test_fraction > 0
-            and self.split != "held-out-speeds"
-            and not test.any()
-        ):
-            raise DataError(
-                f"{len(table)} trials are too few for a {self.test_fraction:.0%} validation "
-                "split; log more trials or pass test_fraction=0 (no validation)."
-            )
         kin, radius_fit = fit_kinematics(train)
         empirical = self.power_model in ("empirical", "both")
         if empirical:
             power, lines, power_fits, notes = fit_power(train, kin, curve_form=self.curve_form)
         else:
             power, lines, power_fits, notes = None, pd.DataFrame(), {}, []
-        physics = None
-        if self.power_model in ("physics", "both"):
-            geometry = self.geometry or SkidSteerGeometry(
-                stance_length_m=kin.speed_per_hz * XRL_DUTY_FACTOR,
-                **({} if self.mass_kg is None else {"mass_kg": self.mass_kg}),
-            )
-            physics = fit_physics(
-                train,
-                geometry=geometry,
-                speed_range_mps=kin.speed_range_mps,
-                radius_range_m=kin.radius_range_m,
-            )
+        physics = self._fit_physics(train, kin)
+        if physics is not None:
             notes.extend(physics.notes)
-            if power is None:
-                power = physics.model
-        if extrapolation is None and self.split == "stratified":
+            power = power if power is not None else physics.model
+        if not extrapolating and self.split == "stratified":
             note = held_out_note(len(table), int(test.sum()), self.test_fraction)
             if note:
                 notes.append(note)
         curve_fits = {"turn_radius": radius_fit, **power_fits}
         notes.extend(identifiability_notes(curve_fits))
         notes.extend(implausible)
-        torque = None
-        if "torque_inner_nm" in table:
-            torque, tfits = fit_torque(
-                train, curve_form=self.curve_form, inner_min_radius_m=self.inner_torque_min_radius_m
-            )
-            curve_fits.update({f"torque_{k}": v for k, v in tfits.items()})
-            if self.inner_torque_min_radius_m is None:
-                notes.append(
-                    "inner torque valid range is the logged radius range; pass "
-                    "inner_torque_min_radius_m (CLI: --torque-inner-min-radius-m) if the inner "
-                    "side misbehaves in tight turns (XRL: below 2.14 m)."
-                )
-            notes.extend(identifiability_notes({f"torque_{k}": v for k, v in tfits.items()}))
-        else:
-            notes.append("no torque columns: torque model not fitted.")
-        synthetic = bool(table.attrs.get("synthetic", False))
-        if synthetic:
-            notes.append(
-                "input logs are labelled SYNTHETIC: the fitted model is not of a real robot."
-            )
-        if np.isinf(table["turn_radius_m"]).any():
-            notes.append(
-                "straight trials (inf radius) fitted as points at rho = inf (curve limit C)."
-            )
-        split_info = {
-            "method": "extrapolation" if extrapolation is not None else self.split,
-            "holdout_radius_below_m": self.holdout_radius_below_m,
-            "holdout_speed_above_mps": self.holdout_speed_above_mps,
-            "seed": self.seed,
-            "test_fraction": None if self.split == "held-out-speeds" else self.test_fraction,
-            "holdout_frequencies_hz": list(self.holdout_frequencies_hz)
-            if self.split == "held-out-speeds"
-            else None,
-            "n_train": int((~test).sum()),
-            "n_test": int(test.sum()),
-            "test_trials": table["trial"][test].tolist(),
-        }
-        draft = XrlModel(kinematics=kin, power=power)
-        pred = predict_trials(table, draft, torque)
+        torque = self._fit_torque(table, train, curve_fits, notes)
+        notes.extend(_table_notes(table))
+        split_info = self._split_info(table, test, extrapolating)
+
+        pred = predict_trials(table, XrlModel(kinematics=kin, power=power), torque)
         val = relative_errors_pct(table, pred, test, self.inner_torque_min_radius_m)
         trn = relative_errors_pct(table, pred, ~test, self.inner_torque_min_radius_m)
         phys_errors = None
@@ -539,53 +274,23 @@ class XrlFitter:
                         f"poor fit: the physics power model misses held-out total power by "
                         f"{err:.1f} % on average (the empirical model: see the table)."
                     )
-        for part, sides in val.items():
-            for side, err in sides.items():
-                if err is not None and err > POOR_FIT_PCT:
-                    notes.append(
-                        f"poor fit: {part} {side} misses held-out trials by {err:.1f} % on "
-                        "average; check the logs before relying on this model."
-                    )
-        model = XrlModel(
-            kinematics=kin,
-            power=power,
-            name=self.name,
-            synthetic=synthetic,
-            source=str(table.attrs.get("source", "DataFrame")),
-            torque=None if torque is None else torque.to_dict(),
-            validation_error_pct=val,
-            meta={
-                "split": split_info,
-                "locopower_version": __version__,
-                "curve_forms": {k: v.form for k, v in curve_fits.items()},
-                "inner_torque_min_radius_m": self.inner_torque_min_radius_m,
-                "label": table.attrs.get("label", ""),
-                "columns": dict(table.attrs.get("columns", {})),
-                "leg_length_m": XRL_LEG_LENGTH_M
-                if self.leg_length_m is None
-                else self.leg_length_m,
-                "power_model": "physics" if not empirical else "empirical",
-            },
-        )
+        notes.extend(_poor_fit_notes(val))
+
+        model = self._model(table, kin, power, torque, val, split_info, curve_fits, empirical)
         physics_model = None
         if physics is not None:
             physics_model = replace(
                 model,
                 power=physics.model,
                 name=f"{self.name} (physics)" if empirical else self.name,
-                validation_error_pct={
-                    **val,
-                    "power": phys_errors["validation_error_pct"]["power"],
-                },
+                validation_error_pct={**val, "power": phys_errors["validation_error_pct"]["power"]},
                 meta={**model.meta, "power_model": "physics"},
             )
         data = pd.concat([table, pred], axis=1)
         data.insert(1, "split", np.where(test, "test", "train"))
         comparison = None
         if self.truth is not None:
-            fits = {}
-            if empirical:
-                fits["empirical"] = model.power
+            fits = {"empirical": model.power} if empirical else {}
             if physics is not None:
                 fits["physics"] = physics.model
             comparison = compare_with_truth(table, fits, self.truth.power)
@@ -608,6 +313,131 @@ class XrlFitter:
         )
         self.model_ = model if empirical else physics_model
         return self
+
+    # --- the steps of fit --------------------------------------------------------------------
+    def _check_params(self) -> None:
+        if self.curve_form not in CURVE_FORMS:
+            raise ConfigError(f"curve_form={self.curve_form!r} must be one of {CURVE_FORMS}.")
+        check_inner_min_radius(self.inner_torque_min_radius_m)
+        if self.power_model not in POWER_MODELS:
+            raise ConfigError(
+                f"power_model={self.power_model!r} must be one of {', '.join(POWER_MODELS)} "
+                "(CLI: --power-model)."
+            )
+
+    def _split(self, table: pd.DataFrame) -> tuple[np.ndarray, bool]:
+        """The held-out mask (True: validation trial) and whether it is an extrapolation test."""
+        extrapolation = extrapolation_mask(
+            table, self.holdout_radius_below_m, self.holdout_speed_above_mps
+        )
+        if extrapolation is not None:
+            test = extrapolation
+        else:
+            test = split_trials(
+                table,
+                test_fraction=self.test_fraction,
+                seed=self.seed,
+                method=self.split,
+                holdout_frequencies_hz=self.holdout_frequencies_hz,
+            )
+        n_train = int((~test).sum())
+        if n_train < 3:
+            raise DataError(f"only {n_train} trial(s) left for fitting; log more trials.")
+        if (
+            extrapolation is None
+            and self.test_fraction > 0
+            and self.split != "held-out-speeds"
+            and not test.any()
+        ):
+            raise DataError(
+                f"{len(table)} trials are too few for a {self.test_fraction:.0%} validation "
+                "split; log more trials or pass test_fraction=0 (no validation)."
+            )
+        return test, extrapolation is not None
+
+    def _fit_physics(self, train: pd.DataFrame, kin: KinematicModel) -> PhysicsFit | None:
+        if self.power_model not in ("physics", "both"):
+            return None
+        geometry = self.geometry or SkidSteerGeometry(
+            stance_length_m=kin.speed_per_hz * XRL_DUTY_FACTOR,
+            **({} if self.mass_kg is None else {"mass_kg": self.mass_kg}),
+        )
+        return fit_physics(
+            train,
+            geometry=geometry,
+            speed_range_mps=kin.speed_range_mps,
+            radius_range_m=kin.radius_range_m,
+        )
+
+    def _fit_torque(
+        self, table: pd.DataFrame, train: pd.DataFrame, curve_fits: dict, notes: list[str]
+    ) -> TorqueModel | None:
+        """The torque model when the logs have torque columns (its curves added to
+        ``curve_fits``, its notes to ``notes``)."""
+        if "torque_inner_nm" not in table:
+            notes.append("no torque columns: torque model not fitted.")
+            return None
+        torque, tfits = fit_torque(
+            train, curve_form=self.curve_form, inner_min_radius_m=self.inner_torque_min_radius_m
+        )
+        named = {f"torque_{k}": v for k, v in tfits.items()}
+        curve_fits.update(named)
+        if self.inner_torque_min_radius_m is None:
+            notes.append(
+                "inner torque valid range is the logged radius range; pass "
+                "inner_torque_min_radius_m (CLI: --torque-inner-min-radius-m) if the inner "
+                "side misbehaves in tight turns (XRL: below 2.14 m)."
+            )
+        notes.extend(identifiability_notes(named))
+        return torque
+
+    def _split_info(self, table: pd.DataFrame, test: np.ndarray, extrapolating: bool) -> dict:
+        by_speeds = self.split == "held-out-speeds"
+        return {
+            "method": "extrapolation" if extrapolating else self.split,
+            "holdout_radius_below_m": self.holdout_radius_below_m,
+            "holdout_speed_above_mps": self.holdout_speed_above_mps,
+            "seed": self.seed,
+            "test_fraction": None if by_speeds else self.test_fraction,
+            "holdout_frequencies_hz": list(self.holdout_frequencies_hz) if by_speeds else None,
+            "n_train": int((~test).sum()),
+            "n_test": int(test.sum()),
+            "test_trials": table["trial"][test].tolist(),
+        }
+
+    def _model(
+        self,
+        table: pd.DataFrame,
+        kin: KinematicModel,
+        power: Any,
+        torque: TorqueModel | None,
+        val: dict,
+        split_info: dict,
+        curve_fits: dict,
+        empirical: bool,
+    ) -> XrlModel:
+        """The fitted model with its provenance (``meta``)."""
+        return XrlModel(
+            kinematics=kin,
+            power=power,
+            name=self.name,
+            synthetic=bool(table.attrs.get("synthetic", False)),
+            source=str(table.attrs.get("source", "DataFrame")),
+            torque=None if torque is None else torque.to_dict(),
+            validation_error_pct=val,
+            meta={
+                "split": split_info,
+                "locopower_version": __version__,
+                "curve_forms": {k: v.form for k, v in curve_fits.items()},
+                "inner_torque_min_radius_m": self.inner_torque_min_radius_m,
+                "label": table.attrs.get("label", ""),
+                "columns": dict(table.attrs.get("columns", {})),
+                "leg_length_m": XRL_LEG_LENGTH_M
+                if self.leg_length_m is None
+                else self.leg_length_m,
+                "power_model": "empirical" if empirical else "physics",
+            },
+        )
 
     def _check_relative(self, table: pd.DataFrame) -> list[str]:
         """Stride per cycle, power per kg and cost of transport of the logs against the robot
@@ -640,3 +470,24 @@ class XrlFitter:
         if not hasattr(self, "model_"):
             raise NotFittedError("XrlFitter.predict called before fit(); call fit(summary) first.")
         return self.model_.power.side_powers_w(speed_mps, turn_radius_m, extrapolate=extrapolate)
+
+
+def _table_notes(table: pd.DataFrame) -> list[str]:
+    """Notes on what the logs are: synthetic, with straight trials."""
+    notes = []
+    if table.attrs.get("synthetic", False):
+        notes.append("input logs are labelled SYNTHETIC: the fitted model is not of a real robot.")
+    if np.isinf(table["turn_radius_m"]).any():
+        notes.append("straight trials (inf radius) fitted as points at rho = inf (curve limit C).")
+    return notes
+
+
+def _poor_fit_notes(validation_error_pct: dict) -> list[str]:
+    """A note per model part and side missing its held-out trials by > POOR_FIT_PCT."""
+    return [
+        f"poor fit: {part} {side} misses held-out trials by {err:.1f} % on "
+        "average; check the logs before relying on this model."
+        for part, sides in validation_error_pct.items()
+        for side, err in sides.items()
+        if err is not None and err > POOR_FIT_PCT
+    ]
