@@ -429,7 +429,10 @@ def test_receding_horizon_car_reuses_its_shape_table():
     assert all(p.backend == "compiled" for p in cp.plans)
     np.testing.assert_array_equal(cp.controls, py.controls)
     np.testing.assert_allclose(cp.states, py.states, rtol=0, atol=1e-12)
-    (table,) = [v[2] for v in problem.model.__dict__["_kernel_shapes"].values()]
+    from locopower.planning.backends.compiled.car_shapes import shape_table
+    from locopower.planning.backends.compiled.tables import MAX_SHAPES
+
+    table = shape_table(problem.model, *problem.sampler.samples(problem.start), MAX_SHAPES)
     assert len(table.rows) == len(table.pairs) and not table.failed
     starts = {(float(s[3]), float(s[4])) for s in cp.states[:-1]}
     assert len(starts) > 3  # the re-plans really started from different speeds/steering

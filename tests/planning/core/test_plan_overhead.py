@@ -198,7 +198,7 @@ def test_car_shape_table_equals_a_state_by_state_build(model, grid, duration_s, 
     else:
         obj = DistanceObjective((0, 1), length_fn=model.edge_lengths_m, tie_break="time")
     want = _reference_table(AckermannCar(**_fields(model)), obj, u, d, *start, 300)
-    got, start_index, why = ShapeTable(model, obj, u, d, 300).arrays_from(*start)
+    got, start_index, why = ShapeTable(model, u, d, 300).arrays_from(*start, obj)
     assert why == "" and start_index == 0
     assert sorted(got) == sorted(want)
     for key in want:
@@ -213,7 +213,7 @@ def _fields(model):
 def test_car_shape_table_refuses_incommensurate_increments():
     u, d = _car_controls([[1.0, -math.pi / 3], [0.2, -0.2]], 0.5)
     obj = DistanceObjective((0, 1), length_fn=AckermannCar().edge_lengths_m, tie_break="time")
-    arrays, index, why = ShapeTable(AckermannCar(), obj, u, d, 300).arrays_from(0.0, 0.0)
+    arrays, index, why = ShapeTable(AckermannCar(), u, d, 300).arrays_from(0.0, 0.0, obj)
     assert arrays is None and index == -1 and "more than 300 states" in why
     assert _reference_table(AckermannCar(), obj, u, d, 0.0, 0.0, 300) is None
 
@@ -227,3 +227,50 @@ def test_double_integrator_keeps_the_row_by_row_edges():
     for i, e in enumerate(result.edges):
         j = int(np.flatnonzero((u == result.controls[i]).all(axis=1))[0])
         assert _bits_equal(e, problem.model.propagate_batch(result.states[i], u, d)[j])
+
+
+def test_car_shape_table_is_shared_by_content_and_costed_per_objective():
+    """A problem built afresh for an equal car and control set (new objects, equal values)
+    reuses the automaton; each objective gets its own costs, equal to a state-by-state build
+    with that objective; another car (other parameters) gets another table."""
+    from locopower.planning.backends.compiled.car_shapes import shape_table
+
+    grid = [[2.5, 0.0, -1.25], [0.523, 0.0, -0.523]]
+    u, d = _car_controls(grid, 0.5)
+    first = shape_table(AckermannCar(), u, d, 300)
+    u2, d2 = _car_controls(grid, 0.5)  # new arrays, equal values
+    assert shape_table(AckermannCar(), u2.copy(), d2.copy(), 300) is first
+    assert shape_table(AckermannCar(wheelbase_m=2.0), u, d, 300) is not first
+    assert shape_table(AckermannCar(), u * 0.5, d, 300) is not first
+    model = AckermannCar()
+    objs = [
+        TimeObjective(5.0, tie_break="distance", speed_dim=3, max_accel_mps2=2.5,
+                      length_fn=model.edge_lengths_m),
+        DistanceObjective((0, 1), length_fn=model.edge_lengths_m, tie_break="time"),
+    ]  # fmt: skip
+    for _ in range(2):  # (the second round: the costs kept per objective)
+        for obj in objs:
+            got, index, why = first.arrays_from(0.0, 0.0, obj)
+            want = _reference_table(model, obj, u, d, 0.0, 0.0, 300)
+            assert why == "" and index == 0 and sorted(got) == sorted(want)
+            for key in want:
+                assert _bits_equal(got[key], want[key]), key
+
+
+def test_fresh_car_problems_plan_as_the_first():
+    """Problem C built three times: every plan (the later ones on the shared table) returns
+    the first one's path bit for bit."""
+    results = [plan(*problem_c()) for _ in range(3)]
+    assert all(r.backend == "compiled" and r.status is PlannerStatus.FOUND for r in results)
+    for r in results[1:]:
+        assert r.expansions == results[0].expansions
+        assert _bits_equal(r.states, results[0].states)
+        assert r.cost == results[0].cost
+    # The dense path (its shapes from the shared table) is the model's own propagation, bit
+    # for bit, on a car that has computed nothing yet.
+    problem, _ = problem_c()
+    u, d = problem.sampler.samples(problem.start)
+    for r in results:
+        for s, c, e in zip(r.states, r.controls, r.edges, strict=False):
+            j = int(np.flatnonzero((u == c).all(axis=1))[0])
+            assert _bits_equal(e, AckermannCar(wheelbase_m=1.0).propagate_batch(s, u, d)[j])

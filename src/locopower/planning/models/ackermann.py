@@ -293,18 +293,25 @@ class AckermannCar(SystemModelBase):
         return out
 
     def path_edges(
-        self, states: FloatArray, controls: FloatArray, durations_s: FloatArray, which
-    ) -> tuple[FloatArray, ...]:
+        self, states: FloatArray, controls: FloatArray, durations_s: FloatArray, which,
+        shapes=None,
+    ) -> tuple[FloatArray, ...]:  # fmt: skip
         """Edge ``e`` is ``propagate_batch(states[e], controls, durations_s)[which[e]]``, bit
         for bit (the same cached shapes and arithmetic, for the chosen control of each state
         only and vectorised over the states): a result's dense path, ``E`` arrays
-        ``(k+1, 5)``."""
+        ``(k+1, 5)``. ``shapes``: optional ``fn(v0, d0) -> (rx, ry, dyaw, template) or None``
+        giving :meth:`edge_shapes`' first four arrays (bit for bit; e.g. the compiled backend's
+        table of this car and controls), used where it has them."""
         states = np.asarray(states, dtype=float).reshape(-1, 5)
         which = np.asarray(which, dtype=np.int64).reshape(-1).tolist()
         rows = states.tolist()
         picked = []
         for (_, _, yaw0, v0, d0), j in zip(rows, which, strict=True):
-            _, rx, ry, dyaw, template, _ = self._relative(controls, durations_s, v0, d0)
+            known = shapes(v0, d0) if shapes is not None else None
+            if known is not None:
+                rx, ry, dyaw, template = known
+            else:
+                _, rx, ry, dyaw, template, _ = self._relative(controls, durations_s, v0, d0)
             picked.append((rx[j], ry[j], dyaw[j], template[j], math.cos(yaw0), math.sin(yaw0)))
         out: list = [None] * len(rows)
         for k in {p[0].shape[0] for p in picked}:  # one batch per sub-step count

@@ -86,6 +86,7 @@ class KernelInputs:
     kernel: str = "jit"  # which kernel :func:`solve` runs: "aot" or "jit" (see :func:`kernel`)
     search: Any = None  # that kernel's ``search``
     note: str = ""  # e.g. that the ahead-of-time kernel is being built
+    path_shapes: Any = None  # the model's edge shapes by state, for its path_edges (the car)
 
 
 def _kernel_types():
@@ -302,6 +303,7 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         kernel=kind,
         search=search,
         note=note,
+        path_shapes=arrays.get("path_shapes"),
     ), ""
 
 
@@ -395,7 +397,8 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     steps = chain[1:]
     idx = vctl[steps]  # each edge's control
     if model.path_edges is not None:  # all edges at once (the chosen controls only)
-        dense = model.path_edges(vs[vpar[steps]], u, d, idx)
+        extra = {} if inputs.path_shapes is None else {"shapes": inputs.path_shapes}
+        dense = model.path_edges(vs[vpar[steps]], u, d, idx, **extra)
     else:
         pairs = zip(vpar[steps], idx, strict=True)
         dense = tuple(model.propagate_batch(vs[p], u, d)[j] for p, j in pairs)

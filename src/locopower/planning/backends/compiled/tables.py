@@ -121,21 +121,19 @@ def xrl_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
 
 def ackermann_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     """Mode 2: the car's edge shapes for every (speed, steering) pair reachable from the
-    start (:class:`~locopower.planning.backends.compiled.car_shapes.ShapeTable`, cached on the
-    model per controls, durations and objective, and grown as later starts need)."""
-    from locopower.planning.backends.compiled.car_shapes import ShapeTable
-    from locopower.planning.core.memo import memo_per_arrays
+    start (:class:`~locopower.planning.backends.compiled.car_shapes.ShapeTable`, shared by
+    every problem with an equal car and control set, grown as later starts need; its costs
+    kept per objective)."""
+    from locopower.planning.backends.compiled.car_shapes import shape_table
 
-    model, obj = problem.model, problem.objective
-    table = memo_per_arrays(
-        model, "_kernel_shapes", u, d, ShapeTable, model, obj, u, d, MAX_SHAPES,
-        extra=(obj,), read_only=True, max_entries=16,
-    )  # fmt: skip
-    arrays, start_shape, why = table.arrays_from(float(problem.start[3]), float(problem.start[4]))
+    table = shape_table(problem.model, u, d, MAX_SHAPES)
+    arrays, start_shape, why = table.arrays_from(
+        float(problem.start[3]), float(problem.start[4]), problem.objective
+    )
     if arrays is None:
         return None, why
     out = _defaults(u.shape[0], 5)
-    out.update(arrays, mode=2, start_shape=start_shape)
+    out.update(arrays, mode=2, start_shape=start_shape, path_shapes=table.shapes_at)
     return out, ""
 
 
