@@ -45,7 +45,7 @@ def shape_table(model, controls, durations_s, max_states: int) -> ShapeTable:
         who = id(model)
     key = (type(model), who, u.shape, u.tobytes(), d.shape, d.tobytes(), int(max_states))
     table = _TABLES.get(key)
-    if table is None or table.model is not model and who is not model:
+    if table is None or (table.model is not model and who is not model):
         table = ShapeTable(model, u.copy(), d.copy(), max_states)
         _TABLES[key] = table
         while len(_TABLES) > MAX_TABLES:
