@@ -42,12 +42,10 @@ from locopower.planning.backends.compiled.kernel_parts import (  # noqa: E402
     box_min_time,
     cell_key,
     field_h,
-    find,
     now,
-    sift_down,
-    sift_up,
     speed_aware_time,
 )
+from locopower.planning.backends.compiled.kernel_parts import slot as home_slot  # noqa: E402
 from locopower.planning.backends.compiled.kernel_store import (  # noqa: E402
     COUNTER,
     EXPANSIONS,
@@ -61,8 +59,13 @@ from locopower.planning.backends.compiled.kernel_store import (  # noqa: E402
     NV,
     PRUNED,
     STATUS,
+    find_cell,
     grow,
+    heap_pop_fix,
+    heap_push,
     new_store,
+    prefetch_row,
+    put_cell,
     short,
 )
 
@@ -124,7 +127,7 @@ def search(start, model, objective, goal, world, limits, t0):
     n = start.shape[0]
     b = objective.c_edge.shape[1]
     verts, heap, goals, table = new_store(n, INITIAL_VERTICES)
-    vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate, vkey = verts
+    vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate = verts
     (g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0, g_t1, h_mode,
      h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = _goal_terms(goal, objective)  # fmt: skip
     d0, h0 = _gap_h(start.reshape((1, n)), 0, g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1,
@@ -145,18 +148,17 @@ def search(start, model, objective, goal, world, limits, t0):
     vgate[0] = limits.rtol
     g = limits.gdims
     kx, ky, kw = cell_key(start[g[0]], start[g[1]], start[g[2]], limits.inv_res, limits.gridded)
-    vkey[0, 0], vkey[0, 1], vkey[0, 2] = kx, ky, kw
-    _, slot = find(table, vkey, kx, ky, kw, table.shape[0] - 1)
-    table[slot] = 0
+    _, slot = find_cell(table, kx, ky, kw, table.shape[0] - 1)
+    put_cell(table, slot, kx, ky, kw, 0)
     iv = np.zeros(N_IV, np.int64)
     if d0 <= 0.0:
         goals[0] = 0
         iv[NGL] = 1
-    hf, hh, hc, hv = heap
-    hf[0], hh[0], hc[0], hv[0] = _f_value(0.0, h0, limits.quantum, limits.h_weight), h0, 0, 0
+    heap[0, 0], heap[0, 1] = _f_value(0.0, h0, limits.quantum, limits.h_weight), h0
+    heap[0, 2], heap[0, 3] = 0.0, 0.0
     iv[NV], iv[HSIZE], iv[FOUND_V], iv[STATUS] = 1, 1, -1, NO_PATH
     while True:
-        code = run(model, objective, goal, world, limits, t0, goals, table, iv, *verts, *heap)
+        code = run(model, objective, goal, world, limits, t0, goals, table, iv, *verts, heap)
         if code != GROW:
             break
         verts, heap, goals, table = grow(verts, heap, goals, table, iv, b)
@@ -164,7 +166,7 @@ def search(start, model, objective, goal, world, limits, t0):
     if status == NO_PATH and iv[PRUNED] != 0:
         status = GENERATION_LIMIT
     nv, ngl = iv[NV], iv[NGL]
-    vs, vg, vtb, vpar, vctl, vce, _, _, _, vgoal, _, _, _ = verts
+    vs, vg, vtb, vpar, vctl, vce, _, _, _, vgoal, _, _ = verts
     return (
         status,
         iv[FOUND_V],
@@ -183,8 +185,8 @@ def search(start, model, objective, goal, world, limits, t0):
 
 @njit(cache=True)
 def run(model, objective, goal, world, limits, t0, gl, table, iv,
-        vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate, vkey,  # vertices
-        hf, hh, hc, hv):  # fmt: skip
+        vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate,  # vertices
+        hp):  # fmt: skip
     """The search loop, from the state in ``iv`` until the search ends (its status) or an
     expansion might not fit the arrays (:data:`.kernel_store.GROW`, state saved). The arrays
     come one by one, not in the tuples of :mod:`.kernel_store`: read from a tuple argument in
@@ -218,12 +220,13 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
     kept_i = np.empty(b, np.int64)
     kept_v = np.empty(b, np.int64)
     kept_c = np.empty(b, np.int64)
+    ckey = np.empty((b, 3), np.int64)  # the children's cells
     planar = mode != 3
     neg_inf = -math.inf
     check_time = math.isfinite(max_time)
     g0, g1, g2 = gdims[0], gdims[1], gdims[2]
     tmask = table.shape[0] - 1
-    n_verts, n_heap, n_goals = vg.shape[0], hf.shape[0], gl.shape[0]
+    n_verts, n_heap, n_goals = vg.shape[0], hp.shape[0], gl.shape[0]
     nv, hsize, ngl, counter = iv[NV], iv[HSIZE], iv[NGL], iv[COUNTER]
     expansions, max_depth, pruned = iv[EXPANSIONS], iv[MAX_DEPTH], iv[PRUNED] != 0
     found = iv[FOUND_V]
@@ -239,12 +242,11 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
         if short(nv, hsize, ngl, b, n_verts, n_heap, n_goals, tmask + 1):
             status = GROW  # the caller grows the arrays and calls again
             break
-        cnt = hc[0]
-        vid = hv[0]
+        cnt = int(hp[0, 2])
+        vid = int(hp[0, 3])
         hsize -= 1
         if hsize > 0:
-            hf[0], hh[0], hc[0], hv[0] = hf[hsize], hh[hsize], hc[hsize], hv[hsize]
-            sift_down(hf, hh, hc, hv, 0, hsize)
+            heap_pop_fix(hp, hsize)
         if vclosed[vid] or vcnt[vid] != cnt:
             continue  # stale entry
         if vgoal[vid]:
@@ -294,20 +296,25 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
         gpar = vg[vid]
         tbpar = vtb[vid]
         nk = 0
+        # The children's cells, their home slots announced to the CPU (prefetch_row).
+        for j in range(b):
+            if ok[j]:
+                kx, ky, kw = cell_key(cs[j, g0], cs[j, g1], cs[j, g2], inv_res, gridded)
+                ckey[j, 0], ckey[j, 1], ckey[j, 2] = kx, ky, kw
+                prefetch_row(table, home_slot(kx, ky, kw, tmask))
         # Pass 1: merge into the grid.
         for j in range(b):
             if not ok[j]:
                 continue
             gj = gpar + c_edge[sh, j]
             tbj = tbpar + c_tie[sh, j]
-            kx, ky, kw = cell_key(cs[j, g0], cs[j, g1], cs[j, g2], inv_res, gridded)
-            r, slot = find(table, vkey, kx, ky, kw, tmask)
+            kx, ky, kw = ckey[j, 0], ckey[j, 1], ckey[j, 2]
+            r, slot = find_cell(table, kx, ky, kw, tmask)
             if r < 0:
                 counter += 1
                 r = nv
                 nv += 1
-                vkey[r, 0], vkey[r, 1], vkey[r, 2] = kx, ky, kw
-                table[slot] = r
+                put_cell(table, slot, kx, ky, kw, r)
             elif gj > vgate[r]:
                 continue  # closed (the parent's own cell included), or not cheaper
             else:
@@ -344,12 +351,8 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
             if h_mode == 3:
                 hj = field_h(cs[j, 0], cs[j, 1], gd, hpar)
             fj = _f_value(gpar + c_edge[sh, j], hj, quantum, h_weight)
-            hf[hsize] = fj
-            hh[hsize] = hj
-            hc[hsize] = kept_c[q]
-            hv[hsize] = r
+            heap_push(hp, hsize, fj, hj, float(kept_c[q]), float(r))
             hsize += 1
-            sift_up(hf, hh, hc, hv, hsize - 1)
             if gd <= 0.0:
                 vgoal[r] = True
                 gl[ngl] = r

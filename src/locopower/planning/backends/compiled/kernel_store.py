@@ -6,18 +6,28 @@ of the label search's time (the same structure as :mod:`.label_store`). Instead 
 returns :data:`GROW` before an expansion that might not fit (:func:`short`), the caller grows
 what is short (:func:`grow`) and calls the loop again; the loop's scalars live in the state
 vector ``iv`` (indices below).
+
+Two layouts are the planner's own (the label kernel keeps the four-array heap and the id table
+of :mod:`.kernel_parts`): the heap is one array of rows ``(f, h, counter, id)`` (the counter and
+the id as exact float64 integers, below 2**53), so a sift step reads one row rather than four
+arrays; and the cell table holds each slot's key beside its id, ``(kx, ky, kw, id)``, so a probe
+reads one row rather than the slot and then the vertex's key (measured on problem A: see
+``benchmarks/planner.py``).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from locopower.planning.backends.compiled import cache
 
 cache.install()  # before the first @njit(cache=True): one stamp per kernel's sources
 
-from locopower.planning.backends.compiled.kernel_parts import grow1, grow2, rehash  # noqa: E402
+from locopower.planning.backends.compiled.kernel_parts import grow1, grow2, slot  # noqa: E402
 
 #: ``iv`` entries: vertices, heap size, goal vertices, push counter, expansions, deepest
 #: generation, whether a vertex was pruned by the generation limit, the goal vertex found
@@ -50,13 +60,135 @@ def new_store(n, cap):
         np.zeros(cap, np.bool_),  # in the goal
         np.empty(cap, np.int64),  # counter of its live heap entry
         np.empty(cap),  # gate: a child is merged only below it
-        np.empty((cap, 3), np.int64),  # grid key
     )
-    heap = (np.empty(cap), np.empty(cap), np.empty(cap, np.int64), np.empty(cap, np.int64))
-    size = 2  # the hash table: a power of two, at least half empty
+    size = 2  # the cell table: a power of two, at least half empty
     while size < 2 * cap:
         size *= 2
-    return verts, heap, np.empty(1024, np.int64), np.full(size, -1, np.int64)
+    return verts, np.empty((cap, 4)), np.empty(1024, np.int64), new_table(size)
+
+
+@njit(cache=True)
+def new_table(size):
+    """An empty cell table of ``size`` slots (rows ``(kx, ky, kw, id)``, id -1: empty)."""
+    table = np.empty((size, 4), np.int64)
+    table[:, 3] = -1
+    return table
+
+
+@njit(cache=True, inline="always")
+def find_cell(table, kx, ky, kw, mask):
+    """``(id or -1, slot)`` of cell ``(kx, ky, kw)`` (linear probing from its home slot,
+    :func:`.kernel_parts.slot`)."""
+    i = slot(kx, ky, kw, mask)
+    while True:
+        v = table[i, 3]
+        if v < 0:
+            return -1, i
+        if table[i, 0] == kx and table[i, 1] == ky and table[i, 2] == kw:
+            return v, i
+        i = (i + 1) & mask
+
+
+@njit(cache=True, inline="always")
+def put_cell(table, i, kx, ky, kw, v):
+    """Slot ``i`` (empty, from :func:`find_cell`) takes cell ``(kx, ky, kw)`` of id ``v``."""
+    table[i, 0] = kx
+    table[i, 1] = ky
+    table[i, 2] = kw
+    table[i, 3] = v
+
+
+@njit(cache=True)
+def rehash_cells(table, size):
+    """The cells of ``table`` in a new table of ``size`` slots."""
+    out = new_table(size)
+    mask = size - 1
+    for i in range(table.shape[0]):
+        v = table[i, 3]
+        if v >= 0:
+            kx, ky, kw = table[i, 0], table[i, 1], table[i, 2]
+            _, j = find_cell(out, kx, ky, kw, mask)
+            put_cell(out, j, kx, ky, kw, v)
+    return out
+
+
+@intrinsic
+def prefetch_row(typingctx, table, i):
+    """A hint to the CPU to load row ``i`` of the 2-D ``table`` into its caches (LLVM's
+    ``llvm.prefetch``, read, high locality); no effect on any value. The cells of an
+    expansion's children are looked up one after the other, each a likely cache miss in a
+    large table: announced together, the misses overlap."""
+    if not (isinstance(table, types.Array) and table.ndim == 2 and isinstance(i, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        aryty, _ = signature.args
+        ary = context.make_array(aryty)(context, builder, args[0])
+        zero = ir.Constant(ir.IntType(64), 0)
+        ptr = cgutils.get_item_pointer2(
+            context, builder, data=ary.data, shape=cgutils.unpack_tuple(builder, ary.shape),
+            strides=cgutils.unpack_tuple(builder, ary.strides), layout=aryty.layout,
+            inds=[args[1], zero], wraparound=False, boundscheck=False,
+        )  # fmt: skip
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        cast = builder.bitcast(ptr, i8p)
+        builder.call(fn, [cast, ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return types.void(table, i), codegen
+
+
+# The heap: rows (f, h, counter, id), ordered as Python tuples (f, h, counter); counters are
+# unique, so every valid heap pops the same sequence. Sifts move a hole rather than swapping.
+
+
+@njit(cache=True, inline="always")
+def row_less(hp, i, f, h, c):
+    """Whether row ``i`` orders before the entry ``(f, h, c)``."""
+    fi = hp[i, 0]
+    if fi != f:
+        return fi < f
+    hi = hp[i, 1]
+    if hi != h:
+        return hi < h
+    return hp[i, 2] < c
+
+
+@njit(cache=True, inline="always")
+def heap_push(hp, size, f, h, c, v):
+    """Add entry ``(f, h, c, v)`` to the heap of ``size`` rows (room for one more)."""
+    i = size
+    while i > 0:
+        p = (i - 1) >> 1
+        if not row_less(hp, p, f, h, c):  # (unique counters: the parent is not equal)
+            hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = hp[p, 0], hp[p, 1], hp[p, 2], hp[p, 3]
+            i = p
+        else:
+            break
+    hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = f, h, c, v
+
+
+@njit(cache=True, inline="always")
+def heap_pop_fix(hp, size):
+    """After taking the root: row ``size`` (the last) sifted down from the root (``size``:
+    rows after the pop)."""
+    f, h, c, v = hp[size, 0], hp[size, 1], hp[size, 2], hp[size, 3]
+    i = 0
+    while True:
+        k = 2 * i + 1
+        if k >= size:
+            break
+        if k + 1 < size and row_less(hp, k + 1, hp[k, 0], hp[k, 1], hp[k, 2]):
+            k += 1
+        if row_less(hp, k, f, h, c):
+            hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = hp[k, 0], hp[k, 1], hp[k, 2], hp[k, 3]
+            i = k
+        else:
+            break
+    hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = f, h, c, v
 
 
 @njit(cache=True, inline="always")
@@ -73,11 +205,10 @@ def grow(verts, heap, goals, table, iv, b):
         verts = (grow2(verts[0], n), grow1(verts[1], n), grow1(verts[2], n),
                  grow1(verts[3], n), grow1(verts[4], n), grow1(verts[5], n),
                  grow1(verts[6], n), grow1(verts[7], n), grow1(verts[8], n),
-                 grow1(verts[9], n), grow1(verts[10], n), grow1(verts[11], n),
-                 grow2(verts[12], n))  # fmt: skip
+                 grow1(verts[9], n), grow1(verts[10], n), grow1(verts[11], n))  # fmt: skip
     n = iv[HSIZE] + b
-    if n > heap[0].shape[0]:
-        heap = (grow1(heap[0], n), grow1(heap[1], n), grow1(heap[2], n), grow1(heap[3], n))
+    if n > heap.shape[0]:
+        heap = grow2(heap, n)
     n = iv[NGL] + b
     if n > goals.shape[0]:
         goals = grow1(goals, n)
@@ -85,5 +216,5 @@ def grow(verts, heap, goals, table, iv, b):
         size = table.shape[0]
         while 2 * (iv[NV] + b) > size:
             size *= 2
-        table = rehash(verts[12], iv[NV], size)
+        table = rehash_cells(table, size)
     return verts, heap, goals, table
