@@ -141,8 +141,10 @@ def prefetch_row(typingctx, table, i):
     return types.void(table, i), codegen
 
 
-# The heap: rows (f, h, counter, id), ordered as Python tuples (f, h, counter); counters are
-# unique, so every valid heap pops the same sequence. Sifts move a hole rather than swapping.
+# The heap: rows (f, h, counter, id), ordered as Python tuples (f, h, counter), four children
+# per row (rows 4i+1 .. 4i+4: half the depth of a binary heap, the children of a row in two
+# cache lines); counters are unique, so every valid heap pops the same sequence (Python's
+# binary heapq included). Sifts move a hole rather than swapping.
 
 
 @njit(cache=True, inline="always")
@@ -162,7 +164,7 @@ def heap_push(hp, size, f, h, c, v):
     """Add entry ``(f, h, c, v)`` to the heap of ``size`` rows (room for one more)."""
     i = size
     while i > 0:
-        p = (i - 1) >> 1
+        p = (i - 1) >> 2
         if not row_less(hp, p, f, h, c):  # (unique counters: the parent is not equal)
             hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = hp[p, 0], hp[p, 1], hp[p, 2], hp[p, 3]
             i = p
@@ -178,14 +180,19 @@ def heap_pop_fix(hp, size):
     f, h, c, v = hp[size, 0], hp[size, 1], hp[size, 2], hp[size, 3]
     i = 0
     while True:
-        k = 2 * i + 1
+        k = 4 * i + 1
         if k >= size:
             break
-        if k + 1 < size and row_less(hp, k + 1, hp[k, 0], hp[k, 1], hp[k, 2]):
-            k += 1
-        if row_less(hp, k, f, h, c):
-            hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = hp[k, 0], hp[k, 1], hp[k, 2], hp[k, 3]
-            i = k
+        end = k + 4 if k + 4 < size else size
+        best = k
+        for q in range(k + 1, end):
+            if row_less(hp, q, hp[best, 0], hp[best, 1], hp[best, 2]):
+                best = q
+        if row_less(hp, best, f, h, c):
+            hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = (
+                hp[best, 0], hp[best, 1], hp[best, 2], hp[best, 3]
+            )  # fmt: skip
+            i = best
         else:
             break
     hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = f, h, c, v
