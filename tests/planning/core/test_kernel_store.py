@@ -62,3 +62,51 @@ def test_cell_table_finds_every_cell_before_and_after_a_rehash():
         for kx, ky, kw in [(1 << 41, 0, 0), (0, 0, 1), (-51, 51, 0)]:
             assert ks.find_cell(t, kx, ky, kw, m)[0] == -1
         assert (t[:, 3] >= 0).sum() == len(ids)
+
+
+@pytest.mark.parametrize("case", ["A", "B", "C"])
+def test_per_edge_reach_gives_the_same_verdicts(case):
+    """The edge test with each edge's own reach (the planner kernel's fast path) and without
+    (the label kernel's): the same valid edges and end states, bit for bit, from random
+    parents near the obstacles and bounds of problems A, B and C."""
+    from locopower.planning.backends.compiled import backend
+    from locopower.planning.backends.compiled.kernel_edges import edge_reaches, edges_free
+    from locopower.planning.scenarios.reference import problem_a, problem_b, problem_c
+
+    problem, config = {"A": lambda: problem_a(0.25), "B": problem_b, "C": problem_c}[case]()
+    inputs, why = backend.fit(problem, config)
+    assert inputs is not None, why
+    _, mt, ot, _, wt, _ = inputs.args
+    b = ot.c_edge.shape[1]
+    reach = edge_reaches(mt.mode, mt.body, mt.nodes, mt.reach_m)
+    assert (reach <= mt.reach_m[:, None]).all() and (reach > 0).any()
+    rng = np.random.default_rng(11)
+    nc, npl = wt.circles.shape[0], wt.pbounds.shape[0]
+    tested = 0
+    for _ in range(400):
+        q = rng.integers(0, len(wt.discs))
+        ang, gap = rng.uniform(0, 2 * np.pi), rng.uniform(0.0, 0.8)
+        rad = wt.discs[q, 2] + gap
+        px, py = wt.discs[q, 0] + rad * np.cos(ang), wt.discs[q, 1] + rad * np.sin(ang)
+        pyaw = rng.uniform(-np.pi, np.pi)
+        sh = int(rng.integers(0, mt.body.shape[0]))
+        out = []
+        for fast in (False, True):
+            ok = np.zeros(b, bool)
+            cs = np.zeros((b, 3))
+            args = (
+                mt.mode, mt.body, mt.arc_r, mt.straight, mt.shape_ok, sh, mt.nodes[sh], px, py,
+                pyaw, True, mt.reach_m[sh], wt.use_bounds, wt.bounds, wt.body_r, wt.circles,
+                wt.discs, wt.pverts, wt.poff, wt.pbounds, wt.clear_tol, wt.use_grid,
+                wt.grid_blocked, wt.grid_origin, wt.grid_mpp, wt.idx_f, wt.idx_i,
+                np.empty(nc, np.int64), np.empty(npl, np.int64), ok, cs,
+            )  # fmt: skip
+            if fast:
+                edges_free(*args, reach, np.empty(nc), np.empty(nc, np.int64))
+            else:
+                edges_free(*args)
+            out.append((ok.copy(), np.where(ok[:, None], cs, 0.0)))
+        assert np.array_equal(out[0][0], out[1][0])
+        assert np.array_equal(out[0][1], out[1][1])
+        tested += int((~out[0][0] & mt.shape_ok[sh]).any())
+    assert tested > 20  # parents with blocked edges were met

@@ -274,3 +274,32 @@ def test_fresh_car_problems_plan_as_the_first():
         for s, c, e in zip(r.states, r.controls, r.edges, strict=False):
             j = int(np.flatnonzero((u == c).all(axis=1))[0])
             assert _bits_equal(e, AckermannCar(wheelbase_m=1.0).propagate_batch(s, u, d)[j])
+
+
+def test_goal_check_with_a_blocked_centre_still_reads_the_ring():
+    """The goal check asks about the centre first; a centre inside the inflated obstacle
+    (radius 2.625 m) with free points on its ring is still a valid goal, a goal whose ring is
+    all inside is not."""
+    from locopower.planning.core.interfaces import GoalRegion
+
+    problem, _ = problem_a(0.25)
+    edge = dataclasses.replace(problem, goal=GoalRegion(center=(2.6, 0.0, 0.0), radius=0.5))
+    assert not bool(edge.world.positions_free(np.array([[2.6, 0.0]]))[0])
+    assert edge.validate() == (None, "")
+    inside = dataclasses.replace(problem, goal=GoalRegion(center=(1.0, 0.0, 0.0), radius=0.5))
+    assert inside.validate()[0] is PlannerStatus.INVALID_GOAL
+
+
+def test_fresh_unicycles_share_their_body_frame_offsets():
+    """Equal unicycles and control values (problems built afresh) share one table of
+    body-frame offsets, read-only; another check spacing gets its own."""
+    a, _ = problem_b()
+    b, _ = problem_b()
+    ua, da = a.sampler.samples(a.start)
+    ub, db = b.sampler.samples(b.start)
+    fa = a.model.body_frame_offsets(ua, da)
+    fb = b.model.body_frame_offsets(ub, db)
+    assert a.model is not b.model and fa[0] is fb[0] and not fa[0].flags.writeable
+    other = Unicycle(check_spacing_m=0.02).body_frame_offsets(ua, da)
+    assert other[0].shape[0] > fa[0].shape[0]
+    assert plan(a, problem_b()[1]).cost == plan(b, problem_b()[1]).cost

@@ -42,6 +42,10 @@ def speed_reach_m(
     return (abs(speed0) + a * t) * t
 
 
+#: Body-frame offsets by value (:meth:`Unicycle._body_frame_uncached`).
+_BODY_BY_VALUE: dict[tuple, tuple] = {}
+
+
 @dataclass(frozen=True)
 class Unicycle(SystemModelBase):
     """State ``(x_m, y_m, yaw_rad)``; controls ``(speed_mps, yaw_rate_radps)``.
@@ -95,6 +99,17 @@ class Unicycle(SystemModelBase):
     def _body_frame_uncached(self, controls: FloatArray, durations_s: FloatArray):
         u = np.asarray(controls, dtype=float)
         dur = np.asarray(durations_s, dtype=float)
+        # Shared by equal models and control values (a problem built afresh reuses them).
+        key = (type(self), self, u.shape, u.tobytes(), dur.shape, dur.tobytes())
+        hit = _BODY_BY_VALUE.get(key)
+        if hit is None:
+            hit = self._body_frame_computed(u, dur)
+            if len(_BODY_BY_VALUE) >= 64:
+                _BODY_BY_VALUE.clear()
+            _BODY_BY_VALUE[key] = hit
+        return hit
+
+    def _body_frame_computed(self, u: np.ndarray, dur: np.ndarray):
         v = u[:, 0:1]
         w = u[:, 1:2]
         k = substep_count(float(np.max(np.abs(v[:, 0]) * dur)), self.check_spacing_m)
@@ -107,7 +122,9 @@ class Unicycle(SystemModelBase):
         dy = np.where(small, 0.5 * vt * dyaw, vt * (1.0 - np.cos(dyaw)) / safe)
         body = np.stack([dx, dy, dyaw], axis=-1)
         reach = float(np.max(np.abs(v[:, 0]) * dur))  # arc length bounds the displacement
-        return (body.reshape(-1, 3), body.shape, float(dyaw.min()), float(dyaw.max()), reach)
+        flat = body.reshape(-1, 3)
+        flat.setflags(write=False)
+        return (flat, body.shape, float(dyaw.min()), float(dyaw.max()), reach)
 
     def propagate_batch(
         self, state: FloatArray, controls: FloatArray, durations_s: FloatArray

@@ -67,6 +67,7 @@ STALE_LOCK_S = 900.0
 
 _MODULE_PREFIX = "locopower_sbmpo_"
 _loaded: dict[str, object] = {}  # extension path -> its ``search``
+_loaded_at: dict[tuple, object] = {}  # (key, the cache folder's variables) -> its ``search``
 _key: str | None = None  # build_key() of this process
 
 
@@ -173,8 +174,13 @@ def can_build() -> tuple[bool, str]:
 def load(key: str | None = None):
     """The ahead-of-time ``search`` of the current sources, or ``(None, why not)``."""
     key = key or build_key()
+    where = (key, *(os.environ.get(v) for v in (ENV_CACHE, "XDG_CACHE_HOME", "HOME")))
+    hit = _loaded_at.get(where)  # (each plan asks: no path built once loaded)
+    if hit is not None:
+        return hit, ""
     path = extension_path(key)
     if str(path) in _loaded:
+        _loaded_at[where] = _loaded[str(path)]
         return _loaded[str(path)], ""
     ok, why = verify(key)
     if not ok:  # absent, partial or damaged: never imported (:func:`build` replaces it)
@@ -192,6 +198,7 @@ def load(key: str | None = None):
     except (ImportError, OSError, AttributeError) as exc:
         return None, f"the ahead-of-time kernel {path} could not be loaded ({exc})"
     _loaded[str(path)] = search
+    _loaded_at[where] = search
     return search, ""
 
 

@@ -35,7 +35,10 @@ from locopower.planning.backends.compiled import cache
 
 cache.install()  # before the first @njit(cache=True): one stamp per kernel's sources
 
-from locopower.planning.backends.compiled.kernel_edges import edges_free  # noqa: E402
+from locopower.planning.backends.compiled.kernel_edges import (  # noqa: E402
+    edge_reaches,
+    edges_free,
+)
 from locopower.planning.backends.compiled.kernel_parts import (  # noqa: E402
     ball_gap,
     box_gap,
@@ -214,6 +217,9 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
     (g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0, g_t1, h_mode,
      h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = _goal_terms(goal, objective)  # fmt: skip
     near = np.empty(circles.shape[0], np.int64)
+    near_j = np.empty(circles.shape[0], np.int64)
+    near_d = np.empty(circles.shape[0])
+    edge_reach = edge_reaches(mode, body, nodes, reach_m) if mode != 3 else np.zeros((1, b))
     near_p = np.empty(pbounds.shape[0], np.int64)
     ok = np.empty(b, np.bool_)
     cs = np.empty((b, n))  # child states
@@ -269,7 +275,7 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
                 mode, body, arc_r, straight, shape_ok, sh, nodes[sh], vs[vid, 0], vs[vid, 1],
                 pyaw, wrap, reach_m[sh], use_bounds, bounds, body_r, circles, discs, pverts,
                 poff, pbounds, clear_tol, use_grid, grid_blocked, grid_origin, grid_mpp, idx_f,
-                idx_i, near, near_p, ok, cs,
+                idx_i, near, near_p, ok, cs, edge_reach, near_d, near_j,
             )  # fmt: skip
             if n > 3:
                 for j in range(b):

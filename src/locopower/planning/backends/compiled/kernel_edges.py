@@ -72,18 +72,27 @@ def edges_free(
     use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol,  # the world
     use_grid, grid_blocked, grid_origin, grid_mpp, idx_f, idx_i,
     near, near_p, ok, cs,  # scratch (nc,), (np,); out (b,), (b, >= 3)
+    edge_reach=None, near_d=None, near_j=None,  # optional: per-edge reach (shapes, b) [m]
 ):  # fmt: skip
     """Which edges from ``(px, py, pyaw)`` in shape ``sh`` (``kk`` nodes each) are valid
     (``shape_ok``) and free, node ``1 .. kk - 1`` each, into ``ok[j]``; the end of each
     valid one into ``cs[j, :3]`` (its yaw wrapped to ``[-pi, pi)`` when ``wrap``). Returns
     whether any is. Only the obstacles within ``reach`` [m] of ``(px, py)`` are tested (the
     others cannot be touched by any edge here). One call per expansion: the node loop reads
-    plain arguments (an array handed to a helper per node costs numba a reference count)."""
+    plain arguments (an array handed to a helper per node costs numba a reference count).
+
+    With ``edge_reach`` (the farthest node of each shape's edges from their start,
+    :func:`edge_reaches`) and the scratch ``near_d`` (nc,) float and ``near_j`` (nc,) int, each
+    edge is tested against the obstacles within *its own* reach only (by the same rule:
+    the others cannot be touched by that edge), so short edges skip the node tests more
+    often; the verdicts are the same."""
     b = ok.shape[0]
     c0 = math.cos(pyaw)
     s0 = math.sin(pyaw)
-    lim = (1.0 + 1e-9) * reach + clear_tol * (1.0 + abs(px) + abs(py))
+    tol = clear_tol * (1.0 + abs(px) + abs(py))
+    lim = (1.0 + 1e-9) * reach + tol
     chk_bounds = False
+    m = math.inf
     if use_bounds:
         m = min(px - bounds[0], bounds[1] - px, py - bounds[2], bounds[3] - py)
         chk_bounds = m - body_r <= lim
@@ -117,9 +126,12 @@ def edges_free(
                         fy = idx_i[o_cy + q]
                         if (fx if fx > ix0 else ix0) != ix or (fy if fy > iy0 else iy0) != iy:
                             continue  # met in an earlier cell of the box
-                        if math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2] <= lim:
+                        gap = math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2]
+                        if gap <= lim:
                             if q < nc:
                                 near[nn] = q
+                                if edge_reach is not None:
+                                    near_d[nn] = gap
                                 nn += 1
                             else:
                                 near_p[npn] = q - nc
@@ -132,7 +144,17 @@ def edges_free(
     any_ok = False
     for j in range(b):
         good = shape_ok[sh, j]
-        if good and check:
+        nnj = nn
+        cbj = chk_bounds
+        if edge_reach is not None and good and check:
+            limj = (1.0 + 1e-9) * edge_reach[sh, j] + tol
+            nnj = 0
+            for qq in range(nn):
+                if near_d[qq] <= limj:
+                    near_j[nnj] = near[qq]
+                    nnj += 1
+            cbj = chk_bounds and m - body_r <= limj
+        if good and (use_grid or cbj or nnj > 0 or npn > 0):
             for t in range(1, kk):
                 if unicycle:  # (inline: the hot loop)
                     dx = body[0, j, t, 0]
@@ -142,7 +164,7 @@ def edges_free(
                 else:
                     x, y, _ = edge_state(mode, body, arc_r, straight, sh, j, t, px, py, pyaw,
                                          c0, s0)  # fmt: skip
-                if chk_bounds:
+                if cbj:
                     if not (
                         x >= bounds[0] + body_r
                         and x <= bounds[1] - body_r
@@ -151,8 +173,8 @@ def edges_free(
                     ):
                         good = False
                         break
-                for qq in range(nn):
-                    q = near[qq]
+                for qq in range(nnj):
+                    q = near[qq] if edge_reach is None else near_j[qq]
                     ex = x - circles[q, 0]
                     ey = y - circles[q, 1]
                     if not (ex * ex + ey * ey >= circles[q, 2]):
@@ -198,3 +220,24 @@ def edges_free(
                 w = np.remainder(w + math.pi, two_pi) - math.pi
             cs[j, 2] = w
     return any_ok
+
+
+@njit(cache=True)
+def edge_reaches(mode, body, nodes, reach_m):
+    """The farthest node of each edge from its start, ``(shapes, b)`` [m], for
+    :func:`edges_free`: ``|(dx, dy)|`` of the body-frame nodes (modes 0 and 2: the rotation
+    keeps lengths), the arc length ``|v t|`` (mode 1: no chord is longer); never more than the
+    shape's ``reach_m``."""
+    ns, b = body.shape[0], body.shape[1]
+    out = np.zeros((ns, b))
+    for s in range(ns):
+        for j in range(b):
+            r = 0.0
+            for t in range(1, nodes[s]):
+                if mode == 1:
+                    d = abs(body[s, j, t, 1])
+                else:
+                    d = math.hypot(body[s, j, t, 0], body[s, j, t, 1])
+                r = d if d > r else r
+            out[s, j] = r if r < reach_m[s] else reach_m[s]
+    return out
