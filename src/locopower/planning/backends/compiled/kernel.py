@@ -62,6 +62,7 @@ from locopower.planning.backends.compiled.kernel_store import (  # noqa: E402
     NV,
     PRUNED,
     STATUS,
+    cell_index,
     find_cell,
     grow,
     heap_pop_fix,
@@ -91,14 +92,14 @@ def _goal_terms(goal, objective):
             objective.speed_dim)  # fmt: skip
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, _nrt=False)
 def _gap_h(s, i, gmode, gx, gy, gr, nb, d0, d1, c0, c1, t0, t1, hmode, p0, p1, p2, p3, p4, p5,
            speed_dim):  # fmt: skip
     """``(goal gap, heuristic)`` of state ``s[i]`` (:func:`_goal_terms`): a ball (``gmode 0``)
     or a box; heuristic ``hmode`` 0 ``p0`` times the gap, 1 the speed-aware time bound
     (``vmax, a = p0, p1``, weight ``p2``), 2 the bang-bang time to the box (``p0 .. p4``,
-    weight ``p5``). Scalars and a row index, not arrays: array arguments of a helper inlined
-    in the loop (and row views) cost numba reference counts at every call."""
+    weight ``p5``). Compiled without reference counting and inlined by LLVM (its array
+    argument costs no reference count per call)."""
     if gmode == 0:
         gd = ball_gap(s[i, 0], s[i, 1], gx, gy, gr)
     else:
@@ -231,6 +232,8 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
     neg_inf = -math.inf
     check_time = math.isfinite(max_time)
     g0, g1, g2 = gdims[0], gdims[1], gdims[2]
+    ir0, ir1, ir2 = inv_res[0], inv_res[1], inv_res[2]
+    on0, on1, on2 = gridded[0], gridded[1], gridded[2]
     tmask = table.shape[0] - 1
     n_verts, n_heap, n_goals = vg.shape[0], hp.shape[0], gl.shape[0]
     nv, hsize, ngl, counter = iv[NV], iv[HSIZE], iv[NGL], iv[COUNTER]
@@ -305,7 +308,9 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
         # The children's cells, their home slots announced to the CPU (prefetch_row).
         for j in range(b):
             if ok[j]:
-                kx, ky, kw = cell_key(cs[j, g0], cs[j, g1], cs[j, g2], inv_res, gridded)
+                kx = cell_index(cs[j, g0], ir0, on0)  # (cell_key, from scalars)
+                ky = cell_index(cs[j, g1], ir1, on1)
+                kw = cell_index(cs[j, g2], ir2, on2)
                 ckey[j, 0], ckey[j, 1], ckey[j, 2] = kx, ky, kw
                 prefetch_row(table, home_slot(kx, ky, kw, tmask))
         # Pass 1: merge into the grid.

@@ -66,7 +66,7 @@ def edge_state(mode, body, arc_r, straight, sh, j, t, px, py, pyaw, c0, s0):
     return px + arc_r[j, 0] * (math.sin(th) - s0), py + arc_r[j, 1] * (math.cos(th) - c0), th
 
 
-@njit(cache=True, forceinline=True)
+@njit(cache=True, forceinline=True, _nrt=False)
 def edges_free(
     mode, body, arc_r, straight, shape_ok, sh, kk, px, py, pyaw, wrap, reach,  # the edges
     use_bounds, bounds, body_r, circles, discs, pverts, poff, pbounds, clear_tol,  # the world

@@ -75,7 +75,7 @@ def new_table(size):
     return table
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, _nrt=False)
 def find_cell(table, kx, ky, kw, mask):
     """``(id or -1, slot)`` of cell ``(kx, ky, kw)`` (linear probing from its home slot,
     :func:`.kernel_parts.slot`)."""
@@ -89,7 +89,7 @@ def find_cell(table, kx, ky, kw, mask):
         i = (i + 1) & mask
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, _nrt=False)
 def put_cell(table, i, kx, ky, kw, v):
     """Slot ``i`` (empty, from :func:`find_cell`) takes cell ``(kx, ky, kw)`` of id ``v``."""
     table[i, 0] = kx
@@ -141,6 +141,10 @@ def prefetch_row(typingctx, table, i):
     return types.void(table, i), codegen
 
 
+# The table's and the heap's operations run once or more per child: compiled without numba's
+# reference counting (``_nrt=False``: they allocate nothing) and inlined by LLVM, they cost no
+# reference-count call per use (numba's own inlining copies the array arguments, counted).
+
 # The heap: rows (f, h, counter, id), ordered as Python tuples (f, h, counter), four children
 # per row (rows 4i+1 .. 4i+4: half the depth of a binary heap, the children of a row in two
 # cache lines); counters are unique, so every valid heap pops the same sequence (Python's
@@ -159,7 +163,7 @@ def row_less(hp, i, f, h, c):
     return hp[i, 2] < c
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, _nrt=False)
 def heap_push(hp, size, f, h, c, v):
     """Add entry ``(f, h, c, v)`` to the heap of ``size`` rows (room for one more)."""
     i = size
@@ -173,7 +177,7 @@ def heap_push(hp, size, f, h, c, v):
     hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = f, h, c, v
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, forceinline=True, _nrt=False)
 def heap_pop_fix(hp, size):
     """After taking the root: row ``size`` (the last) sifted down from the root (``size``:
     rows after the pop)."""
@@ -196,6 +200,13 @@ def heap_pop_fix(hp, size):
         else:
             break
     hp[i, 0], hp[i, 1], hp[i, 2], hp[i, 3] = f, h, c, v
+
+
+@njit(cache=True, inline="always")
+def cell_index(x, inv, on):
+    """The cell index of the gridded value ``x`` (``inv``: 1 / resolution; 0 where not
+    gridded, ``on`` false): :func:`.kernel_parts.cell_key` for one dimension, from scalars."""
+    return int(np.floor(x * inv)) if on else 0
 
 
 @njit(cache=True, inline="always")
