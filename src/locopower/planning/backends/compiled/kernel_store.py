@@ -11,8 +11,12 @@ Two layouts are the planner's own (the label kernel keeps the four-array heap an
 of :mod:`.kernel_parts`): the heap is one array of rows ``(f, h, counter, id)`` (the counter and
 the id as exact float64 integers, below 2**53), so a sift step reads one row rather than four
 arrays; and the cell table holds each slot's key beside its id, ``(kx, ky, kw, id)``, so a probe
-reads one row rather than the slot and then the vertex's key (measured on problem A: see
-``benchmarks/planner.py``).
+reads one row rather than the slot and then the vertex's key. Each expansion first computes
+its children's cells and prefetches their home rows (:func:`prefetch_row`), so the table's
+cache misses overlap. Together with the reference-count-free helpers below and the per-edge
+obstacle reach of :func:`.kernel_edges.edges_free`, the kernel takes 0.71-0.81x its former
+time on problem A and 0.73x on B (2026-12-23, the two builds alternated in one process on the
+loaded 2-core machine), with the same expansions and costs.
 """
 
 from __future__ import annotations
