@@ -104,6 +104,7 @@ def test_compiled_loop_applies_the_reference_law(law):
         d.qfrc_applied,
         d.xfrc_applied,
         d.xipos,
+        d.xmat,
         acc,
     )
     s = d.sensordata  # position/velocity sensors are those the step's forces used
@@ -134,19 +135,31 @@ def test_compiled_loop_applies_the_reference_law(law):
         np.testing.assert_allclose(xf[:2], f * a_h + f_t * t_h, rtol=1e-9, atol=1e-9)
         assert xf[2] == 0.0
         # the moment part: xfrc_applied acts at the body's centre of mass, so a force at the
-        # floor point p under the hub carries the moment (p - com) x f
+        # floor point p under the hub carries the moment (p - com) x f, less its component
+        # about the ankle axis e (the coxa's y axis through the hub), which the belt of the
+        # level ankle carries to the coxa (tests/sim/test_sim_ankle_kinematics.py)
         hub = s[ix.hub_position_adr[w] : ix.hub_position_adr[w] + 3]
         floor_point = hub - np.array([0.0, 0.0, r])
         com = d.xipos[body]
         f3 = np.array([*(f * a_h + f_t * t_h), 0.0])
-        moments.append(float(np.linalg.norm(xf[3:])))
-        np.testing.assert_allclose(xf[3:], np.cross(floor_point - com, f3), rtol=1e-9, atol=1e-12)
-        # second route, MuJoCo's own: the generalised force of (force, moment) at the centre of
-        # mass is that of the bare force at the floor point
+        coxa = ix.coxa_body[w]
+        e = d.xmat[coxa].reshape(3, 3)[:, 1]
+        m_e = float(np.cross(floor_point - hub, f3) @ e) * e
+        moments.append(float(np.linalg.norm(m_e)))
+        np.testing.assert_allclose(
+            xf[3:], np.cross(floor_point - com, f3) - m_e, rtol=1e-9, atol=1e-12
+        )
+        np.testing.assert_allclose(d.xfrc_applied[coxa], [0, 0, 0, *m_e], rtol=1e-9, atol=1e-12)
+        # second route, MuJoCo's own: the generalised force of the wheel's and the coxa's
+        # (force, moment) at their centres of mass is that of the bare force at the floor point
+        # plus the belt's pure moment (-m_e on the wheel, +m_e on the coxa)
         q_applied = np.zeros(m.nv)
         q_floor = np.zeros(m.nv)
         mujoco.mj_applyFT(m, d, xf[:3].copy(), xf[3:].copy(), com.copy(), body, q_applied)
+        mujoco.mj_applyFT(m, d, np.zeros(3), m_e, d.xipos[coxa].copy(), coxa, q_applied)
         mujoco.mj_applyFT(m, d, f3, np.zeros(3), floor_point.copy(), body, q_floor)
+        mujoco.mj_applyFT(m, d, np.zeros(3), -m_e, com.copy(), body, q_floor)
+        mujoco.mj_applyFT(m, d, np.zeros(3), m_e, com.copy(), coxa, q_floor)
         np.testing.assert_allclose(q_applied, q_floor, rtol=1e-9, atol=1e-9)
         # its work is the slip power the loop reports, never negative; likewise the rolling
         # resistance's, equal to that of the hinge torque -f_t r of a rolling wheel
@@ -155,8 +168,9 @@ def test_compiled_loop_applies_the_reference_law(law):
         assert acc[w, 0] == pytest.approx(-float(f_t) * v_t, rel=1e-9) and acc[w, 0] > 0.0
         assert acc[w, 5] == pytest.approx(-float(f_t) * r, rel=1e-9)
     assert max(moments) > 0.05  # [N m]: loaded, slipping wheels (a zero moment would show)
-    # MuJoCo's contacts carry the normal force only (condim 1): one row per loaded wheel
-    assert m.nv == 22 and d.nefc == d.ncon + 4  # + the four ankle belts
+    # MuJoCo's contacts carry the normal force only (condim 1): one row per loaded wheel, and
+    # nothing else (the ankles levelled by kinematics: no belt rows)
+    assert m.nv == 18 and d.nefc == d.ncon == 4
     assert np.all(d.contact.dim[: d.ncon] == 1)
 
 

@@ -191,17 +191,17 @@ def step_kernel():
     """The compiled loop as one call per block of steps, with MjData's controls as they are.
 
     ``advance(m_addr, d_addr, n_steps, law, prm, idx, sensordata, qfrc_applied, xfrc_applied,
-    xipos, acc)`` runs ``n_steps`` physics steps of :func:`block_kernel` and adds the steps'
+    xipos, xmat, acc)`` runs ``n_steps`` physics steps of :func:`block_kernel` and adds the steps'
     per-wheel values to ``acc`` (shape (4, 6), columns :data:`ACC_COLUMNS`).
     """
     run_blocks = block_kernel()
 
-    def advance(m_addr, d_addr, n_steps, law, prm, idx, sdata, qfrc, xfrc, xipos, acc):
+    def advance(m_addr, d_addr, n_steps, law, prm, idx, sdata, qfrc, xfrc, xipos, xmat, acc):
         # one block; its control copy and root records go to scratch arrays, not MjData
         scratch = np.zeros(7)
         blk = np.zeros((1, 4, 6))
         run_blocks(
-            m_addr, d_addr, n_steps, law, prm, idx, sdata, qfrc, xfrc, xipos,
+            m_addr, d_addr, n_steps, law, prm, idx, sdata, qfrc, xfrc, xipos, xmat,
             np.zeros((1, 1)), scratch[:1], scratch, scratch, np.empty((1, 7)),
             np.empty((1, 6)), np.empty((1, sdata.shape[0])), blk,
         )  # fmt: skip
@@ -217,7 +217,7 @@ def block_kernel():
     """The compiled run loop (compiled on first call, once per process).
 
     ``run_blocks(m_addr, d_addr, substeps, law, prm, idx, sensordata, qfrc_applied,
-    xfrc_applied, xipos, ctrl, d_ctrl, qpos, qvel, root_q, root_v, sens, acc)`` runs
+    xfrc_applied, xipos, xmat, ctrl, d_ctrl, qpos, qvel, root_q, root_v, sens, acc)`` runs
     ``ctrl.shape[0]`` blocks of ``substeps`` physics steps. For block ``i`` it copies
     ``ctrl[i]`` into ``d_ctrl`` (MjData's ``ctrl``); each step is ``mj_step1``, then the contact
     forces of the law (module docstring: under ``rigid`` the rolling-resistance torques into
@@ -226,10 +226,13 @@ def block_kernel():
     ``qpos[:7]`` and ``qvel[:6]`` into ``root_q[i]``, ``root_v[i]``, every sensor into
     ``sens[i]`` and the block's per-wheel sums over its steps into ``acc[i]`` (4, 6), columns
     :data:`ACC_COLUMNS` (``rolling_torque_nm`` of a welded wheel is the hinge torque of the
-    same rolling resistance, ``-F_t r``). ``prm`` is a :class:`ContactInputs`; ``idx`` (8, 4)
+    same rolling resistance, ``-F_t r``). ``prm`` is a :class:`ContactInputs`; ``idx`` (9, 4)
     holds, per wheel, the sensor addresses of load z, wheel speed, hub velocity, axle, hub
-    angular velocity and hub position, then the wheel's DOF and body ids (wheel speed and DOF
-    -1 for a welded wheel). No Python runs between steps or blocks.
+    angular velocity and hub position, then the wheel's DOF, body and coxa body ids (wheel
+    speed and DOF -1 for a welded wheel). Under an explicit law the component of the force's
+    moment about the ankle axis (the coxa's y axis through the hub: ``xmat`` of the coxa) goes
+    to the coxa, as the ankle belt carries it (:func:`locopower.sim.model.build_spec`). No
+    Python runs between steps or blocks.
     """
     global _BLOCK_KERNEL
     if _BLOCK_KERNEL is not None:
@@ -248,8 +251,8 @@ def block_kernel():
 
     @numba.njit(cache=False, nogil=True)
     def run_blocks(
-        m_addr, d_addr, substeps, law, prm, idx, sdata, qfrc, xfrc, xipos, ctrl, dctrl, qpos,
-        qvel, root_q, root_v, sens, acc_rec,
+        m_addr, d_addr, substeps, law, prm, idx, sdata, qfrc, xfrc, xipos, xmat, ctrl, dctrl,
+        qpos, qvel, root_q, root_v, sens, acc_rec,
     ):  # fmt: skip
         roll_coef = prm.rolling_torque_per_load_m
         inv_smooth = prm.inv_omega_smooth_s
@@ -295,6 +298,7 @@ def block_kernel():
                     if nh < 1e-9 or fz <= 0.0:
                         for c in range(6):
                             xfrc[b, c] = 0.0
+                            xfrc[idx[8, w], c] = 0.0
                         continue
                     ax /= nh
                     ay /= nh
@@ -327,12 +331,23 @@ def block_kernel():
                     px = sdata[hp] - xipos[b, 0]
                     py = sdata[hp + 1] - xipos[b, 1]
                     pz = sdata[hp + 2] - r - xipos[b, 2]
+                    # the belt's share: the moment about the ankle axis e (the coxa's y axis)
+                    # of the force at the floor point, (-r z) x f = (r fy, -r fx, 0) about the
+                    # hub, goes to the coxa instead of the wheel
+                    c = idx[8, w]
+                    ex = xmat[c, 1]
+                    ey = xmat[c, 4]
+                    ez = xmat[c, 7]
+                    m_e = r * (fy * ex - fx * ey)
                     xfrc[b, 0] = fx
                     xfrc[b, 1] = fy
                     xfrc[b, 2] = 0.0
-                    xfrc[b, 3] = -pz * fy
-                    xfrc[b, 4] = pz * fx
-                    xfrc[b, 5] = px * fy - py * fx
+                    xfrc[b, 3] = -pz * fy - m_e * ex
+                    xfrc[b, 4] = pz * fx - m_e * ey
+                    xfrc[b, 5] = px * fy - py * fx - m_e * ez
+                    xfrc[c, 3] = m_e * ex
+                    xfrc[c, 4] = m_e * ey
+                    xfrc[c, 5] = m_e * ez
                     blk[w, 0] += -f_t * v_t
                     blk[w, 1] += -f * v_ax
                     blk[w, 2] += abs(v_ax)

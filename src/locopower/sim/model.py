@@ -211,6 +211,7 @@ def build_spec(
             spec.delete(spec.sensor(f"wheelvel_{leg}"))
             spec.delete(spec.equality(f"lock_{leg}"))
             spec.delete(spec.joint(f"wheel_{leg}"))
+            _level_ankle_by_kinematics(spec, leg)
         for k, jname in enumerate(LEG_JOINTS):
             spec.joint(f"{jname}_{leg}").armature = arm[k]
             kp, kv = cfg.servo_kp_nm_per_rad[k], cfg.servo_kv_nms_per_rad[k]
@@ -224,6 +225,41 @@ def build_spec(
         spec.option.solver = mujoco.mjtSolver.mjSOL_PGS
         spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
     return spec
+
+
+def _level_ankle_by_kinematics(spec: mujoco.MjSpec, leg: str) -> None:
+    """Replace the ankle belt of ``leg`` by its kinematics (explicit contact laws only).
+
+    The belt ``hip + knee + ankle = 0`` keeps the ankle and wheel bodies at the orientation of
+    the coxa while the hub follows the shank's tip. Under an explicit law the tyre is a
+    frictionless sphere centred on the ankle axis, so the contact does not depend on the
+    wheel body's orientation: the ankle joint, its tendon and its equality (4 of the 8
+    constraint rows of a step) go, the ankle and wheel ride on the shank's tip, and what the
+    belt did is done where it shows:
+
+    * the contact law reads the level wheel's frame from a site ``level_<leg>`` on the coxa
+      (sensors ``axle_<leg>``, ``hubangvel_<leg>``: the axle direction and angular velocity of
+      the belt-levelled wheel), the hub's position and velocity from ``hub_<leg>`` as before;
+    * the belt carries the moment of the tyre's tangential forces about the ankle axis to the
+      coxa, not to the hip and knee: the compiled loop applies that component to the coxa
+      (:func:`locopower.sim.lateral.block_kernel`);
+    * the ankle fork's mass (its centre 3 cm above the axis on the level ankle) sits on the
+      axis, so that the shank's pitch does not swing it: no pitch moment of its weight, as on
+      the level ankle.
+
+    Left out (each under 1e-3 of what it sits beside): the fork's 3 cm offset in the leg's
+    inertia, the ankle's 0.001 kg m^2 armature and the ankle and wheel's own pitch inertia
+    (3e-4 kg m^2) now turning with the shank, against hip and knee armatures of 1.57 and
+    0.64 kg m^2.
+    """
+    spec.delete(spec.sensor(f"tilt_{leg}"))
+    spec.delete(spec.equality(f"level_{leg}"))
+    spec.delete(spec.tendon(f"level_{leg}"))
+    spec.delete(spec.joint(f"ankle_{leg}"))
+    spec.geom(f"ankle_{leg}").pos = [0.0, 0.0, 0.0]
+    spec.body(f"coxa_{leg}").add_site(name=f"level_{leg}")
+    for name in (f"axle_{leg}", f"hubangvel_{leg}"):
+        spec.sensor(name).objname = f"level_{leg}"
 
 
 def load_model(
@@ -292,7 +328,8 @@ class ModelIndex:
     Arrays are ordered by :data:`LEGS` and, for joints, ``LEG_JOINTS`` within a leg (shape (12,)
     for the actuated joints, (4,) for per-wheel quantities). In a model without wheel hinges
     (explicit contact laws: :func:`build_spec`) the wheel-hinge addresses
-    ``wheel_qpos, wheel_dof, wheel_joint, wheel_speed_adr, wheel_lock_eq`` are -1.
+    ``wheel_qpos, wheel_dof, wheel_joint, wheel_speed_adr, wheel_lock_eq`` are -1, and so are
+    the ankle-belt addresses ``ankle_qpos, ankle_dof, tilt_adr`` (ankles levelled by kinematics).
     """
 
     joint_qpos: np.ndarray
@@ -319,6 +356,7 @@ class ModelIndex:
     joint_torque_adr: np.ndarray
     joint_speed_adr: np.ndarray
     tilt_adr: np.ndarray
+    coxa_body: np.ndarray
     torso_body: int
     root_qpos: int
     root_dof: int
@@ -328,6 +366,12 @@ class ModelIndex:
     def wheel_hinges(self) -> bool:
         """Whether the wheels spin on hinges (``rigid`` law) or are welded to their ankles."""
         return bool(self.wheel_dof[0] >= 0)
+
+    @property
+    def ankle_belts(self) -> bool:
+        """Whether the ankles are joints held level by belt equalities (``rigid`` law, the
+        crawl) or levelled by kinematics on the shanks' tips (explicit laws: no ankle joint)."""
+        return bool(self.ankle_dof[0] >= 0)
 
     @classmethod
     def from_model(cls, m: mujoco.MjModel) -> ModelIndex:
@@ -349,6 +393,11 @@ class ModelIndex:
         def wheel(f) -> np.ndarray:
             return np.array([f(leg) if hinges else -1 for leg in LEGS])
 
+        belts = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "ankle_FL") >= 0
+
+        def belt(f) -> np.ndarray:
+            return np.array([f(leg) if belts else -1 for leg in LEGS])
+
         return cls(
             joint_qpos=np.array([jq(n) for n in names]),
             joint_dof=np.array([jd(n) for n in names]),
@@ -356,8 +405,8 @@ class ModelIndex:
             vel_actuator=np.array([m.actuator(f"vel_{n}").id for n in names]),
             pos_act_adr=np.array([m.actuator_actadr[m.actuator(f"pos_{n}").id] for n in names]),
             vel_act_adr=np.array([m.actuator_actadr[m.actuator(f"vel_{n}").id] for n in names]),
-            ankle_qpos=np.array([jq(f"ankle_{leg}") for leg in LEGS]),
-            ankle_dof=np.array([jd(f"ankle_{leg}") for leg in LEGS]),
+            ankle_qpos=belt(lambda leg: jq(f"ankle_{leg}")),
+            ankle_dof=belt(lambda leg: jd(f"ankle_{leg}")),
             wheel_qpos=wheel(lambda leg: jq(f"wheel_{leg}")),
             wheel_dof=wheel(lambda leg: jd(f"wheel_{leg}")),
             wheel_joint=wheel(lambda leg: m.joint(f"wheel_{leg}").id),
@@ -373,7 +422,8 @@ class ModelIndex:
             wheel_lock_eq=wheel(lambda leg: m.equality(f"lock_{leg}").id),
             joint_torque_adr=np.array([sadr(f"tau_{n}") for n in names]),
             joint_speed_adr=np.array([sadr(f"qd_{n}") for n in names]),
-            tilt_adr=np.array([sadr(f"tilt_{leg}") for leg in LEGS]),
+            tilt_adr=belt(lambda leg: sadr(f"tilt_{leg}")),
+            coxa_body=np.array([m.body(f"coxa_{leg}").id for leg in LEGS]),
             torso_body=int(m.body("torso").id),
             root_qpos=jq("root"),
             root_dof=jd("root"),

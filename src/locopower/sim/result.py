@@ -236,7 +236,10 @@ def assemble_result(rec: RunRecord, ctx: RunContext) -> SimResult:
         abs_slip_w = rec.abs_slip_speed_mps
         limit_w = rec.at_limit_fraction * rec.loaded_fraction
         weight_w = rec.loaded_fraction
-    tilt = sens[:, ix.tilt_adr]  # hip + knee + ankle: the belt's levelling error [rad]
+    if ix.ankle_belts:
+        tilt = sens[:, ix.tilt_adr]  # hip + knee + ankle: the belt's levelling error [rad]
+    else:  # ankles levelled by kinematics (explicit laws): no levelling error
+        tilt = np.zeros((t.size, 4))
     p_j = positive_joint_power_w(act_f, act_v)
     gears = motor.joint_gears()
     p_e_joint, p_i2r_joint = electrical_power_and_copper_loss_w(act_f, act_v, gears, motor)

@@ -79,9 +79,9 @@ def set_initial_state(
     d.qpos[ix.root_qpos + 3 : ix.root_qpos + 7] = [1.0, 0.0, 0.0, 0.0]
     d.qpos[ix.joint_qpos] = q0
     d.qvel[ix.joint_dof] = qd0
-    hip, knee = q0[1::3], q0[2::3]
-    d.qpos[ix.ankle_qpos] = -(hip + knee)
-    d.qvel[ix.ankle_dof] = -(qd0[1::3] + qd0[2::3])
+    if ix.ankle_belts:  # otherwise levelled by kinematics
+        d.qpos[ix.ankle_qpos] = -(q0[1::3] + q0[2::3])
+        d.qvel[ix.ankle_dof] = -(qd0[1::3] + qd0[2::3])
     d.qvel[ix.root_dof] = speed_mps + vxy[0]
     d.qvel[ix.root_dof + 1] = vxy[1]
     if ix.wheel_hinges:
@@ -222,6 +222,7 @@ class Runner:
                 ix.hub_position_adr,
                 ix.wheel_dof,
                 ix.wheel_body,
+                ix.coxa_body,
             ]
         ).astype(np.int64)
 
@@ -295,7 +296,7 @@ class Runner:
         acc_rec = np.empty((n, 4, 6))
         block_kernel()(
             m._address, d._address, substeps, law, self.contact_inputs, self._idx, d.sensordata,
-            d.qfrc_applied, d.xfrc_applied, d.xipos, ctrl, d.ctrl, d.qpos, d.qvel, root_q,
+            d.qfrc_applied, d.xfrc_applied, d.xipos, d.xmat, ctrl, d.ctrl, d.qpos, d.qvel, root_q,
             root_v, sens, acc_rec,
         )  # fmt: skip
         # MuJoCo advances d.time by one timestep per step: the block ends are these times
