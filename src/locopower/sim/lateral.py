@@ -36,16 +36,16 @@ Under the ``rigid`` law (MuJoCo's cone on a spinning wheel) the loop applies the
 resistance as that hinge torque instead (zero for the crawl's locked soles, run with mu_t 0).
 
 Native speed: the loop ``mj_step1`` / forces / ``mj_step2`` runs in numba-compiled code that calls
-MuJoCo's C functions through ctypes (the same shared library the Python bindings load), so no
-Python runs per physics step; it is compiled once per process (about 1-2 s) on first use. Nothing
-global is installed in MuJoCo (no ``mjcb_passive``), so any number of models and data, threads,
-process pools and Dask workers are safe.
+MuJoCo's C functions by address (the shared library the Python bindings load), so no Python runs
+per physics step; it is compiled on first use (about 1.2 s) and cached on disk by numba
+(:mod:`locopower.sim._step_kernel`), so later processes, every sweep worker among them, load it
+instead. Nothing global is installed in MuJoCo (no ``mjcb_passive``), so any number of models
+and data, threads, process pools and Dask workers are safe.
 """
 
 from __future__ import annotations
 
 import ctypes
-import math
 from pathlib import Path
 from typing import NamedTuple
 
@@ -214,7 +214,7 @@ _BLOCK_KERNEL = None
 
 
 def block_kernel():
-    """The compiled run loop (compiled on first call, once per process).
+    """The compiled run loop (loaded from numba's on-disk cache, or compiled, on first call).
 
     ``run_blocks(m_addr, d_addr, substeps, law, prm, idx, sensordata, qfrc_applied,
     xfrc_applied, xipos, xmat, ctrl, d_ctrl, qpos, qvel, root_q, root_v, sens, acc)`` runs
@@ -237,130 +237,15 @@ def block_kernel():
     global _BLOCK_KERNEL
     if _BLOCK_KERNEL is not None:
         return _BLOCK_KERNEL
-    import numba
+    from locopower.sim import _step_kernel
 
     lib = _libmujoco()
-    # pointers passed as size_t (same ABI on every supported platform) so that numba can pass
-    # the integer addresses of MjModel / MjData
-    step1 = lib.mj_step1
-    step1.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-    step1.restype = None
-    step2 = lib.mj_step2
-    step2.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-    step2.restype = None
+    step1 = ctypes.cast(lib.mj_step1, ctypes.c_void_p).value
+    step2 = ctypes.cast(lib.mj_step2, ctypes.c_void_p).value
+    compiled = _step_kernel.run_blocks
 
-    @numba.njit(cache=False, nogil=True)
-    def run_blocks(
-        m_addr, d_addr, substeps, law, prm, idx, sdata, qfrc, xfrc, xipos, xmat, ctrl, dctrl,
-        qpos, qvel, root_q, root_v, sens, acc_rec,
-    ):  # fmt: skip
-        roll_coef = prm.rolling_torque_per_load_m
-        inv_smooth = prm.inv_omega_smooth_s
-        mu_n = prm.mu_n
-        c_a = prm.cornering_stiffness_per_rad
-        k_fds = prm.fds_k_mps_per_n
-        v_min = prm.slip_v_min_mps
-        r = prm.wheel_radius_m
-        mu_t = roll_coef / r
-        inv_smooth_v = inv_smooth / r
-        # explicit element loops: slice assignments take numba several seconds to compile
-        nu = ctrl.shape[1]
-        ns = sdata.shape[0]
-        for i in range(ctrl.shape[0]):
-            for c in range(nu):
-                dctrl[c] = ctrl[i, c]
-            blk = acc_rec[i]
-            for w in range(4):
-                for c in range(6):
-                    blk[w, c] = 0.0
-            for _ in range(substeps):
-                step1(m_addr, d_addr)
-                for w in range(4):
-                    fz = sdata[idx[0, w]]
-                    if fz < 0.0:
-                        fz = 0.0
-                    b = idx[7, w]
-                    if law == 0:
-                        # MuJoCo's cone; rolling resistance as a hinge torque
-                        dof = idx[6, w]
-                        if dof < 0:
-                            continue  # no hinge to turn
-                        om = sdata[idx[1, w]]
-                        tau = -math.tanh(om * inv_smooth) * roll_coef * fz
-                        qfrc[dof] = tau
-                        blk[w, 0] += -tau * om
-                        blk[w, 5] += tau
-                        continue
-                    a = idx[3, w]
-                    ax = sdata[a]
-                    ay = sdata[a + 1]
-                    nh = math.sqrt(ax * ax + ay * ay)
-                    if nh < 1e-9 or fz <= 0.0:
-                        for c in range(6):
-                            xfrc[b, c] = 0.0
-                            xfrc[idx[8, w], c] = 0.0
-                        continue
-                    ax /= nh
-                    ay /= nh
-                    hv = idx[2, w]
-                    av = idx[4, w]
-                    # floor point under the hub, v_hub - r omega x z, along a_h and t_h = z x a_h
-                    wx = sdata[av]
-                    wy = sdata[av + 1]
-                    v_ax = sdata[hv] * ax + sdata[hv + 1] * ay - r * (-wx * ay + wy * ax)
-                    v_t = -sdata[hv] * ay + sdata[hv + 1] * ax + r * (wx * ax + wy * ay)
-                    f_t = -mu_t * fz * math.tanh(v_t * inv_smooth_v)
-                    v_roll = abs(v_t)
-                    if law == 2:
-                        den = v_roll if v_roll > v_min else v_min
-                        raw = c_a * fz * v_ax / den
-                    else:
-                        raw = v_ax / k_fds
-                    cap = mu_n * fz
-                    lim = 0.0
-                    if raw > cap:
-                        raw = cap
-                        lim = 1.0
-                    elif raw < -cap:
-                        raw = -cap
-                        lim = 1.0
-                    f = -raw
-                    fx = f * ax - f_t * ay
-                    fy = f * ay + f_t * ax
-                    hp = idx[5, w]
-                    px = sdata[hp] - xipos[b, 0]
-                    py = sdata[hp + 1] - xipos[b, 1]
-                    pz = sdata[hp + 2] - r - xipos[b, 2]
-                    # the belt's share: the moment about the ankle axis e (the coxa's y axis)
-                    # of the force at the floor point, (-r z) x f = (r fy, -r fx, 0) about the
-                    # hub, goes to the coxa instead of the wheel
-                    c = idx[8, w]
-                    ex = xmat[c, 1]
-                    ey = xmat[c, 4]
-                    ez = xmat[c, 7]
-                    m_e = r * (fy * ex - fx * ey)
-                    xfrc[b, 0] = fx
-                    xfrc[b, 1] = fy
-                    xfrc[b, 2] = 0.0
-                    xfrc[b, 3] = -pz * fy - m_e * ex
-                    xfrc[b, 4] = pz * fx - m_e * ey
-                    xfrc[b, 5] = px * fy - py * fx - m_e * ez
-                    xfrc[c, 3] = m_e * ex
-                    xfrc[c, 4] = m_e * ey
-                    xfrc[c, 5] = m_e * ez
-                    blk[w, 0] += -f_t * v_t
-                    blk[w, 1] += -f * v_ax
-                    blk[w, 2] += abs(v_ax)
-                    blk[w, 3] += lim
-                    blk[w, 4] += 1.0
-                    blk[w, 5] += -f_t * r
-                step2(m_addr, d_addr)
-            for c in range(7):
-                root_q[i, c] = qpos[c]
-            for c in range(6):
-                root_v[i, c] = qvel[c]
-            for c in range(ns):
-                sens[i, c] = sdata[c]
+    def run_blocks(*args):
+        compiled(step1, step2, *args)
 
     _BLOCK_KERNEL = run_blocks
     return run_blocks
