@@ -13,7 +13,9 @@ the load average is printed beside the figures, wall-clock factors beside the CP
   contacts (``mjDSBL_CONTACT``: the body's weight on nothing) and without any constraint
   (``mjDSBL_CONSTRAINT``): the last is the floor of any model of this robot with these DOFs;
 * ``ratio``: the run's factor over that floor (1 = the run costs what MuJoCo needs for the
-  robot without constraints);
+  robot without constraints); the explicit laws' model has 18 DOFs (no wheel hinges, ankles
+  levelled by kinematics), so their ratio to the floor of the 26-DOF model (the ``rigid``
+  law's, wheel hinges and ankle joints included) is printed too;
 * the same for one default crawl run (0.06 m/s, wheels welded as soles, stick friction);
 * the projected time of study 2's (d0, theta0) map (6 x 15 points) on 2 cores from the mean
   simulated time per point of the default law (``--map-sim-s``, measured with
@@ -158,6 +160,7 @@ def measure(repeats: int, duration_s: float) -> dict:
         "repeats": repeats,
         "cases": {},
     }
+    floor_26 = bounds["rigid", "no constraints"]  # the 26-DOF model (hinges, ankle joints)
     for c in cases:
         wall, cpu, steps, speed = runs[c]
         floor = bounds[c, "no constraints"]
@@ -170,6 +173,7 @@ def measure(repeats: int, duration_s: float) -> dict:
             **contact_stats(runners[c]),
             "bound_rtf_cpu": {b: bounds[c, b] for b in BOUNDS},
             "ratio_to_no_constraint_bound": cpu / floor,
+            "ratio_to_26_dof_floor": cpu / floor_26,
         }
     out["default_law"] = SimParams().lateral_law
     out["load_average_after"] = os.getloadavg()[0]
@@ -212,6 +216,7 @@ def main() -> None:
             "    mj_step bound per CPU second: "
             + ", ".join(f"{b} {v:.1f}x" for b, v in r["bound_rtf_cpu"].items())
             + f"; ratio run / no-constraint bound {r['ratio_to_no_constraint_bound']:.2f}"
+            + f" (of the 26-DOF model's: {r['ratio_to_26_dof_floor']:.2f})"
         )
     print(f"load average after: {res['load_average_after']:.2f} (best of {args.repeats})")
     mp = res["map_projection"]

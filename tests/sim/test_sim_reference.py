@@ -4,10 +4,11 @@ The reference tables are the results of main at 3f57cad (capsule tyres in condim
 rolling resistance as a hinge torque on spinning wheels, Newton solver), written by
 ``tools/sim_reference.py``: the study-2 map (6 x 15 cells at omega = pi), the omega sweep, the
 crawl at its 12 speeds and the calibration point. The model has since been made cheaper (condim-1
-sphere tyres with the rolling resistance applied at the contact, no wheel hinges, PGS): a
-speed-up must not move the physics, so every steady cell must agree within 3 % in speed and in
-each specific resistance (3 %: the issue's bound; the changes measured are 0.0-0.9 %, except at
-the propulsion threshold, see :data:`THRESHOLD_THETA0`). A fast
+sphere tyres with the rolling resistance applied at the contact, no wheel hinges, PGS, ankles
+levelled by kinematics instead of belt equalities): a speed-up must not move the physics, so
+every steady cell must agree within 3 % in speed and in each specific resistance (3 %: the
+issue's bound; the worst map cells measured: speed -0.14 %, eps_wh +0.23 %, eps_j -1.48 %,
+eps_e -0.51 %, except at the propulsion threshold, see :data:`THRESHOLD_THETA0`). A fast
 subset spans the map (the propulsion threshold at theta0 0.1 rad, the optimum region, the
 largest steering), the calibration point and the crawl; the whole tables run in the slow tests.
 """
@@ -57,10 +58,17 @@ def _run_skating(row: pd.Series) -> dict:
 
 
 FAST_MAP = {(0.03, 0.05), (0.05, 0.15), (0.08, 0.075), (0.06, 0.25), (0.08, 0.4)}
-#: The propulsion threshold theta0 = 0.1 rad: there the net thrust is so small that the speed
-#: creeps for tens of seconds (from 0.31 and from 0.42 m/s both models still drift after 40 s
-#: at d0 0.07 m), so the warm-start search's accepted speed is not a well-defined steady state
-#: and moved by 2-26 % (in both directions of the search) when the model was made cheaper.
+#: The propulsion threshold theta0 = 0.1 rad (below it the robot creeps at 1.5-3 cm/s, above it
+#: skates at 0.35-0.6 v_qs): the net force changes so little with the speed that the speed
+#: relaxes with a time constant of ~100 s (d0 0.07 m, 240 s runs from 0.1-0.6 m/s: the gap to
+#: the equilibrium shrinks ~2.5x per 80 s; ~3 s elsewhere in the map). So (1) the warm-start
+#: search accepts a probe whose drift is below its tolerance (2 mm/s per period) 20-40 % away
+#: from the equilibrium, and the 20 s run cannot close the gap: both the reference and today's
+#: cells are transients, not steady states; (2) the equilibrium itself is ~30x more sensitive
+#: to any change of the forces: 3f57cad converges to ~0.44 m/s at d0 0.07 m, the sphere-tyre
+#: model (with the ankle belts or with their kinematics alike) to ~0.40-0.41 m/s, -8 %, where
+#: the same change moves every other steady cell by <= 0.2 % in speed. A fix would need runs
+#: of ~500 s per cell (5 time constants) at this column: not done.
 THRESHOLD_THETA0 = 0.1
 
 
@@ -80,7 +88,8 @@ def test_calibration_point_matches_the_reference():
     # the hardware run: 2.27 m/s and 370 W net electrical power
     assert got["speed_mps"] == pytest.approx(2.27, rel=0.01)
     assert got["power_e_w"] == pytest.approx(370.0, rel=0.02)
-    # the ankle belts keep the axle level as before (0.61 mrad rms at 3f57cad)
+    # the axle stays level: the ankle belts let it tilt 0.61 mrad rms at 3f57cad; levelled by
+    # kinematics (explicit laws) it cannot tilt
     assert got["axle_tilt_rms_rad"] < 1e-3
     # joint power (P_j, the reference's power_j_w) unchanged: the belts add or hide none
     assert got["power_j_w"] == pytest.approx(float(row["power_j_w"]), rel=REL_TOL)
