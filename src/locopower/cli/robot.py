@@ -41,8 +41,9 @@ def command() -> None:
     type=click.Choice(LATERAL_LAWS),
     default="slip-angle",
     show_default=True,
-    help="Which model to write: the explicit laws' (condim-1 tyres, no wheel hinges) or "
-    "rigid's (spinning wheels in MuJoCo's friction cone).",
+    help="Which model to write: the explicit laws' (condim-1 tyres, no wheel hinges, ankles "
+    "levelled by kinematics; the compiled loop applies the tyres' tangential forces) or "
+    "rigid's (spinning wheels in MuJoCo's friction cone, ankles held level by belts).",
 )
 @json_option
 def show(robot_file: str | None, out_dir: str, lateral_law: str, as_json: bool) -> None:

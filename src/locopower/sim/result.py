@@ -49,7 +49,8 @@ class SimResult:
         the law, ``slip_speed_mean_mps``, ``friction_limit_share``, ``speed_over_v_qs``,
         ``eps_wh_identity`` = ``mu_t v_qs / v``, ``wheel_load_std_n``,
         ``power_contact_normal_w``, ``power_contact_friction_w``), the ankle belts
-        (``axle_tilt_rms_rad``, ``axle_tilt_max_rad``: the levelling error hip + knee + ankle),
+        (``axle_tilt_rms_rad``, ``axle_tilt_max_rad``: the levelling error hip + knee + ankle;
+        0 under the explicit laws, whose ankles are levelled by kinematics),
         the drives
         (``power_j_net_w``, ``power_e_<yaw|hip|knee>_w``, ``power_i2r_<type>_w``,
         ``i2r_share_<type>``), bookkeeping (``lateral_drift_m, yaw_drift_rad,
