@@ -181,6 +181,26 @@ def test_no_global_callback_is_installed():
     assert mujoco.get_mjcb_control() is None
 
 
+def test_compiled_loop_is_loaded_from_numba_cache_by_a_new_process():
+    """A second process loads the step loop from numba's on-disk cache instead of compiling it
+    (what each sweep worker does): the loop's cache hits there, counted by numba itself."""
+    import subprocess
+    import sys
+
+    simulate_skating(0.05, 0.15, 2 * PI, PI / 2, duration_s=2.0, warm_start=True)  # cached now
+    code = (
+        "import math\n"
+        "from locopower.sim.skating import simulate_skating\n"
+        "from locopower.sim import _step_kernel\n"
+        "simulate_skating(0.05, 0.15, 2 * math.pi, duration_s=2.0, warm_start=True)\n"
+        "s = _step_kernel.run_blocks.stats\n"
+        "print(sum(s.cache_hits.values()), sum(s.cache_misses.values()))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    hits, misses = map(int, out.stdout.split())
+    assert (hits, misses) == (1, 0), out.stderr
+
+
 @pytest.fixture(scope="module")
 def pair():
     """Slip-angle (default) and rigid runs of the same gait (d0 0.08 m, theta0 0.15 rad, 2 pi)."""
