@@ -49,7 +49,8 @@ class SimResult:
         the law, ``slip_speed_mean_mps``, ``friction_limit_share``, ``speed_over_v_qs``,
         ``eps_wh_identity`` = ``mu_t v_qs / v``, ``wheel_load_std_n``,
         ``power_contact_normal_w``, ``power_contact_friction_w``), the ankle belts
-        (``axle_tilt_rms_rad``, ``axle_tilt_max_rad``: the levelling error hip + knee + ankle),
+        (``axle_tilt_rms_rad``, ``axle_tilt_max_rad``: the levelling error hip + knee + ankle;
+        0 under the explicit laws, whose ankles are levelled by kinematics),
         the drives
         (``power_j_net_w``, ``power_e_<yaw|hip|knee>_w``, ``power_i2r_<type>_w``,
         ``i2r_share_<type>``), bookkeeping (``lateral_drift_m, yaw_drift_rad,
@@ -236,7 +237,10 @@ def assemble_result(rec: RunRecord, ctx: RunContext) -> SimResult:
         abs_slip_w = rec.abs_slip_speed_mps
         limit_w = rec.at_limit_fraction * rec.loaded_fraction
         weight_w = rec.loaded_fraction
-    tilt = sens[:, ix.tilt_adr]  # hip + knee + ankle: the belt's levelling error [rad]
+    if ix.ankle_belts:
+        tilt = sens[:, ix.tilt_adr]  # hip + knee + ankle: the belt's levelling error [rad]
+    else:  # ankles levelled by kinematics (explicit laws): no levelling error
+        tilt = np.zeros((t.size, 4))
     p_j = positive_joint_power_w(act_f, act_v)
     gears = motor.joint_gears()
     p_e_joint, p_i2r_joint = electrical_power_and_copper_loss_w(act_f, act_v, gears, motor)
