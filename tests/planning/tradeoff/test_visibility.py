@@ -146,7 +146,7 @@ def test_lazy_graph_equals_the_graph_of_every_obstacle(seed):
     keep = np.ones(obs.n_units, dtype=bool)
     c, r = obs.circles[:, :2], obs.circles[:, 2]
     keep &= (np.hypot(*(c - g).T) - r > 0.5) & (np.hypot(*(c - s).T) - r > 0)
-    full, _, _ = _shortest(*obs.gather(keep), s, g, 1e-8)
+    full, _, _ = _shortest(*obs.gather(keep)[:3], s, g, 1e-8)
     assert lazy.exact
     assert lazy.length_m == pytest.approx(full - 0.5, abs=1e-9)
 
@@ -187,3 +187,59 @@ def test_small_graph_dijkstra_equals_scipys():
         fin = np.isfinite(want)
         np.testing.assert_allclose(got[fin], want[fin], rtol=1e-12, atol=0)
         assert np.array_equal(pred < 0, pred_s < 0)
+
+
+def _polygon_world(seed: int, n: int, body: float) -> PlanarWorld:
+    rng = np.random.default_rng(seed)
+    polys = []
+    while len(polys) < n:
+        cx, cy, rr = rng.uniform(1.5, 8.5), rng.uniform(-2.5, 2.5), rng.uniform(0.3, 1.0)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, int(rng.integers(3, 7))))
+        if np.max(np.diff(np.r_[ang, ang[0] + 2 * np.pi])) > 0.9 * np.pi:
+            continue
+        polys.append(Polygon(tuple((cx + rr * np.cos(a), cy + rr * np.sin(a)) for a in ang)))
+    return PlanarWorld(polygons=tuple(polys), body_radius_m=body)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_inflated_convex_polygons_bracketed_by_the_former_code(seed):
+    """Convex polygons inflated by rho (rounded corners): at least the former code's path
+    around the hulls of 24 points on the circles of radius rho round the vertices (inscribed
+    in the rounded polygon), at most its path with circles of radius rho / cos(pi / 24)
+    (circumscribed); overlapping polygons included."""
+    body, sp = 0.3, 0.1
+    w = _polygon_world(200 + seed, 3 + seed % 5, body)
+    s, g, gr = (0.0, 0.0), (10.0, 0.3), 0.5
+    got = shortest_length_m(w, s, g, gr, sp)
+    inner = oracle.shortest_length_m(w, s, g, gr, sp, n_arc=24)
+    rho = body - sp / 2
+    big = rho / math.cos(math.pi / 24) + sp / 2
+    outer = oracle.shortest_length_m(PlanarWorld(polygons=w.polygons, body_radius_m=big), s, g,
+                                     gr, sp, n_arc=24)  # fmt: skip
+    assert inner - 1e-9 <= got <= outer + 1e-9
+    assert outer - inner < 0.01 * got  # tight brackets: the test has teeth
+    assert got > math.hypot(10.0, 0.3) - gr + 1e-3 or outer - inner < 1e-9
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_supporting_line_rule_keeps_the_shortest_path(seed):
+    """The tangents that fail the supporting-line rule (the reduced visibility graph) are
+    dropped before the blocking tests: the shortest path through the graph without the rule
+    (every tangent tested) is the same; polygons with and without inflation, and circles."""
+    rng = np.random.default_rng(300 + seed)
+    body = [0.0, 0.3][seed % 2]
+    pw = _polygon_world(300 + seed, 2 + seed % 6, body)
+    cw = _circle_world(400 + seed, seed % 4, body)
+    w = PlanarWorld(polygons=pw.polygons, circles=cw.circles, body_radius_m=body)
+    s, g = np.array([0.0, rng.uniform(-1, 1)]), np.array([10.0, rng.uniform(-1, 1)])
+    obs = relaxed_obstacles(w, 0.1)
+    keep = np.ones(obs.n_units, dtype=bool)
+    discs, blockers, concave, groups = obs.gather(keep)
+    assert (groups >= 0).sum() == sum(len(p.vertices) for p in w.polygons)
+    far = np.hypot(*(discs[:, :2] - g).T) - discs[:, 2] > 0.5
+    far &= np.hypot(*(discs[:, :2] - s).T) - discs[:, 2] > 0
+    if not far.all():  # (the bound drops such obstacles; here the test just skips them)
+        pytest.skip("an obstacle meets the start or the goal")
+    with_rule, _, _ = _shortest(discs, blockers, concave, s, g, 1e-9, groups=groups)
+    every, _, _ = _shortest(discs, blockers, concave, s, g, 1e-9)
+    assert with_rule == pytest.approx(every, abs=1e-9)

@@ -25,10 +25,15 @@ from locopower.planning.tradeoff.tradeoff_bound import chord, energy_within, tim
 __all__ = ["bound_budget_s", "constrained_bound", "front_bounds", "lower_bound"]
 
 
+#: The share of a plan's search time its reported bound may take (:func:`bound_budget_s`).
+BOUND_SHARE = 0.1
+
+
 def bound_budget_s(outcome) -> float:
-    """The time budget [s] of a plan's reported bound: 10 % of its search time, at least
-    0.05 s (below that the whole process's start-up dominates anyway)."""
-    return max(0.1 * float(outcome.result.plan_time_s), 0.05)
+    """The time budget [s] of a plan's reported bound: :data:`BOUND_SHARE` (10 %) of its
+    search time. The first round of the visibility bound (the straight line, a fraction of a
+    millisecond) always completes, so the bound never costs much more than that."""
+    return BOUND_SHARE * float(outcome.result.plan_time_s)
 
 
 def lower_bound(scenario, cost: str, outcome=None,

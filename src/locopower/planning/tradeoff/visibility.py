@@ -127,7 +127,12 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
         t_round = time.perf_counter()
         deadline = math.inf if time_budget_s is None or rounds == 1 else t0 + time_budget_s
         try:  # (the first round, the straight line among no obstacle, always completes)
-            length, pts, arcs = graph_shortest_path(*obs.gather(used), s, g, tol, deadline)
+            if rounds == 1:  # no obstacle: the straight line (no graph to build)
+                length, pts, arcs = float(np.hypot(*(g - s))), np.vstack([s, g]), np.zeros((0, 2))
+            else:
+                discs, blockers, concave, groups = obs.gather(used)
+                length, pts, arcs = graph_shortest_path(discs, blockers, concave, s, g, tol,
+                                                        deadline, groups)  # fmt: skip
         except OverBudget:
             return VisibilityBound(max(last - goal_radius_m, 0.0), False, int(last_used),
                                    int(keep.sum()), rounds - 1)  # fmt: skip

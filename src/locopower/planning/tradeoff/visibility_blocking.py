@@ -95,39 +95,75 @@ def seg_disc_blocked(a, b, discs, tol) -> np.ndarray:
     return out
 
 
+def _stacked(blockers):
+    """The blockers' arrays padded to one shape: centres ``(n, 2)``, radii ``(n,)``, normals
+    ``(n, K, 2)`` (padding: zero normals with ``lo = -inf``, ``hi = inf``: never separate, never
+    bound), ``lo``, ``hi`` ``(n, K)``, vertices ``(n, V, 2)`` (padding: the first vertex again)."""
+    n = len(blockers)
+    k = max(len(b.normals) for b in blockers)
+    kv = max(len(b.verts) for b in blockers)
+    nrm = np.zeros((n, k, 2))
+    lo = np.full((n, k), -np.inf)
+    hi = np.full((n, k), np.inf)
+    verts = np.empty((n, kv, 2))
+    for q, b in enumerate(blockers):
+        e = len(b.normals)
+        nrm[q, :e], lo[q, :e], hi[q, :e] = b.normals, b.lo, b.hi
+        verts[q, : len(b.verts)] = b.verts
+        verts[q, len(b.verts) :] = b.verts[0]
+    centre = np.array([b.centre for b in blockers]).reshape(n, 2)
+    radius = np.array([b.radius for b in blockers], float)
+    return centre, radius, nrm, lo, hi, verts
+
+
 def seg_blocker_blocked(a, b, blockers, tol, deadline: float = math.inf) -> np.ndarray:
-    """``(m,)``: whether segment ``a[i] -> b[i]`` enters some convex blocker's interior."""
+    """``(m,)``: whether segment ``a[i] -> b[i]`` enters some convex blocker's interior (a
+    separating-axis test: the blocker's edge normals and the segment's normal), for the
+    segment-blocker pairs whose segment comes within the blocker's bounding circle."""
     out = np.zeros(a.shape[0], dtype=bool)
-    if not blockers:
+    if not blockers or not a.shape[0]:
         return out
+    check_deadline(deadline)
+    centre, radius, nrm_b, lo, hi, verts = _stacked(blockers)
     d = b - a
-    len2 = (d * d).sum(axis=1)
-    nrm = np.stack([-d[:, 1], d[:, 0]], axis=1)
-    ln = np.sqrt(len2)
-    nz = ln > 0
-    nrm[nz] /= ln[nz, None]
-    for p in blockers:
-        check_deadline(deadline)
-        t = np.clip(((p.centre - a) * d).sum(axis=1) / np.where(len2 > 0, len2, 1.0), 0.0, 1.0)
-        gap = np.linalg.norm(a + t[:, None] * d - p.centre, axis=1)
-        near = np.flatnonzero((gap < p.radius) & ~out)
-        if not near.size:
-            continue
-        pa = a[near] @ p.normals.T
-        pb = b[near] @ p.normals.T
-        sep = np.any((np.maximum(pa, pb) <= p.lo + tol) | (np.minimum(pa, pb) >= p.hi - tol),
-                     axis=1)  # fmt: skip
-        side = p.verts @ nrm[near].T - np.einsum("ij,ij->i", a[near], nrm[near])[None, :]
-        sep |= np.all(side >= -tol, axis=0) | np.all(side <= tol, axis=0)
-        out[near] |= ~sep
+    len2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+    inv = 1.0 / np.where(len2 > 0, len2, 1.0)
+    rx = centre[None, :, 0] - a[:, 0:1]  # (m, n)
+    ry = centre[None, :, 1] - a[:, 1:2]
+    t = np.clip((rx * d[:, 0:1] + ry * d[:, 1:2]) * inv[:, None], 0.0, 1.0)
+    qx, qy = rx - t * d[:, 0:1], ry - t * d[:, 1:2]
+    si, bi = np.nonzero(qx * qx + qy * qy < (radius * radius)[None, :])
+    if not si.size:
+        return out
+    check_deadline(deadline)
+    nb = nrm_b[bi]  # (P, K, 2)
+    pa = nb[:, :, 0] * a[si, 0:1] + nb[:, :, 1] * a[si, 1:2]
+    pb = nb[:, :, 0] * b[si, 0:1] + nb[:, :, 1] * b[si, 1:2]
+    sep = np.any((np.maximum(pa, pb) <= lo[bi] + tol) | (np.minimum(pa, pb) >= hi[bi] - tol),
+                 axis=1)  # fmt: skip
+    ln = np.sqrt(len2[si])
+    ln = np.where(ln > 0, ln, 1.0)
+    nx, ny = -d[si, 1] / ln, d[si, 0] / ln
+    v = verts[bi]
+    side = (v[:, :, 0] - a[si, 0:1]) * nx[:, None] + (v[:, :, 1] - a[si, 1:2]) * ny[:, None]
+    sep |= np.all(side >= -tol, axis=1) | np.all(side <= tol, axis=1)
+    out[si[~sep]] = True
     return out
 
 
 def _points_in_blockers(p, blockers, tol) -> np.ndarray:
     """``(k,)``: whether each point ``(k, 2)`` is strictly inside one of the convex blockers."""
     inside = np.zeros(p.shape[0], dtype=bool)
-    for b in blockers:
-        inside |= np.all(p @ b.normals.T < b.hi - tol, axis=1)
+    if not blockers or not p.shape[0]:
+        return inside
+    centre, radius, nrm_b, _, hi, _ = _stacked(blockers)
+    dx = p[:, 0:1] - centre[None, :, 0]
+    dy = p[:, 1:2] - centre[None, :, 1]
+    pi, bi = np.nonzero(dx * dx + dy * dy < (radius * radius)[None, :])
+    if pi.size:
+        nb = nrm_b[bi]
+        proj = nb[:, :, 0] * p[pi, 0:1] + nb[:, :, 1] * p[pi, 1:2]
+        inside[pi[np.all(proj < hi[bi] - tol, axis=1)]] = True
     return inside
 
 

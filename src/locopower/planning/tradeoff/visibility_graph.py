@@ -69,11 +69,55 @@ def _bitangents(discs: np.ndarray):
             np.concatenate(out_pj))  # fmt: skip
 
 
-def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline: float = math.inf):
+def _supporting(i, j, pi, pj, discs, groups, tol) -> np.ndarray:
+    """``(m,)``: whether the line of each tangent ``pi -> pj`` (of discs ``i``, ``j``) leaves
+    every disc of the convex obstacle of disc ``i`` on one side, and likewise for ``j``
+    (``groups``: a convex obstacle's number per disc, -1 for a disc that is its own).
+
+    A tangent that fails cannot be on a shortest path (it is the reduced visibility graph's
+    rule): its end ``p`` on disc ``i`` lies either inside the convex obstacle ``A`` of that
+    disc (then the segment enters ``A``'s interior) or on ``A``'s boundary, where ``A``,
+    convex and holding the disc, has the disc's tangent line as its supporting line, so all
+    of ``A`` is on one side of it. Only a side crossed by more than ``tol`` fails (any doubt
+    keeps the tangent, as the blocking tests do)."""
+    keep = np.ones(i.size, dtype=bool)
+    if not i.size or not (groups >= 0).any():
+        return keep
+    order = np.argsort(groups, kind="stable")
+    g_sorted = groups[order]
+    first = np.searchsorted(g_sorted, groups)  # each disc's group's first member (sorted)
+    count = np.searchsorted(g_sorted, groups, side="right") - first
+    kmax = int(count.max())
+    d = pj - pi
+    ln = np.hypot(d[:, 0], d[:, 1])
+    nx_, ny_ = -d[:, 1] / np.where(ln > 0, ln, 1.0), d[:, 0] / np.where(ln > 0, ln, 1.0)
+    for end, p in ((i, pi), (j, pj)):
+        rows = np.flatnonzero((groups[end] >= 0) & (ln > 0))
+        if not rows.size:
+            continue
+        e = end[rows]
+        slot = first[e][:, None] + np.arange(kmax)[None, :]  # (r, kmax)
+        valid = np.arange(kmax)[None, :] < count[e][:, None]
+        mem = order[np.minimum(slot, order.size - 1)]
+        cx, cy, cr = discs[mem, 0], discs[mem, 1], discs[mem, 2]
+        sd = (cx - p[rows, 0:1]) * nx_[rows, None] + (cy - p[rows, 1:2]) * ny_[rows, None]
+        left = np.where(valid, sd - cr, np.inf).min(axis=1) >= -tol
+        right = np.where(valid, sd + cr, -np.inf).max(axis=1) <= tol
+        keep[rows] &= left | right
+    return keep
+
+
+def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline: float = math.inf,
+                        groups=None):  # fmt: skip
     """Shortest path start -> goal among ``obs``: ``(length, points (p, 2), arc samples (q, 2))``
-    (``inf`` and empty arrays when there is none)."""
+    (``inf`` and empty arrays when there is none). ``groups`` ``(k,)``: the convex obstacle
+    of each disc of ``obs_discs``, -1 for none (:meth:`.Obstacles.gather`); ``None``: all -1."""
     discs = np.vstack([[start[0], start[1], 0.0], [goal[0], goal[1], 0.0], obs_discs])
     i, j, pi, pj = _bitangents(discs)
+    if groups is not None:
+        grp = np.concatenate([[-1, -1], np.asarray(groups, np.int64)])
+        ok = _supporting(i, j, pi, pj, discs, grp, tol)
+        i, j, pi, pj = i[ok], j[ok], pi[ok], pj[ok]
     check_deadline(deadline)
     blocked = seg_disc_blocked(pi, pj, discs[2:], tol)
     free = ~blocked
@@ -92,40 +136,33 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
     rows = [np.arange(m)]
     cols = [np.arange(m) + m]
     w = [np.maximum(np.hypot(*(pj - pi).T), 1e-300)]
-    order = np.argsort(node_disc, kind="stable")
-    nd = node_disc[order]
-    starts = np.flatnonzero(np.r_[True, nd[1:] != nd[:-1]])
-    ends = np.r_[starts[1:], nd.size]
-    arc_a, arc_b, arc_w, arc_disc, arc_t0, arc_dt = [], [], [], [], [], []
-    for s, e in zip(starts, ends, strict=True):
-        ids = order[s:e]
-        dsc = nd[s]
-        if dsc < 2:  # the start or the goal: joined to the source or sink at no cost
-            rows.append(np.full(ids.size, 2 * m + dsc))
-            cols.append(ids)
-            w.append(np.full(ids.size, 1e-300))
-            continue
-        if ids.size < 2:
-            continue
-        c, r = discs[dsc, :2], discs[dsc, 2]
-        ang = np.arctan2(node_pt[ids, 1] - c[1], node_pt[ids, 0] - c[0])
-        o = np.argsort(ang)
-        ids, ang = ids[o], ang[o]
-        gaps = np.diff(np.r_[ang, ang[0] + 2 * math.pi])  # counter-clockwise to the next
-        arc_a.append(ids)
-        arc_b.append(np.roll(ids, -1))
-        arc_w.append(np.maximum(gaps * r, 1e-300))
-        arc_disc.append(np.full(ids.size, dsc))
-        arc_t0.append(ang)
-        arc_dt.append(gaps)
-    check_deadline(deadline)
-    if arc_a:
-        a_, b_, w_ = np.concatenate(arc_a), np.concatenate(arc_b), np.concatenate(arc_w)
-        ok = ~arcs_blocked(np.concatenate(arc_disc), np.concatenate(arc_t0),
-                            np.concatenate(arc_dt), discs, blockers, tol)  # fmt: skip
-        rows.append(a_[ok])
-        cols.append(b_[ok])
-        w.append(w_[ok])
+    # the start's and the goal's tangent ends: joined to the source or sink at no cost
+    for dsc in (0, 1):
+        ids = np.flatnonzero(node_disc == dsc)
+        rows.append(np.full(ids.size, 2 * m + dsc))
+        cols.append(ids)
+        w.append(np.full(ids.size, 1e-300))
+    # arcs: the tangent ends of each real disc in counter-clockwise order, each joined to the
+    # next (the last to the first)
+    ids = np.flatnonzero(node_disc >= 2)
+    dsc = node_disc[ids]
+    ang = np.arctan2(node_pt[ids, 1] - discs[dsc, 1], node_pt[ids, 0] - discs[dsc, 0])
+    o = np.lexsort((ang, dsc))
+    ids, dsc, ang = ids[o], dsc[o], ang[o]
+    if ids.size:
+        new_disc = np.r_[True, dsc[1:] != dsc[:-1]]
+        start_of = np.maximum.accumulate(np.where(new_disc, np.arange(ids.size), 0))
+        last = np.r_[new_disc[1:], True]
+        nxt = np.where(last, start_of, np.arange(ids.size) + 1)  # next in the disc, cyclic
+        gaps = np.where(last, ang[nxt] + 2 * math.pi, ang[nxt]) - ang
+        counts = np.bincount(start_of, minlength=ids.size)[start_of]
+        two = counts >= 2  # a disc with one tangent end has no arc
+        check_deadline(deadline)
+        ok = two.copy()
+        ok[two] = ~arcs_blocked(dsc[two], ang[two], gaps[two], discs, blockers, tol)
+        rows.append(ids[ok])
+        cols.append(ids[nxt][ok])
+        w.append(np.maximum(gaps[ok] * discs[dsc[ok], 2], 1e-300))
     n = 2 * m + 2
     rows_, cols_, w_all = np.concatenate(rows), np.concatenate(cols), np.concatenate(w)
     if n <= SMALL_GRAPH_VERTICES:

@@ -87,25 +87,36 @@ class Obstacles:
         return u
 
     def gather(self, units: np.ndarray):
-        """``(discs (k, 3), blockers, concave polygons)`` of the units where ``units`` (bool,
-        ``(n_units,)``) is true."""
+        """``(discs (k, 3), blockers, concave polygons, groups (k,))`` of the units where
+        ``units`` (bool, ``(n_units,)``) is true; ``groups[q]`` is the unit number of disc
+        ``q`` when it belongs to a convex polygon (whose discs and blocker make one convex
+        obstacle), else -1."""
         nc = self.circles.shape[0]
         parts = [self.circles[units[:nc]]]
+        groups = [np.full(parts[0].shape[0], -1, np.int64)]
         blockers: list[_Blocker] = []
         concave: list[np.ndarray] = []
         for k in np.flatnonzero(units[nc:]) + nc:
             u = self.unit(int(k))
             parts.append(u.discs)
+            groups.append(np.full(u.discs.shape[0], -1 if u.concave is not None else k))
             blockers += u.blockers
             if u.concave is not None:
                 concave.append(u.concave)
-        return np.vstack(parts), tuple(blockers), tuple(concave)
+        return np.vstack(parts), tuple(blockers), tuple(concave), np.concatenate(groups)
 
 
 def _polygon_unit(v: np.ndarray, rho: float) -> _Unit:
     if _convex(v):
         b = _blocker(v)  # counter-clockwise, outward normals (edge q: vertex q to q + 1)
-        if rho > 0:
+        if rho > 0 and len(b.normals) == len(b.verts):
+            # each vertex pushed out along its two edge normals, in order: already convex
+            # and counter-clockwise (the polygon inflated by rho with its corners cut)
+            pts = np.empty((2 * len(b.verts), 2))
+            pts[0::2] = b.verts + rho * np.roll(b.normals, 1, axis=0)
+            pts[1::2] = b.verts + rho * b.normals
+            b = _blocker(pts)
+        elif rho > 0:  # repeated vertices: the hull of the pushed points
             k = len(b.verts)
             pts = [b.verts[q] + rho * b.normals[q - 1] for q in range(k)]
             pts += [b.verts[q] + rho * b.normals[q] for q in range(k)]
