@@ -20,7 +20,11 @@ disc of radius 1 m around ``(S - 1, S - 1)``; bounds ``[0, S]^2``):
   discs and wall segments rasterised;
 - ``maze``: images at 5 cm per pixel, 40 and 80 m: 5 x 5 and 10 x 10 rooms joined by doors
   along a random spanning tree (dead ends everywhere: the case a straight-line heuristic
-  handles worst).
+  handles worst);
+- ``fixed``: circles as ``circles``, all on the same 160 m map, with 5, 40, 160, 640 and 2560
+  of them (the time per expansion against the obstacle count on equal footing: the same
+  length of search, where the ``circles`` series' small worlds end after a few hundred
+  expansions). Not in the default kinds (``--kinds fixed``).
 
 Per world and backend, each in its own worker process (so peak memory is that plan's): the
 search time (``plan_time_s``), expansions, time per expansion, the time of the lower bound
@@ -82,6 +86,11 @@ WORLDS = [
     World("occupancy", 80, 640, 24),
     World("maze", 40, 25, 33),
     World("maze", 80, 100, 34),
+    World("fixed", 160, 5, 41),
+    World("fixed", 160, 40, 42),
+    World("fixed", 160, 160, 43),
+    World("fixed", 160, 640, 44),
+    World("fixed", 160, 2560, 5),  # the circles series' 160 m world
 ]
 
 
@@ -210,7 +219,7 @@ def scenario_dict(w: World, folder: Path) -> dict:
     s = float(w.size_m)
     a, b = _ends(s)
     world: dict = {"bounds": [0.0, s, 0.0, s], "body_radius_m": BODY_M}
-    if w.kind == "circles":
+    if w.kind in ("circles", "fixed"):
         world["circles"] = circles_of(w)
     elif w.kind == "polygons":
         world["polygons"] = polygons_of(w)
@@ -241,7 +250,7 @@ def scenario_dict(w: World, folder: Path) -> dict:
 def write_scenario(w: World, folder: Path) -> Path:
     import yaml
 
-    path = folder / f"{w.kind}_{int(w.size_m)}.yaml"
+    path = folder / f"{w.kind}_{int(w.size_m)}_{w.n}.yaml"
     if not path.exists():
         path.write_text(yaml.safe_dump(scenario_dict(w, folder), sort_keys=False))
     return path

@@ -79,6 +79,15 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
     "tested arc (default: the scenario's).",
 )
 @click.option(
+    "--heuristic",
+    type=click.Choice(["straight", "field"]),
+    default=None,
+    help="The search's heuristic: 'straight' (straight-line distance x the least cost per "
+    "metre, obstacles ignored; proven admissible) or 'field' (a grid distance field around the "
+    "obstacles: fewer expansions behind walls, an estimate; the trade-off label searches keep "
+    "the straight line). Default: the scenario's planner.heuristic.",
+)
+@click.option(
     "--compare-modes",
     is_flag=True,
     help="Leg-wheel robot: mixed-mode plan vs walking only vs skating wherever possible.",
@@ -129,7 +138,7 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 @schedule_options
 @json_option
 def command(
-    scenario, cost, tie_break, compare, model_file, straight, compare_modes, no_recharge,
+    scenario, cost, tie_break, compare, model_file, straight, heuristic, compare_modes, no_recharge,
     max_duration_s, max_energy_j, within_battery, tradeoff_time_s, refine, refine_time_s, pareto,
     out_dir, schedule_format, command_topics, as_json
 ) -> None:  # fmt: skip
@@ -148,6 +157,12 @@ def command(
         {"plan_mode": mode, "refine": "--refine" if refine else "a plan without --refine"}
     )
     scen = _load(scenario, model_file, straight, load_scenario)
+    if heuristic is not None:
+        import dataclasses
+
+        scen = dataclasses.replace(
+            scen, planner=dataclasses.replace(scen.planner, heuristic=heuristic)
+        )
     if refine and scen.model_name == "legwheel":
         from locopower.planning.scenarios.tradeoff import refine_outcome
 

@@ -91,3 +91,26 @@ def test_an_impossible_deadline_is_certified(scen):
     assert constrained_bound(scen, "energy", "max_duration_s", 1.001 * length * t0)["bound"] < 1e9
     r = plan_within_duration(scen, 0.999 * length * t0)
     assert r.status == "infeasible"
+
+
+def test_constrained_and_front_bounds_take_the_plans_budget():
+    """With a zero budget the path-length bound of a constrained plan and of a front stops after
+    its first round (the straight line), says so, and stays below the exact one."""
+    import dataclasses
+
+    from locopower.planning.core.world import PlanarWorld
+    from locopower.planning.scenarios.bounds import front_bounds
+
+    scen = load_scenario("E")
+    rng = np.random.default_rng(3)
+    circles = tuple((float(x), float(y), 0.5) for x, y in
+                    zip(rng.uniform(3, 27, 60), rng.uniform(3, 27, 60), strict=True))  # fmt: skip
+    w = PlanarWorld(bounds_m=scen.world.bounds_m, circles=circles, body_radius_m=0.3)
+    scen = dataclasses.replace(scen, world=w)
+    exact = constrained_bound(scen, "energy", "max_duration_s", 1e4)
+    cut = constrained_bound(scen, "energy", "max_duration_s", 1e4, time_budget_s=0.0)
+    assert "time budget" in cut["method"] and "time budget" not in exact["method"]
+    assert 0 < cut["bound"] <= exact["bound"] * (1 + 1e-12)
+    e_ex, t_ex = front_bounds(scen, [300.0], [5000.0])
+    e_cut, t_cut = front_bounds(scen, [300.0], [5000.0], time_budget_s=0.0)
+    assert e_cut[0] <= e_ex[0] * (1 + 1e-12) and t_cut[0] <= t_ex[0] * (1 + 1e-12)

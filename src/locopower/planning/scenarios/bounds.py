@@ -22,7 +22,7 @@ from locopower.planning.scenarios.running import build_objective
 from locopower.planning.tradeoff.bound import path_length_bound
 from locopower.planning.tradeoff.tradeoff_bound import chord, energy_within, time_within
 
-__all__ = ["bound_budget_s", "constrained_bound", "front_bounds", "lower_bound"]
+__all__ = ["BOUND_SHARE", "bound_budget_s", "constrained_bound", "front_bounds", "lower_bound"]
 
 
 #: The share of a plan's search time its reported bound may take (:func:`bound_budget_s`).
@@ -86,19 +86,20 @@ def lower_bound(scenario, cost: str, outcome=None,
     return {"cost": cost, "bound": bound, "method": method, "value": value, "gap_pct": gap}
 
 
-def constrained_bound(scenario, minimised: str, constraint: str, limit: float,
-                      outcome=None) -> dict[str, Any]:  # fmt: skip
+def constrained_bound(scenario, minimised: str, constraint: str, limit: float, outcome=None,
+                      time_budget_s: float | None = None) -> dict[str, Any]:  # fmt: skip
     """:func:`lower_bound`'s document for a constrained plan: ``minimised`` (energy or
     time) under ``constraint`` (``max_duration_s`` or ``max_energy_j``) ``<= limit``. With an
     XRL power model the bound is the trade-off chord's (the larger of it and the unconstrained
-    bound; ``method`` says which); otherwise the unconstrained bound."""
-    doc = lower_bound(scenario, minimised, outcome)
+    bound; ``method`` says which); otherwise the unconstrained bound. ``time_budget_s``: the
+    path-length bound's budget, as in :func:`lower_bound`."""
+    doc = lower_bound(scenario, minimised, outcome, time_budget_s)
     doc["constraint"], doc["limit"] = constraint, float(limit)
     pair = (minimised, constraint) in (("energy", "max_duration_s"), ("time", "max_energy_j"))
     if not (scenario.has_power_model and pair):
         return doc
     robot = scenario.model.robot  # the XRL model (the robots with a power model)
-    length, how = path_length_bound(scenario)
+    length, how = path_length_bound(scenario, time_budget_s)
     ends = chord(robot)
     t0, m0, t1, m1 = ends
     if minimised == "energy":
@@ -131,18 +132,19 @@ def constrained_bound(scenario, minimised: str, constraint: str, limit: float,
     return doc
 
 
-def front_bounds(scenario, durations_s, energies_j):
+def front_bounds(scenario, durations_s, energies_j, time_budget_s: float | None = None):
     """Arrays ``(e_lb, t_lb)``: per point the least energy [J] within its duration and the
     least time [s] within its energy (the chord bounds, at least the unconstrained ones), for
-    a front's points; ``nan`` where no bound applies."""
+    a front's points; ``nan`` where no bound applies. ``time_budget_s``: the path-length
+    bound's budget, as in :func:`lower_bound` (one bound serves all the points)."""
     t = np.asarray(durations_s, float)
     e = np.asarray(energies_j, float)
-    e0 = lower_bound(scenario, "energy")["bound"]
-    t0 = lower_bound(scenario, "time")["bound"]
+    e0 = lower_bound(scenario, "energy", None, time_budget_s)["bound"]
+    t0 = lower_bound(scenario, "time", None, time_budget_s)["bound"]
     e_lb = np.full(t.shape, e0, float)
     t_lb = np.full(e.shape, t0, float)
     if scenario.has_power_model:
-        length, _ = path_length_bound(scenario)
+        length, _ = path_length_bound(scenario, time_budget_s)
         ends = chord(scenario.model.robot)
         if length > 0:
             e_lb = np.maximum(e_lb, [length * energy_within(x / length, ends) for x in t])

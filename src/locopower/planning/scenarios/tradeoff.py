@@ -24,7 +24,12 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.core.result import PlannerStatus
-from locopower.planning.scenarios.bounds import constrained_bound, front_bounds, lower_bound
+from locopower.planning.scenarios.bounds import (
+    BOUND_SHARE,
+    constrained_bound,
+    front_bounds,
+    lower_bound,
+)
 from locopower.planning.scenarios.loading import Scenario
 from locopower.planning.scenarios.running import (
     PlanOutcome,
@@ -161,8 +166,9 @@ class ConstrainedOutcome:
             for k in ("energy_j", "distance_m", "duration_s", "edges", "cost"):
                 doc[k] = None
         doc["bound"] = constrained_bound(
-            self.scenario, self.minimised, self.constraint, self.limit, self.plan
-        )
+            self.scenario, self.minimised, self.constraint, self.limit, self.plan,
+            BOUND_SHARE * self.search.search_time_s,
+        )  # fmt: skip
         return doc
 
 
@@ -268,7 +274,7 @@ class ParetoFront:
 
         e = np.array([p.energy_j for p in self.points], dtype=float)
         t = np.array([p.duration_s for p in self.points], dtype=float)
-        e_lb, t_lb = front_bounds(self.scenario, t, e)
+        e_lb, t_lb = front_bounds(self.scenario, t, e, self.bound_budget_s)
         return pd.DataFrame(
             {
                 "point": np.arange(len(self.points)),
@@ -280,6 +286,12 @@ class ParetoFront:
                 "duration_gap_pct": 100.0 * (t - t_lb) / t_lb,
             }
         )
+
+    @property
+    def bound_budget_s(self) -> float:
+        """The time budget [s] of the front's path-length bound: :data:`BOUND_SHARE` of the
+        label search's time, as a single plan's bound (one bound serves every point)."""
+        return BOUND_SHARE * float(self.search.search_time_s)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -308,7 +320,8 @@ class ParetoFront:
         ax.plot(df["duration_s"], df["energy_j"], "o", ms=4, label="Pareto-optimal plans")
         if len(df):
             t = np.linspace(float(df["duration_s"].min()), float(df["duration_s"].max()), 200)
-            e_lb, _ = front_bounds(self.scenario, t, np.full(t.shape, np.nan))
+            e_lb, _ = front_bounds(self.scenario, t, np.full(t.shape, np.nan),
+                                   self.bound_budget_s)  # fmt: skip
             ax.plot(t, e_lb, "--", color="C3", lw=1,
                     label="lower bound: least energy within the duration")  # fmt: skip
         for i in self.pick():
@@ -376,8 +389,9 @@ def refine_outcome(scenario: Scenario, outcome: PlanOutcome, cost: str | None = 
     problem = build_problem(scenario, cost)
     r = refine_plan(problem, outcome.result, time_budget_s=time_budget_s, cost_name=cost)
     refined = outcome_of(scenario, r.plan) if r.improved else outcome
-    b0 = lower_bound(scenario, cost, outcome)
-    b1 = lower_bound(scenario, cost, refined)
+    budget = BOUND_SHARE * float(outcome.result.plan_time_s)  # the plan's own bound's budget
+    b0 = lower_bound(scenario, cost, outcome, budget)
+    b1 = lower_bound(scenario, cost, refined, budget)
     summary = {
         "cost": cost,
         "lattice_cost": r.lattice_cost,
