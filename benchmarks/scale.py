@@ -268,6 +268,7 @@ def worker(path: str, backend: str, heuristic: str, bound: bool) -> None:
 
     import scipy.sparse.csgraph  # noqa: F401  (imports are not the bound's time)
 
+    import locopower.planning.tradeoff.visibility  # noqa: F401  (nor its modules')
     from locopower.planning import plan
     from locopower.planning.scenarios import bounds
     from locopower.planning.scenarios.loading import load_scenario

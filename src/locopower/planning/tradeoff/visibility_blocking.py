@@ -24,6 +24,7 @@ __all__ = [
 
 _CHUNK = 1 << 16  # segments tested against the discs at once
 _COMPILED_FROM = 2_000_000  # segment-disc pairs from which the compiled loop is used
+_DENSE_PAIRS_UP_TO = 300  # discs up to which overlapping pairs are found without a k-d tree
 
 
 class OverBudget(Exception):
@@ -232,11 +233,15 @@ def arcs_blocked(disc, t0, dt, discs, blockers, tol) -> np.ndarray:
     pts = c[:, None, :] + r[:, None, None] * np.stack([np.cos(t), np.sin(t)], axis=2)  # (a, 5, 2)
     # overlapping pairs of discs (d, q), d != q, q a real disc (row >= 2)
     k = discs.shape[0]
-    from scipy.spatial import cKDTree
-
-    tree = cKDTree(discs[:, :2])
     rmax = float(discs[:, 2].max())
-    pairs = tree.query_pairs(2.0 * rmax, output_type="ndarray")
+    if k <= _DENSE_PAIRS_UP_TO:  # all pairs at once (no SciPy import for a few discs)
+        ii, jj = np.triu_indices(k, 1)
+        near = np.hypot(*(discs[ii, :2] - discs[jj, :2]).T) <= 2.0 * rmax
+        pairs = np.column_stack([ii[near], jj[near]])
+    else:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(discs[:, :2]).query_pairs(2.0 * rmax, output_type="ndarray")
     if pairs.size:
         pd = np.concatenate([pairs[:, 0], pairs[:, 1]])
         pq = np.concatenate([pairs[:, 1], pairs[:, 0]])
