@@ -269,7 +269,19 @@ def physics_energy_per_metre_bound(
 
 def xrl_energy_per_metre_bound(robot: XrlModel, *, rtol: float = 1e-9) -> EnergyPerMetreBound:
     """:func:`energy_per_metre_bound` over an XRL model's control box: frequencies and turn
-    gains in its kinematic model's tested ranges, and straight motion."""
+    gains in its kinematic model's tested ranges, and straight motion (computed once per
+    model and ``rtol`` in a process: the plan's heuristic and its reported bound share it)."""
+    key = (repr(robot.kinematics.to_dict()), repr(robot.power.to_dict()), float(rtol))
+    hit = _XRL_BOUND_CACHE.get(key)
+    if hit is None:
+        hit = _XRL_BOUND_CACHE[key] = _xrl_energy_per_metre_bound(robot, rtol)
+    return hit
+
+
+_XRL_BOUND_CACHE: dict[tuple, EnergyPerMetreBound] = {}
+
+
+def _xrl_energy_per_metre_bound(robot: XrlModel, rtol: float) -> EnergyPerMetreBound:
     kin = robot.kinematics
     f0, f1 = kin.frequency_range_hz
     g0, g1 = kin.turn_gain_range

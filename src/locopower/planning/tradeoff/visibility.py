@@ -125,7 +125,7 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     while True:
         rounds += 1
         t_round = time.perf_counter()
-        deadline = math.inf if time_budget_s is None or rounds == 1 else t0 + time_budget_s
+        deadline = math.inf if time_budget_s is None else t0 + time_budget_s
         try:  # (the first round, the straight line among no obstacle, always completes)
             if rounds == 1:  # no obstacle: the straight line (no graph to build)
                 length, pts, arcs = float(np.hypot(*(g - s))), np.vstack([s, g]), np.zeros((0, 2))
@@ -138,7 +138,11 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
                                    int(keep.sum()), rounds - 1)  # fmt: skip
         hits = np.zeros(obs.n_units, bool)
         if math.isfinite(length):
-            hits = units_hit(pts, arcs, obs, used | drop, tol)
+            try:  # this round's length is a bound already; the test says if it is exact
+                hits = units_hit(pts, arcs, obs, used | drop, tol, deadline)
+            except OverBudget:
+                return VisibilityBound(max(length - goal_radius_m, 0.0), False,
+                                       int(used.sum()), int(keep.sum()), rounds)  # fmt: skip
         now = time.perf_counter()
         # stop when the next round would end past the budget: its graph has (m'/m)^2 times
         # the tangents, each tested against (m'/m) times the discs

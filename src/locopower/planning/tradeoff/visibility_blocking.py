@@ -192,9 +192,10 @@ def _pts_disc_hits(p, discs, tol) -> np.ndarray:
     return np.any((lim > 0) & (d2 < lim * lim), axis=0)
 
 
-def units_hit(pts, arcs, obs: Obstacles, skip: np.ndarray, tol) -> np.ndarray:
+def units_hit(pts, arcs, obs: Obstacles, skip: np.ndarray, tol,
+              deadline: float = math.inf) -> np.ndarray:  # fmt: skip
     """Units not in ``skip`` whose obstacles the path (segments between ``pts``, and the arc
-    samples ``arcs``) enters."""
+    samples ``arcs``) enters (:class:`OverBudget` past ``deadline``)."""
     hit = np.zeros(obs.n_units, dtype=bool)
     if len(pts) < 2:
         return hit
@@ -207,6 +208,7 @@ def units_hit(pts, arcs, obs: Obstacles, skip: np.ndarray, tol) -> np.ndarray:
     pb = obs.poly_bounds[cand]
     near = _seg_disc_hits(a, b, pb, -tol) | _pts_disc_hits(arcs, pb, -tol)
     for k in cand[near] + nc:
+        check_deadline(deadline)
         u = obs.unit(int(k))
         if (
             _seg_disc_hits(a, b, u.discs, tol).any()

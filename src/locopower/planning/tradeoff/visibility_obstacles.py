@@ -178,10 +178,14 @@ def relaxed_obstacles(world, check_spacing_m: float = 0.0) -> Obstacles:
     c = c[c[:, 2] > 0]
     polys = tuple(np.asarray(p.vertices, float) for p in world.polygons)
     bounds = np.zeros((len(polys), 3))
-    for k, v in enumerate(polys):
-        mid = 0.5 * (v.min(axis=0) + v.max(axis=0))
-        bounds[k, :2] = mid
-        bounds[k, 2] = float(np.sqrt(((v - mid) ** 2).sum(axis=1)).max()) * (1 + 1e-9) + rho
+    if polys:  # all at once: every vertex in one array, reduced per polygon
+        lens = np.array([len(v) for v in polys])
+        starts = np.r_[0, np.cumsum(lens)[:-1]]
+        allv = np.concatenate(polys)
+        mid = 0.5 * (np.minimum.reduceat(allv, starts) + np.maximum.reduceat(allv, starts))
+        bounds[:, :2] = mid
+        far = np.maximum.reduceat(np.hypot(*(allv - np.repeat(mid, lens, axis=0)).T), starts)
+        bounds[:, 2] = far * (1 + 1e-9) + rho
     return Obstacles(c, polys, bounds, rho)
 
 
