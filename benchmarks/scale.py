@@ -373,6 +373,11 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--folder", default=None, help="where the scenario files go (default: tmp)")
     ap.add_argument("--json", dest="json_out", default=None, help="write the rows to this file")
+    ap.add_argument(
+        "--repeat", type=int, default=1,
+        help="workers per row; the row shows the one with the least search time (a loaded "
+        "machine's noise is one-sided)",
+    )  # fmt: skip
     ap.add_argument("--worker", nargs=3, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -401,7 +406,9 @@ def main(argv=None) -> int:
             proc = _run_process(path, args.budget_s)
         for backend in args.backends.split(","):
             for heur in args.heuristics.split(","):
-                r = _run_worker(path, backend, heur, args.budget_s)
+                runs = [_run_worker(path, backend, heur, args.budget_s)
+                        for _ in range(max(1, args.repeat))]  # fmt: skip
+                r = min(runs, key=lambda x: x.get("plan_time_s", math.inf))
                 r.update(world=w.name, backend=backend, heuristic=heur, **proc)
                 rows.append(r)
                 exp = r.get("expansions")
