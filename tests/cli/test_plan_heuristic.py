@@ -51,3 +51,13 @@ def test_heuristic_option_overrides_the_scenario(run_cli, walls):
 
 def test_bad_heuristic_is_one_error_line(user_error, walls):
     user_error(["plan", walls, "--heuristic", "fast"], "--heuristic", "fast", "straight")
+
+
+def test_field_heuristic_with_an_objective_without_a_model(run_cli):
+    """Scenario A's distance objective (no ``model`` attribute): the field heuristic takes the
+    position dimensions from the model it is built for (it raised AttributeError)."""
+    code, out, err = run_cli("plan", "A", "--heuristic", "field", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["status"] == "found"
+    assert doc["distance_m"] >= doc["bound"]["bound"]  # the bound holds for the field's plan

@@ -40,18 +40,22 @@ class FieldHeuristicObjective(ObjectiveBase):
         The distance field to the goal of the problem.
     rate
         Cost per metre of the wrapped objective's straight-line heuristic.
+    position_dims
+        The state's position dimensions (the field is over the first two).
     """
 
-    def __init__(self, objective, field: DistanceField, rate: float) -> None:
+    def __init__(self, objective, field: DistanceField, rate: float,
+                 position_dims: tuple[int, ...] = (0, 1)) -> None:  # fmt: skip
         self.objective = objective
         self.field = field
         self.rate = float(rate)
+        self.position_dims = tuple(int(d) for d in position_dims)
         self._h = FieldHeuristic(field)
         self.name = objective.name
         self.tie_break_name = getattr(objective, "tie_break_name", "")
 
     def __getattr__(self, item):  # everything else is the wrapped objective's
-        if item in ("objective", "field", "rate", "_h"):
+        if item in ("objective", "field", "rate", "_h", "position_dims"):
             raise AttributeError(item)
         return getattr(self.objective, item)
 
@@ -87,7 +91,7 @@ class FieldHeuristicObjective(ObjectiveBase):
     def heuristics(self, states, goal):
         """``(b,)`` heuristic of states ``(b, n)``."""
         s = np.atleast_2d(np.asarray(states, dtype=float))
-        gd = goal_distance_fn(goal, self.model.position_dims)(s)
+        gd = goal_distance_fn(goal, self.position_dims)(s)
         lb = self._lb(s)
         return self.rate * np.where(gd >= lb, gd, lb)
 
@@ -96,7 +100,7 @@ class FieldHeuristicObjective(ObjectiveBase):
 
     def scalar_heuristic_fn(self, goal):
         """Scalar twin of :meth:`heuristics` (a state as a list)."""
-        gap = scalar_goal_distance_fn(goal, tuple(self.model.position_dims))
+        gap = scalar_goal_distance_fn(goal, self.position_dims)
         if gap is None:
             return None
         lb = self._h.scalar_fn()
@@ -156,4 +160,4 @@ def with_heuristic(objective, heuristic: str, problem_world, goal, model):
                                 0.0 if spacing is None else float(spacing))  # fmt: skip
     if not math.isfinite(float(rate)) or rate < 0:
         raise ConfigError(f"the objective's per-metre rate {rate!r} is not finite")
-    return FieldHeuristicObjective(objective, field, float(rate))
+    return FieldHeuristicObjective(objective, field, float(rate), dims)
