@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.planning.tradeoff.visibility_blocking import OverBudget, units_hit
-from locopower.planning.tradeoff.visibility_graph import SCIPY_MIN_DISCS, graph_shortest_path
+from locopower.planning.tradeoff.visibility_graph import graph_shortest_path
 from locopower.planning.tradeoff.visibility_obstacles import (
     Obstacles,
     point_blocker_gap,
@@ -90,11 +90,6 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     subset used; ``None``: until exact)."""
     t0 = time.perf_counter()
     obs = relaxed_obstacles(world, check_spacing_m)
-    if obs.circles.shape[0] + sum(len(v) for v in obs.polygons) > SCIPY_MIN_DISCS:
-        t_import = time.perf_counter()  # SciPy's graph search, imported outside the budget
-        import scipy.sparse.csgraph  # noqa: F401
-
-        t0 += time.perf_counter() - t_import
     g = np.asarray(goal_xy, float).reshape(2)
     s = np.asarray(start_xy, float).reshape(2)
     scale = 1.0 + float(np.abs(obs.circles[:, :2]).max(initial=0.0))

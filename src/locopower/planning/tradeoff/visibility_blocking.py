@@ -65,8 +65,9 @@ def seg_concave_blocked(a, b, polys, tol) -> np.ndarray:
     return out
 
 
-def seg_disc_blocked(a, b, discs, tol) -> np.ndarray:
-    """``(m,)``: whether segment ``a[i] -> b[i]`` enters the interior of some disc."""
+def seg_disc_blocked(a, b, discs, tol, deadline: float = math.inf) -> np.ndarray:
+    """``(m,)``: whether segment ``a[i] -> b[i]`` enters the interior of some disc (the NumPy
+    loop checks ``deadline`` per chunk)."""
     out = np.zeros(a.shape[0], dtype=bool)
     if not discs.shape[0]:
         return out
@@ -83,6 +84,7 @@ def seg_disc_blocked(a, b, discs, tol) -> np.ndarray:
     c, r = discs[:, :2], discs[:, 2]
     step = max(1, _CHUNK // discs.shape[0])
     for s in range(0, a.shape[0], step):
+        check_deadline(deadline)
         aa, bb = a[s : s + step], b[s : s + step]
         d = bb - aa
         len2 = (d * d).sum(axis=1)

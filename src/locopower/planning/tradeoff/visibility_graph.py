@@ -19,15 +19,11 @@ from locopower.planning.tradeoff.visibility_blocking import (
     seg_disc_blocked,
 )
 
-__all__ = ["SCIPY_MIN_DISCS", "SMALL_GRAPH_VERTICES", "graph_shortest_path"]
+__all__ = ["SMALL_GRAPH_VERTICES", "graph_shortest_path"]
 
 #: Graphs of at most this many vertices are searched without SciPy (:func:`_dijkstra_small`;
 #: a few milliseconds at this size).
 SMALL_GRAPH_VERTICES = 4000
-#: Worlds of more discs (circles plus polygon vertices) than this may need SciPy's Dijkstra;
-#: :func:`locopower.planning.tradeoff.visibility.shortest_path_bound` imports it before its
-#: clock starts (``4 C(k, 2)`` bitangents: 33 discs give about 4 000 vertices).
-SCIPY_MIN_DISCS = 32
 
 
 def _bitangents(discs: np.ndarray):
@@ -119,7 +115,7 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
         ok = _supporting(i, j, pi, pj, discs, grp, tol)
         i, j, pi, pj = i[ok], j[ok], pi[ok], pj[ok]
     check_deadline(deadline)
-    blocked = seg_disc_blocked(pi, pj, discs[2:], tol)
+    blocked = seg_disc_blocked(pi, pj, discs[2:], tol, deadline)
     free = ~blocked
     check_deadline(deadline)
     if blockers:
@@ -166,10 +162,12 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
     n = 2 * m + 2
     rows_, cols_, w_all = np.concatenate(rows), np.concatenate(cols), np.concatenate(w)
     if n <= SMALL_GRAPH_VERTICES:
-        dist, pred = _dijkstra_small(n, rows_, cols_, w_all, 2 * m)
-    else:
+        dist, pred = _dijkstra_small(n, rows_, cols_, w_all, 2 * m, deadline)
+    else:  # (SciPy's graph package imported here, when first needed: ~0.3 s, in the budget)
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import dijkstra
+
+        check_deadline(deadline)
 
         g = coo_matrix((w_all, (rows_, cols_)), shape=(n, n)).tocsr()
         dist, pred = dijkstra(g, directed=False, indices=2 * m, return_predecessors=True)
@@ -196,10 +194,11 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
     return length, pts, (np.vstack(arcs) if arcs else np.zeros((0, 2)))
 
 
-def _dijkstra_small(n: int, rows, cols, w, source: int):
+def _dijkstra_small(n: int, rows, cols, w, source: int, deadline: float = math.inf):
     """Distances and predecessors (``-9999``: none, as SciPy's) from ``source`` over the
     undirected edges ``rows[e] -- cols[e]`` of lengths ``w[e]`` (a parallel pair: the shorter
-    counts, as ``dijkstra(directed=False)``); a binary heap with lazy deletion."""
+    counts, as ``dijkstra(directed=False)``); a binary heap with lazy deletion (the deadline
+    checked every 512 settled vertices)."""
     import heapq
 
     a = np.concatenate([rows, cols])
@@ -212,11 +211,15 @@ def _dijkstra_small(n: int, rows, cols, w, source: int):
     done = [False] * n
     dist[source] = 0.0
     heap = [(0.0, source)]
+    settled = 0
     while heap:
         d, u = heapq.heappop(heap)
         if done[u]:
             continue
         done[u] = True
+        settled += 1
+        if not settled & 511:
+            check_deadline(deadline)
         for e in range(first[u], first[u + 1]):
             v, nd = to[e], d + length[e]
             if nd < dist[v]:
