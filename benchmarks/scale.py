@@ -303,8 +303,13 @@ def worker(path: str, backend: str, heuristic: str, bound: bool) -> None:
     print(json.dumps(row), flush=True)
     if bound:
         t = time.perf_counter()
-        budget = bounds.bound_budget_s(outcome) if hasattr(bounds, "bound_budget_s") else None
-        doc = bounds.lower_bound(scen, "energy", outcome, *([budget] if budget else []))
+        if hasattr(bounds, "bound_work"):  # the plan's own budget (in work)
+            work = bounds.bound_work(outcome.result.expansions)
+            doc = bounds.lower_bound(scen, "energy", outcome, work_budget=work)
+        elif hasattr(bounds, "bound_budget_s"):  # (older code: a time budget)
+            doc = bounds.lower_bound(scen, "energy", outcome, bounds.bound_budget_s(outcome))
+        else:
+            doc = bounds.lower_bound(scen, "energy", outcome)
         row = {
             "bound_s": time.perf_counter() - t,
             "bound_j": doc["bound"],

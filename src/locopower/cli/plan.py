@@ -143,7 +143,7 @@ def command(
     out_dir, schedule_format, command_topics, as_json
 ) -> None:  # fmt: skip
     from locopower.cli._applies import refuse_inapplicable
-    from locopower.planning.scenarios.bounds import bound_budget_s, lower_bound
+    from locopower.planning.scenarios.bounds import bound_work, lower_bound
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import (
         compare_scenario,
@@ -190,9 +190,9 @@ def command(
         cmp = compare_scenario(scen, tie_break)  # --cost with --compare: refused above
         _refuse_invalid(scen.name, cmp.energy.summary(), cmp.distance.summary())
         doc.update(cmp.to_dict())
-        budget = bound_budget_s(cmp.energy)
-        doc["energy"]["bound"] = lower_bound(scen, "energy", cmp.energy, budget)
-        doc["distance"]["bound"] = lower_bound(scen, "distance", cmp.distance, budget)
+        work = bound_work(cmp.energy.result.expansions)
+        doc["energy"]["bound"] = lower_bound(scen, "energy", cmp.energy, work_budget=work)
+        doc["distance"]["bound"] = lower_bound(scen, "distance", cmp.distance, work_budget=work)
         if out is not None:
             files += _write_csv(cmp.energy.to_dataframe(), out / "path_energy.csv")
             files += _write_csv(cmp.distance.to_dataframe(), out / "path_distance.csv")
@@ -201,7 +201,9 @@ def command(
         outcome = plan_scenario(scen, cost, tie_break)
         _refuse_invalid(scen.name, outcome.summary())
         doc.update(outcome.summary())
-        doc["bound"] = lower_bound(scen, cost or scen.cost, outcome, bound_budget_s(outcome))
+        doc["bound"] = lower_bound(
+            scen, cost or scen.cost, outcome, work_budget=bound_work(outcome.result.expansions)
+        )
         if refine:
             outcome = refine_into(doc, scen, outcome, cost, refine_time_s)
         if out is not None:

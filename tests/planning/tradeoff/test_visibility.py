@@ -243,3 +243,27 @@ def test_supporting_line_rule_keeps_the_shortest_path(seed):
     with_rule, _, _ = _shortest(discs, blockers, concave, s, g, 1e-9, groups=groups)
     every, _, _ = _shortest(discs, blockers, concave, s, g, 1e-9)
     assert with_rule == pytest.approx(every, abs=1e-9)
+
+
+def test_work_budget_is_deterministic_and_named():
+    """The plans' bounds stop on work (segment-disc tests), not on the clock: the same budget
+    gives the same rounds and length on every run; zero stops after the straight line; a
+    budget past the exact graph's work changes nothing; the method names the budget."""
+    from locopower.planning.tradeoff.visibility import ROUND_WORK
+
+    w = _circle_world(7, 40, body=0.3)
+    args = (w, (0, 0), (10, 0.5), 0.5, 0.1)
+    exact = shortest_path_bound(*args)
+    assert exact.exact and exact.rounds >= 3  # (the cut below has rounds to cut)
+    cut = shortest_path_bound(*args, work_budget=0.0)
+    assert not cut.exact and cut.rounds == 1
+    assert cut.length_m == pytest.approx(math.hypot(10, 0.5) - 0.5, abs=1e-12)
+    k = 2 + exact.used
+    mid = ROUND_WORK + 2.0 * 3**3 + 1.0  # the first graph over one disc only, if that is next
+    runs = {shortest_path_bound(*args, work_budget=mid) for _ in range(3)}
+    assert len(runs) == 1  # deterministic
+    big = shortest_path_bound(*args, work_budget=exact.rounds * (ROUND_WORK + 2.0 * k**3))
+    assert big == exact
+    scen = load_scenario("E")
+    _, how = path_length_bound(scen, work_budget=0.0)
+    assert "work budget 0 tests reached" in how

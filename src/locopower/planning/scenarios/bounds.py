@@ -22,28 +22,48 @@ from locopower.planning.scenarios.running import build_objective
 from locopower.planning.tradeoff.bound import path_length_bound
 from locopower.planning.tradeoff.tradeoff_bound import chord, energy_within, time_within
 
-__all__ = ["BOUND_SHARE", "bound_budget_s", "constrained_bound", "front_bounds", "lower_bound"]
+__all__ = [
+    "BOUND_SHARE",
+    "TESTS_PER_EXPANSION",
+    "bound_budget_s",
+    "bound_work",
+    "constrained_bound",
+    "front_bounds",
+    "lower_bound",
+]
 
 
-#: The share of a plan's search time its reported bound may take (:func:`bound_budget_s`).
+#: The share of a search's work its reported bound may take (:func:`bound_work`).
 BOUND_SHARE = 0.1
+#: An expansion's work counted in the visibility bound's segment-disc tests: an expansion of
+#: the compiled planner takes 8-25 us, a test 10-20 ns in NumPy (measured on the shared
+#: 2-core machine, docs/planning-scale.md), about 1 000 tests.
+TESTS_PER_EXPANSION = 1000.0
+
+
+def bound_work(expansions: int) -> float:
+    """The work budget of a reported bound (segment-disc tests, see
+    :func:`~locopower.planning.tradeoff.visibility.shortest_path_bound`): :data:`BOUND_SHARE`
+    of the search's ``expansions`` times :data:`TESTS_PER_EXPANSION`. Counted in work, not
+    seconds, so a plan reports the same bound on every run and machine; its first round (the
+    straight line, a fraction of a millisecond) always completes."""
+    return BOUND_SHARE * TESTS_PER_EXPANSION * float(expansions)
 
 
 def bound_budget_s(outcome) -> float:
-    """The time budget [s] of a plan's reported bound: :data:`BOUND_SHARE` (10 %) of its
-    search time. The first round of the visibility bound (the straight line, a fraction of a
-    millisecond) always completes, so the bound never costs much more than that."""
+    """A time budget [s] of :data:`BOUND_SHARE` of ``outcome``'s search time (the plans'
+    bounds use :func:`bound_work`; this one is for callers that want seconds)."""
     return BOUND_SHARE * float(outcome.result.plan_time_s)
 
 
-def lower_bound(scenario, cost: str, outcome=None,
-                time_budget_s: float | None = None) -> dict[str, Any]:  # fmt: skip
+def lower_bound(scenario, cost: str, outcome=None, time_budget_s: float | None = None,
+                work_budget: float | None = None) -> dict[str, Any]:  # fmt: skip
     """``{"cost", "bound", "method", "value", "gap_pct"}`` for ``cost`` (energy, distance or
     time); ``value`` and ``gap_pct`` come from ``outcome`` (a
     :class:`~locopower.planning.scenarios.running.PlanOutcome`) when given and found.
-    ``time_budget_s``: the path-length bound's budget (``None``: exact; see
+    ``time_budget_s``, ``work_budget``: the path-length bound's budgets (``None``: exact; see
     :func:`~locopower.planning.tradeoff.bound.path_length_bound`)."""
-    length, how = path_length_bound(scenario, time_budget_s)
+    length, how = path_length_bound(scenario, time_budget_s, work_budget)
     if cost == "energy":
         if scenario.has_power_model:
             from locopower.planning.energy.bound import xrl_energy_per_metre_bound
@@ -87,19 +107,20 @@ def lower_bound(scenario, cost: str, outcome=None,
 
 
 def constrained_bound(scenario, minimised: str, constraint: str, limit: float, outcome=None,
-                      time_budget_s: float | None = None) -> dict[str, Any]:  # fmt: skip
+                      time_budget_s: float | None = None,
+                      work_budget: float | None = None) -> dict[str, Any]:  # fmt: skip
     """:func:`lower_bound`'s document for a constrained plan: ``minimised`` (energy or
     time) under ``constraint`` (``max_duration_s`` or ``max_energy_j``) ``<= limit``. With an
     XRL power model the bound is the trade-off chord's (the larger of it and the unconstrained
     bound; ``method`` says which); otherwise the unconstrained bound. ``time_budget_s``: the
     path-length bound's budget, as in :func:`lower_bound`."""
-    doc = lower_bound(scenario, minimised, outcome, time_budget_s)
+    doc = lower_bound(scenario, minimised, outcome, time_budget_s, work_budget)
     doc["constraint"], doc["limit"] = constraint, float(limit)
     pair = (minimised, constraint) in (("energy", "max_duration_s"), ("time", "max_energy_j"))
     if not (scenario.has_power_model and pair):
         return doc
     robot = scenario.model.robot  # the XRL model (the robots with a power model)
-    length, how = path_length_bound(scenario, time_budget_s)
+    length, how = path_length_bound(scenario, time_budget_s, work_budget)
     ends = chord(robot)
     t0, m0, t1, m1 = ends
     if minimised == "energy":
@@ -132,19 +153,20 @@ def constrained_bound(scenario, minimised: str, constraint: str, limit: float, o
     return doc
 
 
-def front_bounds(scenario, durations_s, energies_j, time_budget_s: float | None = None):
+def front_bounds(scenario, durations_s, energies_j, time_budget_s: float | None = None,
+                 work_budget: float | None = None):  # fmt: skip
     """Arrays ``(e_lb, t_lb)``: per point the least energy [J] within its duration and the
     least time [s] within its energy (the chord bounds, at least the unconstrained ones), for
     a front's points; ``nan`` where no bound applies. ``time_budget_s``: the path-length
     bound's budget, as in :func:`lower_bound` (one bound serves all the points)."""
     t = np.asarray(durations_s, float)
     e = np.asarray(energies_j, float)
-    e0 = lower_bound(scenario, "energy", None, time_budget_s)["bound"]
-    t0 = lower_bound(scenario, "time", None, time_budget_s)["bound"]
+    e0 = lower_bound(scenario, "energy", None, time_budget_s, work_budget)["bound"]
+    t0 = lower_bound(scenario, "time", None, time_budget_s, work_budget)["bound"]
     e_lb = np.full(t.shape, e0, float)
     t_lb = np.full(e.shape, t0, float)
     if scenario.has_power_model:
-        length, _ = path_length_bound(scenario, time_budget_s)
+        length, _ = path_length_bound(scenario, time_budget_s, work_budget)
         ends = chord(scenario.model.robot)
         if length > 0:
             e_lb = np.maximum(e_lb, [length * energy_within(x / length, ends) for x in t])

@@ -25,7 +25,7 @@ import numpy as np
 from locopower.errors import ConfigError
 from locopower.planning.core.result import PlannerStatus
 from locopower.planning.scenarios.bounds import (
-    BOUND_SHARE,
+    bound_work,
     constrained_bound,
     front_bounds,
     lower_bound,
@@ -167,7 +167,7 @@ class ConstrainedOutcome:
                 doc[k] = None
         doc["bound"] = constrained_bound(
             self.scenario, self.minimised, self.constraint, self.limit, self.plan,
-            BOUND_SHARE * self.search.search_time_s,
+            work_budget=bound_work(self.search.expansions),
         )  # fmt: skip
         return doc
 
@@ -274,7 +274,7 @@ class ParetoFront:
 
         e = np.array([p.energy_j for p in self.points], dtype=float)
         t = np.array([p.duration_s for p in self.points], dtype=float)
-        e_lb, t_lb = front_bounds(self.scenario, t, e, self.bound_budget_s)
+        e_lb, t_lb = front_bounds(self.scenario, t, e, work_budget=self.bound_work)
         return pd.DataFrame(
             {
                 "point": np.arange(len(self.points)),
@@ -288,10 +288,10 @@ class ParetoFront:
         )
 
     @property
-    def bound_budget_s(self) -> float:
-        """The time budget [s] of the front's path-length bound: :data:`BOUND_SHARE` of the
-        label search's time, as a single plan's bound (one bound serves every point)."""
-        return BOUND_SHARE * float(self.search.search_time_s)
+    def bound_work(self) -> float:
+        """The work budget of the front's path-length bound, from the label search's
+        expansions as a single plan's (:func:`bound_work`; one bound serves every point)."""
+        return bound_work(self.search.expansions)
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -321,7 +321,7 @@ class ParetoFront:
         if len(df):
             t = np.linspace(float(df["duration_s"].min()), float(df["duration_s"].max()), 200)
             e_lb, _ = front_bounds(self.scenario, t, np.full(t.shape, np.nan),
-                                   self.bound_budget_s)  # fmt: skip
+                                   work_budget=self.bound_work)  # fmt: skip
             ax.plot(t, e_lb, "--", color="C3", lw=1,
                     label="lower bound: least energy within the duration")  # fmt: skip
         for i in self.pick():
@@ -389,9 +389,9 @@ def refine_outcome(scenario: Scenario, outcome: PlanOutcome, cost: str | None = 
     problem = build_problem(scenario, cost)
     r = refine_plan(problem, outcome.result, time_budget_s=time_budget_s, cost_name=cost)
     refined = outcome_of(scenario, r.plan) if r.improved else outcome
-    budget = BOUND_SHARE * float(outcome.result.plan_time_s)  # the plan's own bound's budget
-    b0 = lower_bound(scenario, cost, outcome, budget)
-    b1 = lower_bound(scenario, cost, refined, budget)
+    work = bound_work(outcome.result.expansions)  # the plan's own bound's budget
+    b0 = lower_bound(scenario, cost, outcome, work_budget=work)
+    b1 = lower_bound(scenario, cost, refined, work_budget=work)
     summary = {
         "cost": cost,
         "lattice_cost": r.lattice_cost,

@@ -41,13 +41,14 @@ def _check_spacing_m(model) -> float:
 
 
 @functools.lru_cache(maxsize=32)
-def _visibility(world, start, goal, radius, spacing, budget):
+def _visibility(world, start, goal, radius, spacing, budget, work):
     from locopower.planning.tradeoff.visibility import shortest_path_bound
 
-    return shortest_path_bound(world, start, goal, radius, spacing, budget)
+    return shortest_path_bound(world, start, goal, radius, spacing, budget, work)
 
 
-def visibility_length_m(scenario, time_budget_s: float | None = None):
+def visibility_length_m(scenario, time_budget_s: float | None = None,
+                        work_budget: float | None = None):  # fmt: skip
     """The visibility-graph lower bound on the path length
     (:class:`~locopower.planning.tradeoff.visibility.VisibilityBound`, see the module
     docstring; ``time_budget_s``: its budget, ``None`` exact), or ``None`` where it does not
@@ -65,19 +66,23 @@ def visibility_length_m(scenario, time_budget_s: float | None = None):
     start = tuple(float(v) for v in np.asarray(scenario.start, float)[:2])
     centre = tuple(float(v) for v in np.asarray(goal.center, float)[:2])
     return _visibility(w, start, centre, float(goal.radius), _check_spacing_m(model),
-                       time_budget_s)  # fmt: skip
+                       time_budget_s, work_budget)  # fmt: skip
 
 
-def path_length_bound(scenario, time_budget_s: float | None = None) -> tuple[float, str]:
+def path_length_bound(scenario, time_budget_s: float | None = None,
+                      work_budget: float | None = None) -> tuple[float, str]:  # fmt: skip
     """``(L [m], how)``: the larger of the straight line and the visibility-graph length
-    (``time_budget_s``: the visibility graph's budget, ``None``: exact; past it the graph
-    holds only the obstacles added so far, a weaker bound that ``how`` names)."""
+    (``time_budget_s``, ``work_budget``: the visibility graph's budgets, in seconds and in
+    segment-disc tests, ``None``: exact; past one the graph holds only the obstacles added so
+    far, a weaker bound that ``how`` names)."""
     line = straight_line_m(scenario)
-    res = visibility_length_m(scenario, time_budget_s)
+    res = visibility_length_m(scenario, time_budget_s, work_budget)
     vis = None if res is None else res.length_m
     part = ""
     if res is not None and not res.exact:
-        part = (f"; time budget {time_budget_s:.3g} s reached: only {res.used} of the "
+        what = [f"time budget {time_budget_s:.3g} s"] if time_budget_s is not None else []
+        what += [f"work budget {work_budget:.3g} tests"] if work_budget is not None else []
+        part = (f"; {' or '.join(what)} reached: only {res.used} of the "
                 f"{res.total} obstacles in the graph (a relaxation, weaker)")  # fmt: skip
     if vis is not None and vis > line * (1 + 1e-12):
         rho = max(scenario.world.body_radius_m - 0.5 * _check_spacing_m(scenario.model), 0.0)

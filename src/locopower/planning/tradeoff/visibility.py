@@ -53,8 +53,13 @@ from locopower.planning.tradeoff.visibility_obstacles import (
     relaxed_obstacles,
 )
 
-__all__ = ["Obstacles", "VisibilityBound", "relaxed_obstacles", "shortest_length_m",
-           "shortest_path_bound"]  # fmt: skip
+__all__ = ["ROUND_WORK", "Obstacles", "VisibilityBound", "relaxed_obstacles",
+           "shortest_length_m", "shortest_path_bound"]  # fmt: skip
+
+#: The fixed work of one round of the lazy graph (building it, Dijkstra, the blocking test of
+#: its path), counted as this many segment-disc tests (about 0.2 ms of NumPy calls against
+#: 10-20 ns a test).
+ROUND_WORK = 20_000.0
 
 
 @dataclass(frozen=True)
@@ -82,12 +87,14 @@ class VisibilityBound:
 
 
 def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
-                        check_spacing_m: float = 0.0,
-                        time_budget_s: float | None = None) -> VisibilityBound:  # fmt: skip
+                        check_spacing_m: float = 0.0, time_budget_s: float | None = None,
+                        work_budget: float | None = None) -> VisibilityBound:  # fmt: skip
     """Lower bound on the length of every path of the disc robot from ``start_xy`` to the
     goal disc that is collision-checked at most ``check_spacing_m`` apart (module docstring).
-    ``time_budget_s``: stop adding obstacles after this long (the bound then holds for the
-    subset used; ``None``: until exact)."""
+    ``time_budget_s``: stop adding obstacles after this long; ``work_budget``: stop before a
+    round whose graph would bring the work past this many segment-disc tests (a round over
+    ``k`` discs counts ``ROUND_WORK + 2 k^3``: machine-independent, so the same bound on every
+    run); either way the bound then holds for the subset used (``None``: until exact)."""
     t0 = time.perf_counter()
     obs = relaxed_obstacles(world, check_spacing_m)
     g = np.asarray(goal_xy, float).reshape(2)
@@ -117,6 +124,7 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     used = np.zeros(obs.n_units, dtype=bool)
     rounds = 0
     last, last_used = 0.0, 0  # the last completed round's length and obstacle count
+    spent = 0.0  # the work of the rounds so far, in segment-disc tests (work_budget)
     while True:
         rounds += 1
         t_round = time.perf_counter()
@@ -145,6 +153,14 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
         m_next = m_now + int(hits[:nc].sum()) + 5 * int(hits[nc:].sum())
         grow = (m_next / m_now) ** 3 if m_now >= 20 else 2.0  # (small graphs: overheads)
         over = time_budget_s is not None and now + grow * (now - t_round) - t0 > time_budget_s
+        if hits.any() and work_budget is not None:  # the next round's work, in pair tests
+            k_next = 2 + int((used | hits)[:nc].sum())
+            k_next += sum(
+                len(obs.polygons[q - nc]) for q in np.flatnonzero((used | hits)[nc:]) + nc
+            )
+            cost = ROUND_WORK + 2.0 * k_next**3  # 4 C(k, 2) tangents, each against k discs
+            over = over or spent + cost > work_budget
+            spent += cost
         if not hits.any() or over:
             return VisibilityBound(max(length - goal_radius_m, 0.0), not hits.any(),
                                    int(used.sum()), int(keep.sum()), rounds)  # fmt: skip
