@@ -259,11 +259,11 @@ def test_work_budget_is_deterministic_and_named():
     assert not cut.exact and cut.rounds == 1
     assert cut.length_m == pytest.approx(math.hypot(10, 0.5) - 0.5, abs=1e-12)
     k = 2 + exact.used
-    mid = ROUND_WORK + 2.0 * 3**3 + 1.0  # the first graph over one disc only, if that is next
+    mid = ROUND_WORK + 3**2 + 1.0  # the first graph over one disc only, if that is next
     runs = {shortest_path_bound(*args, work_budget=mid) for _ in range(3)}
     assert len(runs) == 1  # deterministic
-    big = shortest_path_bound(*args, work_budget=exact.rounds * (ROUND_WORK + 2.0 * k**3))
+    big = shortest_path_bound(*args, work_budget=exact.rounds * (ROUND_WORK + k**2))
     assert big == exact
     scen = load_scenario("E")
     _, how = path_length_bound(scen, work_budget=0.0)
-    assert "work budget 0 tests reached" in how
+    assert "work budget 0 reached" in how

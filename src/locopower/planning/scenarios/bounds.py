@@ -24,7 +24,6 @@ from locopower.planning.tradeoff.tradeoff_bound import chord, energy_within, tim
 
 __all__ = [
     "BOUND_SHARE",
-    "TESTS_PER_EXPANSION",
     "bound_budget_s",
     "bound_work",
     "constrained_bound",
@@ -35,19 +34,16 @@ __all__ = [
 
 #: The share of a search's work its reported bound may take (:func:`bound_work`).
 BOUND_SHARE = 0.1
-#: An expansion's work counted in the visibility bound's segment-disc tests: an expansion of
-#: the compiled planner takes 8-25 us, a test 10-20 ns in NumPy (measured on the shared
-#: 2-core machine, docs/planning-scale.md), about 1 000 tests.
-TESTS_PER_EXPANSION = 1000.0
 
 
 def bound_work(expansions: int) -> float:
-    """The work budget of a reported bound (segment-disc tests, see
-    :func:`~locopower.planning.tradeoff.visibility.shortest_path_bound`): :data:`BOUND_SHARE`
-    of the search's ``expansions`` times :data:`TESTS_PER_EXPANSION`. Counted in work, not
-    seconds, so a plan reports the same bound on every run and machine; its first round (the
-    straight line, a fraction of a millisecond) always completes."""
-    return BOUND_SHARE * TESTS_PER_EXPANSION * float(expansions)
+    """The work budget of a reported bound: :data:`BOUND_SHARE` of the search's
+    ``expansions``, in the units of
+    :func:`~locopower.planning.tradeoff.visibility.shortest_path_bound` (about 10 us, an
+    expansion of the compiled planner). Counted in work, not seconds, so a plan reports the
+    same bound on every run and machine; its first round (the straight line, a fraction of a
+    millisecond) always completes."""
+    return BOUND_SHARE * float(expansions)
 
 
 def bound_budget_s(outcome) -> float:

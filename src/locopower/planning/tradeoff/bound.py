@@ -73,15 +73,16 @@ def path_length_bound(scenario, time_budget_s: float | None = None,
                       work_budget: float | None = None) -> tuple[float, str]:  # fmt: skip
     """``(L [m], how)``: the larger of the straight line and the visibility-graph length
     (``time_budget_s``, ``work_budget``: the visibility graph's budgets, in seconds and in
-    segment-disc tests, ``None``: exact; past one the graph holds only the obstacles added so
-    far, a weaker bound that ``how`` names)."""
+    the units of :func:`~locopower.planning.tradeoff.visibility.shortest_path_bound`, ``None``:
+    exact; past one the graph holds only the obstacles added so far, a weaker bound that
+    ``how`` names)."""
     line = straight_line_m(scenario)
     res = visibility_length_m(scenario, time_budget_s, work_budget)
     vis = None if res is None else res.length_m
     part = ""
     if res is not None and not res.exact:
         what = [f"time budget {time_budget_s:.3g} s"] if time_budget_s is not None else []
-        what += [f"work budget {work_budget:.3g} tests"] if work_budget is not None else []
+        what += [f"work budget {work_budget:.3g}"] if work_budget is not None else []
         part = (f"; {' or '.join(what)} reached: only {res.used} of the "
                 f"{res.total} obstacles in the graph (a relaxation, weaker)")  # fmt: skip
     if vis is not None and vis > line * (1 + 1e-12):

@@ -56,10 +56,12 @@ from locopower.planning.tradeoff.visibility_obstacles import (
 __all__ = ["ROUND_WORK", "Obstacles", "VisibilityBound", "relaxed_obstacles",
            "shortest_length_m", "shortest_path_bound"]  # fmt: skip
 
-#: The fixed work of one round of the lazy graph (building it, Dijkstra, the blocking test of
-#: its path), counted as this many segment-disc tests (about 0.2 ms of NumPy calls against
-#: 10-20 ns a test).
-ROUND_WORK = 20_000.0
+#: The fixed work of one round of the lazy graph, in the work budget's units of about 10 us
+#: (one expansion of the compiled planner on the shared 2-core machine): measured rounds over
+#: ``k`` discs (start and goal included) took about ``1.5 ms + k^2 x 10 us`` (circles: 7.6 ms
+#: at 23 discs, 36 ms at 54; polygons, their tangents filtered: 43 ms at 86; SciPy's Dijkstra
+#: makes larger graphs cheaper than that: 128 ms at 260), so a round counts ``150 + k^2``.
+ROUND_WORK = 150.0
 
 
 @dataclass(frozen=True)
@@ -92,8 +94,8 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     """Lower bound on the length of every path of the disc robot from ``start_xy`` to the
     goal disc that is collision-checked at most ``check_spacing_m`` apart (module docstring).
     ``time_budget_s``: stop adding obstacles after this long; ``work_budget``: stop before a
-    round whose graph would bring the work past this many segment-disc tests (a round over
-    ``k`` discs counts ``ROUND_WORK + 2 k^3``: machine-independent, so the same bound on every
+    round that would bring the work past this many units (a round over ``k`` discs counts
+    ``ROUND_WORK + k^2`` units of about 10 us: machine-independent, so the same bound on every
     run); either way the bound then holds for the subset used (``None``: until exact)."""
     t0 = time.perf_counter()
     obs = relaxed_obstacles(world, check_spacing_m)
@@ -158,7 +160,7 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
             k_next += sum(
                 len(obs.polygons[q - nc]) for q in np.flatnonzero((used | hits)[nc:]) + nc
             )
-            cost = ROUND_WORK + 2.0 * k_next**3  # 4 C(k, 2) tangents, each against k discs
+            cost = ROUND_WORK + float(k_next) ** 2  # (module constant: measured round times)
             over = over or spent + cost > work_budget
             spent += cost
         if not hits.any() or over:
