@@ -267,3 +267,20 @@ def test_work_budget_is_deterministic_and_named():
     scen = load_scenario("E")
     _, how = path_length_bound(scen, work_budget=0.0)
     assert "work budget 0 reached" in how
+
+
+def test_last_round_counts_polygons_near_the_path_as_entered():
+    """When no further round fits the work budget, polygons are not tested exactly: those whose
+    bounding disc the path meets count as entered (a superset of the exact test's), so the
+    bound is the same length, named not exact where a polygon may block it."""
+    from locopower.planning.tradeoff.visibility_blocking import units_hit
+
+    w = _polygon_world(21, 6, 0.3)
+    obs = relaxed_obstacles(w, 0.1)
+    pts = np.array([[0.0, 0.0], [10.0, 0.3]])
+    skip = np.zeros(obs.n_units, dtype=bool)
+    exact = units_hit(pts, np.zeros((0, 2)), obs, skip, 1e-9)
+    loose = units_hit(pts, np.zeros((0, 2)), obs, skip, 1e-9, exact_polygons=False)
+    assert exact.any() and np.all(loose >= exact)
+    cut = shortest_path_bound(w, (0.0, 0.0), (10.0, 0.3), 0.5, 0.1, work_budget=0.0)
+    assert not cut.exact and cut.length_m == pytest.approx(math.hypot(10, 0.3) - 0.5)

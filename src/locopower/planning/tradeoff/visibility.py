@@ -142,9 +142,15 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
             return VisibilityBound(max(last - goal_radius_m, 0.0), False, int(last_used),
                                    int(keep.sum()), rounds - 1)  # fmt: skip
         hits = np.zeros(obs.n_units, bool)
+        # no next round fits the work budget: the test only says if this one is exact, and a
+        # polygon near the path counts as entered without its exact test (then "not exact")
+        k_now = 2 + int(used[:nc].sum())
+        k_now += sum(len(obs.polygons[q - nc]) for q in np.flatnonzero(used[nc:]) + nc)
+        last_round = work_budget is not None and spent + ROUND_WORK + (k_now + 1) ** 2 > work_budget
         if math.isfinite(length):
             try:  # this round's length is a bound already; the test says if it is exact
-                hits = units_hit(pts, arcs, obs, used | drop, tol, deadline)
+                hits = units_hit(pts, arcs, obs, used | drop, tol, deadline,
+                                 exact_polygons=not last_round)  # fmt: skip
             except OverBudget:
                 return VisibilityBound(max(length - goal_radius_m, 0.0), False,
                                        int(used.sum()), int(keep.sum()), rounds)  # fmt: skip

@@ -194,10 +194,11 @@ def _pts_disc_hits(p, discs, tol) -> np.ndarray:
     return np.any((lim > 0) & (d2 < lim * lim), axis=0)
 
 
-def units_hit(pts, arcs, obs: Obstacles, skip: np.ndarray, tol,
-              deadline: float = math.inf) -> np.ndarray:  # fmt: skip
+def units_hit(pts, arcs, obs: Obstacles, skip: np.ndarray, tol, deadline: float = math.inf,
+              exact_polygons: bool = True) -> np.ndarray:  # fmt: skip
     """Units not in ``skip`` whose obstacles the path (segments between ``pts``, and the arc
-    samples ``arcs``) enters (:class:`OverBudget` past ``deadline``)."""
+    samples ``arcs``) enters (:class:`OverBudget` past ``deadline``); ``exact_polygons``
+    false: every polygon whose bounding disc the path enters counts (a superset, cheap)."""
     hit = np.zeros(obs.n_units, dtype=bool)
     if len(pts) < 2:
         return hit
@@ -209,6 +210,9 @@ def units_hit(pts, arcs, obs: Obstacles, skip: np.ndarray, tol,
     cand = np.flatnonzero(~skip[nc:])
     pb = obs.poly_bounds[cand]
     near = _seg_disc_hits(a, b, pb, -tol) | _pts_disc_hits(arcs, pb, -tol)
+    if not exact_polygons:
+        hit[cand[near] + nc] = True
+        return hit
     for k in cand[near] + nc:
         check_deadline(deadline)
         u = obs.unit(int(k))
