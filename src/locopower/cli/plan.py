@@ -79,6 +79,15 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
     "tested arc (default: the scenario's).",
 )
 @click.option(
+    "--heuristic",
+    type=click.Choice(["straight", "field"]),
+    default=None,
+    help="The search's heuristic: 'straight' (straight-line distance x the least cost per "
+    "metre, obstacles ignored; proven admissible) or 'field' (a grid distance field around the "
+    "obstacles: fewer expansions behind walls, an estimate; the trade-off label searches keep "
+    "the straight line). Default: the scenario's planner.heuristic.",
+)
+@click.option(
     "--compare-modes",
     is_flag=True,
     help="Leg-wheel robot: mixed-mode plan vs walking only vs skating wherever possible.",
@@ -129,12 +138,12 @@ path_distance.csv and compare.png; with stations recharge_legs.csv and recharge.
 @schedule_options
 @json_option
 def command(
-    scenario, cost, tie_break, compare, model_file, straight, compare_modes, no_recharge,
+    scenario, cost, tie_break, compare, model_file, straight, heuristic, compare_modes, no_recharge,
     max_duration_s, max_energy_j, within_battery, tradeoff_time_s, refine, refine_time_s, pareto,
     out_dir, schedule_format, command_topics, as_json
 ) -> None:  # fmt: skip
     from locopower.cli._applies import refuse_inapplicable
-    from locopower.planning.scenarios.bounds import bound_budget_s, lower_bound
+    from locopower.planning.scenarios.bounds import bound_work, lower_bound
     from locopower.planning.scenarios.loading import load_scenario
     from locopower.planning.scenarios.running import (
         compare_scenario,
@@ -148,6 +157,12 @@ def command(
         {"plan_mode": mode, "refine": "--refine" if refine else "a plan without --refine"}
     )
     scen = _load(scenario, model_file, straight, load_scenario)
+    if heuristic is not None:
+        import dataclasses
+
+        scen = dataclasses.replace(
+            scen, planner=dataclasses.replace(scen.planner, heuristic=heuristic)
+        )
     if refine and scen.model_name == "legwheel":
         from locopower.planning.scenarios.tradeoff import refine_outcome
 
@@ -175,9 +190,9 @@ def command(
         cmp = compare_scenario(scen, tie_break)  # --cost with --compare: refused above
         _refuse_invalid(scen.name, cmp.energy.summary(), cmp.distance.summary())
         doc.update(cmp.to_dict())
-        budget = bound_budget_s(cmp.energy)
-        doc["energy"]["bound"] = lower_bound(scen, "energy", cmp.energy, budget)
-        doc["distance"]["bound"] = lower_bound(scen, "distance", cmp.distance, budget)
+        work = bound_work(cmp.energy.result.expansions)
+        doc["energy"]["bound"] = lower_bound(scen, "energy", cmp.energy, work_budget=work)
+        doc["distance"]["bound"] = lower_bound(scen, "distance", cmp.distance, work_budget=work)
         if out is not None:
             files += _write_csv(cmp.energy.to_dataframe(), out / "path_energy.csv")
             files += _write_csv(cmp.distance.to_dataframe(), out / "path_distance.csv")
@@ -186,7 +201,9 @@ def command(
         outcome = plan_scenario(scen, cost, tie_break)
         _refuse_invalid(scen.name, outcome.summary())
         doc.update(outcome.summary())
-        doc["bound"] = lower_bound(scen, cost or scen.cost, outcome, bound_budget_s(outcome))
+        doc["bound"] = lower_bound(
+            scen, cost or scen.cost, outcome, work_budget=bound_work(outcome.result.expansions)
+        )
         if refine:
             outcome = refine_into(doc, scen, outcome, cost, refine_time_s)
         if out is not None:

@@ -146,7 +146,7 @@ def test_lazy_graph_equals_the_graph_of_every_obstacle(seed):
     keep = np.ones(obs.n_units, dtype=bool)
     c, r = obs.circles[:, :2], obs.circles[:, 2]
     keep &= (np.hypot(*(c - g).T) - r > 0.5) & (np.hypot(*(c - s).T) - r > 0)
-    full, _, _ = _shortest(*obs.gather(keep), s, g, 1e-8)
+    full, _, _ = _shortest(*obs.gather(keep)[:3], s, g, 1e-8)
     assert lazy.exact
     assert lazy.length_m == pytest.approx(full - 0.5, abs=1e-9)
 
@@ -187,3 +187,100 @@ def test_small_graph_dijkstra_equals_scipys():
         fin = np.isfinite(want)
         np.testing.assert_allclose(got[fin], want[fin], rtol=1e-12, atol=0)
         assert np.array_equal(pred < 0, pred_s < 0)
+
+
+def _polygon_world(seed: int, n: int, body: float) -> PlanarWorld:
+    rng = np.random.default_rng(seed)
+    polys = []
+    while len(polys) < n:
+        cx, cy, rr = rng.uniform(1.5, 8.5), rng.uniform(-2.5, 2.5), rng.uniform(0.3, 1.0)
+        ang = np.sort(rng.uniform(0, 2 * np.pi, int(rng.integers(3, 7))))
+        if np.max(np.diff(np.r_[ang, ang[0] + 2 * np.pi])) > 0.9 * np.pi:
+            continue
+        polys.append(Polygon(tuple((cx + rr * np.cos(a), cy + rr * np.sin(a)) for a in ang)))
+    return PlanarWorld(polygons=tuple(polys), body_radius_m=body)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_inflated_convex_polygons_bracketed_by_the_former_code(seed):
+    """Convex polygons inflated by rho (rounded corners): at least the former code's path
+    around the hulls of 24 points on the circles of radius rho round the vertices (inscribed
+    in the rounded polygon), at most its path with circles of radius rho / cos(pi / 24)
+    (circumscribed); overlapping polygons included."""
+    body, sp = 0.3, 0.1
+    w = _polygon_world(200 + seed, 3 + seed % 5, body)
+    s, g, gr = (0.0, 0.0), (10.0, 0.3), 0.5
+    got = shortest_length_m(w, s, g, gr, sp)
+    inner = oracle.shortest_length_m(w, s, g, gr, sp, n_arc=24)
+    rho = body - sp / 2
+    big = rho / math.cos(math.pi / 24) + sp / 2
+    outer = oracle.shortest_length_m(PlanarWorld(polygons=w.polygons, body_radius_m=big), s, g,
+                                     gr, sp, n_arc=24)  # fmt: skip
+    assert inner - 1e-9 <= got <= outer + 1e-9
+    assert outer - inner < 0.01 * got  # tight brackets: the test has teeth
+    assert got > math.hypot(10.0, 0.3) - gr + 1e-3 or outer - inner < 1e-9
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_supporting_line_rule_keeps_the_shortest_path(seed):
+    """The tangents that fail the supporting-line rule (the reduced visibility graph) are
+    dropped before the blocking tests: the shortest path through the graph without the rule
+    (every tangent tested) is the same; polygons with and without inflation, and circles."""
+    rng = np.random.default_rng(300 + seed)
+    body = [0.0, 0.3][seed % 2]
+    pw = _polygon_world(300 + seed, 2 + seed % 6, body)
+    cw = _circle_world(400 + seed, seed % 4, body)
+    w = PlanarWorld(polygons=pw.polygons, circles=cw.circles, body_radius_m=body)
+    s, g = np.array([0.0, rng.uniform(-1, 1)]), np.array([10.0, rng.uniform(-1, 1)])
+    obs = relaxed_obstacles(w, 0.1)
+    keep = np.ones(obs.n_units, dtype=bool)
+    discs, blockers, concave, groups = obs.gather(keep)
+    assert (groups >= 0).sum() == sum(len(p.vertices) for p in w.polygons)
+    far = np.hypot(*(discs[:, :2] - g).T) - discs[:, 2] > 0.5
+    far &= np.hypot(*(discs[:, :2] - s).T) - discs[:, 2] > 0
+    if not far.all():  # (the bound drops such obstacles; here the test just skips them)
+        pytest.skip("an obstacle meets the start or the goal")
+    with_rule, _, _ = _shortest(discs, blockers, concave, s, g, 1e-9, groups=groups)
+    every, _, _ = _shortest(discs, blockers, concave, s, g, 1e-9)
+    assert with_rule == pytest.approx(every, abs=1e-9)
+
+
+def test_work_budget_is_deterministic_and_named():
+    """The plans' bounds stop on work (segment-disc tests), not on the clock: the same budget
+    gives the same rounds and length on every run; zero stops after the straight line; a
+    budget past the exact graph's work changes nothing; the method names the budget."""
+    from locopower.planning.tradeoff.visibility import ROUND_WORK
+
+    w = _circle_world(7, 40, body=0.3)
+    args = (w, (0, 0), (10, 0.5), 0.5, 0.1)
+    exact = shortest_path_bound(*args)
+    assert exact.exact and exact.rounds >= 3  # (the cut below has rounds to cut)
+    cut = shortest_path_bound(*args, work_budget=0.0)
+    assert not cut.exact and cut.rounds == 1
+    assert cut.length_m == pytest.approx(math.hypot(10, 0.5) - 0.5, abs=1e-12)
+    k = 2 + exact.used
+    mid = ROUND_WORK + 3**2 + 1.0  # the first graph over one disc only, if that is next
+    runs = {shortest_path_bound(*args, work_budget=mid) for _ in range(3)}
+    assert len(runs) == 1  # deterministic
+    big = shortest_path_bound(*args, work_budget=exact.rounds * (ROUND_WORK + k**2))
+    assert big == exact
+    scen = load_scenario("E")
+    _, how = path_length_bound(scen, work_budget=0.0)
+    assert "work budget 0 reached" in how
+
+
+def test_last_round_counts_polygons_near_the_path_as_entered():
+    """When no further round fits the work budget, polygons are not tested exactly: those whose
+    bounding disc the path meets count as entered (a superset of the exact test's), so the
+    bound is the same length, named not exact where a polygon may block it."""
+    from locopower.planning.tradeoff.visibility_blocking import units_hit
+
+    w = _polygon_world(21, 6, 0.3)
+    obs = relaxed_obstacles(w, 0.1)
+    pts = np.array([[0.0, 0.0], [10.0, 0.3]])
+    skip = np.zeros(obs.n_units, dtype=bool)
+    exact = units_hit(pts, np.zeros((0, 2)), obs, skip, 1e-9)
+    loose = units_hit(pts, np.zeros((0, 2)), obs, skip, 1e-9, exact_polygons=False)
+    assert exact.any() and np.all(loose >= exact)
+    cut = shortest_path_bound(w, (0.0, 0.0), (10.0, 0.3), 0.5, 0.1, work_budget=0.0)
+    assert not cut.exact and cut.length_m == pytest.approx(math.hypot(10, 0.3) - 0.5)

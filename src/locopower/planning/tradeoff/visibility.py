@@ -46,15 +46,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.planning.tradeoff.visibility_blocking import OverBudget, units_hit
-from locopower.planning.tradeoff.visibility_graph import SCIPY_MIN_DISCS, graph_shortest_path
+from locopower.planning.tradeoff.visibility_graph import graph_shortest_path
 from locopower.planning.tradeoff.visibility_obstacles import (
     Obstacles,
     point_blocker_gap,
     relaxed_obstacles,
 )
 
-__all__ = ["Obstacles", "VisibilityBound", "relaxed_obstacles", "shortest_length_m",
-           "shortest_path_bound"]  # fmt: skip
+__all__ = ["ROUND_WORK", "Obstacles", "VisibilityBound", "relaxed_obstacles",
+           "shortest_length_m", "shortest_path_bound"]  # fmt: skip
+
+#: The fixed work of one round of the lazy graph, in the work budget's units of about 10 us
+#: (one expansion of the compiled planner on the shared 2-core machine): measured rounds over
+#: ``k`` discs (start and goal included) took about ``1.5 ms + k^2 x 10 us`` (circles: 7.6 ms
+#: at 23 discs, 36 ms at 54; polygons, their tangents filtered: 43 ms at 86; SciPy's Dijkstra
+#: makes larger graphs cheaper than that: 128 ms at 260), so a round counts ``150 + k^2``.
+ROUND_WORK = 150.0
 
 
 @dataclass(frozen=True)
@@ -82,19 +89,16 @@ class VisibilityBound:
 
 
 def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
-                        check_spacing_m: float = 0.0,
-                        time_budget_s: float | None = None) -> VisibilityBound:  # fmt: skip
+                        check_spacing_m: float = 0.0, time_budget_s: float | None = None,
+                        work_budget: float | None = None) -> VisibilityBound:  # fmt: skip
     """Lower bound on the length of every path of the disc robot from ``start_xy`` to the
     goal disc that is collision-checked at most ``check_spacing_m`` apart (module docstring).
-    ``time_budget_s``: stop adding obstacles after this long (the bound then holds for the
-    subset used; ``None``: until exact)."""
+    ``time_budget_s``: stop adding obstacles after this long; ``work_budget``: stop before a
+    round that would bring the work past this many units (a round over ``k`` discs counts
+    ``ROUND_WORK + k^2`` units of about 10 us: machine-independent, so the same bound on every
+    run); either way the bound then holds for the subset used (``None``: until exact)."""
     t0 = time.perf_counter()
     obs = relaxed_obstacles(world, check_spacing_m)
-    if obs.circles.shape[0] + sum(len(v) for v in obs.polygons) > SCIPY_MIN_DISCS:
-        t_import = time.perf_counter()  # SciPy's graph search, imported outside the budget
-        import scipy.sparse.csgraph  # noqa: F401
-
-        t0 += time.perf_counter() - t_import
     g = np.asarray(goal_xy, float).reshape(2)
     s = np.asarray(start_xy, float).reshape(2)
     scale = 1.0 + float(np.abs(obs.circles[:, :2]).max(initial=0.0))
@@ -122,18 +126,34 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     used = np.zeros(obs.n_units, dtype=bool)
     rounds = 0
     last, last_used = 0.0, 0  # the last completed round's length and obstacle count
+    spent = 0.0  # the work of the rounds so far, in segment-disc tests (work_budget)
     while True:
         rounds += 1
         t_round = time.perf_counter()
-        deadline = math.inf if time_budget_s is None or rounds == 1 else t0 + time_budget_s
+        deadline = math.inf if time_budget_s is None else t0 + time_budget_s
         try:  # (the first round, the straight line among no obstacle, always completes)
-            length, pts, arcs = graph_shortest_path(*obs.gather(used), s, g, tol, deadline)
+            if rounds == 1:  # no obstacle: the straight line (no graph to build)
+                length, pts, arcs = float(np.hypot(*(g - s))), np.vstack([s, g]), np.zeros((0, 2))
+            else:
+                discs, blockers, concave, groups = obs.gather(used)
+                length, pts, arcs = graph_shortest_path(discs, blockers, concave, s, g, tol,
+                                                        deadline, groups)  # fmt: skip
         except OverBudget:
             return VisibilityBound(max(last - goal_radius_m, 0.0), False, int(last_used),
                                    int(keep.sum()), rounds - 1)  # fmt: skip
         hits = np.zeros(obs.n_units, bool)
+        # no next round fits the work budget: the test only says if this one is exact, and a
+        # polygon near the path counts as entered without its exact test (then "not exact")
+        k_now = 2 + int(used[:nc].sum())
+        k_now += sum(len(obs.polygons[q - nc]) for q in np.flatnonzero(used[nc:]) + nc)
+        last_round = work_budget is not None and spent + ROUND_WORK + (k_now + 1) ** 2 > work_budget
         if math.isfinite(length):
-            hits = units_hit(pts, arcs, obs, used | drop, tol)
+            try:  # this round's length is a bound already; the test says if it is exact
+                hits = units_hit(pts, arcs, obs, used | drop, tol, deadline,
+                                 exact_polygons=not last_round)  # fmt: skip
+            except OverBudget:
+                return VisibilityBound(max(length - goal_radius_m, 0.0), False,
+                                       int(used.sum()), int(keep.sum()), rounds)  # fmt: skip
         now = time.perf_counter()
         # stop when the next round would end past the budget: its graph has (m'/m)^2 times
         # the tangents, each tested against (m'/m) times the discs
@@ -141,6 +161,14 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
         m_next = m_now + int(hits[:nc].sum()) + 5 * int(hits[nc:].sum())
         grow = (m_next / m_now) ** 3 if m_now >= 20 else 2.0  # (small graphs: overheads)
         over = time_budget_s is not None and now + grow * (now - t_round) - t0 > time_budget_s
+        if hits.any() and work_budget is not None:  # the next round's work, in pair tests
+            k_next = 2 + int((used | hits)[:nc].sum())
+            k_next += sum(
+                len(obs.polygons[q - nc]) for q in np.flatnonzero((used | hits)[nc:]) + nc
+            )
+            cost = ROUND_WORK + float(k_next) ** 2  # (module constant: measured round times)
+            over = over or spent + cost > work_budget
+            spent += cost
         if not hits.any() or over:
             return VisibilityBound(max(length - goal_radius_m, 0.0), not hits.any(),
                                    int(used.sum()), int(keep.sum()), rounds)  # fmt: skip

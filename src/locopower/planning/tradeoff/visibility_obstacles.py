@@ -87,25 +87,36 @@ class Obstacles:
         return u
 
     def gather(self, units: np.ndarray):
-        """``(discs (k, 3), blockers, concave polygons)`` of the units where ``units`` (bool,
-        ``(n_units,)``) is true."""
+        """``(discs (k, 3), blockers, concave polygons, groups (k,))`` of the units where
+        ``units`` (bool, ``(n_units,)``) is true; ``groups[q]`` is the unit number of disc
+        ``q`` when it belongs to a convex polygon (whose discs and blocker make one convex
+        obstacle), else -1."""
         nc = self.circles.shape[0]
         parts = [self.circles[units[:nc]]]
+        groups = [np.full(parts[0].shape[0], -1, np.int64)]
         blockers: list[_Blocker] = []
         concave: list[np.ndarray] = []
         for k in np.flatnonzero(units[nc:]) + nc:
             u = self.unit(int(k))
             parts.append(u.discs)
+            groups.append(np.full(u.discs.shape[0], -1 if u.concave is not None else k))
             blockers += u.blockers
             if u.concave is not None:
                 concave.append(u.concave)
-        return np.vstack(parts), tuple(blockers), tuple(concave)
+        return np.vstack(parts), tuple(blockers), tuple(concave), np.concatenate(groups)
 
 
 def _polygon_unit(v: np.ndarray, rho: float) -> _Unit:
     if _convex(v):
         b = _blocker(v)  # counter-clockwise, outward normals (edge q: vertex q to q + 1)
-        if rho > 0:
+        if rho > 0 and len(b.normals) == len(b.verts):
+            # each vertex pushed out along its two edge normals, in order: already convex
+            # and counter-clockwise (the polygon inflated by rho with its corners cut)
+            pts = np.empty((2 * len(b.verts), 2))
+            pts[0::2] = b.verts + rho * np.roll(b.normals, 1, axis=0)
+            pts[1::2] = b.verts + rho * b.normals
+            b = _blocker(pts)
+        elif rho > 0:  # repeated vertices: the hull of the pushed points
             k = len(b.verts)
             pts = [b.verts[q] + rho * b.normals[q - 1] for q in range(k)]
             pts += [b.verts[q] + rho * b.normals[q] for q in range(k)]
@@ -167,10 +178,14 @@ def relaxed_obstacles(world, check_spacing_m: float = 0.0) -> Obstacles:
     c = c[c[:, 2] > 0]
     polys = tuple(np.asarray(p.vertices, float) for p in world.polygons)
     bounds = np.zeros((len(polys), 3))
-    for k, v in enumerate(polys):
-        mid = 0.5 * (v.min(axis=0) + v.max(axis=0))
-        bounds[k, :2] = mid
-        bounds[k, 2] = float(np.sqrt(((v - mid) ** 2).sum(axis=1)).max()) * (1 + 1e-9) + rho
+    if polys:  # all at once: every vertex in one array, reduced per polygon
+        lens = np.array([len(v) for v in polys])
+        starts = np.r_[0, np.cumsum(lens)[:-1]]
+        allv = np.concatenate(polys)
+        mid = 0.5 * (np.minimum.reduceat(allv, starts) + np.maximum.reduceat(allv, starts))
+        bounds[:, :2] = mid
+        far = np.maximum.reduceat(np.hypot(*(allv - np.repeat(mid, lens, axis=0)).T), starts)
+        bounds[:, 2] = far * (1 + 1e-9) + rho
     return Obstacles(c, polys, bounds, rho)
 
 
