@@ -78,6 +78,77 @@ def support_margin_m(points_xy: NDArray[np.float64], com_xy: NDArray[np.float64]
     return -min(_segment_distance(c, p, q) for p, q in zip(a, b, strict=True))
 
 
+def support_margins_m(
+    points_xy: NDArray[np.float64], stance: NDArray[np.bool_], com_xy: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """:func:`support_margin_m` of many instants at once (the crawl's per-sample analysis).
+
+    Each instant's support polygon is the convex hull of its stance points. Without forming
+    the hull: a pair of stance points ``(i, j)`` is on a hull edge's line when no other stance
+    point lies strictly to its right (the edge seen counter-clockwise); the polygon has an
+    interior when some such edge has a point strictly to its left. Inside, the margin is the
+    smallest signed distance to those edge lines; outside (or for a polygon without interior)
+    it is minus the distance to the nearest stance point or segment between two of them (the
+    hull's boundary is the nearest of those; segments inside the hull are farther).
+
+    Parameters
+    ----------
+    points_xy
+        Ground positions of every foot [m], shape (n, k, 2).
+    stance
+        Which feet support at each instant, shape (n, k).
+    com_xy
+        Ground projection of the centre of mass [m], shape (n, 2).
+
+    Returns
+    -------
+    numpy.ndarray
+        Signed margins [m], shape (n,): ``-inf`` where no foot supports.
+    """
+    pts = np.asarray(points_xy, dtype=float)
+    on = np.asarray(stance, dtype=bool)
+    c = np.asarray(com_xy, dtype=float)
+    n, k = on.shape
+    if pts.shape != (n, k, 2) or c.shape != (n, 2):
+        raise ValueError(
+            f"shapes {pts.shape}, {on.shape}, {c.shape}: need (n, k, 2), (n, k), (n, 2)"
+        )
+    tol = 1e-15
+    i_idx, j_idx = (a.ravel() for a in np.meshgrid(np.arange(k), np.arange(k), indexing="ij"))
+    off = i_idx != j_idx
+    i_idx, j_idx = i_idx[off], j_idx[off]  # ordered pairs, (p,) each
+    a = pts[:, i_idx]  # (n, p, 2)
+    e = pts[:, j_idx] - a
+    length = np.hypot(e[..., 0], e[..., 1])
+    pair_on = on[:, i_idx] & on[:, j_idx]
+    # cross(e, q - a) for every other point q: (n, p, k), > 0 left of the edge
+    rel = pts[:, None, :, :] - a[:, :, None, :]
+    cross = e[..., None, 0] * rel[..., 1] - e[..., None, 1] * rel[..., 0]
+    others = on[:, None, :] & (np.arange(k)[None, None, :] != i_idx[None, :, None])
+    others &= np.arange(k)[None, None, :] != j_idx[None, :, None]
+    right = np.any(others & (cross < -tol), axis=2)
+    left = np.any(others & (cross > tol), axis=2)
+    edge = pair_on & (length > 0) & ~right
+    interior = np.any(edge & left, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # signed distance of the CoM to each edge line, positive on the inner (left) side
+        rc = c[:, None, :] - a
+        signed = (e[..., 0] * rc[..., 1] - e[..., 1] * rc[..., 0]) / length
+    signed = np.where(edge, signed, np.inf)
+    inside_min = signed.min(axis=1)
+    inside = interior & (inside_min >= 0)
+    # distance to each stance point and to each segment between two of them
+    d_pt = np.where(on, np.hypot(*(pts - c[:, None, :]).transpose(2, 0, 1)), np.inf)
+    dd = np.einsum("npd,npd->np", e, e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(np.einsum("npd,npd->np", rc, e) / dd, 0.0, 1.0)
+    t = np.where(dd > 0, t, 0.0)
+    d_seg = np.hypot(*(rc - t[..., None] * e).transpose(2, 0, 1))
+    d_seg = np.where(pair_on, d_seg, np.inf)
+    outside = -np.minimum(d_pt.min(axis=1, initial=np.inf), d_seg.min(axis=1, initial=np.inf))
+    return np.where(inside, inside_min, outside)
+
+
 def _unique_rows(pts: NDArray[np.float64]) -> NDArray[np.float64]:
     """``np.unique(pts, axis=0)`` for a few points (rows sorted by x, then y; exact duplicates
     dropped), without its axis machinery (it was ~half of a crawl run's analysis time)."""
@@ -252,9 +323,4 @@ class CrawlGait:
     def planned_margins(self, t_s: NDArray[np.float64], cfg: Robot) -> NDArray:
         """Planned static stability margin [m] at times ``t_s`` (body centre as the CoM)."""
         feet, stance, body = self.plan(t_s, cfg)
-        return np.array(
-            [
-                support_margin_m(feet[k, stance[k], :2], body[k])
-                for k in range(np.atleast_1d(t_s).size)
-            ]
-        )
+        return support_margins_m(feet[:, :, :2], stance, body)

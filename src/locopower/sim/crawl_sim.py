@@ -19,7 +19,7 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.sim.contact import MU_N_VINYL
-from locopower.sim.crawl import MARGIN_TOLERANCE_M, CrawlGait, support_margin_m
+from locopower.sim.crawl import MARGIN_TOLERANCE_M, CrawlGait, support_margins_m
 from locopower.sim.motor import MotorParameters, NegativePower
 from locopower.sim.params import SimParams
 from locopower.sim.result import RunContext, SimResult, assemble_result
@@ -153,9 +153,7 @@ def _with_stability(
     _, stance, _ = gait.plan(t, cfg)
     hubs = np.stack([sens[:, a : a + 2] for a in ix.hub_position_adr], axis=1)  # (n, 4, 2)
     com = sens[:, ix.com_adr : ix.com_adr + 2]
-    margin = np.array(
-        [support_margin_m(hubs[k, stance[k]], com[k]) for k in range(t.size)], dtype=float
-    )
+    margin = support_margins_m(hubs, stance, com)
     quat = rec.root_q[:, 3:7]
     w, x, y, z = quat.T
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
