@@ -180,3 +180,24 @@ def test_walking_turns_on_the_spot_and_skating_respects_the_radius(make_corridor
     data["samples"]["skate_curvatures_1pm"] = [0.0, 0.6]
     with pytest.raises(ConfigError, match="tighter than the minimum turn radius 2 m"):
         scenario_from_dict(data)
+
+
+def test_mode_plans_on_a_process_pool_are_the_serial_plans(make_corridor):
+    """The three searches are independent: run on two worker processes (pickled scenario, the
+    plans sent back) they give the same states, controls and energies as one after the other,
+    in the same order."""
+    from locopower.studies.executors import open_executor
+
+    regions = [{"surface": "carpet", "rect": [0.0, 1.5, -1.5, 1.5]}]
+    scen = scenario_from_dict(_room_map(make_corridor, regions))
+    serial = compare_modes(scen)
+    with open_executor(workers=2) as ex:
+        pooled = compare_modes(scen, executor=ex)
+    assert [p.name for p in pooled.plans] == ["mixed", "walk-only", "skate-first"]
+    for a, b in zip(serial.plans, pooled.plans, strict=True):
+        assert a.name == b.name and a.result.found and b.result.found
+        np.testing.assert_array_equal(a.result.states, b.result.states)
+        np.testing.assert_array_equal(a.result.controls, b.result.controls)
+        assert a.energy_j == b.energy_j and a.switches == b.switches
+    # walking only costs more than the mixed plan, so a mix-up of the order would show
+    assert pooled.plan("walk-only").energy_j > 1.2 * pooled.plan("mixed").energy_j

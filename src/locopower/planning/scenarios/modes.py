@@ -349,10 +349,14 @@ def compare_modes(
     walk_weight: float = 10.0,
     switch_weight_m: float = 2.0,
     progress: bool = False,
+    executor: Any = None,
 ) -> ModeComparison:
     """The mixed-mode, walk-only and skate-first plans of ``scenario`` (module docstring).
 
-    ``progress``: a tqdm bar on stderr over the three searches.
+    ``progress``: a tqdm bar on stderr over the three searches. ``executor``: an object with
+    ``submit(fn, *args) -> Future`` (a ``concurrent.futures`` executor) to run the three
+    independent searches on, e.g. a process pool (``None``: one after the other in this
+    process); the plans are the same either way.
     """
     import sys
 
@@ -361,10 +365,28 @@ def compare_modes(
     _checked(scenario)
     if not isinstance(scenario.sampler, LegwheelSampler):
         raise ConfigError(f"scenario {scenario.name!r}: the legwheel robot needs its own samples.")
-    plans = []
-    for n in tqdm(PLAN_NAMES, desc="mode plans", unit="plan", file=sys.stderr,
-                  disable=not progress):  # fmt: skip
-        plans.append(
-            mode_plan(scenario, n, walk_weight=walk_weight, switch_weight_m=switch_weight_m)
-        )
+    kw = {"walk_weight": walk_weight, "switch_weight_m": switch_weight_m}
+    bar = tqdm(total=len(PLAN_NAMES), desc="mode plans", unit="plan", file=sys.stderr,
+               disable=not progress)  # fmt: skip
+    with bar:
+        if executor is None:
+            plans = []
+            for n in PLAN_NAMES:
+                plans.append(mode_plan(scenario, n, **kw))
+                bar.update(1)
+        else:
+            import concurrent.futures as cf
+
+            # the longest searches first, so that the short one fills the gap at the end
+            order = ("mixed", "skate-first", "walk-only")
+            futures = {n: executor.submit(_mode_plan_star, scenario, n, kw) for n in order}
+            for _ in cf.as_completed(futures.values()):
+                bar.update(1)
+            plans = [futures[n].result() for n in PLAN_NAMES]
     return ModeComparison(scenario, tuple(plans))
+
+
+def _mode_plan_star(scenario: Scenario, name: str, kw: dict[str, float]) -> ModePlan:
+    """:func:`mode_plan` with its keywords as one positional argument (executors such as Dask's
+    read keywords of ``submit`` as their own options)."""
+    return mode_plan(scenario, name, **kw)

@@ -223,10 +223,15 @@ def run(w: SectionWriter, settings: ReportSettings) -> None:
         plans_line = ""
     else:
         from locopower.planning.scenarios.modes import compare_modes
+        from locopower.studies.executors import open_executor
 
-        comparison = compare_modes(
-            f_scenario_with_table(w.dir / "mode_table.csv", w.dir), progress=settings.progress
-        )
+        # the three searches are independent and single-threaded: one per worker process
+        with open_executor(workers=settings.workers) as ex:
+            comparison = compare_modes(
+                f_scenario_with_table(w.dir / "mode_table.csv", w.dir),
+                progress=settings.progress,
+                executor=ex,
+            )
         add_mode_plans(w, comparison)
         mixed = comparison.plan("mixed")
         plans_line = (
