@@ -12,7 +12,7 @@ import shlex
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from types import ModuleType
@@ -26,7 +26,9 @@ from locopower.report.writer import SectionWriter
 #: its output depends on), ``run(writer, settings) -> None`` and optionally ``DEPENDS`` (keys of
 #: earlier sections whose CSV outputs it reads; their cache keys enter its own) and ``CODE``
 #: (the packages it runs: their source and data files enter its cache key, so a change in the
-#: simulation or the planner reruns the sections that use it).
+#: simulation or the planner reruns the sections that use it) and ``BESIDE`` (True: it runs no
+#: simulation and is single-threaded, so it may run in a side process beside the simulation
+#: studies, which use the worker pool; see :func:`side_sections`).
 SECTION_MODULES: tuple[str, ...] = (
     "locopower.report.sections.xrl_models",
     "locopower.report.sections.xrl_physics",
@@ -178,6 +180,66 @@ def _scorecard_rows(root: Path, results: Sequence[SectionResult]) -> list[dict]:
         return []
 
 
+def side_sections(modules: Sequence[ModuleType], settings: ReportSettings) -> list[ModuleType]:
+    """The sections of ``modules`` that run in a side process beside the others: those that say
+    so (``BESIDE = True``: single-threaded, no simulation) and read no other section (no
+    ``DEPENDS``). None when ``settings.workers`` is 1, on a single core, or when they would be
+    all the sections (nothing to run beside)."""
+    import os
+
+    if settings.workers == 1 or (settings.workers is None and (os.cpu_count() or 1) < 2):
+        return []
+    side = [m for m in modules if getattr(m, "BESIDE", False) and not getattr(m, "DEPENDS", ())]
+    return side if len(side) < len(modules) else []
+
+
+def _echo_err(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
+def _run_side_lane(
+    names: Sequence[str],
+    root: Path,
+    settings: ReportSettings,
+    use_cache: bool,
+    numbers: dict[str, int],
+    total: int,
+    log: bool,
+) -> list[tuple[dict, str]]:
+    """Run the sections ``names`` (module names) in order, in this (side) process; returns
+    each one's result (as a dict) and cache key. ``log``: one status line per section on
+    stderr, as the main process writes them."""
+    out = []
+    for name in names:
+        module = importlib.import_module(name)
+        i = numbers[module.KEY]
+        if log:
+            _echo_err(f"[{i}/{total}] {module.TITLE} ...")
+        t0 = time.perf_counter()
+        res, key = run_section(module, root, settings, use_cache=use_cache)
+        if log:
+            how = "cached" if res.cached else f"{time.perf_counter() - t0:.1f} s"
+            _echo_err(f"[{i}/{total}] {module.TITLE}: done ({how}, beside the simulations)")
+        out.append((res.to_dict(), key))
+    return out
+
+
+def _start_side_lane(side, root, settings, use_cache, numbers, total, progress):
+    """Submit the side sections to a one-process pool; ``(pool, future)`` or ``None``."""
+    if not side:
+        return None
+    from locopower.studies.executors import process_pool
+
+    pool = process_pool(1)
+    names = [m.__name__ for m in side]
+    # the side process shows no bars of its own (the main process's bar counts its sections)
+    side_settings = replace(settings, progress=False)
+    future = pool.submit(
+        _run_side_lane, names, root, side_settings, use_cache, numbers, total, progress is not None
+    )
+    return pool, future
+
+
 def build_report(
     out_dir: str | Path,
     settings: ReportSettings | None = None,
@@ -223,7 +285,6 @@ def build_report(
         modules = [m for m in all_modules if m.KEY in sections]
     root = ensure_out_dir(out_dir, option="--out")
     command = command or " ".join(shlex.quote(a) for a in ["locopower", *sys.argv[1:]])
-    results = []
     # A partial rebuild (sections given) keeps the sections already in the folder: their
     # results come from report.json, and a section that reads an earlier one's CSVs takes that
     # section's cache key from its cache file.
@@ -232,26 +293,59 @@ def build_report(
     if sections is not None:
         keys.update(_cached_keys(root, [m.KEY for m in all_modules if m not in modules]))
     bar = _section_bar(len(modules), settings.progress)
-    for i, module in enumerate(modules, 1):
-        if progress:
-            progress(f"[{i}/{len(modules)}] {module.TITLE} ...")
-        if bar is not None:
-            bar.set_description(f"report: {module.KEY}")
-        t0 = time.perf_counter()
-        res, keys[module.KEY] = run_section(
-            module, root, settings, use_cache=use_cache, upstream=keys
-        )
-        results.append(res)
-        if bar is not None:
-            bar.update(1)
-        if progress:
-            how = "cached" if res.cached else f"{time.perf_counter() - t0:.1f} s"
-            progress(f"[{i}/{len(modules)}] {module.TITLE}: done ({how})")
+    numbers = {m.KEY: i for i, m in enumerate(modules, 1)}
+    # Sections that run no simulation and read no other section (the XRL models and plans) are
+    # single-threaded: they run in one side process while this one runs the simulation studies
+    # on the worker pool, and are joined before the first section that needs them.
+    side = side_sections(modules, settings)
+    lane = _start_side_lane(side, root, settings, use_cache, numbers, len(modules), progress)
+    fresh: dict[str, SectionResult] = {}
+
+    def join_side() -> None:
+        nonlocal lane
+        if lane is None:
+            return
+        pool, future = lane
+        lane = None
+        try:
+            for d, key in future.result():
+                res = SectionResult.from_dict(d)
+                fresh[res.key], keys[res.key] = res, key
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+    try:
+        for module in modules:
+            if module in side:
+                continue
+            if any(k in {m.KEY for m in side} for k in getattr(module, "DEPENDS", ())):
+                join_side()
+            i = numbers[module.KEY]
+            if progress:
+                progress(f"[{i}/{len(modules)}] {module.TITLE} ...")
+            if bar is not None:
+                bar.set_description(f"report: {module.KEY}")
+            t0 = time.perf_counter()
+            fresh[module.KEY], keys[module.KEY] = run_section(
+                module, root, settings, use_cache=use_cache, upstream=keys
+            )
+            if bar is not None:
+                bar.update(1)
+            if progress:
+                res = fresh[module.KEY]
+                how = "cached" if res.cached else f"{time.perf_counter() - t0:.1f} s"
+                progress(f"[{i}/{len(modules)}] {module.TITLE}: done ({how})")
+        join_side()
+    finally:
+        if lane is not None:  # an error in this process: stop the side lane too
+            lane[0].shutdown(wait=True, cancel_futures=True)
+    results = [fresh[m.KEY] for m in modules]
     if bar is not None:
         bar.set_description("report")
         bar.close()
     if kept:
-        fresh = {r.key: r for r in results}
         results = [
             fresh.get(m.KEY) or kept[m.KEY] for m in all_modules if m.KEY in fresh or m.KEY in kept
         ]

@@ -13,6 +13,7 @@ from locopower.report.writer import SectionWriter
 KEY = "plan_execution"
 TITLE = "Scenario E executed: predicted versus measured energy of a plan (SYNTHETIC run)"
 CODE = ("locopower.planning", "locopower.xrl")
+BESIDE = True  # no simulation, single-threaded: runs beside the simulation studies
 RECREATES = (
     "no figure of the papers: the step [1] names last, the experimental validation of the "
     "energy estimates obtained with SBMPO (here on a synthetic execution of scenario E)"

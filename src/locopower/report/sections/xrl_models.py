@@ -12,6 +12,7 @@ from locopower.report.writer import SectionWriter
 KEY = "xrl_models"
 TITLE = "XRL hexapod: kinematic, torque and power models"
 CODE = ("locopower.xrl",)
+BESIDE = True  # no simulation, single-threaded: runs beside the simulation studies
 RECREATES = (
     "[1] Secs. 2-3 and Table 1: kinematic, torque and power models of the XRL and their "
     "held-out errors; the power surface"

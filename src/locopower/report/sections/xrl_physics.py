@@ -12,6 +12,7 @@ from locopower.report.writer import SectionWriter
 KEY = "xrl_physics"
 TITLE = "XRL hexapod: a physics-based (skid-steer) turning model beside the empirical one"
 CODE = ("locopower.xrl",)
+BESIDE = True  # no simulation, single-threaded: runs beside the simulation studies
 RECREATES = (
     "no figure of the papers: the analytical turning model that [1] closes by asking for "
     "(torque and power versus turn radius following the trends of skid-steered wheeled vehicles)"

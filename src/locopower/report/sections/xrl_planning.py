@@ -12,6 +12,7 @@ from locopower.report.writer import SectionWriter
 KEY = "xrl_planning"
 TITLE = "XRL hexapod: minimum-energy versus minimum-distance paths (SBMPO)"
 CODE = ("locopower.planning", "locopower.xrl")
+BESIDE = True  # no simulation, single-threaded: runs beside the simulation studies
 RECREATES = (
     "[1] Fig. 9: minimum-energy versus minimum-distance paths (SBMPO); the power limits, "
     "battery and recharging are this project's extensions"
