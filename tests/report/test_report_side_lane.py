@@ -95,3 +95,21 @@ def test_an_error_in_a_side_section_is_the_build_error(lane_sections, tmp_path):
     lane_sections(_toy("plans", beside=True, fail=True), _toy("sims"))
     with pytest.raises(ConfigError, match="toy section plans refuses"):
         builder.build_report(tmp_path / "r", ReportSettings(mode="fast", workers=2), command="t")
+
+
+@pytest.mark.parametrize(("before", "after"), [(None, "0"), ("1", "1")])
+def test_reproduce_starts_no_background_kernel_build_unless_asked(
+    lane_sections, tmp_path, run_cli, monkeypatch, before, after
+):
+    """The ahead-of-time kernel build (~20 s of CPU) would compete with the report's
+    simulations: reproduce turns it off unless LOCOPOWER_KERNEL_BUILD is set."""
+    from locopower.planning.backends.compiled.backend import ENV_BUILD
+
+    lane_sections(_toy("plans", beside=True), _toy("sims"))
+    if before is None:
+        monkeypatch.delenv(ENV_BUILD, raising=False)
+    else:
+        monkeypatch.setenv(ENV_BUILD, before)
+    code, _, _ = run_cli("reproduce", "--fast", "--out", tmp_path / "r", "--json")
+    assert code == 0
+    assert os.environ.get(ENV_BUILD) == after

@@ -66,13 +66,21 @@ def command(
     the README's Timings for measured durations); --full doubles the grid resolution;
     --fast is a quick smoke test.
     """
+    import os
+
     from locopower.errors import ConfigError
+    from locopower.planning.backends.compiled.backend import ENV_BUILD
     from locopower.report.builder import build_report
     from locopower.report.model import ReportSettings
 
     if full and fast:
         raise ConfigError("--full and --fast exclude each other; pass at most one.")
     mode = "full" if full else ("fast" if fast else "default")
+    # The report plans in one long process, where the JIT kernel's one-time load is paid once;
+    # the ahead-of-time kernel (for later, short `plan` processes: ~20 s of CPU) is not built
+    # in the background here, where it would compete with the simulations for the cores: the
+    # first `locopower plan` starts that build (or `locopower build-kernel`).
+    os.environ.setdefault(ENV_BUILD, "0")
     # a terminal gets progress bars (sections done of total, elapsed, estimate); a log file one
     # line per section; --json nothing on stderr
     bars = not as_json and sys.stderr.isatty()
