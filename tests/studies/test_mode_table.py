@@ -7,9 +7,11 @@ rebuilt only under ``-m slow``.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import itertools
 import json
 import math
+import threading
 
 import numpy as np
 import pandas as pd
@@ -17,8 +19,11 @@ import pytest
 
 from locopower.energetics import STANDARD_GRAVITY_MPS2
 from locopower.errors import ConfigError
+from locopower.sim import gait_table
 from locopower.sim.params import SimParams
+from locopower.sim.robot import builtin_robot
 from locopower.sim.surfaces import SURFACES, Surface, get_surface
+from locopower.studies import mode_table as mode_table_module
 from locopower.studies.mode_table import (
     GAIT_NAMES,
     ModeTableConfig,
@@ -423,3 +428,73 @@ def test_cli_quick_json(run_cli, tmp_path):
     doc = json.loads(out)
     assert doc["rows"][0]["mode"] == "skate" and doc["rows"][0]["feasible"]
     assert (tmp_path / "mode_table.csv").is_file() and (tmp_path / "mode_table.png").is_file()
+
+
+# -- the searches advance surface by surface -------------------------------------------------
+# Each surface's next compass batch is submitted when its own batch is back, never waiting for
+# the other surfaces; the rows are those of the lockstep search driven by hand (``drive``), the
+# oracle.
+
+PIPE_CFG = ModeTableConfig(surfaces=("vinyl", "low_carpet"), refine_halvings=2, max_skate_evals=60,
+                      walk_speeds_mps=(0.06,))  # fmt: skip
+PIPE_BOUNDS = gait_table.bounds("skating", builtin_robot())
+PIPE_N_COARSE = len(_SkateSearch("vinyl", PIPE_CFG, PIPE_BOUNDS).coarse())
+
+
+class _Fakes:
+    """Skating runs whose energy per metre is a bowl (tilted on low_carpet); low_carpet's runs
+    wait until vinyl's second compass batch runs (vinyl past its coarse grid and first batch
+    of at most 8), and note whether that happened within 5 s."""
+
+    def __init__(self) -> None:
+        self.vinyl_runs = 0
+        self.lock = threading.Lock()
+        self.vinyl_second_batch = threading.Event()
+        self.waits: list[bool] = []
+
+    def skate_function(self, surface, **_):
+        tilt = {"vinyl": 0.0, "low_carpet": 40.0}[surface]
+
+        def fn(p):
+            if surface == "vinyl":
+                with self.lock:
+                    self.vinyl_runs += 1
+                    if self.vinyl_runs > PIPE_N_COARSE + 8:
+                        self.vinyl_second_batch.set()
+            else:
+                self.waits.append(self.vinyl_second_batch.wait(timeout=5.0))
+            e = bowl_j_per_m(p) + tilt * p["theta0_rad"]
+            return {"speed_mps": 1.5, "power_e_w": e * 1.5 - 82.0, "steady_state": True}
+
+        return fn
+
+    @staticmethod
+    def walk_function(surface, **_):
+        return lambda p: {"speed_mps": p["speed_mps"], "power_e_w": 100.0,
+                          "steady_state": True, "period_s": 0.24 / p["speed_mps"]}  # fmt: skip
+
+
+def test_each_surface_advances_alone_and_gives_the_lockstep_rows(monkeypatch):
+    fakes = _Fakes()
+    monkeypatch.setattr(mode_table_module, "skate_function", fakes.skate_function)
+    monkeypatch.setattr(mode_table_module, "walk_function", fakes.walk_function)
+    with cf.ThreadPoolExecutor(max_workers=PIPE_N_COARSE + 12) as ex:
+        table = build_mode_table(PIPE_CFG, executor=ex)
+    # low_carpet's coarse runs were still waiting when vinyl's second batch ran
+    assert len(fakes.waits) > PIPE_N_COARSE and all(fakes.waits)
+    info = table.meta["settings"]["skate_search"]
+    for s in PIPE_CFG.surfaces:
+        fn = fakes.skate_function(s)
+        oracle = drive(
+            _SkateSearch(s, PIPE_CFG, PIPE_BOUNDS),
+            lambda p, fn=fn: {"status": "ok", "error": "", "metrics": fn(p)},
+        )
+        got = [h for h in table.history if h["surface"] == s and h["mode"] == "skate"]
+        assert [tuple(h[k] for k in GAIT_NAMES) for h in got] == [
+            tuple(r["point"][k] for k in GAIT_NAMES) for r in oracle.seen.values()
+        ]
+        assert info[s]["energy_per_metre_j"] == pytest.approx(
+            oracle.best["objective_j_per_m"], rel=1e-12
+        )
+        assert info[s]["converged"] == oracle.converged and info[s]["runs"] == len(oracle.seen)
+    assert oracle.iteration >= 2  # several compass batches: the test exercises the pipeline

@@ -360,21 +360,12 @@ class _SkateSearch:
         self._pending = None
 
 
-def _evaluate(
-    ex: SubmitExecutor, jobs: Sequence[tuple[Any, Callable, dict[str, float]]], bar
-) -> list[tuple[Any, dict[str, float], dict[str, Any]]]:
-    """Run ``(tag, fn, point)`` jobs on ``ex``; returns ``(tag, point, row)`` in job order."""
-    futures = [ex.submit(_run, fn, dict(p)) for _, fn, p in jobs]
-    for _ in cf.as_completed(futures):
-        bar.update(1)
-    out = []
-    for (tag, _, p), fut in zip(jobs, futures, strict=True):
-        try:
-            row = fut.result()
-        except Exception as exc:  # the executor lost the task
-            row = {"status": "lost", "metrics": {}, "error": f"{type(exc).__name__}: {exc}"}
-        out.append((tag, p, row))
-    return out
+def _row(fut: cf.Future) -> dict[str, Any]:
+    """The row of a finished run (a task the executor lost is a ``lost`` row)."""
+    try:
+        return fut.result()
+    except Exception as exc:  # the executor lost the task
+        return {"status": "lost", "metrics": {}, "error": f"{type(exc).__name__}: {exc}"}
 
 
 def build_mode_table(
@@ -427,32 +418,45 @@ def build_mode_table(
     searches = {s: _SkateSearch(s, cfg, bounds) for s in cfg.surfaces}
     skate_fns = {s: skate_function(s, **kw) for s in cfg.surfaces}
     walk_fns = {s: walk_function(s, **kw) for s in cfg.surfaces}
-    jobs: list[tuple[Any, Callable, dict[str, float]]] = []
-    for s, search in searches.items():
-        jobs += [(("skate", s, "coarse grid"), skate_fns[s], p) for p in search.coarse()]
-    for s in cfg.surfaces:
-        jobs += [(("walk", s, ""), walk_fns[s], {"speed_mps": v}) for v in cfg.walk_speeds_mps]
     walk_rows: dict[str, list[tuple[dict[str, float], dict[str, Any]]]] = {
         s: [] for s in cfg.surfaces
     }
-    bar = tqdm(total=len(jobs), desc="mode table", unit="run", file=sys.stderr,
-               disable=not progress)  # fmt: skip
+    n_coarse = sum(len(search.coarse()) for search in searches.values())
+    bar = tqdm(total=n_coarse + len(cfg.surfaces) * len(cfg.walk_speeds_mps), desc="mode table",
+               unit="run", file=sys.stderr, disable=not progress)  # fmt: skip
     try:
         with open_executor(executor=executor, workers=workers) as ex:
-            while jobs:
-                for (mode, s, phase), p, row in _evaluate(ex, jobs, bar):
-                    if mode == "walk":
-                        walk_rows[s].append((p, row))
-                    else:
-                        searches[s].record(p, row, phase)
-                for search in searches.values():
+
+            def submit(fn: Callable, p: dict[str, float]) -> cf.Future:
+                return ex.submit(_run, fn, dict(p))
+
+            # Each surface's search advances on its own: its next compass batch is submitted
+            # as soon as its own batch is back (the searches are independent, so the rows are
+            # those of a lockstep search, with no surface waiting for the others).
+            batches = {
+                s: [(p, "coarse grid", submit(skate_fns[s], p)) for p in search.coarse()]
+                for s, search in searches.items()
+            }
+            walks = [(s, {"speed_mps": v}) for s in cfg.surfaces for v in cfg.walk_speeds_mps]
+            walk_futs = [(s, p, submit(walk_fns[s], p)) for s, p in walks]
+            waiting = {f for b in batches.values() for *_, f in b} | {f for *_, f in walk_futs}
+            while batches or waiting:
+                done, waiting = cf.wait(waiting, return_when=cf.FIRST_COMPLETED)
+                bar.update(len(done))
+                for s in [s for s, b in batches.items() if all(f.done() for *_, f in b)]:
+                    search = searches[s]
+                    for p, phase, f in batches.pop(s):  # in submission order
+                        search.record(p, _row(f), phase)
                     search.after_batch()
-                jobs = []
-                for s, search in searches.items():
                     phase = f"compass {search.iteration + 1}"
-                    jobs += [(("skate", s, phase), skate_fns[s], p) for p in search.next_batch()]
-                bar.total = bar.n + len(jobs)
-                bar.refresh()
+                    todo = search.next_batch()
+                    if todo:
+                        batches[s] = [(p, phase, submit(skate_fns[s], p)) for p in todo]
+                        waiting |= {f for *_, f in batches[s]}
+                        bar.total += len(todo)
+                        bar.refresh()
+            for s, p, f in walk_futs:
+                walk_rows[s].append((p, _row(f)))
     finally:
         bar.close()
     from locopower.sim.model import model_mass_kg
