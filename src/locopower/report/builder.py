@@ -292,13 +292,13 @@ def build_report(
     keys: dict[str, str] = {}
     if sections is not None:
         keys.update(_cached_keys(root, [m.KEY for m in all_modules if m not in modules]))
-    bar = _section_bar(len(modules), settings.progress)
     numbers = {m.KEY: i for i, m in enumerate(modules, 1)}
     # Sections that run no simulation and read no other section (the XRL models and plans) are
     # single-threaded: they run in one side process while this one runs the simulation studies
     # on the worker pool, and are joined before the first section that needs them.
     side = side_sections(modules, settings)
     lane = _start_side_lane(side, root, settings, use_cache, numbers, len(modules), progress)
+    bar = _section_bar(len(modules), settings.progress)
     fresh: dict[str, SectionResult] = {}
 
     def join_side() -> None:
@@ -339,8 +339,9 @@ def build_report(
                 progress(f"[{i}/{len(modules)}] {module.TITLE}: done ({how})")
         join_side()
     finally:
-        if lane is not None:  # an error in this process: stop the side lane too
-            lane[0].shutdown(wait=True, cancel_futures=True)
+        if lane is not None:  # an error in this process: drop the side lane's queued sections
+            # (the running one finishes on its own; the side process dies with this one)
+            lane[0].shutdown(wait=False, cancel_futures=True)
     results = [fresh[m.KEY] for m in modules]
     if bar is not None:
         bar.set_description("report")
