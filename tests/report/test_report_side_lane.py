@@ -15,6 +15,7 @@ import types
 import pandas as pd
 import pytest
 
+import locopower.cli.reproduce  # noqa: F401  (its help lists the real sections: import it first)
 from locopower.errors import ConfigError
 from locopower.report import builder
 from locopower.report.model import ReportSettings
