@@ -219,6 +219,19 @@ def test_second_writer_on_the_same_file_is_refused(tmp_path):
     ResultStore(out, exclusive=True).close()  # released after the sweep
 
 
+def test_a_refused_results_file_releases_its_lock(tmp_path):
+    # A results file that is not a sweep's is refused; the lock taken before reading it must
+    # be released with it (it was left held, its file open, until the process ended).
+    out = tmp_path / "r.csv"
+    out.write_text("a,b\n1,2\n", encoding="utf-8")
+    with pytest.raises(LocopowerError, match="not a locopower sweep file") as refused:
+        ResultStore(out, exclusive=True)
+    out.unlink()
+    # `refused` keeps the failed store alive (its traceback), as a caller's handler would
+    ResultStore(out, exclusive=True).close()  # would say "being written by another sweep"
+    assert refused.value is not None
+
+
 def test_run_settings_are_checked_when_made_and_shared_by_sweep_and_optimize():
     import dataclasses
     import inspect

@@ -100,7 +100,11 @@ class ResultStore:
         if self.path is not None and exclusive:
             self._acquire_lock()
         if self.path is not None and self.path.exists():
-            self._load()
+            try:
+                self._load()
+            except BaseException:
+                self.close()  # a refused file must not leave the lock held (or its file open)
+                raise
 
     def _acquire_lock(self) -> None:
         try:
