@@ -8,10 +8,10 @@ Usage::
 
 For each commit (in turn, ``--rounds`` times, so that every commit sees the same load) it
 clones this repository into a temporary folder, checks the commit out and runs the README's
-first command there, timing its two halves:
-
-- ``python3.11 -m venv .venv && .venv/bin/pip install -q -r requirements.lock -e .``;
-- ``.venv/bin/locopower reproduce --out report`` (its log gives each section's seconds).
+first command there, as that commit's README writes it, timing its two halves: the install
+(everything before ``&& .venv/bin/locopower``, e.g. ``python3.11 -m venv .venv &&
+.venv/bin/pip install -q --no-compile -r requirements.lock -e .``) and the main job
+(``.venv/bin/locopower reproduce --out report``; its log gives each section's seconds).
 
 ``LOCOPOWER_KERNEL_CACHE`` points into the clone (empty: a first installation compiles the
 planner kernel, as a fresh clone on a new machine does). CPU time is the user + system time of
@@ -35,10 +35,21 @@ import tempfile
 import time
 from pathlib import Path
 
-INSTALL = (
-    "python3.11 -m venv .venv && .venv/bin/pip install -q -r requirements.lock -e . 2>&1 "
-    "| grep -v 'WARNING: Location' || true"
-)
+MAIN_JOB = " && .venv/bin/locopower "
+
+
+def first_command(readme: Path) -> tuple[str, str]:
+    """The README's first command split into (install, main job): the first line of its first
+    ``bash`` block, cut before ``&& .venv/bin/locopower``."""
+    lines = readme.read_text(encoding="utf-8").splitlines()
+    start = lines.index("```bash") + 1
+    cmd = next(line for line in lines[start:] if line.strip())
+    if MAIN_JOB not in cmd:
+        sys.exit(f"{readme}: its first command {cmd!r} does not run .venv/bin/locopower")
+    install, job = cmd.split(MAIN_JOB, 1)
+    return install, ".venv/bin/locopower " + job
+
+
 SECTION_LINE = re.compile(r"^\[\d+/\d+\] (?P<title>.+): done \((?P<s>[\d.]+) s")
 
 
@@ -62,9 +73,9 @@ def run_once(repo: Path, commit: str, work: Path, fast: bool) -> dict:
     subprocess.run(["git", "checkout", "-q", commit], cwd=clone, check=True)
     env = {**os.environ, "LOCOPOWER_KERNEL_CACHE": str(clone / ".kcache")}
     load0 = os.getloadavg()[0]
-    iw, ic = _timed(INSTALL, clone, env, clone / "install.log")
-    cmd = ".venv/bin/locopower reproduce --out report" + (" --fast" if fast else "")
-    rw, rc = _timed(cmd, clone, env, clone / "reproduce.log")
+    install, cmd = first_command(clone / "README.md")
+    iw, ic = _timed(install, clone, env, clone / "install.log")
+    rw, rc = _timed(cmd + (" --fast" if fast else ""), clone, env, clone / "reproduce.log")
     sections = {}
     for line in (clone / "reproduce.log").read_text().splitlines():
         m = SECTION_LINE.match(line)
@@ -72,6 +83,7 @@ def run_once(repo: Path, commit: str, work: Path, fast: bool) -> dict:
             sections[m["title"]] = float(m["s"])
     return {
         "commit": commit,
+        "install": install,
         "clone": str(clone),
         "load_before": load0,
         "load_after": os.getloadavg()[0],

@@ -266,7 +266,7 @@ def test_work_budget_is_deterministic_and_named():
     assert big == exact
     scen = load_scenario("E")
     _, how = path_length_bound(scen, work_budget=0.0)
-    assert "work budget 0 reached" in how
+    assert "work budget of 0 expansion-equivalents reached" in how
 
 
 def test_last_round_counts_polygons_near_the_path_as_entered():

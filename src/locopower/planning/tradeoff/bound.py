@@ -82,7 +82,8 @@ def path_length_bound(scenario, time_budget_s: float | None = None,
     part = ""
     if res is not None and not res.exact:
         what = [f"time budget {time_budget_s:.3g} s"] if time_budget_s is not None else []
-        what += [f"work budget {work_budget:.3g}"] if work_budget is not None else []
+        if work_budget is not None:
+            what.append(f"work budget of {work_budget:.3g} expansion-equivalents")
         part = (f"; {' or '.join(what)} reached: only {res.used} of the "
                 f"{res.total} obstacles in the graph (a relaxation, weaker)")  # fmt: skip
     if vis is not None and vis > line * (1 + 1e-12):
