@@ -284,12 +284,7 @@ class AckermannCar(SystemModelBase):
         out[:, 0, 0] = x0
         out[:, 0, 1] = y0
         out[:, 0, 2] = yaw0
-        out[:, 1:, 0] = (rx * c0 - ry * s0) + x0
-        out[:, 1:, 1] = (rx * s0 + ry * c0) + y0
-        out[:, 1:, 2] = dyaw + yaw0
-        yaw = out[:, :, 2]
-        np.remainder(yaw + np.pi, 2.0 * np.pi, out=yaw)
-        yaw -= np.pi
+        _place(out, rx, ry, dyaw, x0, y0, yaw0, c0, s0)
         return out
 
     def path_edges(
@@ -321,12 +316,7 @@ class AckermannCar(SystemModelBase):
             s0 = np.array([picked[e][5] for e in idx])[:, None]
             x0, y0, yaw0 = (states[idx, i : i + 1] for i in range(3))
             edges[:, 0, :3] = states[idx, :3]
-            edges[:, 1:, 0] = (rx * c0 - ry * s0) + x0
-            edges[:, 1:, 1] = (rx * s0 + ry * c0) + y0
-            edges[:, 1:, 2] = dyaw + yaw0
-            yaw = edges[:, :, 2]
-            np.remainder(yaw + np.pi, 2.0 * np.pi, out=yaw)
-            yaw -= np.pi
+            _place(edges, rx, ry, dyaw, x0, y0, yaw0, c0, s0)
             for i, e in enumerate(idx):
                 out[e] = edges[i]
         return tuple(out)
@@ -434,3 +424,16 @@ register(
         objective=_objective,
     )
 )
+
+
+def _place(edges, rx, ry, dyaw, x0, y0, yaw0, c0, s0) -> None:
+    """Edges ``(n, k+1, 5)`` from their shapes relative to the start (``rx, ry, dyaw``,
+    ``(n, k)``): rotated by the start heading (``c0 = cos yaw0``, ``s0 = sin yaw0``), moved to
+    the start ``(x0, y0)``, headings wrapped to ``[-pi, pi)``; in place, sub-steps 1..k (the
+    start row is the caller's). Scalars or ``(n, 1)`` columns for the start."""
+    edges[:, 1:, 0] = (rx * c0 - ry * s0) + x0
+    edges[:, 1:, 1] = (rx * s0 + ry * c0) + y0
+    edges[:, 1:, 2] = dyaw + yaw0
+    yaw = edges[:, :, 2]
+    np.remainder(yaw + np.pi, 2.0 * np.pi, out=yaw)
+    yaw -= np.pi
