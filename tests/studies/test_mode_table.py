@@ -24,18 +24,14 @@ from locopower.sim.params import SimParams
 from locopower.sim.robot import builtin_robot
 from locopower.sim.surfaces import SURFACES, Surface, get_surface
 from locopower.studies import mode_table as mode_table_module
-from locopower.studies.mode_table import (
-    GAIT_NAMES,
-    ModeTableConfig,
-    _SkateSearch,
-    build_mode_table,
-)
+from locopower.studies.mode_table import ModeTableConfig, build_mode_table
 from locopower.studies.mode_table_result import (
     COLUMNS,
     read_mode_table,
     shipped_mode_table,
     skate_row,
 )
+from locopower.studies.mode_table_search import GAIT_NAMES, SkateSearch
 
 BOUNDS = {
     "d0_m": (0.0, 0.08),
@@ -128,7 +124,7 @@ def drive(search, run):
 
 def test_compass_search_ends_no_worse_than_every_neighbour_brute_force():
     cfg = ModeTableConfig(refine_halvings=2, max_skate_evals=400)
-    s = drive(_SkateSearch("vinyl", cfg, BOUNDS), lambda p: fake_run(p, cfg.basal_power_w))
+    s = drive(SkateSearch("vinyl", cfg, BOUNDS), lambda p: fake_run(p, cfg.basal_power_w))
     assert s.done and s.converged, s.message
     best = s.best["point"]
     # the objective includes the basal power: it is the bowl itself
@@ -159,7 +155,7 @@ def test_search_respects_the_bounds_and_the_budget():
         m = {"speed_mps": v, "power_e_w": e - 82.0, "steady_state": True}
         return {"status": "ok", "error": "", "metrics": m}
 
-    s = drive(_SkateSearch("vinyl", cfg, BOUNDS), run)
+    s = drive(SkateSearch("vinyl", cfg, BOUNDS), run)
     assert len(s.seen) <= 15
     assert not s.converged and "max_skate_evals=15" in s.message
     assert s.best["point"]["d0_m"] == pytest.approx(0.08)
@@ -172,7 +168,7 @@ def test_no_propulsion_anywhere_is_an_infeasible_row_with_the_reason():
         m = {"speed_mps": 0.0004, "power_e_w": 300.0, "steady_state": False}
         return {"status": "ok", "error": "", "metrics": m}
 
-    s = drive(_SkateSearch("rough", cfg, BOUNDS), run)
+    s = drive(SkateSearch("rough", cfg, BOUNDS), run)
     row = skate_row("rough", s, mass_kg=37.6, cfg=cfg)
     assert row["feasible"] is False and math.isnan(row["speed_mps"])
     assert row["reason"].startswith(
@@ -438,7 +434,7 @@ def test_cli_quick_json(run_cli, tmp_path):
 PIPE_CFG = ModeTableConfig(surfaces=("vinyl", "low_carpet"), refine_halvings=2, max_skate_evals=60,
                       walk_speeds_mps=(0.06,))  # fmt: skip
 PIPE_BOUNDS = gait_table.bounds("skating", builtin_robot())
-PIPE_N_COARSE = len(_SkateSearch("vinyl", PIPE_CFG, PIPE_BOUNDS).coarse())
+PIPE_N_COARSE = len(SkateSearch("vinyl", PIPE_CFG, PIPE_BOUNDS).coarse())
 
 
 class _Fakes:
@@ -486,7 +482,7 @@ def test_each_surface_advances_alone_and_gives_the_lockstep_rows(monkeypatch):
     for s in PIPE_CFG.surfaces:
         fn = fakes.skate_function(s)
         oracle = drive(
-            _SkateSearch(s, PIPE_CFG, PIPE_BOUNDS),
+            SkateSearch(s, PIPE_CFG, PIPE_BOUNDS),
             lambda p, fn=fn: {"status": "ok", "error": "", "metrics": fn(p)},
         )
         got = [h for h in table.history if h["surface"] == s and h["mode"] == "skate"]
