@@ -246,27 +246,87 @@ def test_supporting_line_rule_keeps_the_shortest_path(seed):
 
 
 def test_work_budget_is_deterministic_and_named():
-    """The plans' bounds stop on work (segment-disc tests), not on the clock: the same budget
-    gives the same rounds and length on every run; zero stops after the straight line; a
-    budget past the exact graph's work changes nothing; the method names the budget."""
-    from locopower.planning.tradeoff.visibility import ROUND_WORK
+    """The plans' bounds stop on work (the module's cost model), not on the clock: the same
+    budget gives the same rounds and length on every run; zero stops after the straight line;
+    every budget gives a valid bound, never more work than it allows, never shorter with
+    more budget; a budget that covers the exact search's work (and the one round it
+    reserves) gives the exact bound; the method names the budget."""
+    from locopower.planning.tradeoff.visibility import round_work
 
     w = _circle_world(7, 40, body=0.3)
     args = (w, (0, 0), (10, 0.5), 0.5, 0.1)
     exact = shortest_path_bound(*args)
-    assert exact.exact and exact.rounds >= 3  # (the cut below has rounds to cut)
+    assert exact.exact and exact.rounds >= 3  # (the cuts below have rounds to cut)
     cut = shortest_path_bound(*args, work_budget=0.0)
-    assert not cut.exact and cut.rounds == 1
+    assert not cut.exact and cut.rounds == 1 and cut.work == 0.0
     assert cut.length_m == pytest.approx(math.hypot(10, 0.5) - 0.5, abs=1e-12)
-    k = 2 + exact.used
-    mid = ROUND_WORK + 3**2 + 1.0  # the first graph over one disc only, if that is next
-    runs = {shortest_path_bound(*args, work_budget=mid) for _ in range(3)}
-    assert len(runs) == 1  # deterministic
-    big = shortest_path_bound(*args, work_budget=exact.rounds * (ROUND_WORK + k**2))
+    prev = cut
+    for frac in (0.3, 0.5, 0.7, 0.9, 1.0):
+        budget = frac * exact.work
+        runs = {shortest_path_bound(*args, work_budget=budget) for _ in range(2)}
+        assert len(runs) == 1  # deterministic
+        (got,) = runs
+        assert got.work <= budget
+        assert cut.length_m - 1e-12 <= got.length_m <= exact.length_m + 1e-12
+        assert got.length_m >= prev.length_m - 1e-12 and got.rounds >= prev.rounds
+        prev = got
+    assert prev.rounds > 1  # (some budget above grew the graph)
+    k = 2 + exact.used  # the final graph's discs (circles only)
+    big = shortest_path_bound(*args, work_budget=exact.work + round_work(k + 1))
     assert big == exact
     scen = load_scenario("E")
     _, how = path_length_bound(scen, work_budget=0.0)
     assert "work budget of 0 expansion-equivalents reached" in how
+
+
+def test_straight_line_only_budget_computes_nothing_else(monkeypatch):
+    """A budget that allows no round beyond the straight line returns it without building
+    the relaxed obstacles or testing the line (a valid bound needs neither), named not
+    exact; one that allows a round starts by building them."""
+    import locopower.planning.tradeoff.visibility as vis
+
+    w = _circle_world(7, 40, body=0.3)
+    need = vis.setup_work(40, 0) + vis.check_work(1, 40) + vis.round_work(3)
+
+    def refuse(*_a, **_k):
+        raise AssertionError("the obstacles were built")
+
+    monkeypatch.setattr(vis, "relaxed_obstacles", refuse)
+    got = vis.shortest_path_bound(w, (0, 0), (10, 0.5), 0.5, 0.1, work_budget=need - 1e-9)
+    assert not got.exact and got.rounds == 1 and got.used == 0 and got.total == 40
+    assert got.length_m == pytest.approx(math.hypot(10, 0.5) - 0.5, abs=1e-12)
+    with pytest.raises(AssertionError, match="were built"):
+        vis.shortest_path_bound(w, (0, 0), (10, 0.5), 0.5, 0.1, work_budget=need)
+
+
+def test_a_test_without_room_for_a_round_is_not_started():
+    """Between rounds, a blocking test runs only when it and the smallest next round fit:
+    a budget one unit short of that after the second round stops there, not exact, having
+    charged no test of the second path."""
+    from locopower.planning.tradeoff.visibility import check_work, round_work, setup_work
+
+    w = _circle_world(7, 40, body=0.3)
+    args = (w, (0, 0), (10, 0.5), 0.5, 0.1)
+    exact = shortest_path_bound(*args)
+    two = None
+    for budget in np.linspace(0.0, exact.work, 400):
+        two = shortest_path_bound(*args, work_budget=float(budget))
+        if two.rounds == 2:
+            break
+    assert two is not None and two.rounds == 2 and not two.exact
+    # the second round's path was not tested: the work is the set-up, the straight line's
+    # test and the round
+    first = setup_work(40, 0) + check_work(1, two.total) + round_work(2 + two.used)
+    assert two.work == pytest.approx(first, rel=1e-12)
+    # room for the second path's test (its samples are fewer than 50) but not for a round:
+    # still not started
+    room = check_work(50, two.total)
+    assert room < round_work(2 + two.used + 1)
+    same = shortest_path_bound(*args, work_budget=two.work + room)
+    assert same.rounds == 2 and same.work == two.work
+    nxt = shortest_path_bound(*args, work_budget=two.work + room
+                              + round_work(2 + two.used + 1))  # fmt: skip
+    assert nxt.work > two.work  # with room for a test and a round, the test runs
 
 
 def test_last_round_counts_polygons_near_the_path_as_entered():

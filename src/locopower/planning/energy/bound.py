@@ -271,14 +271,22 @@ def xrl_energy_per_metre_bound(robot: XrlModel, *, rtol: float = 1e-9) -> Energy
     """:func:`energy_per_metre_bound` over an XRL model's control box: frequencies and turn
     gains in its kinematic model's tested ranges, and straight motion (computed once per
     model and ``rtol`` in a process: the plan's heuristic and its reported bound share it)."""
+    same = _XRL_BOUND_BY_ID.get((id(robot), float(rtol)))  # (models are frozen)
+    if same is not None and same[0] is robot:
+        return same[1]
     key = (repr(robot.kinematics.to_dict()), repr(robot.power.to_dict()), float(rtol))
     hit = _XRL_BOUND_CACHE.get(key)
     if hit is None:
         hit = _XRL_BOUND_CACHE[key] = _xrl_energy_per_metre_bound(robot, rtol)
+    if len(_XRL_BOUND_BY_ID) >= 64:
+        _XRL_BOUND_BY_ID.clear()
+    _XRL_BOUND_BY_ID[(id(robot), float(rtol))] = (robot, hit)
     return hit
 
 
 _XRL_BOUND_CACHE: dict[tuple, EnergyPerMetreBound] = {}
+#: The same, by the model object's identity (its ``to_dict`` key costs about 50 us a call).
+_XRL_BOUND_BY_ID: dict[tuple, tuple] = {}
 
 
 def _xrl_energy_per_metre_bound(robot: XrlModel, rtol: float) -> EnergyPerMetreBound:

@@ -38,11 +38,12 @@ BOUND_SHARE = 0.1
 
 def bound_work(expansions: int) -> float:
     """The work budget of a reported bound: :data:`BOUND_SHARE` of the search's
-    ``expansions``, in the units of
-    :func:`~locopower.planning.tradeoff.visibility.shortest_path_bound` (about 10 us, an
-    expansion of the compiled planner). Counted in work, not seconds, so a plan reports the
-    same bound on every run and machine; its first round (the straight line, a fraction of a
-    millisecond) always completes."""
+    ``expansions``, in the expansion-equivalents of
+    :func:`~locopower.planning.tradeoff.visibility.shortest_path_bound` (one expansion of the
+    compiled planner; each step of the bound charged from its measured cost with a margin,
+    and not started when it does not fit). Counted in work, not seconds, so a plan reports
+    the same bound on every run and machine; its first round, the straight line, always
+    completes (microseconds when the budget allows nothing more)."""
     return BOUND_SHARE * float(expansions)
 
 

@@ -21,7 +21,7 @@ least that clearance everywhere). ``method`` names the one used.
 
 from __future__ import annotations
 
-import functools
+import math
 
 import numpy as np
 
@@ -31,7 +31,11 @@ __all__ = ["path_length_bound", "straight_line_m", "visibility_length_m"]
 def straight_line_m(scenario) -> float:
     """``L`` [m]: start position to the goal region, obstacles ignored."""
     dims = tuple(scenario.model.position_dims)
-    return float(scenario.goal.distance(np.asarray(scenario.start, float)[None], dims)[0])
+    goal = scenario.goal
+    if goal.radius is not None and goal.box_tolerance is None:  # a ball: its closed form
+        gap = math.dist([float(scenario.start[d]) for d in dims], [goal.center[d] for d in dims])
+        return max(gap - float(goal.radius), 0.0)
+    return float(goal.distance(np.asarray(scenario.start, float)[None], dims)[0])
 
 
 def _check_spacing_m(model) -> float:
@@ -40,11 +44,23 @@ def _check_spacing_m(model) -> float:
     return 0.0 if v is None else float(v)
 
 
-@functools.lru_cache(maxsize=32)
+#: The bounds computed in this process, keyed by the world's identity (worlds are frozen;
+#: hashing one walks all its obstacles, which cost more than a straight-line bound).
+_VISIBILITY_CACHE: dict[tuple, tuple] = {}
+
+
 def _visibility(world, start, goal, radius, spacing, budget, work):
+    key = (id(world), start, goal, radius, spacing, budget, work)
+    hit = _VISIBILITY_CACHE.get(key)
+    if hit is not None and hit[0] is world:
+        return hit[1]
     from locopower.planning.tradeoff.visibility import shortest_path_bound
 
-    return shortest_path_bound(world, start, goal, radius, spacing, budget, work)
+    res = shortest_path_bound(world, start, goal, radius, spacing, budget, work)
+    if len(_VISIBILITY_CACHE) >= 32:
+        _VISIBILITY_CACHE.pop(next(iter(_VISIBILITY_CACHE)))
+    _VISIBILITY_CACHE[key] = (world, res)
+    return res
 
 
 def visibility_length_m(scenario, time_budget_s: float | None = None,

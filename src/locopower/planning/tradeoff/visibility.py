@@ -53,15 +53,70 @@ from locopower.planning.tradeoff.visibility_obstacles import (
     relaxed_obstacles,
 )
 
-__all__ = ["ROUND_WORK", "Obstacles", "VisibilityBound", "relaxed_obstacles",
-           "shortest_length_m", "shortest_path_bound"]  # fmt: skip
+__all__ = [
+    "EXPANSION_US",
+    "Obstacles",
+    "VisibilityBound",
+    "check_work",
+    "relaxed_obstacles",
+    "round_work",
+    "setup_work",
+    "shortest_length_m",
+    "shortest_path_bound",
+]  # fmt: skip
 
-#: The fixed work of one round of the lazy graph, in the work budget's units of about 10 us
-#: (one expansion of the compiled planner on the shared 2-core machine): measured rounds over
-#: ``k`` discs (start and goal included) took about ``1.5 ms + k^2 x 10 us`` (circles: 7.6 ms
-#: at 23 discs, 36 ms at 54; polygons, their tangents filtered: 43 ms at 86; SciPy's Dijkstra
-#: makes larger graphs cheaper than that: 128 ms at 260), so a round counts ``150 + k^2``.
-ROUND_WORK = 150.0
+#: The work model of the plans' budget (``work_budget``), in *expansion-equivalents*: one
+#: expansion of the compiled planner, :data:`EXPANSION_US`. Every step of the lazy search is
+#: charged *before* it runs, from the sizes it will see (never from the clock, so the same
+#: problem and budget give the same rounds and bound on every run and machine), and a step
+#: that does not fit is not started. Calibration (``python benchmarks/bound_work.py``, fresh
+#: worker processes after a compiled plan, as ``plan`` runs them; the shared 2-core machine,
+#: load 3-4, 2026-12-23): the compiled planner's expansions took 4.7-8 us on the
+#: ``benchmarks/scale.py`` worlds (the least: 122 610 in 0.573 s), so the unit is 4.5 us; the
+#: steps' measured upper envelopes are below, each charged :data:`WORK_MARGIN` times.
+EXPANSION_US = 4.5
+#: Factor on every measured cost (a loaded machine's spread and the first calls of a process).
+WORK_MARGIN = 1.5
+
+
+def _us(microseconds: float) -> float:
+    """``microseconds`` of measured cost in expansion-equivalents, with the margin."""
+    return WORK_MARGIN * microseconds / EXPANSION_US
+
+
+#: Setting up the relaxed obstacles and the start/goal drops: 200 us, 1 us per circle and
+#: 10 us per polygon (0.05-1.5 ms for 5-2 560 circles, 0.3-6.3 ms for 40-640 polygons).
+SETUP_WORK, SETUP_CIRCLE_WORK, SETUP_POLYGON_WORK = _us(200.0), _us(1.0), _us(10.0)
+#: Testing one polygon exactly against a path, its relaxed obstacles built if need be (0.5-1.8
+#: ms each); also charged for the build when a polygon enters the graph untested.
+POLYGON_WORK = _us(2000.0)
+#: Testing a path against the unused obstacles: 500 us and 0.3 us per (segment or arc sample)
+#: x (circle or polygon) pair (0.15-0.3 ms for the straight line, 0.7 ms against 2 560
+#: circles, 4.8-6.0 ms for 11 500-32 000 pairs).
+CHECK_WORK, CHECK_PAIR_WORK = _us(500.0), _us(0.3)
+#: One round of the graph over ``k`` discs (start and goal included): 4 ms + 5 us x ``k^2`` +
+#: 0.25 us x ``k^3`` (up to ``2 k^2`` tangents, each tested against ``k`` discs by NumPy at
+#: 0.11 us a pair: a work budget never uses the compiled loop, whose start-up is a second).
+#: Measured: circles 1.6-6.4 ms at 3-13 discs, 6 ms at 27, 29-60 ms at 52-54, 84-115 ms at
+#: 69, 0.37 s at 108, 4.8 s at 260; polygons, their tangents filtered: 25 ms at 83 discs,
+#: 241 ms at 246.
+ROUND_WORK, ROUND_K2_WORK, ROUND_K3_WORK = _us(4000.0), _us(5.0), _us(0.25)
+
+
+def round_work(k: int) -> float:
+    """The work charged for one round of the graph over ``k`` discs."""
+    return ROUND_WORK + ROUND_K2_WORK * float(k) ** 2 + ROUND_K3_WORK * float(k) ** 3
+
+
+def check_work(samples: int, obstacles: int) -> float:
+    """The work charged for testing ``samples`` segments and arc points against
+    ``obstacles`` circles and polygons' bounding discs."""
+    return CHECK_WORK + CHECK_PAIR_WORK * float(samples) * float(obstacles)
+
+
+def setup_work(circles: int, polygons: int) -> float:
+    """The work charged for the relaxed obstacles of a world and its start/goal drops."""
+    return SETUP_WORK + SETUP_CIRCLE_WORK * circles + SETUP_POLYGON_WORK * polygons
 
 
 @dataclass(frozen=True)
@@ -74,11 +129,15 @@ class VisibilityBound:
         Lower bound [m] on the length of every plan to the goal disc (``inf``: no way).
     exact
         Whether it is the shortest path among all the relaxed obstacles (the lazy search
-        converged); else the shortest path among ``used`` of them (the time budget ran out).
+        converged); else the shortest path among ``used`` of them (a budget ran out).
     used, total
-        Obstacle units in the final graph, and in the world (after the start/goal drops).
+        Obstacle units in the final graph, and in the world (after the start/goal drops; the
+        world's count when the work budget stopped before they were computed).
     rounds
-        Graphs built.
+        Paths found (the first, the straight line, counts).
+    work
+        The work charged, in expansion-equivalents (:func:`round_work` and the other
+        steps' models; counted with or without a work budget).
     """
 
     length_m: float
@@ -86,6 +145,7 @@ class VisibilityBound:
     used: int
     total: int
     rounds: int
+    work: float = 0.0
 
 
 def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
@@ -93,14 +153,22 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
                         work_budget: float | None = None) -> VisibilityBound:  # fmt: skip
     """Lower bound on the length of every path of the disc robot from ``start_xy`` to the
     goal disc that is collision-checked at most ``check_spacing_m`` apart (module docstring).
-    ``time_budget_s``: stop adding obstacles after this long; ``work_budget``: stop before a
-    round that would bring the work past this many units (a round over ``k`` discs counts
-    ``ROUND_WORK + k^2`` units of about 10 us: machine-independent, so the same bound on every
-    run); either way the bound then holds for the subset used (``None``: until exact)."""
+    ``time_budget_s``: stop adding obstacles after this long; ``work_budget``: start no step
+    that would bring the work past this many expansion-equivalents (the work model above:
+    machine-independent, so the same bound on every run). A blocking test runs only when it
+    and the smallest next round fit: with a budget that allows no round beyond the first (the
+    straight line), nothing else is computed (microseconds). Either way the bound holds for
+    the subset of obstacles used (``None``: until exact)."""
     t0 = time.perf_counter()
-    obs = relaxed_obstacles(world, check_spacing_m)
+    budget = math.inf if work_budget is None else float(work_budget)
     g = np.asarray(goal_xy, float).reshape(2)
     s = np.asarray(start_xy, float).reshape(2)
+    line = max(math.hypot(g[0] - s[0], g[1] - s[1]) - goal_radius_m, 0.0)
+    n_c, n_p = len(world.circles), len(world.polygons)
+    spent = setup_work(n_c, n_p)
+    if spent + check_work(1, n_c + n_p) + round_work(3) > budget:  # the straight line only
+        return VisibilityBound(line, False, 0, n_c + n_p, 1, 0.0)
+    obs = relaxed_obstacles(world, check_spacing_m)
     scale = 1.0 + float(np.abs(obs.circles[:, :2]).max(initial=0.0))
     scale += float(np.abs(obs.poly_bounds[:, :2]).max(initial=0.0))
     scale += float(np.abs(s).max()) + float(np.abs(g).max())
@@ -112,6 +180,10 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     drop[:nc] = (np.hypot(*(c - g).T) - r <= goal_radius_m) | (np.hypot(*(c - s).T) - r <= 0)
     pc, pr = obs.poly_bounds[:, :2], obs.poly_bounds[:, 2]
     near = (np.hypot(*(pc - g).T) - pr <= goal_radius_m) | (np.hypot(*(pc - s).T) - pr <= 0)
+    if spent + POLYGON_WORK * int(near.sum()) > budget:  # (dropping more: a relaxation too)
+        drop[nc:] = near
+        near[:] = False
+    spent += POLYGON_WORK * int(near.sum())
     for k in np.flatnonzero(near) + nc:
         u = obs.unit(int(k))
         gaps_g = [point_blocker_gap(g, b) for b in u.blockers]
@@ -123,57 +195,76 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
             or min([*gaps_s, float(ds.min())]) <= 0.0
         )
     keep = ~drop
+    total = int(keep.sum())
     used = np.zeros(obs.n_units, dtype=bool)
-    rounds = 0
-    last, last_used = 0.0, 0  # the last completed round's length and obstacle count
-    spent = 0.0  # the work of the rounds so far, in segment-disc tests (work_budget)
+    built = np.zeros(obs.n_units, dtype=bool)  # polygon units built (charged once)
+    built[nc:] = near
+    rounds = 1  # the first round: the straight line among no obstacle (no graph to build)
+    length, pts, arcs = float(np.hypot(*(g - s))), np.vstack([s, g]), np.zeros((0, 2))
+    last, last_used = length, 0  # the last completed round's length and obstacle count
+    deadline = math.inf if time_budget_s is None else t0 + time_budget_s
+
+    def result(length_m, exact, n_used, n_rounds):
+        return VisibilityBound(max(length_m - goal_radius_m, 0.0), exact, int(n_used), total,
+                               n_rounds, spent)  # fmt: skip
+
+    def discs_in(units) -> int:
+        return (
+            2
+            + int(units[:nc].sum())
+            + sum(len(obs.polygons[q - nc]) for q in np.flatnonzero(units[nc:]) + nc)
+        )
+
     while True:
-        rounds += 1
         t_round = time.perf_counter()
-        deadline = math.inf if time_budget_s is None else t0 + time_budget_s
-        try:  # (the first round, the straight line among no obstacle, always completes)
-            if rounds == 1:  # no obstacle: the straight line (no graph to build)
-                length, pts, arcs = float(np.hypot(*(g - s))), np.vstack([s, g]), np.zeros((0, 2))
-            else:
-                discs, blockers, concave, groups = obs.gather(used)
-                length, pts, arcs = graph_shortest_path(discs, blockers, concave, s, g, tol,
-                                                        deadline, groups)  # fmt: skip
+        if not math.isfinite(length):
+            return result(length, True, used.sum(), rounds)
+        # the blocking test: only when it and the smallest next round fit the budget (else
+        # this round's length is the bound, not known to be exact)
+        k_now = discs_in(used)
+        cost = check_work(len(pts) - 1 + len(arcs), int((~(used | drop)).sum()))
+        if spent + cost + round_work(k_now + 1) > budget:
+            return result(length, False, used.sum(), rounds)
+        spent += cost
+        try:
+            hits = units_hit(pts, arcs, obs, used | drop, tol, deadline, exact_polygons=False)
+            cand = np.flatnonzero(hits[nc:]) + nc  # polygons whose bounding disc it enters
+            # their exact tests, when they and the smallest next round fit (else they count
+            # as entered: a superset, still a subset of the obstacles)
+            if cand.size and spent + POLYGON_WORK * cand.size + round_work(k_now + 1) <= budget:
+                spent += POLYGON_WORK * cand.size
+                built[cand] = True
+                only = np.ones(obs.n_units, dtype=bool)
+                only[cand] = False
+                hits[nc:] = units_hit(pts, arcs, obs, only, tol, deadline)[nc:]
         except OverBudget:
-            return VisibilityBound(max(last - goal_radius_m, 0.0), False, int(last_used),
-                                   int(keep.sum()), rounds - 1)  # fmt: skip
-        hits = np.zeros(obs.n_units, bool)
-        # no next round fits the work budget: the test only says if this one is exact, and a
-        # polygon near the path counts as entered without its exact test (then "not exact")
-        k_now = 2 + int(used[:nc].sum())
-        k_now += sum(len(obs.polygons[q - nc]) for q in np.flatnonzero(used[nc:]) + nc)
-        last_round = work_budget is not None and spent + ROUND_WORK + (k_now + 1) ** 2 > work_budget
-        if math.isfinite(length):
-            try:  # this round's length is a bound already; the test says if it is exact
-                hits = units_hit(pts, arcs, obs, used | drop, tol, deadline,
-                                 exact_polygons=not last_round)  # fmt: skip
-            except OverBudget:
-                return VisibilityBound(max(length - goal_radius_m, 0.0), False,
-                                       int(used.sum()), int(keep.sum()), rounds)  # fmt: skip
+            return result(length, False, used.sum(), rounds)
+        if not hits.any():
+            return result(length, True, used.sum(), rounds)
         now = time.perf_counter()
-        # stop when the next round would end past the budget: its graph has (m'/m)^2 times
-        # the tangents, each tested against (m'/m) times the discs
+        # the time budget: stop when the next round would end past it (its graph has
+        # (m'/m)^2 times the tangents, each tested against (m'/m) times the discs)
         m_now = 2 + int(used[:nc].sum()) + 5 * int(used[nc:].sum())
         m_next = m_now + int(hits[:nc].sum()) + 5 * int(hits[nc:].sum())
         grow = (m_next / m_now) ** 3 if m_now >= 20 else 2.0  # (small graphs: overheads)
-        over = time_budget_s is not None and now + grow * (now - t_round) - t0 > time_budget_s
-        if hits.any() and work_budget is not None:  # the next round's work, in pair tests
-            k_next = 2 + int((used | hits)[:nc].sum())
-            k_next += sum(
-                len(obs.polygons[q - nc]) for q in np.flatnonzero((used | hits)[nc:]) + nc
-            )
-            cost = ROUND_WORK + float(k_next) ** 2  # (module constant: measured round times)
-            over = over or spent + cost > work_budget
-            spent += cost
-        if not hits.any() or over:
-            return VisibilityBound(max(length - goal_radius_m, 0.0), not hits.any(),
-                                   int(used.sum()), int(keep.sum()), rounds)  # fmt: skip
+        if time_budget_s is not None and now + grow * (now - t_round) - t0 > time_budget_s:
+            return result(length, False, used.sum(), rounds)
+        nxt = used | hits
+        cost = round_work(discs_in(nxt)) + POLYGON_WORK * int((hits & ~built)[nc:].sum())
+        if spent + cost > budget:
+            return result(length, False, used.sum(), rounds)
+        spent += cost
+        built |= hits & (np.arange(obs.n_units) >= nc)
         last, last_used = length, used.sum()
-        used |= hits
+        used = nxt
+        rounds += 1
+        try:
+            discs, blockers, concave, groups = obs.gather(used)
+            length, pts, arcs = graph_shortest_path(discs, blockers, concave, s, g, tol,
+                                                    deadline, groups,
+                                                    compiled=work_budget is None)  # fmt: skip
+        except OverBudget:
+            return result(last, False, last_used, rounds - 1)
 
 
 def shortest_length_m(world, start_xy, goal_xy, goal_radius_m: float,

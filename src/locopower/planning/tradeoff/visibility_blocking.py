@@ -65,14 +65,16 @@ def seg_concave_blocked(a, b, polys, tol) -> np.ndarray:
     return out
 
 
-def seg_disc_blocked(a, b, discs, tol, deadline: float = math.inf) -> np.ndarray:
+def seg_disc_blocked(a, b, discs, tol, deadline: float = math.inf,
+                     compiled: bool = True) -> np.ndarray:  # fmt: skip
     """``(m,)``: whether segment ``a[i] -> b[i]`` enters the interior of some disc (the NumPy
-    loop checks ``deadline`` per chunk)."""
+    loop checks ``deadline`` per chunk; ``compiled`` false: never the compiled loop, whose
+    first call in a process costs numba's start-up)."""
     out = np.zeros(a.shape[0], dtype=bool)
     if not discs.shape[0]:
         return out
     try:  # the compiled loop pays numba's start-up (about a second) once per process
-        if a.shape[0] * discs.shape[0] < _COMPILED_FROM:
+        if not compiled or a.shape[0] * discs.shape[0] < _COMPILED_FROM:
             raise ImportError
         from locopower.planning.tradeoff.visibility_kernel import segments_enter_discs
     except ImportError:  # small or no numba: the same test in NumPy

@@ -104,10 +104,12 @@ def _supporting(i, j, pi, pj, discs, groups, tol) -> np.ndarray:
 
 
 def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline: float = math.inf,
-                        groups=None):  # fmt: skip
+                        groups=None, compiled: bool = True):  # fmt: skip
     """Shortest path start -> goal among ``obs``: ``(length, points (p, 2), arc samples (q, 2))``
     (``inf`` and empty arrays when there is none). ``groups`` ``(k,)``: the convex obstacle
-    of each disc of ``obs_discs``, -1 for none (:meth:`.Obstacles.gather`); ``None``: all -1."""
+    of each disc of ``obs_discs``, -1 for none (:meth:`.Obstacles.gather`); ``None``: all -1.
+    ``compiled`` false: the segment-disc tests never use the compiled loop (its start-up,
+    about a second once per process, would break a work budget's cost model)."""
     discs = np.vstack([[start[0], start[1], 0.0], [goal[0], goal[1], 0.0], obs_discs])
     i, j, pi, pj = _bitangents(discs)
     if groups is not None:
@@ -115,7 +117,7 @@ def graph_shortest_path(obs_discs, blockers, concave, start, goal, tol, deadline
         ok = _supporting(i, j, pi, pj, discs, grp, tol)
         i, j, pi, pj = i[ok], j[ok], pi[ok], pj[ok]
     check_deadline(deadline)
-    blocked = seg_disc_blocked(pi, pj, discs[2:], tol, deadline)
+    blocked = seg_disc_blocked(pi, pj, discs[2:], tol, deadline, compiled)
     free = ~blocked
     check_deadline(deadline)
     if blockers:
