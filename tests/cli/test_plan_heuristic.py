@@ -42,11 +42,12 @@ def test_heuristic_option_overrides_the_scenario(run_cli, walls):
     assert f["expansions"] < 0.8 * s["expansions"]  # the field sees the walls
     # grid merging: neither search is exact; within 3 % of each other here
     assert f["energy_j"] == pytest.approx(s["energy_j"], rel=0.03)
-    # the reported bound (the visibility graph, or under its time budget a weaker one the
-    # method names: it depends on the machine's speed) holds for both plans
+    # the reported bound (the visibility graph, or past its work budget a weaker one the
+    # method names) holds for both plans
     for d in (s, f):
         assert 0 < d["bound"]["bound"] <= d["energy_j"]
-        assert "visibility-graph" in d["bound"]["method"] or "time budget" in d["bound"]["method"]
+        how = d["bound"]["method"]
+        assert "visibility-graph" in how or "work budget of" in how
 
 
 def test_bad_heuristic_is_one_error_line(user_error, walls):
