@@ -15,8 +15,10 @@ Three steps, on the worlds of ``benchmarks/scale.py`` (XRL, scenario E's control
    smaller over ``D`` (translation and rotation invariant: a look-up table of the lattice
    planners' kind, here over the one variable the straight line ignores).
 2. **Expansions**: the Python backend on the map with ``h = e_min x gap + Delta`` (``Delta``
-   of the lower end of each ``alpha`` bracket, 0 within 20 m of the goal, where it was not
-   measured) against the same search with ``h = e_min x gap``; expansions and cost.
+   of the lower end of each ``alpha`` bracket and 0 within 20 m of the goal, where it was not
+   measured: ``heading``; or interpolated between the table's points and ramped in linearly
+   over the last 20 m: ``smooth``) against the same search with ``h = e_min x gap``;
+   expansions and cost.
 3. **Tightness**: at generated states of that search sampled with a fixed seed (gap at least
    20 m), the true cost-to-go (the compiled planner from the state) against both heuristics.
 
@@ -82,14 +84,18 @@ def free_space_delta(doc: dict, folder: Path, distances=(20.0, 40.0), steps: int
     return alphas, np.maximum(delta, 0.0), rows
 
 
-def heading_objective(delta: np.ndarray, min_gap_m: float, use: bool, record: list):
+def heading_objective(delta: np.ndarray, min_gap_m: float, use: bool, record: list,
+                      smooth: bool = False):  # fmt: skip
     """A factory for :func:`_plan`: the XRL energy objective with ``e_min x gap + Delta``
     (``use``; else the plain heuristic through the same code), recording every 50th batch of
-    generated states with both heuristics in ``record``."""
+    generated states with both heuristics in ``record``. ``Delta``: the lower end of each
+    ``alpha`` bracket from a gap of ``min_gap_m`` on, or (``smooth``) interpolated linearly
+    between the table's points and ramped in linearly from 0 at the goal to ``min_gap_m``."""
     from locopower.planning.energy.objectives import XrlEnergyObjective
 
     steps = delta.size - 1
     lower = np.minimum(delta[:-1], delta[1:])  # per alpha bracket: the smaller end
+    grid = np.pi * np.arange(steps + 1) / steps
     calls = [0]
 
     class Heading(XrlEnergyObjective):
@@ -104,7 +110,11 @@ def heading_objective(delta: np.ndarray, min_gap_m: float, use: bool, record: li
             bearing = np.arctan2(goal.center[1] - s[:, 1], goal.center[0] - s[:, 0])
             a = np.abs((s[:, 2] - bearing + np.pi) % (2 * np.pi) - np.pi)
             k = np.minimum((a / (np.pi / steps)).astype(int), steps - 1)
-            hh = h + np.where(h / self._rate() >= min_gap_m, lower[k], 0.0)
+            gap = h / self._rate()
+            if smooth:  # (and ramped in over the first min_gap_m: no step at that ring)
+                hh = h + np.interp(a, grid, delta) * np.clip(gap / min_gap_m, 0.0, 1.0)
+            else:
+                hh = h + np.where(gap >= min_gap_m, lower[k], 0.0)
             calls[0] += 1
             if calls[0] % 50 == 0:
                 record.extend(np.column_stack([s, h, hh, h / self._rate()]).tolist())
@@ -140,10 +150,10 @@ def main(argv=None) -> int:
     print("Delta [J]    " + " ".join(f"{d:6.1f}" for d in delta), flush=True)
     out: dict = {"world": world.name, "alpha": alphas.tolist(), "delta_j": delta.tolist()}
     record: list = []
-    for use in (False, True):
-        rec = record if use else []
-        _, res = _plan(path, "python", heading_objective(delta, 20.0, use, rec))
-        key = "heading" if use else "straight"
+    for key, use, smooth in (("straight", False, False), ("heading", True, False),
+                             ("smooth", True, True)):  # fmt: skip
+        rec = record if key == "heading" else []
+        _, res = _plan(path, "python", heading_objective(delta, 20.0, use, rec, smooth))
         out[key] = {"expansions": int(res.expansions), "cost_j": float(res.cost)}
         print(f"{key:<9} expansions {res.expansions:8d}  cost {res.cost:9.1f} J", flush=True)
     states = np.array(record)
