@@ -73,7 +73,9 @@ __all__ = [
 #: worker processes after a compiled plan, as ``plan`` runs them; the shared 2-core machine,
 #: load 3-4, 2026-12-23): the compiled planner's expansions took 4.7-8 us on the
 #: ``benchmarks/scale.py`` worlds (the least: 122 610 in 0.573 s), so the unit is 4.5 us; the
-#: steps' measured upper envelopes are below, each charged :data:`WORK_MARGIN` times.
+#: steps' measured upper envelopes are below, each charged :data:`WORK_MARGIN` times. With
+#: these constants the steps measured at most 2.6 us per charged unit (load 0.8-1.5), against
+#: expansions of 3.7 us and more; a faster kernel needs a smaller unit (rerun the benchmark).
 EXPANSION_US = 4.5
 #: Factor on every measured cost (a loaded machine's spread and the first calls of a process).
 WORK_MARGIN = 1.5
