@@ -20,11 +20,8 @@ from hypothesis import strategies as st
 
 from locopower.errors import ConfigError
 from locopower.planning import GoalRegion, PlannerConfig, PlannerStatus, Problem, plan
-from locopower.planning.core.objectives import (
-    DistanceObjective,
-    DoubleIntegratorTimeObjective,
-    TimeObjective,
-)
+from locopower.planning.core.double_integrator_time import DoubleIntegratorTimeObjective
+from locopower.planning.core.objectives import DistanceObjective, TimeObjective
 from locopower.planning.core.samplers import GridSampler, StateDependentSampler
 from locopower.planning.core.world import FreeSpace, PlanarWorld, Polygon
 from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
@@ -351,7 +348,7 @@ def test_car_automaton_too_large_falls_back(monkeypatch):
 )
 def test_kernel_bang_bang_heuristic_is_bit_identical(x0, v0, xc, vc, tx, tv, a):
     from locopower.planning.backends.compiled.kernel_parts import box_min_time
-    from locopower.planning.core.objectives import min_time_to_box_scalar
+    from locopower.planning.core.double_integrator_time import min_time_to_box_scalar
 
     py = min_time_to_box_scalar(x0, v0, (xc - tx, xc + tx), (vc - tv, vc + tv), a)
     nb = box_min_time(x0, v0, xc - tx, xc + tx, vc - tv, vc + tv, a)

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 from locopower.planning import GoalRegion, ObjectiveBase, WorldBase, plan
+from locopower.planning.core.double_integrator_time import DoubleIntegratorTimeObjective
 from locopower.planning.core.goal_distance import goal_distance_fn, scalar_goal_distance_fn
-from locopower.planning.core.objectives import DoubleIntegratorTimeObjective, TimeObjective
+from locopower.planning.core.objectives import TimeObjective
 from locopower.planning.core.world import FreeSpace, OccupancyGrid, PlanarWorld, Polygon
 from locopower.planning.models import AckermannCar, DoubleIntegrator, Unicycle
 from locopower.planning.models.xrl import XrlSystemModel, control_grid

@@ -10,13 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from locopower.planning import GoalRegion, plan
-from locopower.planning.core.objectives import (
-    DistanceObjective,
+from locopower.planning.core.double_integrator_time import (
     DoubleIntegratorTimeObjective,
-    TimeObjective,
     min_time_double_integrator,
     min_time_to_box,
 )
+from locopower.planning.core.objectives import DistanceObjective, TimeObjective
 from locopower.planning.scenarios.reference import problem_d
 
 coord = st.floats(-20, 20, allow_nan=False)

@@ -117,10 +117,8 @@ def _from_scenario(rnode, base_dir, robot_override):
 
 def _objective(model, cost: str, tie_break: str | None, controls):
     """Distance along x, or time with the bang-bang bound at the largest sampled ``|a|``."""
-    from locopower.planning.core.objectives import (
-        DistanceObjective,
-        DoubleIntegratorTimeObjective,
-    )
+    from locopower.planning.core.double_integrator_time import DoubleIntegratorTimeObjective
+    from locopower.planning.core.objectives import DistanceObjective
 
     if cost != "time":
         return DistanceObjective((0,), tie_break=tie_break or "time")

@@ -18,12 +18,9 @@ import numpy as np
 
 from locopower.errors import ConfigError
 from locopower.planning.core.config import PlannerConfig
+from locopower.planning.core.double_integrator_time import DoubleIntegratorTimeObjective
 from locopower.planning.core.interfaces import GoalRegion
-from locopower.planning.core.objectives import (
-    DistanceObjective,
-    DoubleIntegratorTimeObjective,
-    TimeObjective,
-)
+from locopower.planning.core.objectives import DistanceObjective, TimeObjective
 from locopower.planning.core.problem import Problem
 from locopower.planning.core.samplers import GridSampler
 from locopower.planning.core.world import FreeSpace, PlanarWorld
