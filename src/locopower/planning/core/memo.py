@@ -1,4 +1,5 @@
-"""Per-control-set memoisation for models and objectives on the planner's hot path.
+"""Memoisation for models and objectives: per control set on the planner's hot path, and per
+model value for what a robot model fixes once (its least energy per metre).
 
 Samplers hand out the same ``controls`` and ``durations_s`` array objects on every expansion, so
 anything that depends only on them (body-frame arc offsets, reach bounds, sub-step grids) is
@@ -63,3 +64,40 @@ def memo_per_arrays(
             cache.clear()
         cache[key] = (controls, durations_s, value)
     return value
+
+
+class ModelMemo:
+    """``compute(model, *args)`` computed once per model *value* and argument set.
+
+    A model's value key (``value_key(model)``, e.g. the reprs of its parameter dictionaries)
+    may cost tens of microseconds, so a second cache by the model object's identity answers
+    first; its entries keep a reference to the model, so a freed object's recycled ``id`` can
+    never return a stale value (the models are frozen). Each cache is cleared when it grows past
+    ``max_entries``.
+    """
+
+    def __init__(self, compute: Callable[..., T], value_key: Callable[[Any], Hashable],
+                 max_entries: int = 64) -> None:  # fmt: skip
+        self._compute, self._value_key, self._max = compute, value_key, int(max_entries)
+        self._by_value: dict[Hashable, Any] = {}
+        self._by_id: dict[Hashable, tuple[Any, Any]] = {}
+
+    def __call__(self, model: Any, *args: Hashable) -> Any:
+        same = self._by_id.get((id(model), *args))
+        if same is not None and same[0] is model:
+            return same[1]
+        key = (self._value_key(model), *args)
+        hit = self._by_value.get(key)
+        if hit is None:
+            if len(self._by_value) >= self._max:
+                self._by_value.clear()
+            hit = self._by_value[key] = self._compute(model, *args)
+        if len(self._by_id) >= self._max:
+            self._by_id.clear()
+        self._by_id[(id(model), *args)] = (model, hit)
+        return hit
+
+    def clear(self) -> None:
+        """Forget every value (tests, or after a model class changed its meaning)."""
+        self._by_value.clear()
+        self._by_id.clear()

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError
+from locopower.planning.core.memo import ModelMemo
 from locopower.xrl.curves import ExpCurve
 from locopower.xrl.model import XrlModel
 from locopower.xrl.power_model import PowerModel
@@ -271,22 +272,12 @@ def xrl_energy_per_metre_bound(robot: XrlModel, *, rtol: float = 1e-9) -> Energy
     """:func:`energy_per_metre_bound` over an XRL model's control box: frequencies and turn
     gains in its kinematic model's tested ranges, and straight motion (computed once per
     model and ``rtol`` in a process: the plan's heuristic and its reported bound share it)."""
-    same = _XRL_BOUND_BY_ID.get((id(robot), float(rtol)))  # (models are frozen)
-    if same is not None and same[0] is robot:
-        return same[1]
-    key = (repr(robot.kinematics.to_dict()), repr(robot.power.to_dict()), float(rtol))
-    hit = _XRL_BOUND_CACHE.get(key)
-    if hit is None:
-        hit = _XRL_BOUND_CACHE[key] = _xrl_energy_per_metre_bound(robot, rtol)
-    if len(_XRL_BOUND_BY_ID) >= 64:
-        _XRL_BOUND_BY_ID.clear()
-    _XRL_BOUND_BY_ID[(id(robot), float(rtol))] = (robot, hit)
-    return hit
+    return _XRL_BOUND(robot, float(rtol))
 
 
-_XRL_BOUND_CACHE: dict[tuple, EnergyPerMetreBound] = {}
-#: The same, by the model object's identity (its ``to_dict`` key costs about 50 us a call).
-_XRL_BOUND_BY_ID: dict[tuple, tuple] = {}
+def xrl_model_key(robot: XrlModel) -> tuple[str, str]:
+    """The value of an XRL model that its energy figures depend on (kinematics and power)."""
+    return repr(robot.kinematics.to_dict()), repr(robot.power.to_dict())
 
 
 def _xrl_energy_per_metre_bound(robot: XrlModel, rtol: float) -> EnergyPerMetreBound:
@@ -301,3 +292,7 @@ def _xrl_energy_per_metre_bound(robot: XrlModel, rtol: float) -> EnergyPerMetreB
         (float(rho.min()), float(rho.max())),
         rtol=rtol,
     )
+
+
+#: Once per model value and ``rtol`` in a process (the model's ``to_dict`` key costs ~50 us).
+_XRL_BOUND = ModelMemo(_xrl_energy_per_metre_bound, xrl_model_key)

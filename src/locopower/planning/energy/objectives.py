@@ -31,7 +31,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from locopower.errors import ConfigError
 from locopower.planning.core.interfaces import FloatArray, GoalRegion, ObjectiveBase
-from locopower.planning.energy.bound import xrl_energy_per_metre_bound
+from locopower.planning.core.memo import ModelMemo
+from locopower.planning.energy.bound import xrl_energy_per_metre_bound, xrl_model_key
 from locopower.planning.models.xrl import XrlSystemModel
 from locopower.xrl.model import XrlModel
 
@@ -132,14 +133,7 @@ def min_energy_per_metre(robot: XrlModel, *, n_grid: int = 121) -> EnergyPerMetr
     """
     if n_grid < 3:
         raise ConfigError(f"n_grid={n_grid} must be >= 3.")
-    key = (repr(robot.kinematics.to_dict()), repr(robot.power.to_dict()), n_grid)
-    hit = _MIN_JPM_CACHE.get(key)
-    if hit is None:
-        hit = _MIN_JPM_CACHE[key] = _min_energy_per_metre(robot, n_grid)
-    return hit
-
-
-_MIN_JPM_CACHE: dict[tuple, EnergyPerMetreMinimum] = {}
+    return _MIN_JPM(robot, int(n_grid))
 
 
 def _min_energy_per_metre(robot: XrlModel, n_grid: int) -> EnergyPerMetreMinimum:
@@ -528,3 +522,7 @@ def make_objective(
     if cost == "time":
         return XrlTimeObjective(model, tie_break or "energy", limits)
     raise ConfigError(f"cost={cost!r} is not a cost; use one of {', '.join(COST_NAMES)}.")
+
+
+#: Once per model value and grid size in a process.
+_MIN_JPM = ModelMemo(_min_energy_per_metre, xrl_model_key)
