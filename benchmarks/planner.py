@@ -41,7 +41,10 @@ search and its path, as ``plan_time_s`` here). ``C++here`` is the median of its 
 here`` our median over it, ``rounds`` the range of the per-round ratios, ``x best`` our
 best run over its best (less sensitive to a loaded machine's preemptions); ``C++cost`` and
 ``C++exp`` are its cost and expansions (its heuristic is not admissible on A and B and its
-goal test differs, see the driver).
+goal test differs, see the driver). ``wall ms`` is the median wall time of the whole
+``plan()`` call (``plan_time_s`` starts after the facade's first line and ends before the
+result object is wrapped, a few microseconds; the dense edges of ``PlanResult.edges`` are
+built on first use, outside both), ``x wall`` that over the library's median.
 
 ``q`` is ``PlannerConfig.cost_quantum``: ``--quantum on`` runs the cases as defined (problems
 A-D declare the common step of their edge costs, which lets the exact search round its
@@ -195,13 +198,15 @@ def run(
                 cold = 1e3 * (time.perf_counter() - t)
                 cold_done.add(backend)
             fresh = plan(case.build()[0], config).plan_time_s * 1e3
-            times, cpus, cpp_runs, round_ratios = [], [], [], []
+            times, walls, cpus, cpp_runs, round_ratios = [], [], [], [], []
             for _ in range(rounds):
                 ours = []
                 for _ in range(repeats):
                     p = case.build()[0] if fm == "on" else problem
                     c0 = time.process_time()
+                    w0 = time.perf_counter()
                     result = plan(p, config)
+                    walls.append(1e3 * (time.perf_counter() - w0))
                     cpus.append(time.process_time() - c0)
                     ours.append(result.plan_time_s * 1e3)
                 times += ours
@@ -226,6 +231,7 @@ def run(
                     "expansions": result.expansions,
                     "vertices": result.vertices,
                     "median_ms": statistics.median(times),
+                    "wall_ms": statistics.median(walls),
                     "best_ms": min(times),
                     "cpu_ms": 1e3 * min(cpus),
                     "us_per_exp": 1e3 * min(times) / max(result.expansions, 1),
@@ -250,7 +256,7 @@ def print_table(rows: list[dict]) -> None:
         f"{'cpu ms':>7s} {'C++ ms':>6s} {'x C++':>5s} {'us/exp':>6s} {'fresh ms':>8s} "
         f"{'cold ms':>8s} {'C++here':>7s} {'x here':>6s} {'rounds':>11s} {'x best':>6s} "
         f"{'C++cost':>7s} "
-        f"{'C++exp':>6s}"
+        f"{'C++exp':>6s} {'wall ms':>7s} {'x wall':>6s}"
     )
     print(head)
     print("-" * len(head))
@@ -271,7 +277,8 @@ def print_table(rows: list[dict]) -> None:
             f"{_ratio_range(r['round_ratios']):>11s} "
             f"{_fmt(r['best_ms'] / r['cpp_best_ms'] if r['cpp_best_ms'] else None, '6.2f')} "
             f"{_fmt(r['cpp_cost'], '7.3f')} "
-            f"{_fmt(r['cpp_expansions'], '6d')}"
+            f"{_fmt(r['cpp_expansions'], '6d')} {r['wall_ms']:7.2f} "
+            f"{_fmt(r['wall_ms'] / r['cpp_ms'] if r['cpp_ms'] else None, '6.2f')}"
         )
 
 

@@ -65,12 +65,17 @@ def test_cell_table_finds_every_cell_before_and_after_a_rehash():
 
 
 @pytest.mark.parametrize("case", ["A", "B", "C"])
-def test_per_edge_reach_gives_the_same_verdicts(case):
-    """The edge test with each edge's own reach (the planner kernel's fast path) and without
-    (the label kernel's): the same valid edges and end states, bit for bit, from random
-    parents near the obstacles and bounds of problems A, B and C."""
+def test_per_edge_filters_give_the_same_verdicts(case):
+    """The edge test with each edge's own reach (the label kernel's fast path), with each
+    edge's own bounding disc moved with it (the planner kernel's) and with neither: the same
+    valid edges and end states, bit for bit, from random parents near the obstacles and the
+    bounds of problems A, B and C."""
     from locopower.planning.backends.compiled import backend
-    from locopower.planning.backends.compiled.kernel_edges import edge_reaches, edges_free
+    from locopower.planning.backends.compiled.kernel_edges import (
+        edge_discs,
+        edge_reaches,
+        edges_free,
+    )
     from locopower.planning.scenarios.reference import problem_a, problem_b, problem_c
 
     problem, config = {"A": lambda: problem_a(0.25), "B": problem_b, "C": problem_c}[case]()
@@ -80,18 +85,34 @@ def test_per_edge_reach_gives_the_same_verdicts(case):
     b = ot.c_edge.shape[1]
     reach = edge_reaches(mt.mode, mt.body, mt.nodes, mt.reach_m)
     assert (reach <= mt.reach_m[:, None]).all() and (reach > 0).any()
+    discs = edge_discs(mt.mode, mt.body, mt.nodes, mt.reach_m)
+    for sh in range(mt.body.shape[0]):  # every tested node lies in its edge's disc
+        k = mt.nodes[sh]
+        d = np.hypot(mt.body[sh, :, 1:k, 0] - discs[sh, :, None, 0],
+                     mt.body[sh, :, 1:k, 1] - discs[sh, :, None, 1])  # fmt: skip
+        assert (d <= discs[sh, :, None, 2] * (1 + 1e-12)).all()
+    assert (discs[:, :, 2] < 0.6 * reach + 1e-12).any()  # (tighter than the reach: it matters)
     rng = np.random.default_rng(11)
     nc, npl = wt.circles.shape[0], wt.pbounds.shape[0]
     tested = 0
-    for _ in range(400):
-        q = rng.integers(0, len(wt.discs))
-        ang, gap = rng.uniform(0, 2 * np.pi), rng.uniform(0.0, 0.8)
-        rad = wt.discs[q, 2] + gap
-        px, py = wt.discs[q, 0] + rad * np.cos(ang), wt.discs[q, 1] + rad * np.sin(ang)
+    for i in range(600):
+        gap = rng.uniform(0.0, 0.8)
+        if wt.use_bounds and i % 3 == 0:  # near a bound
+            x0, x1, y0, y1 = wt.bounds
+            side = rng.integers(0, 4)
+            px, py = rng.uniform(x0, x1), rng.uniform(y0, y1)
+            inset = wt.body_r + gap
+            px = x0 + inset if side == 0 else (x1 - inset if side == 1 else px)
+            py = y0 + inset if side == 2 else (y1 - inset if side == 3 else py)
+        else:  # near an obstacle
+            q = rng.integers(0, len(wt.discs))
+            ang = rng.uniform(0, 2 * np.pi)
+            rad = wt.discs[q, 2] + gap
+            px, py = wt.discs[q, 0] + rad * np.cos(ang), wt.discs[q, 1] + rad * np.sin(ang)
         pyaw = rng.uniform(-np.pi, np.pi)
         sh = int(rng.integers(0, mt.body.shape[0]))
         out = []
-        for fast in (False, True):
+        for how in ("none", "reach", "disc"):
             ok = np.zeros(b, bool)
             cs = np.zeros((b, 3))
             args = (
@@ -101,12 +122,15 @@ def test_per_edge_reach_gives_the_same_verdicts(case):
                 wt.grid_blocked, wt.grid_origin, wt.grid_mpp, wt.idx_f, wt.idx_i,
                 np.empty(nc, np.int64), np.empty(npl, np.int64), ok, cs,
             )  # fmt: skip
-            if fast:
+            if how == "reach":
                 edges_free(*args, reach, np.empty(nc), np.empty(nc, np.int64))
+            elif how == "disc":
+                edges_free(*args, None, np.empty(nc), np.empty(nc, np.int64), discs)
             else:
                 edges_free(*args)
             out.append((ok.copy(), np.where(ok[:, None], cs, 0.0)))
-        assert np.array_equal(out[0][0], out[1][0])
-        assert np.array_equal(out[0][1], out[1][1])
+        for other in out[1:]:
+            assert np.array_equal(out[0][0], other[0])
+            assert np.array_equal(out[0][1], other[1])
         tested += int((~out[0][0] & mt.shape_ok[sh]).any())
     assert tested > 20  # parents with blocked edges were met

@@ -303,3 +303,78 @@ def test_fresh_unicycles_share_their_body_frame_offsets():
     other = Unicycle(check_spacing_m=0.02).body_frame_offsets(ua, da)
     assert other[0].shape[0] > fa[0].shape[0]
     assert plan(a, problem_b()[1]).cost == plan(b, problem_b()[1]).cost
+
+
+@pytest.mark.parametrize("build", [problem_b, problem_c, problem_d])
+def test_dense_edges_are_built_on_first_use_as_before(build):
+    """The compiled result's dense path is built when first read (not in plan_time_s): then
+    each edge is the model's own propagation of its state under its control, bit for bit, it
+    is built once, and a pickled result carries it."""
+    import pickle
+
+    problem, config = build()
+    result = plan(problem, config)
+    assert result.backend == "compiled" and callable(result.outcome.edges)
+    edges = result.edges
+    assert isinstance(edges, tuple) and len(edges) == result.n_edges > 0
+    assert result.edges is edges and not callable(result.outcome.edges)
+    u, d = problem.sampler.samples(problem.start)
+    for s, c, e in zip(result.states, result.controls, edges, strict=False):
+        j = int(np.flatnonzero((u == c).all(axis=1))[0])
+        assert _bits_equal(e, problem.model.propagate_batch(s, u, d)[j])
+    fresh = plan(build()[0], config)
+    back = pickle.loads(pickle.dumps(fresh))  # (built for the pickle)
+    assert len(back.edges) == len(edges)
+    assert all(_bits_equal(a, b) for a, b in zip(back.edges, edges, strict=True))
+
+
+def test_world_arrays_are_shared_by_value_only():
+    """Equal worlds (new objects) share their kernel arrays; a world with one circle moved, or
+    another body radius, gets its own; a world with an occupancy image (an array, compared by
+    identity) is packed as before; the shared arrays plan as a fresh pack does."""
+    from locopower.planning.backends.compiled import tables
+    from locopower.planning.core.world import OccupancyGrid, PlanarWorld
+
+    circles = ((0.0, 0.0, 0.5), (1.5, 1.5, 0.4))
+    first, _ = tables.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.125))
+    again, _ = tables.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.125))
+    assert again["circles"] is first["circles"] and again is not first
+    moved, _ = tables.world_arrays(
+        PlanarWorld(circles=((0.0, 0.0, 0.5), (1.5, 1.6, 0.4)), body_radius_m=0.125)
+    )
+    assert moved["circles"] is not first["circles"]
+    assert moved["circles"][1, 1] == 1.6 and first["circles"][1, 1] == 1.5
+    wider, _ = tables.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.25))
+    assert wider["body_r"] == 0.25 and first["body_r"] == 0.125
+    grid = OccupancyGrid(np.zeros((20, 20), bool), metres_per_pixel=0.5, origin_m=(-5.0, -5.0))
+    packed, why = tables.world_arrays(PlanarWorld(occupancy=grid))
+    assert why == "" and packed["use_grid"]
+    problem, config = problem_b()
+    tables._WORLD_BY_VALUE.clear()
+    r1 = plan(problem_b()[0], config)  # packs the world
+    r2 = plan(problem, config)  # equal world: shared arrays
+    assert r1.expansions == r2.expansions and _bits_equal(r1.states, r2.states)
+
+
+def test_protocol_check_of_the_tables_matches_isinstance():
+    """The tables' cheap protocol test answers as ``isinstance`` with the runtime protocols of
+    kernel_spec, for worlds and objectives that provide them, lack them or set them to None."""
+    from locopower.planning.backends.compiled.tables import _provides
+    from locopower.planning.core.kernel_spec import (
+        CompiledObjectiveProvider,
+        CompiledWorldProvider,
+    )
+
+    class NoWorld:
+        compiled_world = None
+
+    class HalfObjective:
+        def compiled_costs_why(self, model):
+            return ""
+
+    problem, _ = problem_b()
+    for obj in (problem.world, problem.objective, NoWorld(), HalfObjective(), object()):
+        assert _provides(obj, "compiled_world") == isinstance(obj, CompiledWorldProvider)
+        assert _provides(obj, "compiled_costs_why", "compiled_heuristic") == isinstance(
+            obj, CompiledObjectiveProvider
+        )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -107,20 +108,25 @@ class Problem:
                 f"model position_dims={dims} must index the {n}-dimensional state."
             )
         s = self.start
-        if s.shape != (n,) or not np.isfinite(s).all():
+        if s.shape != (n,) or not all(map(math.isfinite, s.tolist())):
             return PlannerStatus.INVALID_START, (
                 f"start {s.tolist()} must be {n} finite values {self.model.state_names}."
             )
-        if not bool(self.states_valid(s[None])[0]):
+        g = self.goal
+        goal_ok = len(g.center) == n and all(map(math.isfinite, g.center))
+        # One collision query for the start and (when well formed) the goal's centre.
+        sl = s.tolist()
+        pts = [[sl[d] for d in dims]] + ([[float(g.center[d]) for d in dims]] if goal_ok else [])
+        free = np.asarray(self.world.positions_free(np.array(pts)), bool)
+        if not (bool(np.asarray(self.model.states_valid(s[None]), bool)[0]) and free[0]):
             return PlannerStatus.INVALID_START, (
                 f"start {s.tolist()} violates the model's state limits or is in collision."
             )
-        g = self.goal
-        if len(g.center) != n or not np.isfinite(g.center).all():
+        if not goal_ok:
             return PlannerStatus.INVALID_GOAL, (
                 f"goal centre {g.center} must be {n} finite values {self.model.state_names}."
             )
-        if not self._goal_reachable_in_world():
+        if not (free[1] or self._goal_reachable_in_world()):
             return PlannerStatus.INVALID_GOAL, (
                 f"the goal region around {[g.center[d] for d in dims]} lies entirely in "
                 "obstacles or outside the bounds; move the goal or enlarge its radius."

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -50,10 +51,26 @@ class SearchOutcome:
     goal_reached: bool
     goal_distance: float
     message: str
-    edges: tuple[FloatArray, ...] = field(default=(), repr=False)
+    edges: tuple[FloatArray, ...] | Callable[[], tuple[FloatArray, ...]] = field(
+        default=(), repr=False
+    )
     backend: str = "python"
     load_note: str = ""
     kernel: str = ""
+
+    def dense_edges(self) -> tuple[FloatArray, ...]:
+        """``edges``; a backend may hand a function building them instead (the compiled one:
+        the dense path is not part of the search), called here on first use and kept."""
+        e = self.edges
+        if callable(e):
+            e = tuple(e())
+            object.__setattr__(self, "edges", e)  # (built once; the outcome is otherwise fixed)
+        return e
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled with its edges built (a function of the backend's is not pickled)."""
+        self.dense_edges()
+        return dict(self.__dict__)
 
 
 class _FromOutcome:
@@ -64,6 +81,14 @@ class _FromOutcome:
 
     def __get__(self, obj, objtype=None):
         return self if obj is None else getattr(obj.outcome, self.name)
+
+
+class _EdgesFromOutcome:
+    """:attr:`PlanResult.edges`: the outcome's edges, built on first use
+    (:meth:`SearchOutcome.dense_edges`)."""
+
+    def __get__(self, obj, objtype=None):
+        return self if obj is None else obj.outcome.dense_edges()
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,7 +123,8 @@ class PlanResult:
     message
         Human-readable explanation (what limit, what was invalid).
     edges
-        Dense states ``(k_i + 1, n)`` of each edge, as checked for validity (for plots).
+        Dense states ``(k_i + 1, n)`` of each edge, as checked for validity (for plots); built
+        on first use (not part of ``plan_time_s``: the search does not need them).
     backend
         Search implementation that produced the result: ``"python"`` or ``"compiled"``.
     backend_note
@@ -133,7 +159,7 @@ class PlanResult:
     goal_reached = _FromOutcome()
     goal_distance = _FromOutcome()
     message = _FromOutcome()
-    edges = _FromOutcome()
+    edges = _EdgesFromOutcome()
     backend = _FromOutcome()
     kernel = _FromOutcome()
 

@@ -45,6 +45,7 @@ valid paths (the tests bound the effect: same status, same cost to 1e-9).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 import sys
 import time
@@ -349,6 +350,15 @@ def _kernel_cached(kernel) -> bool:
     return any(next(p.rglob("kernel.search-*.nbi"), None) for p in places if p.is_dir())
 
 
+def _dense_edges(model, parents, u, d, idx, path_shapes) -> tuple[np.ndarray, ...]:
+    """The path's dense edges (:attr:`PlanResult.edges`, built on first use): from the states
+    ``parents`` ``(E, n)`` under controls ``idx`` ``(E,)`` of ``u, d``."""
+    if model.path_edges is not None:  # all edges at once (the chosen controls only)
+        extra = {} if path_shapes is None else {"shapes": path_shapes}
+        return tuple(model.path_edges(parents, u, d, idx, **extra))
+    return tuple(model.propagate_batch(s, u, d)[j] for s, j in zip(parents, idx, strict=True))
+
+
 def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOutcome:
     """Run the kernel on ``inputs`` (from :func:`fit`): the search's :class:`SearchOutcome`."""
     t_setup0 = time.perf_counter()
@@ -396,12 +406,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     u, d = inputs.controls, inputs.durations_s
     steps = chain[1:]
     idx = vctl[steps]  # each edge's control
-    if model.path_edges is not None:  # all edges at once (the chosen controls only)
-        extra = {} if inputs.path_shapes is None else {"shapes": inputs.path_shapes}
-        dense = model.path_edges(vs[vpar[steps]], u, d, idx, **extra)
-    else:
-        pairs = zip(vpar[steps], idx, strict=True)
-        dense = tuple(model.propagate_batch(vs[p], u, d)[j] for p, j in pairs)
+    dense = functools.partial(_dense_edges, model, vs[vpar[steps]], u, d, idx, inputs.path_shapes)
     return SearchOutcome(
         status=status,
         states=vs[chain].reshape(len(chain), n),

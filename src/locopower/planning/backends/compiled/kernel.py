@@ -36,7 +36,7 @@ from locopower.planning.backends.compiled import cache
 cache.install()  # before the first @njit(cache=True): one stamp per kernel's sources
 
 from locopower.planning.backends.compiled.kernel_edges import (  # noqa: E402
-    edge_reaches,
+    edge_discs,
     edges_free,
 )
 from locopower.planning.backends.compiled.kernel_parts import (  # noqa: E402
@@ -161,8 +161,13 @@ def search(start, model, objective, goal, world, limits, t0):
     heap[0, 0], heap[0, 1] = _f_value(0.0, h0, limits.quantum, limits.h_weight), h0
     heap[0, 2], heap[0, 3] = 0.0, 0.0
     iv[NV], iv[HSIZE], iv[FOUND_V], iv[STATUS] = 1, 1, -1, NO_PATH
+    terms = (g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0, g_t1, h_mode,
+             h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim)  # fmt: skip
+    scratch = _scratch(model, world, n, b)
     while True:
-        code = run(model, objective, goal, world, limits, t0, goals, table, iv, *verts, heap)
+        code = run(
+            model, objective, world, limits, t0, terms, scratch, goals, table, iv, *verts, heap
+        )
         if code != GROW:
             break
         verts, heap, goals, table = grow(verts, heap, goals, table, iv, b)
@@ -188,13 +193,39 @@ def search(start, model, objective, goal, world, limits, t0):
 
 
 @njit(cache=True)
-def run(model, objective, goal, world, limits, t0, gl, table, iv,
+def _scratch(model, world, n, b):
+    """The loop's scratch arrays (:func:`run`): the obstacles near a parent (circle ids, their
+    gaps, those near one edge, polygon ids), the edges' verdicts, the children's states,
+    kept children (control, vertex, counter), the children's cells, and each edge's disc
+    (:func:`.kernel_edges.edge_discs`)."""
+    nc = world.circles.shape[0]
+    mode = model.mode
+    if mode != 3:
+        edge_disc = edge_discs(mode, model.body, model.nodes, model.reach_m)
+    else:
+        edge_disc = np.zeros((1, b, 3))
+    return (
+        np.empty(nc, np.int64), np.empty(nc, np.int64), np.empty(nc),
+        np.empty(world.pbounds.shape[0], np.int64), np.empty(b, np.bool_), np.empty((b, n)),
+        np.empty(b, np.int64), np.empty(b, np.int64), np.empty(b, np.int64),
+        np.empty((b, 3), np.int64), edge_disc,
+    )  # fmt: skip
+
+
+@njit(cache=True, _nrt=False)
+def run(model, objective, world, limits, t0, terms, scratch, gl, table, iv,
         vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate,  # vertices
         hp):  # fmt: skip
     """The search loop, from the state in ``iv`` until the search ends (its status) or an
     expansion might not fit the arrays (:data:`.kernel_store.GROW`, state saved). The arrays
     come one by one, not in the tuples of :mod:`.kernel_store`: read from a tuple argument in
-    the loop, they cost about a third more time (measured on problem A)."""
+    the loop, they cost about a third more time (measured on problem A). ``terms``: the goal
+    and heuristic scalars (:func:`_goal_terms`), ``scratch``: :func:`_scratch`'s arrays.
+
+    Compiled without numba's reference counting (``_nrt=False``: it allocates nothing, the
+    caller does): with it, each expansion's call of :func:`.kernel_edges.edges_free` cost
+    21 atomic increments and as many decrements of its array arguments' counts.
+    """
     # Unpacked once: the loop below reads plain arrays and scalars, and never reassigns one.
     mode, body, nodes, arc_r, straight = (
         model.mode, model.body, model.nodes, model.arc_r, model.straight
@@ -216,18 +247,8 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
     n = vs.shape[1]
     b = c_edge.shape[1]
     (g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0, g_t1, h_mode,
-     h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = _goal_terms(goal, objective)  # fmt: skip
-    near = np.empty(circles.shape[0], np.int64)
-    near_j = np.empty(circles.shape[0], np.int64)
-    near_d = np.empty(circles.shape[0])
-    edge_reach = edge_reaches(mode, body, nodes, reach_m) if mode != 3 else np.zeros((1, b))
-    near_p = np.empty(pbounds.shape[0], np.int64)
-    ok = np.empty(b, np.bool_)
-    cs = np.empty((b, n))  # child states
-    kept_i = np.empty(b, np.int64)
-    kept_v = np.empty(b, np.int64)
-    kept_c = np.empty(b, np.int64)
-    ckey = np.empty((b, 3), np.int64)  # the children's cells
+     h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = terms  # fmt: skip
+    near, near_j, near_d, near_p, ok, cs, kept_i, kept_v, kept_c, ckey, edge_disc = scratch
     planar = mode != 3
     neg_inf = -math.inf
     check_time = math.isfinite(max_time)
@@ -278,7 +299,7 @@ def run(model, objective, goal, world, limits, t0, gl, table, iv,
                 mode, body, arc_r, straight, shape_ok, sh, nodes[sh], vs[vid, 0], vs[vid, 1],
                 pyaw, wrap, reach_m[sh], use_bounds, bounds, body_r, circles, discs, pverts,
                 poff, pbounds, clear_tol, use_grid, grid_blocked, grid_origin, grid_mpp, idx_f,
-                idx_i, near, near_p, ok, cs, edge_reach, near_d, near_j,
+                idx_i, near, near_p, ok, cs, None, near_d, near_j, edge_disc,
             )  # fmt: skip
             if n > 3:
                 for j in range(b):

@@ -73,6 +73,7 @@ def edges_free(
     use_grid, grid_blocked, grid_origin, grid_mpp, idx_f, idx_i,
     near, near_p, ok, cs,  # scratch (nc,), (np,); out (b,), (b, >= 3)
     edge_reach=None, near_d=None, near_j=None,  # optional: per-edge reach (shapes, b) [m]
+    edge_disc=None,  # optional: per-edge bounding disc (shapes, b, 3), with near_j
 ):  # fmt: skip
     """Which edges from ``(px, py, pyaw)`` in shape ``sh`` (``kk`` nodes each) are valid
     (``shape_ok``) and free, node ``1 .. kk - 1`` each, into ``ok[j]``; the end of each
@@ -85,7 +86,13 @@ def edges_free(
     :func:`edge_reaches`) and the scratch ``near_d`` (nc,) float and ``near_j`` (nc,) int, each
     edge is tested against the obstacles within *its own* reach only (by the same rule:
     the others cannot be touched by that edge), so short edges skip the node tests more
-    often; the verdicts are the same."""
+    often; the verdicts are the same.
+
+    With ``edge_disc`` instead (each edge's nodes' bounding disc in the parent's frame,
+    ``(x, y, radius)``, :func:`edge_discs`; and the scratch ``near_j``), each edge is tested
+    against the obstacles its own disc, rotated and moved with the edge, comes within reach
+    of (the others cannot be touched by any of its nodes): about half the radius of the
+    reach from the parent, so more edges skip their node tests; the verdicts are the same."""
     b = ok.shape[0]
     c0 = math.cos(pyaw)
     s0 = math.sin(pyaw)
@@ -154,6 +161,24 @@ def edges_free(
                     near_j[nnj] = near[qq]
                     nnj += 1
             cbj = chk_bounds and m - body_r <= limj
+        elif edge_disc is not None and good and check:
+            mx = edge_disc[sh, j, 0]
+            my = edge_disc[sh, j, 1]
+            ex = mx * c0 + my * (-s0) + px  # (the disc's centre, as the nodes are placed)
+            ey = mx * s0 + my * c0 + py
+            limj = (1.0 + 1e-9) * edge_disc[sh, j, 2] + tol
+            nnj = 0
+            for qq in range(nn):
+                q = near[qq]
+                dx = ex - discs[q, 0]
+                dy = ey - discs[q, 1]
+                rr = discs[q, 2] + limj
+                if dx * dx + dy * dy <= rr * rr:
+                    near_j[nnj] = q
+                    nnj += 1
+            if chk_bounds:
+                mj = min(ex - bounds[0], bounds[1] - ex, ey - bounds[2], bounds[3] - ey)
+                cbj = mj - body_r <= limj
         if good and (use_grid or cbj or nnj > 0 or npn > 0):
             for t in range(1, kk):
                 if unicycle:  # (inline: the hot loop)
@@ -174,7 +199,7 @@ def edges_free(
                         good = False
                         break
                 for qq in range(nnj):
-                    q = near[qq] if edge_reach is None else near_j[qq]
+                    q = near[qq] if edge_reach is None and edge_disc is None else near_j[qq]
                     ex = x - circles[q, 0]
                     ey = y - circles[q, 1]
                     if not (ex * ex + ey * ey >= circles[q, 2]):
@@ -240,4 +265,36 @@ def edge_reaches(mode, body, nodes, reach_m):
                     d = math.hypot(body[s, j, t, 0], body[s, j, t, 1])
                 r = d if d > r else r
             out[s, j] = r if r < reach_m[s] else reach_m[s]
+    return out
+
+
+@njit(cache=True)
+def edge_discs(mode, body, nodes, reach_m):
+    """A disc holding nodes ``1 .. nodes - 1`` (those :func:`edges_free` tests) of each edge,
+    in its parent's frame, ``(shapes, b, 3)``: ``(x, y, radius)`` [m], the centre that of the
+    nodes' bounding box. Modes 0 and 2 (body-frame nodes: the edge is its nodes rotated by the
+    parent's heading and moved to its position, so the disc moves with it); mode 1 (arcs):
+    the parent-centred disc of :func:`edge_reaches`."""
+    ns, b = body.shape[0], body.shape[1]
+    out = np.zeros((ns, b, 3))
+    if mode == 1:
+        out[:, :, 2] = edge_reaches(mode, body, nodes, reach_m)
+        return out
+    for s in range(ns):
+        for j in range(b):
+            if nodes[s] < 2:
+                continue
+            x0 = x1 = body[s, j, 1, 0]
+            y0 = y1 = body[s, j, 1, 1]
+            for t in range(2, nodes[s]):
+                x, y = body[s, j, t, 0], body[s, j, t, 1]
+                x0, x1 = min(x0, x), max(x1, x)
+                y0, y1 = min(y0, y), max(y1, y)
+            cx = 0.5 * (x0 + x1)
+            cy = 0.5 * (y0 + y1)
+            r = 0.0
+            for t in range(1, nodes[s]):
+                d = math.hypot(body[s, j, t, 0] - cx, body[s, j, t, 1] - cy)
+                r = d if d > r else r
+            out[s, j, 0], out[s, j, 1], out[s, j, 2] = cx, cy, r
     return out

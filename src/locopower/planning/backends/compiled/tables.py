@@ -52,14 +52,20 @@ def _defaults(b: int, n: int) -> Arrays:
     }
 
 
+def _provides(obj, *methods: str) -> bool:
+    """``isinstance(obj, P)`` for the runtime-checkable protocol ``P`` of these ``methods``
+    (:mod:`locopower.planning.core.kernel_spec`), as ``typing`` decides it (each an attribute
+    that is not ``None``) without its scan of the protocol's members on every call (about
+    20 us, twice per fresh problem)."""
+    return all(getattr(obj, m, None) is not None for m in methods)
+
+
 def objective_why(problem: Problem) -> str:
     """Why the objective's costs cannot be tabulated ('' when they can): it must provide
     :class:`~locopower.planning.core.kernel_spec.CompiledObjectiveProvider` and accept the
     model."""
-    from locopower.planning.core.kernel_spec import CompiledObjectiveProvider
-
     obj = problem.objective
-    if not isinstance(obj, CompiledObjectiveProvider):
+    if not _provides(obj, "compiled_costs_why", "compiled_heuristic"):
         return (
             f"objective {type(obj).__name__} does not declare compiled costs "
             "(compiled_costs_why / compiled_heuristic, see planning/core/kernel_spec.py)"
@@ -157,14 +163,41 @@ def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str
     return out, ""
 
 
+#: :func:`world_arrays` of equal worlds (exact :class:`PlanarWorld` / :class:`FreeSpace`
+#: instances, compared by value: their fields are all they are built from), so a problem built
+#: afresh around an equal world does not repack it (about 0.1 ms for problem B).
+_WORLD_BY_VALUE: dict[Any, Arrays] = {}
+
+
 def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
     """Bounds, inflated circles, polygons and an occupancy image, from the world's
     :meth:`compiled_world` declaration (:mod:`locopower.planning.core.kernel_spec`); a 1-D
-    model (``planar=False``) accepts worlds without obstacles only."""
-    from locopower.planning.core.kernel_spec import CompiledWorldProvider
+    model (``planar=False``) accepts worlds without obstacles only. The arrays are shared
+    between equal worlds (:data:`_WORLD_BY_VALUE`): read them, never write."""
+    from locopower.planning.core.world import FreeSpace, PlanarWorld
 
+    key = None
+    if type(world) in (PlanarWorld, FreeSpace):
+        key = (type(world), world, planar)
+        try:
+            hit = _WORLD_BY_VALUE.get(key)
+        except TypeError:  # a field that is not hashable (e.g. an occupancy image's array)
+            key, hit = None, None
+        if hit is not None:
+            return dict(hit), ""
+    arrays, why = _world_arrays(world, planar)
+    if key is not None and arrays is not None:
+        if len(_WORLD_BY_VALUE) >= 64:
+            _WORLD_BY_VALUE.clear()
+        _WORLD_BY_VALUE[key] = arrays
+        arrays = dict(arrays)
+    return arrays, why
+
+
+def _world_arrays(world, planar: bool) -> tuple[Arrays | None, str]:
+    """:func:`world_arrays`, computed."""
     name = type(world).__name__
-    if not isinstance(world, CompiledWorldProvider):
+    if not _provides(world, "compiled_world"):
         return None, f"world {name} does not declare compiled_world() (kernel_spec.py)"
     cw = world.compiled_world()
     if cw is None:
