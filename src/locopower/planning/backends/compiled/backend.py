@@ -247,7 +247,7 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     gdims = np.flatnonzero(res > 0)
     if gdims.size > 3:
         return None, "more than three gridded dimensions are not compiled"
-    world, why = ki.world_arrays(problem.world, planar=spec.planar)
+    world, why = ki.world_table(problem.world, planar=spec.planar)
     if world is None:
         return None, why
     # With a cost quantum the heuristic stays unweighted (the weight follows the rounding).
@@ -278,11 +278,13 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     inv_res[: gdims.size] = 1.0 / res[gdims]
     gridded = np.zeros(3, dtype=bool)
     gridded[: gdims.size] = True
-    arrays.update(world, **goal)
+    arrays.update(goal)
     kt = _kernel_types()
     tables = [
-        kt.make(t, **{k: arrays[k] for k in kt.FIELD_TYPES[t.__name__]}) for t in kt.TABLES[:-1]
+        kt.make(t, **{k: arrays[k] for k in kt.FIELD_TYPES[t.__name__]})
+        for t in (kt.ModelTable, kt.ObjectiveTable, kt.GoalTable)
     ]
+    tables.append(world)  # (kt.TABLES order: model, objective, goal, world; then limits)
     limits = kt.make(
         kt.SearchTable,
         gdims=slots,

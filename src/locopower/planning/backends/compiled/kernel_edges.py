@@ -133,7 +133,11 @@ def edges_free(
                         fy = idx_i[o_cy + q]
                         if (fx if fx > ix0 else ix0) != ix or (fy if fy > iy0 else iy0) != iy:
                             continue  # met in an earlier cell of the box
-                        gap = math.hypot(px - discs[q, 0], py - discs[q, 1]) - discs[q, 2]
+                        ex = px - discs[q, 0]
+                        ey = py - discs[q, 1]
+                        # (sqrt, not hypot: a filter with a margin, and libm's hypot cost
+                        # 6 % of problem B's search)
+                        gap = math.sqrt(ex * ex + ey * ey) - discs[q, 2]
                         if gap <= lim:
                             if q < nc:
                                 near[nn] = q

@@ -163,10 +163,26 @@ def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str
     return out, ""
 
 
-#: :func:`world_arrays` of equal worlds (exact :class:`PlanarWorld` / :class:`FreeSpace`
-#: instances, compared by value: their fields are all they are built from), so a problem built
-#: afresh around an equal world does not repack it (about 0.1 ms for problem B).
-_WORLD_BY_VALUE: dict[Any, Arrays] = {}
+#: :func:`world_arrays` and :func:`world_table` of equal worlds (exact :class:`PlanarWorld` /
+#: :class:`FreeSpace` instances, compared by value: their fields are all they are built from),
+#: so a problem built afresh around an equal world does not repack it (about 0.1 ms for
+#: problem B). Keys: :func:`_world_key`; values ``[arrays, table or None]``.
+_WORLD_BY_VALUE: dict[Any, list] = {}
+
+
+def _world_key(world, planar: bool):
+    """The key of ``world`` in :data:`_WORLD_BY_VALUE`, or ``None`` (not shared: another
+    class, or a field that cannot be hashed)."""
+    from locopower.planning.core.world import FreeSpace, PlanarWorld
+
+    if type(world) not in (PlanarWorld, FreeSpace):
+        return None
+    key = (type(world), world, planar)
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
 
 
 def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
@@ -174,22 +190,15 @@ def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
     :meth:`compiled_world` declaration (:mod:`locopower.planning.core.kernel_spec`); a 1-D
     model (``planar=False``) accepts worlds without obstacles only. The arrays are shared
     between equal worlds (:data:`_WORLD_BY_VALUE`): read them, never write."""
-    from locopower.planning.core.world import FreeSpace, PlanarWorld
-
-    key = None
-    if type(world) in (PlanarWorld, FreeSpace):
-        key = (type(world), world, planar)
-        try:
-            hit = _WORLD_BY_VALUE.get(key)
-        except TypeError:  # a field that is not hashable (e.g. an occupancy image's array)
-            key, hit = None, None
-        if hit is not None:
-            return dict(hit), ""
+    key = _world_key(world, planar)
+    hit = _WORLD_BY_VALUE.get(key) if key is not None else None
+    if hit is not None:
+        return dict(hit[0]), ""
     arrays, why = _world_arrays(world, planar)
     if key is not None and arrays is not None:
         if len(_WORLD_BY_VALUE) >= 64:
             _WORLD_BY_VALUE.clear()
-        _WORLD_BY_VALUE[key] = arrays
+        _WORLD_BY_VALUE[key] = [arrays, None]
         arrays = dict(arrays)
     return arrays, why
 
@@ -246,13 +255,21 @@ def disc_index_arrays(cw) -> tuple[np.ndarray, np.ndarray]:
 
 def world_table(world, planar: bool = True):
     """The world's :class:`~.kernel_types.WorldTable` (:func:`world_arrays`), or ``(None,
-    why not)``; used as is by the label kernel."""
+    why not)``; used as is by the planner's and the label kernel (shared between equal
+    worlds, :data:`_WORLD_BY_VALUE`: read it, never write)."""
     from locopower.planning.backends.compiled import kernel_types as kt
 
+    key = _world_key(world, planar)
+    hit = _WORLD_BY_VALUE.get(key) if key is not None else None
+    if hit is not None and hit[1] is not None:
+        return hit[1], ""
     arrays, why = world_arrays(world, planar)
     if arrays is None:
         return None, why
-    return kt.make(kt.WorldTable, **arrays), ""
+    table = kt.make(kt.WorldTable, **arrays)
+    if key is not None and key in _WORLD_BY_VALUE:
+        _WORLD_BY_VALUE[key][1] = table
+    return table, ""
 
 
 def _no_grid() -> Arrays:
