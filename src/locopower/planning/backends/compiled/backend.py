@@ -243,9 +243,8 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     expected = (0, 1) if spec.planar else (0,)
     if tuple(model.position_dims) != expected:
         return None, f"model position_dims are not {expected}"
-    res = np.asarray(config.grid_resolution, dtype=float)
-    gdims = np.flatnonzero(res > 0)
-    if gdims.size > 3:
+    limits = _search_table(config)
+    if limits is None:
         return None, "more than three gridded dimensions are not compiled"
     world, why = ki.world_table(problem.world, planar=spec.planar)
     if world is None:
@@ -264,20 +263,11 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     arrays, why = build(problem, u, d)
     if arrays is None:
         return None, why
-    quantum = float(config.cost_quantum)
-    weight = float(config.heuristic_weight)
-    if quantum > 0:
-        from locopower.planning.core.search_rules import quantum_violation
-
-        bad = quantum_violation(arrays["c_edge"], quantum)
+    if limits.quantum > 0:
+        c = np.asarray(arrays["c_edge"], dtype=float)
+        bad = _quantum_violation(c.shape, c.tobytes(), limits.quantum)
         if bad:
             raise CostQuantumError(bad)
-    slots = np.zeros(3, dtype=np.int64)
-    slots[: gdims.size] = gdims
-    inv_res = np.ones(3)
-    inv_res[: gdims.size] = 1.0 / res[gdims]
-    gridded = np.zeros(3, dtype=bool)
-    gridded[: gdims.size] = True
     arrays.update(goal)
     kt = _kernel_types()
     tables = [
@@ -285,18 +275,6 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         for t in (kt.ModelTable, kt.ObjectiveTable, kt.GoalTable)
     ]
     tables.append(world)  # (kt.TABLES order: model, objective, goal, world; then limits)
-    limits = kt.make(
-        kt.SearchTable,
-        gdims=slots,
-        inv_res=inv_res,
-        gridded=gridded,
-        quantum=quantum,
-        h_weight=weight,
-        rtol=config.cost_rel_tolerance,
-        max_exp=config.max_expansions,
-        max_gen=config.max_generations,
-        max_time=config.max_time_s,
-    )
     args = (np.asarray(problem.start, dtype=float).copy(), *tables, limits)
     return KernelInputs(
         controls=u,
@@ -308,6 +286,44 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         note=note,
         path_shapes=arrays.get("path_shapes"),
     ), ""
+
+
+@functools.lru_cache(maxsize=64)
+def _search_table(config):
+    """The kernel's :class:`~.kernel_types.SearchTable` of ``config`` (grid slots, cost
+    quantum, heuristic weight, limits), or ``None`` beyond three gridded dimensions. One per
+    config (a frozen dataclass), shared by its plans: the kernel only reads it."""
+    res = np.asarray(config.grid_resolution, dtype=float)
+    gdims = np.flatnonzero(res > 0)
+    if gdims.size > 3:
+        return None
+    slots = np.zeros(3, dtype=np.int64)
+    slots[: gdims.size] = gdims
+    inv_res = np.ones(3)
+    inv_res[: gdims.size] = 1.0 / res[gdims]
+    gridded = np.zeros(3, dtype=bool)
+    gridded[: gdims.size] = True
+    return _kernel_types().make(
+        _kernel_types().SearchTable,
+        gdims=slots,
+        inv_res=inv_res,
+        gridded=gridded,
+        quantum=float(config.cost_quantum),
+        h_weight=float(config.heuristic_weight),
+        rtol=config.cost_rel_tolerance,
+        max_exp=config.max_expansions,
+        max_gen=config.max_generations,
+        max_time=config.max_time_s,
+    )
+
+
+@functools.lru_cache(maxsize=256)
+def _quantum_violation(shape: tuple[int, ...], costs: bytes, quantum: float) -> str:
+    """:func:`~locopower.planning.core.search_rules.quantum_violation` of the float64 edge
+    costs ``costs`` (their bytes: equal tables are checked once)."""
+    from locopower.planning.core.search_rules import quantum_violation
+
+    return quantum_violation(np.frombuffer(costs, dtype=float).reshape(shape), quantum)
 
 
 def warm_up() -> bool:
