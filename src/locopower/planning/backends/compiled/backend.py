@@ -45,6 +45,7 @@ valid paths (the tests bound the effect: same status, same cost to 1e-9).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 import sys
 import time
@@ -242,11 +243,10 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     expected = (0, 1) if spec.planar else (0,)
     if tuple(model.position_dims) != expected:
         return None, f"model position_dims are not {expected}"
-    res = np.asarray(config.grid_resolution, dtype=float)
-    gdims = np.flatnonzero(res > 0)
-    if gdims.size > 3:
+    limits = _search_table(config)
+    if limits is None:
         return None, "more than three gridded dimensions are not compiled"
-    world, why = ki.world_arrays(problem.world, planar=spec.planar)
+    world, why = ki.world_table(problem.world, planar=spec.planar)
     if world is None:
         return None, why
     # With a cost quantum the heuristic stays unweighted (the weight follows the rounding).
@@ -263,37 +263,18 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     arrays, why = build(problem, u, d)
     if arrays is None:
         return None, why
-    quantum = float(config.cost_quantum)
-    weight = float(config.heuristic_weight)
-    if quantum > 0:
-        from locopower.planning.core.search_rules import quantum_violation
-
-        bad = quantum_violation(arrays["c_edge"], quantum)
+    if limits.quantum > 0:
+        c = np.asarray(arrays["c_edge"], dtype=float)
+        bad = _quantum_violation(c.shape, c.tobytes(), limits.quantum)
         if bad:
             raise CostQuantumError(bad)
-    slots = np.zeros(3, dtype=np.int64)
-    slots[: gdims.size] = gdims
-    inv_res = np.ones(3)
-    inv_res[: gdims.size] = 1.0 / res[gdims]
-    gridded = np.zeros(3, dtype=bool)
-    gridded[: gdims.size] = True
-    arrays.update(world, **goal)
+    arrays.update(goal)
     kt = _kernel_types()
     tables = [
-        kt.make(t, **{k: arrays[k] for k in kt.FIELD_TYPES[t.__name__]}) for t in kt.TABLES[:-1]
+        kt.make(t, **{k: arrays[k] for k in kt.FIELD_TYPES[t.__name__]})
+        for t in (kt.ModelTable, kt.ObjectiveTable, kt.GoalTable)
     ]
-    limits = kt.make(
-        kt.SearchTable,
-        gdims=slots,
-        inv_res=inv_res,
-        gridded=gridded,
-        quantum=quantum,
-        h_weight=weight,
-        rtol=config.cost_rel_tolerance,
-        max_exp=config.max_expansions,
-        max_gen=config.max_generations,
-        max_time=config.max_time_s,
-    )
+    tables.append(world)  # (kt.TABLES order: model, objective, goal, world; then limits)
     args = (np.asarray(problem.start, dtype=float).copy(), *tables, limits)
     return KernelInputs(
         controls=u,
@@ -305,6 +286,44 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         note=note,
         path_shapes=arrays.get("path_shapes"),
     ), ""
+
+
+@functools.lru_cache(maxsize=64)
+def _search_table(config):
+    """The kernel's :class:`~.kernel_types.SearchTable` of ``config`` (grid slots, cost
+    quantum, heuristic weight, limits), or ``None`` beyond three gridded dimensions. One per
+    config (a frozen dataclass), shared by its plans: the kernel only reads it."""
+    res = np.asarray(config.grid_resolution, dtype=float)
+    gdims = np.flatnonzero(res > 0)
+    if gdims.size > 3:
+        return None
+    slots = np.zeros(3, dtype=np.int64)
+    slots[: gdims.size] = gdims
+    inv_res = np.ones(3)
+    inv_res[: gdims.size] = 1.0 / res[gdims]
+    gridded = np.zeros(3, dtype=bool)
+    gridded[: gdims.size] = True
+    return _kernel_types().make(
+        _kernel_types().SearchTable,
+        gdims=slots,
+        inv_res=inv_res,
+        gridded=gridded,
+        quantum=float(config.cost_quantum),
+        h_weight=float(config.heuristic_weight),
+        rtol=config.cost_rel_tolerance,
+        max_exp=config.max_expansions,
+        max_gen=config.max_generations,
+        max_time=config.max_time_s,
+    )
+
+
+@functools.lru_cache(maxsize=256)
+def _quantum_violation(shape: tuple[int, ...], costs: bytes, quantum: float) -> str:
+    """:func:`~locopower.planning.core.search_rules.quantum_violation` of the float64 edge
+    costs ``costs`` (their bytes: equal tables are checked once)."""
+    from locopower.planning.core.search_rules import quantum_violation
+
+    return quantum_violation(np.frombuffer(costs, dtype=float).reshape(shape), quantum)
 
 
 def warm_up() -> bool:
@@ -347,6 +366,15 @@ def _kernel_cached(kernel) -> bool:
     env = os.environ.get("NUMBA_CACHE_DIR")
     places = [folder] + ([Path(env)] if env else [])
     return any(next(p.rglob("kernel.search-*.nbi"), None) for p in places if p.is_dir())
+
+
+def _dense_edges(model, parents, u, d, idx, path_shapes) -> tuple[np.ndarray, ...]:
+    """The path's dense edges (:attr:`PlanResult.edges`, built on first use): from the states
+    ``parents`` ``(E, n)`` under controls ``idx`` ``(E,)`` of ``u, d``."""
+    if model.path_edges is not None:  # all edges at once (the chosen controls only)
+        extra = {} if path_shapes is None else {"shapes": path_shapes}
+        return tuple(model.path_edges(parents, u, d, idx, **extra))
+    return tuple(model.propagate_batch(s, u, d)[j] for s, j in zip(parents, idx, strict=True))
 
 
 def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOutcome:
@@ -396,12 +424,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     u, d = inputs.controls, inputs.durations_s
     steps = chain[1:]
     idx = vctl[steps]  # each edge's control
-    if model.path_edges is not None:  # all edges at once (the chosen controls only)
-        extra = {} if inputs.path_shapes is None else {"shapes": inputs.path_shapes}
-        dense = model.path_edges(vs[vpar[steps]], u, d, idx, **extra)
-    else:
-        pairs = zip(vpar[steps], idx, strict=True)
-        dense = tuple(model.propagate_batch(vs[p], u, d)[j] for p, j in pairs)
+    dense = functools.partial(_dense_edges, model, vs[vpar[steps]], u, d, idx, inputs.path_shapes)
     return SearchOutcome(
         status=status,
         states=vs[chain].reshape(len(chain), n),

@@ -52,14 +52,20 @@ def _defaults(b: int, n: int) -> Arrays:
     }
 
 
+def _provides(obj, *methods: str) -> bool:
+    """``isinstance(obj, P)`` for the runtime-checkable protocol ``P`` of these ``methods``
+    (:mod:`locopower.planning.core.kernel_spec`), as ``typing`` decides it (each an attribute
+    that is not ``None``) without its scan of the protocol's members on every call (about
+    20 us, twice per fresh problem)."""
+    return all(getattr(obj, m, None) is not None for m in methods)
+
+
 def objective_why(problem: Problem) -> str:
     """Why the objective's costs cannot be tabulated ('' when they can): it must provide
     :class:`~locopower.planning.core.kernel_spec.CompiledObjectiveProvider` and accept the
     model."""
-    from locopower.planning.core.kernel_spec import CompiledObjectiveProvider
-
     obj = problem.objective
-    if not isinstance(obj, CompiledObjectiveProvider):
+    if not _provides(obj, "compiled_costs_why", "compiled_heuristic"):
         return (
             f"objective {type(obj).__name__} does not declare compiled costs "
             "(compiled_costs_why / compiled_heuristic, see planning/core/kernel_spec.py)"
@@ -157,14 +163,50 @@ def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str
     return out, ""
 
 
+#: :func:`world_arrays` and :func:`world_table` of equal worlds (exact :class:`PlanarWorld` /
+#: :class:`FreeSpace` instances, compared by value: their fields are all they are built from),
+#: so a problem built afresh around an equal world does not repack it (about 0.1 ms for
+#: problem B). Keys: :func:`_world_key`; values ``[arrays, table or None]``.
+_WORLD_BY_VALUE: dict[Any, list] = {}
+
+
+def _world_key(world, planar: bool):
+    """The key of ``world`` in :data:`_WORLD_BY_VALUE`, or ``None`` (not shared: another
+    class, or a field that cannot be hashed)."""
+    from locopower.planning.core.world import FreeSpace, PlanarWorld
+
+    if type(world) not in (PlanarWorld, FreeSpace):
+        return None
+    key = (type(world), world, planar)
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
 def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
     """Bounds, inflated circles, polygons and an occupancy image, from the world's
     :meth:`compiled_world` declaration (:mod:`locopower.planning.core.kernel_spec`); a 1-D
-    model (``planar=False``) accepts worlds without obstacles only."""
-    from locopower.planning.core.kernel_spec import CompiledWorldProvider
+    model (``planar=False``) accepts worlds without obstacles only. The arrays are shared
+    between equal worlds (:data:`_WORLD_BY_VALUE`): read them, never write."""
+    key = _world_key(world, planar)
+    hit = _WORLD_BY_VALUE.get(key) if key is not None else None
+    if hit is not None:
+        return dict(hit[0]), ""
+    arrays, why = _world_arrays(world, planar)
+    if key is not None and arrays is not None:
+        if len(_WORLD_BY_VALUE) >= 64:
+            _WORLD_BY_VALUE.clear()
+        _WORLD_BY_VALUE[key] = [arrays, None]
+        arrays = dict(arrays)
+    return arrays, why
 
+
+def _world_arrays(world, planar: bool) -> tuple[Arrays | None, str]:
+    """:func:`world_arrays`, computed."""
     name = type(world).__name__
-    if not isinstance(world, CompiledWorldProvider):
+    if not _provides(world, "compiled_world"):
         return None, f"world {name} does not declare compiled_world() (kernel_spec.py)"
     cw = world.compiled_world()
     if cw is None:
@@ -213,13 +255,21 @@ def disc_index_arrays(cw) -> tuple[np.ndarray, np.ndarray]:
 
 def world_table(world, planar: bool = True):
     """The world's :class:`~.kernel_types.WorldTable` (:func:`world_arrays`), or ``(None,
-    why not)``; used as is by the label kernel."""
+    why not)``; used as is by the planner's and the label kernel (shared between equal
+    worlds, :data:`_WORLD_BY_VALUE`: read it, never write)."""
     from locopower.planning.backends.compiled import kernel_types as kt
 
+    key = _world_key(world, planar)
+    hit = _WORLD_BY_VALUE.get(key) if key is not None else None
+    if hit is not None and hit[1] is not None:
+        return hit[1], ""
     arrays, why = world_arrays(world, planar)
     if arrays is None:
         return None, why
-    return kt.make(kt.WorldTable, **arrays), ""
+    table = kt.make(kt.WorldTable, **arrays)
+    if key is not None and key in _WORLD_BY_VALUE:
+        _WORLD_BY_VALUE[key][1] = table
+    return table, ""
 
 
 def _no_grid() -> Arrays:
