@@ -280,8 +280,8 @@ def _clip_try(best, xc, vc, x0, v0, xl, xh, vl, vh, vv0, one_av0, a):
 
 @njit(cache=True)
 def box_min_time(x0, v0, xl, xh, vl, vh, a):
-    """``objectives.min_time_to_box_scalar``: bang-bang minimum time into the box, over the
-    same 16 candidates in the same order."""
+    """``double_integrator_time.min_time_to_box_scalar``: bang-bang minimum time into the box,
+    over the same 16 candidates in the same order."""
     if xl <= x0 <= xh and vl <= v0 <= vh:
         return 0.0
     two_a = 2.0 * a
