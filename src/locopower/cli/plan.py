@@ -180,7 +180,7 @@ def command(
         return
     doc: dict = {"scenario": scen.name, "model": scen.model_name}
     if scen.is_xrl:
-        from locopower.planning.energy.objectives import min_energy_per_metre
+        from locopower.planning.energy.minimum import min_energy_per_metre
 
         doc["straight"] = scen.robot.power.straight
         doc["excluded_controls"] = scen.excluded_controls

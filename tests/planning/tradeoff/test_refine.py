@@ -11,7 +11,7 @@ from locopower.planning import GoalRegion, PlannerConfig, Problem, plan
 from locopower.planning.core.objectives import DistanceObjective
 from locopower.planning.core.samplers import GridSampler
 from locopower.planning.core.world import PlanarWorld
-from locopower.planning.energy.objectives import min_energy_per_metre
+from locopower.planning.energy.minimum import min_energy_per_metre
 from locopower.planning.models.unicycle import Unicycle
 from locopower.planning.scenarios.loading import scenario_from_dict
 from locopower.planning.scenarios.running import build_problem, plan_scenario

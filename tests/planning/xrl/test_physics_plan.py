@@ -42,7 +42,7 @@ def test_energy_plan_with_the_physics_model(small_dict):
         energy += float(robot.power.total_power_w(v, rho)) * dur
     np.testing.assert_allclose(out.energy_j, energy, rtol=1e-9)
     # and it is no cheaper than the straight-line distance at the certified minimum
-    from locopower.planning.energy.objectives import min_energy_per_metre
+    from locopower.planning.energy.minimum import min_energy_per_metre
 
     e_min = min_energy_per_metre(robot).energy_per_metre_j
     assert out.energy_j >= e_min * (math.hypot(gx, gy - 0) - small_dict["goal"]["radius"])

@@ -1,13 +1,13 @@
-"""Energy-aware planning: XRL energy, distance and time objectives, power limits and the
-energy-per-metre bound (:mod:`.objectives`), the battery budget (:mod:`.battery`) and planning
-through charging stations (:mod:`.recharge`).
+"""Energy-aware planning: XRL energy, distance and time objectives and power limits
+(:mod:`.objectives`), the least energy per metre (:mod:`.minimum`, :mod:`.bound`), the battery
+budget (:mod:`.battery`) and planning through charging stations (:mod:`.recharge`).
 
 The names of :mod:`.objectives` are re-exported here (the old ``locopower.planning.energy``
 module's import path)."""
 
+from locopower.planning.energy.minimum import EnergyPerMetreMinimum, min_energy_per_metre
 from locopower.planning.energy.objectives import (
     COST_NAMES,
-    EnergyPerMetreMinimum,
     PowerLimits,
     XrlDistanceObjective,
     XrlEnergyObjective,
@@ -18,7 +18,6 @@ from locopower.planning.energy.objectives import (
     goal_distances_m,
     make_objective,
     max_speed_under_limits,
-    min_energy_per_metre,
 )
 
 __all__ = [
