@@ -132,7 +132,7 @@ def test_sweep_on_a_dask_scheduler_matches_local(tmp_path, capsys):
     assert main([*args, "--workers", "1", "--out", str(tmp_path / "local")]) == 0
     local = _json(capsys)
     with distributed.LocalCluster(
-        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0"
     ) as cluster:
         addr = cluster.scheduler_address
         assert main([*args, "--scheduler", addr, "--out", str(tmp_path / "dask")]) == 0

@@ -54,7 +54,7 @@ def test_any_executor_object_matches_serial(serial_table):
 def test_dask_cluster_matches_serial(serial_table, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     ) as cluster:
         out = tmp_path / "r.csv"
         res = run_sweep(
