@@ -75,22 +75,27 @@ class Polygon:
                 "line); give the obstacle's corners in order."
             )
         object.__setattr__(self, "vertices", tuple((float(a), float(b)) for a, b in v))
+        # the edges as the containment test reads them (not a field: equality, hashing and the
+        # repr stay the vertices'; rebuilding them per call was most of a test's time)
+        a = np.asarray(self.vertices, dtype=float)
+        b = np.roll(a, -1, axis=0)
+        edges = (a[:, 0], a[:, 1], b[:, 1], b[:, 0] - a[:, 0], b[:, 1] - a[:, 1])
+        for e in edges:
+            e.setflags(write=False)
+        object.__setattr__(self, "_edges", edges)
 
     def contains_or_near(self, positions: FloatArray, margin_m: float) -> NDArray[np.bool_]:
         """Whether each position ``(k, 2)`` is inside the polygon or closer than ``margin_m``."""
-        a = np.asarray(self.vertices)
-        b = np.roll(a, -1, axis=0)
+        ax, ay, by, ex, ey = self._edges
         px = positions[:, 0:1]
         py = positions[:, 1:2]
-        ax, ay, bx, by = a[:, 0], a[:, 1], b[:, 0], b[:, 1]
         # Even-odd rule: count edge crossings of a ray towards +x.
         crosses = (ay > py) != (by > py)
         with np.errstate(divide="ignore", invalid="ignore"):
-            xint = ax + (py - ay) * (bx - ax) / (by - ay)
+            xint = ax + (py - ay) * ex / ey
         inside = np.logical_xor.reduce(crosses & (px < xint), axis=1)
         if margin_m <= 0:
             return inside
-        ex, ey = bx - ax, by - ay
         len2 = ex * ex + ey * ey
         u = np.clip(((px - ax) * ex + (py - ay) * ey) / len2, 0.0, 1.0)
         dx = px - (ax + u * ex)
