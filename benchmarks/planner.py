@@ -10,6 +10,7 @@ Usage::
     python benchmarks/planner.py --fresh on,off --weights 1   # fresh problems, then repeats
     python benchmarks/planner.py --cases A,B,C,D --cpp /tmp/sbmpo-side-by-side/sbmpo_driver \
         --rounds 5 --repeats 10 --fresh on,off     # side by side with the C++ library
+    python benchmarks/planner.py --pin 0 ...      # both sides on CPU 0 (see --help)
 
 Each case is a named entry of ``CASES`` (a builder returning ``(Problem, PlannerConfig)`` and
 the C++ reference figures of shared/benchmarks/planner-problems.md). Other modules add cases
@@ -319,7 +320,25 @@ def main(argv: list[str] | None = None) -> None:
         default=1,
         help="alternating rounds of --repeats plans each (with --cpp: then the C++ runs)",
     )
+    parser.add_argument(
+        "--pin",
+        type=int,
+        default=None,
+        metavar="CPU",
+        help="run on this CPU only, the C++ driver too (it inherits the affinity): on a "
+        "machine whose CPUs differ in speed from minute to minute (this workplace's two vCPUs "
+        "did, by up to 1.8x) an unpinned comparison can time the two sides on different CPUs",
+    )
     args = parser.parse_args(argv)
+    if args.pin is not None:
+        if not hasattr(os, "sched_setaffinity"):
+            parser.error("--pin needs os.sched_setaffinity (Linux)")
+        try:
+            os.sched_setaffinity(0, {args.pin})
+        except (OSError, ValueError) as exc:
+            parser.error(
+                f"--pin {args.pin}: {exc}; the CPUs here: {sorted(os.sched_getaffinity(0))}"
+            )
     fresh_modes = [f.strip() for f in args.fresh.split(",") if f.strip()]
     if not fresh_modes or set(fresh_modes) - {"on", "off"}:
         parser.error(f"--fresh {args.fresh!r}: use on, off or on,off")
