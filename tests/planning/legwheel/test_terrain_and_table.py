@@ -139,3 +139,30 @@ def test_scenario_f_loads_with_the_shipped_table():
     assert scen.model_name == "legwheel" and scen.battery is not None
     names = {n for n, _ in scen.model.terrain.regions}
     assert {"low_carpet", "rough"} <= names and scen.model.terrain.default == "vinyl"
+
+
+def _drawn_one_by_one(m: SurfaceMap, pts: np.ndarray) -> np.ndarray:
+    """Oracle: the default, then each region painted in order with its own polygon test."""
+    out = np.full(len(pts), m.names.index(m.default))
+    for name, poly in m.regions:
+        out[poly.contains_or_near(pts, 0.0)] = m.names.index(name)
+    return out
+
+
+def test_surface_lookup_equals_painting_the_regions_in_order():
+    """Overlapping boxes, a triangle over them and an L shape (non-convex), random points:
+    the vectorised lookup gives the region drawn last, as painting them one by one does."""
+    names = ("a", "b", "c", "d")
+    regions = (
+        ("b", Polygon(((0, 0), (4, 0), (4, 4), (0, 4)))),
+        ("c", Polygon(((2, 2), (6, 2), (6, 6), (2, 6)))),
+        ("d", Polygon(((1, 1), (5, 1), (3, 5)))),
+        ("b", Polygon(((4, 4), (7, 4), (7, 5), (5, 5), (5, 7), (4, 7)))),
+    )
+    m = SurfaceMap(names, "a", regions=regions)
+    pts = np.random.default_rng(5).uniform(-1, 8, size=(5000, 2))
+    expected = _drawn_one_by_one(m, pts)
+    assert len(set(expected.tolist())) == 4  # every surface shows up somewhere
+    np.testing.assert_array_equal(m.surface_index(pts), expected)
+    for k in (0, 1, 7):  # small batches, as the leg-wheel propagation asks
+        np.testing.assert_array_equal(m.surface_index(pts[:k]), expected[:k])
