@@ -335,7 +335,7 @@ def main(argv: list[str] | None = None) -> None:
             parser.error("--pin needs os.sched_setaffinity (Linux)")
         try:
             os.sched_setaffinity(0, {args.pin})
-        except (OSError, ValueError) as exc:
+        except (OSError, ValueError, OverflowError) as exc:
             parser.error(
                 f"--pin {args.pin}: {exc}; the CPUs here: {sorted(os.sched_getaffinity(0))}"
             )
