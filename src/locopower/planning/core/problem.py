@@ -156,12 +156,10 @@ class Problem:
         return None, ""
 
     def _goal_reachable_in_world(self) -> bool:
-        """Whether any of the goal's centre and sample points around it is free (the centre
-        first: a free centre decides without the others)."""
+        """Whether any of the goal's centre and sample points around it is free (:meth:`_check`
+        asks only when the centre, tested with the start, is not)."""
         dims = list(self.model.position_dims)
         c = np.asarray(self.goal.center, dtype=float)[dims]
-        if bool(np.asarray(self.world.positions_free(c[None])).any()):
-            return True
         pts = [c]
         if self.goal.radius and len(dims) == 2:
             ang = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
