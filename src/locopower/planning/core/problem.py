@@ -18,7 +18,9 @@ from locopower.planning.core.interfaces import (
     World,
     undeclared,
 )
+from locopower.planning.core.goal_distance import scalar_goal_distance_fn
 from locopower.planning.core.result import PlannerStatus
+from locopower.planning.core.samplers import ExplicitSampler
 from locopower.planning.core.world import FreeSpace
 
 
@@ -142,18 +144,34 @@ class Problem:
                 f"sampler returned controls {u.shape} and durations {d.shape}; expected (b, {m}) "
                 "and (b,)."
             )
-        if not (np.isfinite(u).all() and np.isfinite(d).all() and (d > 0).all()):
+        # (A fixed ExplicitSampler checked its arrays when it was made.)
+        fixed = type(self.sampler).samples is ExplicitSampler.samples
+        if not (fixed or (np.isfinite(u).all() and np.isfinite(d).all() and (d > 0).all())):
             return PlannerStatus.INVALID_PARAMETERS, (
                 "sampler controls must be finite and durations positive and finite [s]."
             )
-        scalar = self.objective.scalar_heuristic_fn  # (its bit-identical scalar twin)
-        one = scalar(g) if scalar is not None else None
-        h = float(one(s.tolist())) if one is not None else float(self.objective.heuristic(s, g))
+        h = self._start_heuristic(sl)
         if not (h >= 0 and np.isfinite(h)):
             return PlannerStatus.INVALID_PARAMETERS, (
                 f"heuristic at the start is {h!r}; it must be finite and >= 0."
             )
         return None, ""
+
+    def _start_heuristic(self, start: list[float]) -> float:
+        """The heuristic at the start as the planners evaluate it: the objective's multiple of
+        the ball goal's distance where it declares one (``goal_distance_scale``), else its
+        scalar twin, else :meth:`heuristic`."""
+        obj, g = self.objective, self.goal
+        dims = tuple(self.model.position_dims)
+        scale_fn = obj.goal_distance_scale
+        ball = g.box_tolerance is None and g.radius is not None
+        scale = scale_fn(g, dims) if scale_fn is not None and ball else None
+        gd = scalar_goal_distance_fn(g, dims) if scale is not None else None
+        if gd is not None:
+            return float(scale) * gd(start)
+        scalar = obj.scalar_heuristic_fn  # (its bit-identical scalar twin)
+        one = scalar(g) if scalar is not None else None
+        return float(one(start)) if one is not None else float(obj.heuristic(self.start, g))
 
     def _goal_reachable_in_world(self) -> bool:
         """Whether any of the goal's centre and sample points around it is free (:meth:`_check`

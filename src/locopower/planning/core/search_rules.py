@@ -91,11 +91,16 @@ def end_vertex(
     """
     if found >= 0:
         end = best_goal_vertex(goal_ids, is_goal, g, tie_break, found, config.cost_rel_tolerance)
-        return end, 0.0, f"goal reached after {expansions} expansions"
+        return end, 0.0, reached_message(expansions)
     dist = goal_distances()
     end = closest_vertex(dist, costs())
     best_d = float(dist[end])
     return end, best_d, limit_message(status, config, best_d)
+
+
+def reached_message(expansions: int) -> str:
+    """The result message of a search that popped a goal vertex."""
+    return f"goal reached after {expansions} expansions"
 
 
 def limit_message(status: PlannerStatus, config: PlannerConfig, best_d: float) -> str:

@@ -227,8 +227,7 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     spec = robot_of(model)
     if spec is None:
         return None, f"model {type(model).__name__} is not a registered robot (no kernel tables)"
-    build = ki.TABLE_BUILDERS.get(spec.kernel) if spec.kernel else None
-    if build is None:
+    if spec.kernel not in ki.TABLE_BUILDERS:
         return None, (
             f"robot {spec.name!r} declares no compiled edge generator (RobotSpec.kernel="
             f"{spec.kernel!r}; compiled: {', '.join(ki.TABLE_BUILDERS)}): no kernel tables"
@@ -260,8 +259,8 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         return None, note
     import_s, _import_s = _import_s, 0.0
     u, d = sampler.samples(problem.start)
-    arrays, why = build(problem, u, d)
-    if arrays is None:
+    model_table, arrays, why = ki.model_table(spec.kernel, problem, u, d)
+    if model_table is None:
         return None, why
     if limits.quantum > 0:
         c = np.asarray(arrays["c_edge"], dtype=float)
@@ -270,9 +269,9 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
             raise CostQuantumError(bad)
     arrays.update(goal)
     kt = _kernel_types()
-    tables = [
+    tables = [model_table] + [
         kt.make(t, **{k: arrays[k] for k in kt.FIELD_TYPES[t.__name__]})
-        for t in (kt.ModelTable, kt.ObjectiveTable, kt.GoalTable)
+        for t in (kt.ObjectiveTable, kt.GoalTable)
     ]
     tables.append(world)  # (kt.TABLES order: model, objective, goal, world; then limits)
     args = (np.asarray(problem.start, dtype=float).copy(), *tables, limits)
@@ -381,7 +380,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     """Run the kernel on ``inputs`` (from :func:`fit`): the search's :class:`SearchOutcome`."""
     t_setup0 = time.perf_counter()
     from locopower.planning.core.goal_distance import goal_distance_fn
-    from locopower.planning.core.search_rules import end_vertex, vertex_chain
+    from locopower.planning.core.search_rules import end_vertex, reached_message, vertex_chain
 
     model, goal = problem.model, problem.goal
     n, m = problem.n_states, problem.n_controls
@@ -416,11 +415,14 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         out.vs, out.vg, out.vtb, out.vpar, out.vctl, out.vce, out.vgoal, out.gl
     )  # fmt: skip
     status = _STATUS[int(st)]
-    end, best_d, message = end_vertex(
-        status, config, int(expansions), int(found), gl.tolist(), vgoal, vg, vtb,
-        lambda: goal_distance_fn(goal, model.position_dims)(vs), lambda: vg,
-    )  # fmt: skip
-    chain = np.asarray(vertex_chain(end, vpar), dtype=np.int64)
+    if found >= 0:  # the kernel chose the goal vertex and traced its path (search_rules' rules)
+        end, best_d, message, chain = int(out.end), 0.0, reached_message(int(expansions)), out.path
+    else:
+        end, best_d, message = end_vertex(
+            status, config, int(expansions), int(found), gl.tolist(), vgoal, vg, vtb,
+            lambda: goal_distance_fn(goal, model.position_dims)(vs), lambda: vg,
+        )  # fmt: skip
+        chain = np.asarray(vertex_chain(end, vpar), dtype=np.int64)
     u, d = inputs.controls, inputs.durations_s
     steps = chain[1:]
     idx = vctl[steps]  # each edge's control

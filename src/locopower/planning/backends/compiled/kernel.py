@@ -176,6 +176,9 @@ def search(start, model, objective, goal, world, limits, t0):
         status = GENERATION_LIMIT
     nv, ngl = iv[NV], iv[NGL]
     vs, vg, vtb, vpar, vctl, vce, _, _, _, vgoal, _, _ = verts
+    end = -1
+    if iv[FOUND_V] >= 0:
+        end = best_goal(goals, ngl, vgoal, vg, vtb, iv[FOUND_V], limits.rtol)
     return (
         status,
         iv[FOUND_V],
@@ -189,7 +192,51 @@ def search(start, model, objective, goal, world, limits, t0):
         vce[:nv].copy(),
         vgoal[:nv].copy(),
         goals[:ngl].copy(),
+        end,
+        chain(end, vpar),
     )
+
+
+@njit(cache=True)
+def best_goal(gl, ngl, vgoal, vg, vtb, found, rtol):
+    """:func:`~locopower.planning.core.search_rules.best_goal_vertex`, compiled: among the goal
+    vertices ``gl[:ngl]`` whose cost is within the tolerance of ``vg[found]``, the least
+    ``(tie-break cost, cost, id)``."""
+    g_star = vg[found]
+    lim = g_star + rtol * (g_star if g_star > 1.0 else 1.0)
+    best = -1
+    for q in range(ngl):
+        w = gl[q]
+        if not (vgoal[w] and vg[w] <= lim):
+            continue
+        if best < 0:
+            best = w
+        elif vtb[w] != vtb[best]:
+            if vtb[w] < vtb[best]:
+                best = w
+        elif vg[w] != vg[best]:
+            if vg[w] < vg[best]:
+                best = w
+        elif w < best:
+            best = w
+    return best
+
+
+@njit(cache=True)
+def chain(end, vpar):
+    """:func:`~locopower.planning.core.search_rules.vertex_chain`, compiled: the vertex ids
+    from the start to ``end`` (empty for ``end < 0``)."""
+    k = 0
+    w = end
+    while w >= 0:
+        k += 1
+        w = vpar[w]
+    out = np.empty(k, np.int64)
+    w = end
+    for i in range(k - 1, -1, -1):
+        out[i] = w
+        w = vpar[w]
+    return out
 
 
 @njit(cache=True)

@@ -128,6 +128,8 @@ OUTPUT_TYPES: dict[str, str] = {
     "vce": "f8[1]",  # (V,) that edge's primary cost
     "vgoal": "b1[1]",  # (V,) in the goal region
     "gl": "i8[1]",  # goal vertices in the order they were generated
+    "end": "i8",  # with a goal vertex found: the one the path ends at (-1: none found)
+    "path": "i8[1]",  # its vertices from the start (empty: none found)
 }
 KernelOutput = namedtuple("KernelOutput", tuple(OUTPUT_TYPES))
 

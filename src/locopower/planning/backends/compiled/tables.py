@@ -73,6 +73,17 @@ def objective_why(problem: Problem) -> str:
     return obj.compiled_costs_why(problem.model)
 
 
+def _costs(obj, edges0, u, d) -> Arrays:
+    """The per-control cost tables ``c_edge``, ``c_tie`` ``(1, b)`` of the objective on the
+    edges ``edges0`` of controls ``u`` from one state, and those edges (``edges0``, which
+    :func:`model_table` keeps: the costs the kernel tabulates depend on the control only)."""
+    return {
+        "c_edge": np.asarray(obj.edge_costs(edges0, u, d), dtype=float)[None, :],
+        "c_tie": np.asarray(obj.tie_break_costs(edges0, u, d), dtype=float)[None, :],
+        "edges0": edges0,
+    }
+
+
 def unicycle_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     """Mode 0: the unicycle's body-frame offsets (one shape)."""
     model, obj = problem.model, problem.objective
@@ -86,8 +97,7 @@ def unicycle_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
         dyaw_min=float(dmin),
         dyaw_max=float(dmax),
         reach_m=np.array([float(reach)]),
-        c_edge=np.asarray(obj.edge_costs(edges0, u, d), dtype=float)[None, :],
-        c_tie=np.asarray(obj.tie_break_costs(edges0, u, d), dtype=float)[None, :],
+        **_costs(obj, edges0, u, d),
     )
     return out, ""
 
@@ -119,8 +129,7 @@ def xrl_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     edges0 = model.propagate_batch(problem.start, u, d)
     out.update(
         xrl_edges(model, problem.start, u, d),
-        c_edge=np.asarray(obj.edge_costs(edges0, u, d), dtype=float)[None, :],
-        c_tie=np.asarray(obj.tie_break_costs(edges0, u, d), dtype=float)[None, :],
+        **_costs(obj, edges0, u, d),
     )
     return out, ""
 
@@ -157,10 +166,62 @@ def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str
         di_dur=np.ascontiguousarray(d, dtype=float),
         v_limit=float(model.speed_limit_mps),
         reach_m=np.zeros(1),
-        c_edge=np.asarray(obj.edge_costs(edges0, u, d), dtype=float)[None, :],
-        c_tie=np.asarray(obj.tie_break_costs(edges0, u, d), dtype=float)[None, :],
+        **_costs(obj, edges0, u, d),
     )
     return out, ""
+
+
+#: The edge generators (:data:`TABLE_BUILDERS`) whose model table does not depend on the
+#: start state (the car's does: its automaton starts at the start's speed and steering).
+START_FREE = frozenset({"body-frame", "arcs", "double-integrator"})
+
+#: :func:`model_table` of equal models and control sets (the models are frozen dataclasses
+#: compared by value, the controls and durations by their bytes), so a problem built afresh
+#: around an equal robot does not rebuild its table (about 0.06 ms for problem B). Keys:
+#: :func:`_model_key`; values ``(ModelTable, the edges its first costs came from)``.
+_MODEL_BY_VALUE: dict[Any, tuple] = {}
+
+
+def _model_key(generator: str, model, u, d):
+    """The key of a model table in :data:`_MODEL_BY_VALUE`, or ``None`` (not shared: a
+    generator whose table depends on the start, or a model that cannot be hashed)."""
+    if generator not in START_FREE:
+        return None
+    key = (generator, type(model), model, u.dtype.str, u.shape, u.tobytes(), d.dtype.str,
+           d.shape, d.tobytes())  # fmt: skip
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
+def model_table(generator: str, problem: Problem, u, d):
+    """``(ModelTable, arrays, "")``: the kernel's model table for the edge generator
+    ``generator`` (:data:`TABLE_BUILDERS`) and the controls ``u`` (b, m), ``d`` (b,) [s], with
+    the objective's per-control costs ``arrays["c_edge"]``, ``arrays["c_tie"]`` (and the
+    builder's other arrays, e.g. ``path_shapes``, when it ran); or ``(None, None, why not)``.
+
+    Shared between equal models and control sets (:data:`_MODEL_BY_VALUE`, read it, never
+    write): the costs of a later problem's objective are then taken on the edges the table's
+    first problem was built from, which gives its costs exactly, since the kernel tabulates
+    only costs that depend on the control alone (the objective's ``compiled_costs_why``)."""
+    from locopower.planning.backends.compiled import kernel_types as kt
+
+    key = _model_key(generator, problem.model, u, d)
+    hit = _MODEL_BY_VALUE.get(key) if key is not None else None
+    if hit is not None:
+        table, edges0 = hit
+        return table, _costs(problem.objective, edges0, u, d), ""
+    arrays, why = TABLE_BUILDERS[generator](problem, u, d)
+    if arrays is None:
+        return None, None, why
+    table = kt.make(kt.ModelTable, **{k: arrays[k] for k in kt.FIELD_TYPES["ModelTable"]})
+    if key is not None:
+        if len(_MODEL_BY_VALUE) >= 64:
+            _MODEL_BY_VALUE.clear()
+        _MODEL_BY_VALUE[key] = (table, arrays["edges0"])
+    return table, arrays, ""
 
 
 #: :func:`world_arrays` and :func:`world_table` of equal worlds (exact :class:`PlanarWorld` /
