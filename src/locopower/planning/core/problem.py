@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from locopower.errors import ConfigError
+from locopower.planning.core.goal_distance import scalar_goal_distance_fn
 from locopower.planning.core.interfaces import (
     ControlSampler,
     FloatArray,
@@ -18,7 +19,6 @@ from locopower.planning.core.interfaces import (
     World,
     undeclared,
 )
-from locopower.planning.core.goal_distance import scalar_goal_distance_fn
 from locopower.planning.core.result import PlannerStatus
 from locopower.planning.core.samplers import ExplicitSampler
 from locopower.planning.core.world import FreeSpace
