@@ -378,3 +378,72 @@ def test_protocol_check_of_the_tables_matches_isinstance():
         assert _provides(obj, "compiled_costs_why", "compiled_heuristic") == isinstance(
             obj, CompiledObjectiveProvider
         )
+
+
+def test_model_tables_are_shared_by_value_only(monkeypatch):
+    """Equal models and control sets (new objects) share one kernel model table; another
+    check spacing or another control set gets its own; the costs come from each problem's own
+    objective (a time objective on the shared unicycle table tabulates durations, the
+    distance objective lengths); plans of the shared table equal those of a fresh build."""
+    from locopower.planning.backends.compiled import tables
+
+    built = []
+    builder = tables.TABLE_BUILDERS["body-frame"]
+
+    def counted(problem, u, d):
+        built.append(problem)
+        return builder(problem, u, d)
+
+    monkeypatch.setitem(tables.TABLE_BUILDERS, "body-frame", counted)
+
+    def table(problem):
+        u, d = problem.sampler.samples(problem.start)
+        return tables.model_table("body-frame", problem, u, d)
+
+    tables._MODEL_BY_VALUE.clear()
+    p1, config = problem_b()
+    t1, a1, why = table(p1)
+    assert why == "" and built == [p1]
+    p2, _ = problem_b()
+    t2, a2, _ = table(p2)
+    assert t2 is t1 and built == [p1]  # (shared: not built again)
+    assert _bits_equal(a2["c_edge"], a1["c_edge"]) and _bits_equal(a2["c_tie"], a1["c_tie"])
+    finer = dataclasses.replace(p2, model=Unicycle(check_spacing_m=0.025))
+    assert table(finer)[0] is not t1
+    u, d = p2.sampler.samples(p2.start)
+    assert tables.model_table("body-frame", p2, u[:4], d[:4])[0] is not t1
+    timed = dataclasses.replace(p2, objective=TimeObjective(max_speed_mps=1.0))
+    t3, a3, _ = table(timed)
+    assert t3 is t1
+    assert _bits_equal(a3["c_edge"][0], d)  # every edge lasts its duration
+    assert _bits_equal(a1["c_edge"][0], np.abs(u[:, 0]) * d)  # |v| T
+    tables._MODEL_BY_VALUE.clear()
+    fresh = plan(problem_b()[0], config)  # builds the table
+    shared = plan(problem_b()[0], config)  # an equal model: the shared table
+    assert fresh.expansions == shared.expansions and _bits_equal(fresh.states, shared.states)
+
+
+def test_start_heuristic_check_is_the_planners_heuristic():
+    """Validation evaluates the start's heuristic as the planners do: the objective's declared
+    multiple of the ball goal's distance (so a bad declared scale is refused), else its scalar
+    twin or batch heuristic (a NaN from a custom objective is refused)."""
+
+    class BadScale(DistanceObjective):
+        def goal_distance_scale(self, goal, position_dims):
+            return float("nan")
+
+    class NanHeuristic(DistanceObjective):
+        goal_distance_scale = None
+
+        def heuristics(self, states, goal):
+            return np.full(np.atleast_2d(states).shape[0], np.nan)
+
+    problem, config = problem_b()
+    assert problem._start_heuristic(problem.start.tolist()) == pytest.approx(
+        math.hypot(6.0, 6.0) - 0.5, rel=1e-12
+    )
+    for objective in (BadScale(), NanHeuristic()):
+        bad = dataclasses.replace(problem, objective=objective)
+        result = plan(bad, dataclasses.replace(config, backend="python"))
+        assert result.status is PlannerStatus.INVALID_PARAMETERS, result.message
+        assert "heuristic at the start is nan" in result.message
