@@ -118,3 +118,19 @@ def test_fixed_period_starves_the_slow_control():
     fixed = plan(_problem(0.1, step_length_durations(0.3, 0), yaw_rates=(0.0,)), CONFIG)
     assert np.isclose(fixed.controls[:, 0], 0.1).all()
     assert fixed.cost < result.cost
+
+
+def test_explicit_sampler_stays_as_checked():
+    """Planners trust a fixed sampler's arrays unchecked (they were checked when it was made):
+    neither the arrays nor the attributes can be changed afterwards, pickled copies included."""
+    import pickle
+
+    s = ExplicitSampler([[0.5, 0.0], [1.0, 0.2]], durations_s=0.5)
+    for obj in (s, pickle.loads(pickle.dumps(s))):
+        u, d = obj.samples(np.zeros(3))
+        with pytest.raises(ValueError, match="read-only"):
+            u[0, 0] = np.nan
+        with pytest.raises(ValueError, match="read-only"):
+            d[0] = -1.0
+        with pytest.raises(AttributeError):
+            obj.controls = np.full((2, 2), np.nan)

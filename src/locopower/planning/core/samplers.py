@@ -71,13 +71,32 @@ def _as_controls(controls) -> FloatArray:
 
 
 class ExplicitSampler:
-    """A fixed list of controls ``(b, m)`` with durations (float, ``(b,)`` or callable)."""
+    """A fixed list of controls ``(b, m)`` with durations (float, ``(b,)`` or callable).
+
+    Both are checked when the sampler is made (finite controls, positive finite durations)
+    and read-only afterwards (arrays and attributes), so planners trust them unchecked."""
 
     def __init__(self, controls, durations_s: DurationSpec) -> None:
-        self.controls = _as_controls(controls)
-        self.durations_s = _resolve_durations(durations_s, self.controls)
-        self.controls.setflags(write=False)
-        self.durations_s.setflags(write=False)
+        u = _as_controls(controls)
+        d = _resolve_durations(durations_s, u)
+        u.setflags(write=False)
+        d.setflags(write=False)
+        self._controls, self._durations_s = u, d
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        for a in (self._controls, self._durations_s):  # (unpickled arrays are writeable)
+            a.setflags(write=False)
+
+    @property
+    def controls(self) -> FloatArray:
+        """The controls ``(b, m)`` (read-only)."""
+        return self._controls
+
+    @property
+    def durations_s(self) -> FloatArray:
+        """Their durations ``(b,)`` [s] (read-only)."""
+        return self._durations_s
 
     def samples(self, state: FloatArray) -> tuple[FloatArray, FloatArray]:
         """The same controls ``(b, m)`` and durations ``(b,)`` at every state."""
