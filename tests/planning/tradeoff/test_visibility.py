@@ -344,3 +344,39 @@ def test_last_round_counts_polygons_near_the_path_as_entered():
     assert exact.any() and np.all(loose >= exact)
     cut = shortest_path_bound(w, (0.0, 0.0), (10.0, 0.3), 0.5, 0.1, work_budget=0.0)
     assert not cut.exact and cut.length_m == pytest.approx(math.hypot(10, 0.3) - 0.5)
+
+
+def test_straight_line_only_budget_skips_the_graph_for_scenarios(monkeypatch):
+    """The scenario-level bound asks the same question first (:func:`straight_line_only`):
+    with a budget that allows nothing beyond the straight line it answers without calling
+    the graph search at all, with the same length and method as the search's own shortcut;
+    a budget that allows a round calls it."""
+    import dataclasses
+
+    import locopower.planning.tradeoff.bound as tb
+    import locopower.planning.tradeoff.visibility as vis
+
+    w = _circle_world(7, 40, body=0.3)
+    scen = dataclasses.replace(load_scenario("E"), world=w)
+    need = vis.setup_work(40, 0) + vis.check_work(1, 40) + vis.round_work(3)
+    tb._VISIBILITY_CACHE.clear()
+    searched = tb.path_length_bound(scen, work_budget=need)  # (one round fits: the search)
+    assert vis.straight_line_only(40, 0, need - 1e-9) and not vis.straight_line_only(40, 0, need)
+    assert not vis.straight_line_only(40, 0, None)
+    ends = (tuple(scen.start[:2]), tuple(scen.goal.center[:2]), float(scen.goal.radius))
+    slow = vis.shortest_path_bound(w, *ends, 0.0, work_budget=need - 1e-9)
+    calls = []
+    real = vis.shortest_path_bound
+
+    def counted(*a, **k):
+        calls.append(a)
+        return real(*a, **k)
+
+    monkeypatch.setattr(vis, "shortest_path_bound", counted)
+    tb._VISIBILITY_CACHE.clear()
+    length, how = tb.path_length_bound(scen, work_budget=need - 1e-9)
+    assert calls == []
+    assert length == pytest.approx(slow.length_m, abs=1e-12) == tb.straight_line_m(scen)
+    assert f"only 0 of the {slow.total} obstacles" in how and "straight-line" in how
+    tb._VISIBILITY_CACHE.clear()
+    assert tb.path_length_bound(scen, work_budget=need) == searched and len(calls) == 1

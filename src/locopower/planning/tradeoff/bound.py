@@ -79,6 +79,11 @@ def visibility_length_m(scenario, time_budget_s: float | None = None,
         return None
     if goal.radius is None:
         return None
+    from locopower.planning.tradeoff.visibility import VisibilityBound, straight_line_only
+
+    if straight_line_only(len(w.circles), len(w.polygons), work_budget):  # (nothing to build)
+        line = straight_line_m(scenario)
+        return VisibilityBound(line, False, 0, len(w.circles) + len(w.polygons), 1, 0.0)
     start = tuple(float(v) for v in np.asarray(scenario.start, float)[:2])
     centre = tuple(float(v) for v in np.asarray(goal.center, float)[:2])
     return _visibility(w, start, centre, float(goal.radius), _check_spacing_m(model),

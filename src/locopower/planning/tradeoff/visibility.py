@@ -121,6 +121,16 @@ def setup_work(circles: int, polygons: int) -> float:
     return SETUP_WORK + SETUP_CIRCLE_WORK * circles + SETUP_POLYGON_WORK * polygons
 
 
+def straight_line_only(circles: int, polygons: int, work_budget: float | None) -> bool:
+    """Whether ``work_budget`` allows :func:`shortest_path_bound` no round beyond the first
+    (the straight line) in a world of that many circles and polygons: the set-up, the first
+    blocking test and the smallest next round do not fit together."""
+    if work_budget is None:
+        return False
+    need = setup_work(circles, polygons) + check_work(1, circles + polygons) + round_work(3)
+    return need > float(work_budget)
+
+
 @dataclass(frozen=True)
 class VisibilityBound:
     """The result of :func:`shortest_path_bound`.
@@ -167,9 +177,9 @@ def shortest_path_bound(world, start_xy, goal_xy, goal_radius_m: float,
     s = np.asarray(start_xy, float).reshape(2)
     line = max(math.hypot(g[0] - s[0], g[1] - s[1]) - goal_radius_m, 0.0)
     n_c, n_p = len(world.circles), len(world.polygons)
-    spent = setup_work(n_c, n_p)
-    if spent + check_work(1, n_c + n_p) + round_work(3) > budget:  # the straight line only
+    if straight_line_only(n_c, n_p, budget):
         return VisibilityBound(line, False, 0, n_c + n_p, 1, 0.0)
+    spent = setup_work(n_c, n_p)
     obs = relaxed_obstacles(world, check_spacing_m)
     scale = 1.0 + float(np.abs(obs.circles[:, :2]).max(initial=0.0))
     scale += float(np.abs(obs.poly_bounds[:, :2]).max(initial=0.0))
