@@ -383,7 +383,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     from locopower.planning.core.search_rules import end_vertex, reached_message, vertex_chain
 
     model, goal = problem.model, problem.goal
-    n, m = problem.n_states, problem.n_controls
+    m = problem.n_controls
     global _warm
     setup_s = 0.0
     search = inputs.search
@@ -423,16 +423,17 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
             lambda: goal_distance_fn(goal, model.position_dims)(vs), lambda: vg,
         )  # fmt: skip
         chain = np.asarray(vertex_chain(end, vpar), dtype=np.int64)
-    u, d = inputs.controls, inputs.durations_s
+    u, d = inputs.controls, inputs.durations_s  # (float arrays, from the sampler)
     steps = chain[1:]
     idx = vctl[steps]  # each edge's control
-    dense = functools.partial(_dense_edges, model, vs[vpar[steps]], u, d, idx, inputs.path_shapes)
+    # (each step's parent is the chain's vertex before it; fancy indexing copies)
+    dense = functools.partial(_dense_edges, model, vs[chain[:-1]], u, d, idx, inputs.path_shapes)
     return SearchOutcome(
         status=status,
-        states=vs[chain].reshape(len(chain), n),
-        controls=np.asarray(u, dtype=float)[idx].reshape(len(idx), m),
-        durations_s=np.asarray(d, dtype=float)[idx],
-        edge_costs=vce[steps].astype(float),
+        states=vs[chain],
+        controls=u[idx].reshape(len(idx), m),
+        durations_s=d[idx],
+        edge_costs=vce[steps],
         cost=float(vg[end]),
         tie_break_cost=float(vtb[end]),
         expansions=int(expansions),
@@ -445,18 +446,19 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         edges=dense,
         backend="compiled",
         kernel=inputs.kernel,
-        load_note="; ".join(
-            x
-            for x in (
-                f"the compiled kernel was loaded in {setup_s:.1f} s (first use in this "
-                "process; not counted in plan_time_s)"
-                if setup_s
-                else "",
-                inputs.note,
-            )
-            if x
-        ),
+        load_note=_load_note(setup_s, inputs.note) if setup_s or inputs.note else "",
     )
+
+
+def _load_note(setup_s: float, note: str) -> str:
+    """The result's note on the kernel's first load (``setup_s`` [s], 0: none) and ``note``."""
+    loaded = (
+        f"the compiled kernel was loaded in {setup_s:.1f} s (first use in this process; not "
+        "counted in plan_time_s)"
+        if setup_s
+        else ""
+    )
+    return "; ".join(x for x in (loaded, note) if x)
 
 
 __all__ = ["CostQuantumError", "KernelInputs", "fit", "numba_available", "solve", "warm_up"]
