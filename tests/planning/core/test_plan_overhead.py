@@ -447,3 +447,29 @@ def test_start_heuristic_check_is_the_planners_heuristic():
         result = plan(bad, dataclasses.replace(config, backend="python"))
         assert result.status is PlannerStatus.INVALID_PARAMETERS, result.message
         assert "heuristic at the start is nan" in result.message
+
+
+def test_goal_tables_are_shared_by_value_only():
+    """Equal goals (new objects) share one kernel goal table; another radius or centre gets its
+    own; box goals are packed on their finite dimensions; a goal the kernel cannot test is
+    refused with the reason; re-planning to an equal goal plans as before."""
+    from locopower.planning.backends.compiled import tables
+    from locopower.planning.core.interfaces import GoalRegion
+
+    tables._GOAL_BY_VALUE.clear()
+    ball = GoalRegion(center=(3.0, 3.0, 0.0), radius=0.5)
+    t1, why = tables.goal_table(ball, (0, 1))
+    assert why == "" and t1.gmode == 0 and t1.goal_c.tolist() == [3.0, 3.0] and t1.goal_r == 0.5
+    assert tables.goal_table(GoalRegion(center=(3.0, 3.0, 0.0), radius=0.5), (0, 1))[0] is t1
+    assert tables.goal_table(GoalRegion(center=(3.0, 3.0, 0.0), radius=0.4), (0, 1))[0] is not t1
+    assert tables.goal_table(GoalRegion(center=(3.0, 3.1, 0.0), radius=0.5), (0, 1))[0] is not t1
+    box = GoalRegion(center=(0.0, 1.0), box_tolerance=(0.05, math.inf))
+    tb, _ = tables.goal_table(box, (0,))
+    assert tb.gmode == 1 and tb.bdims.tolist() == [0] and tb.bc.tolist() == [0.0]
+    assert tb.bt.tolist() == [0.05]
+    none, why = tables.goal_table(ball, (1, 2))
+    assert none is None and "other than (x, y)" in why
+    problem, config = problem_b()
+    r1 = plan(problem, config)
+    r2 = plan(problem_b()[0], config)  # an equal goal: the shared table
+    assert r1.expansions == r2.expansions and _bits_equal(r1.states, r2.states)

@@ -250,8 +250,11 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         return None, why
     # With a cost quantum the heuristic stays unweighted (the weight follows the rounding).
     fold = float(config.heuristic_weight) if config.cost_quantum == 0 else 1.0
-    goal, why = ki.goal_arrays(problem, fold, ki.SPEED_DIMS[spec.kernel])
+    goal, why = ki.goal_table(problem.goal, tuple(model.position_dims))
     if goal is None:
+        return None, why
+    heuristic, why = ki.heuristic_arrays(problem, fold, ki.SPEED_DIMS[spec.kernel])
+    if heuristic is None:
         return None, why
     global _import_s
     search, kind, note = kernel()
@@ -267,13 +270,11 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         bad = _quantum_violation(c.shape, c.tobytes(), limits.quantum)
         if bad:
             raise CostQuantumError(bad)
-    arrays.update(goal)
     kt = _kernel_types()
-    tables = [model_table] + [
-        kt.make(t, **{k: arrays[k] for k in kt.FIELD_TYPES[t.__name__]})
-        for t in (kt.ObjectiveTable, kt.GoalTable)
-    ]
-    tables.append(world)  # (kt.TABLES order: model, objective, goal, world; then limits)
+    objective = kt.make(
+        kt.ObjectiveTable, c_edge=arrays["c_edge"], c_tie=arrays["c_tie"], **heuristic
+    )
+    tables = [model_table, objective, goal, world]  # (kt.TABLES order; then the limits)
     args = (np.asarray(problem.start, dtype=float).copy(), *tables, limits)
     return KernelInputs(
         controls=u,

@@ -10,8 +10,8 @@ own (cached) routines, so the kernel repeats their arithmetic rather than re-der
   (:mod:`locopower.planning.backends.compiled.car_shapes`; refused beyond ``MAX_SHAPES`` states);
 - :func:`double_integrator_arrays`: accelerations and durations (the kernel integrates
   exactly, in the model's order of operations);
-- :func:`world_arrays`, :func:`goal_arrays`: obstacles (bounds, circles, polygons, an
-  occupancy image) and the goal test / heuristic.
+- :func:`world_arrays`, :func:`goal_table`, :func:`heuristic_arrays`: obstacles (bounds,
+  circles, polygons, an occupancy image), the goal test and the heuristic.
 
 The label search's kernel (:mod:`locopower.planning.tradeoff.compiled_labels`) takes its edges
 (:func:`xrl_edges`) and its world (:func:`world_table`) from here too.
@@ -342,25 +342,34 @@ def _no_grid() -> Arrays:
     }
 
 
-def goal_arrays(
-    problem: Problem, weight: float, speed_dims: tuple[int, ...] = ()
-) -> tuple[Arrays | None, str]:
-    """Goal test and heuristic: ball or box gap; the objective's declared heuristic
-    (:class:`~locopower.planning.core.kernel_spec.CompiledHeuristic`: scaled gap, speed-aware
-    or bang-bang time). ``speed_dims``: the model's speed states the kernel carries."""
-    goal, obj, model = problem.goal, problem.objective, problem.model
+#: :func:`goal_table` of equal goals (:class:`~locopower.planning.core.interfaces.GoalRegion`,
+#: a frozen dataclass compared by value) on equal position dimensions: re-planning to one
+#: goal from new starts, or a problem built afresh, does not repack it. Values: GoalTable.
+_GOAL_BY_VALUE: dict[Any, Any] = {}
+
+
+def goal_table(goal, position_dims: tuple[int, ...]):
+    """The kernel's goal test, ``(GoalTable, "")``: a ball on ``(x, y)`` or a box with one or
+    two finite tolerances; or ``(None, why not)``. Shared between equal goals
+    (:data:`_GOAL_BY_VALUE`: read it, never write)."""
+    from locopower.planning.backends.compiled import kernel_types as kt
+
+    key = (goal, tuple(position_dims))
+    try:
+        hit = _GOAL_BY_VALUE.get(key)
+    except TypeError:  # (a goal whose fields cannot be hashed: not shared)
+        hit, key = None, None
+    if hit is not None:
+        return hit, ""
     out: Arrays = {
         "goal_c": np.zeros(2),
         "goal_r": 0.0,
         "bdims": np.zeros(1, dtype=np.int64),
         "bc": np.zeros(1),
         "bt": np.zeros(1),
-        "speed_dim": 0,
     }
-    ball = goal.box_tolerance is None and goal.radius is not None
-    pos = tuple(model.position_dims)
-    if ball:
-        if pos != (0, 1):
+    if goal.box_tolerance is None and goal.radius is not None:
+        if tuple(position_dims) != (0, 1):
             return None, "a ball goal on dimensions other than (x, y) is not compiled"
         out.update(gmode=0, goal_c=np.asarray(goal.center, dtype=float)[[0, 1]])
         out["goal_r"] = float(goal.radius)
@@ -377,8 +386,27 @@ def goal_arrays(
         )
     else:
         return None, "goal is neither a ball on position nor a box (no angle dimensions)"
-    h = obj.compiled_heuristic(goal, pos, ball)  # (objective_why checked the protocol)
-    if isinstance(h, str):
+    table = kt.make(kt.GoalTable, **out)
+    if key is not None:
+        if len(_GOAL_BY_VALUE) >= 64:
+            _GOAL_BY_VALUE.clear()
+        _GOAL_BY_VALUE[key] = table
+    return table, ""
+
+
+def heuristic_arrays(
+    problem: Problem, weight: float, speed_dims: tuple[int, ...] = ()
+) -> tuple[Arrays | None, str]:
+    """The heuristic fields of the kernel's objective table (``hmode``, ``hpar``,
+    ``speed_dim``): the objective's declared heuristic
+    (:class:`~locopower.planning.core.kernel_spec.CompiledHeuristic`: scaled gap, speed-aware
+    or bang-bang time, or a distance field) for the problem's goal (one :func:`goal_table`
+    accepts), weighted by ``weight``. ``speed_dims``: the model's speed states the kernel
+    carries."""
+    goal, obj = problem.goal, problem.objective
+    ball = goal.box_tolerance is None and goal.radius is not None
+    h = obj.compiled_heuristic(goal, tuple(problem.model.position_dims), ball)
+    if isinstance(h, str):  # (objective_why checked the protocol)
         return None, h
     speed_dim = h.speed_dim
     if speed_dim is not None and speed_dim not in speed_dims:
@@ -391,18 +419,18 @@ def goal_arrays(
         return float(x) * weight if weight != 1.0 else float(x)
 
     if h.kind == "bang-bang-box":
-        out.update(hmode=2, hpar=np.array([*map(float, h.params), weight]))
-    elif h.kind == "speed-aware-time":
-        out.update(hmode=1, hpar=np.array([*map(float, h.params), weight]), speed_dim=speed_dim)
-    elif h.kind == "scaled-gap":
-        out.update(hmode=0, hpar=np.array([weighted(h.params[0]), 1.0]))
-    elif h.kind == "field":  # rate, weight, x0, y0, 1 / h, nx, ny, then the table's rows
+        return {"hmode": 2, "hpar": np.array([*map(float, h.params), weight]), "speed_dim": 0}, ""
+    if h.kind == "speed-aware-time":
+        hpar = np.array([*map(float, h.params), weight])
+        return {"hmode": 1, "hpar": hpar, "speed_dim": speed_dim}, ""
+    if h.kind == "scaled-gap":
+        return {"hmode": 0, "hpar": np.array([weighted(h.params[0]), 1.0]), "speed_dim": 0}, ""
+    if h.kind == "field":  # rate, weight, x0, y0, 1 / h, nx, ny, then the table's rows
         rate, x0, y0, inv, nx, ny = map(float, h.params)
         table = np.asarray(h.table, dtype=float).ravel()
-        out.update(hmode=3, hpar=np.concatenate([[rate, weight, x0, y0, inv, nx, ny], table]))
-    else:
-        return None, f"heuristic kind {h.kind!r} is not compiled"
-    return out, ""
+        hpar = np.concatenate([[rate, weight, x0, y0, inv, nx, ny], table])
+        return {"hmode": 3, "hpar": hpar, "speed_dim": 0}, ""
+    return None, f"heuristic kind {h.kind!r} is not compiled"
 
 
 #: Kernel-table builders by edge generator, as a robot declares it
