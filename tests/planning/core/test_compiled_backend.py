@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -460,6 +461,43 @@ def test_first_plan_excludes_and_reports_the_kernel_load(monkeypatch):
     assert "not counted in plan_time_s" in first.backend_note
     again = plan(problem, config)
     assert again.backend_note == "" and again.cost == first.cost
+
+
+def test_first_plan_excludes_the_backends_one_time_load(monkeypatch):
+    """The compiled backend's one-time load in a process (its modules and the ahead-of-time
+    kernel's check and import, :func:`preload`) happens before the plan's clock starts: a
+    load made slow on purpose is in neither ``plan_time_s`` nor the later plans' notes, and
+    the first result states it; a second preload does nothing."""
+    import time as _time
+
+    from locopower.planning.backends.compiled import aot
+    from locopower.planning.backends.compiled import backend as compiled
+
+    real = aot.load
+    calls = []
+
+    def slow_load(*a, **k):
+        calls.append(1)
+        _time.sleep(0.3)
+        return real(*a, **k)
+
+    monkeypatch.setattr(compiled, "_preloaded", False)  # as in a fresh process
+    monkeypatch.setattr(compiled, "_preload_s", 0.0)
+    monkeypatch.setattr(aot, "load", slow_load)
+    monkeypatch.setenv("LOCOPOWER_KERNEL", "auto")
+    monkeypatch.setenv("LOCOPOWER_KERNEL_BUILD", "0")  # (no background build here)
+    problem, config = problem_b()
+    t = _time.perf_counter()
+    first = plan(problem, config)
+    wall = _time.perf_counter() - t
+    assert first.found and wall >= 0.3
+    assert first.plan_time_s < wall - 0.25  # the load is outside the clock
+    assert re.search(r"kernel was loaded in (0\.[3-9]\d*|[1-9][.\d]*) s", first.backend_note)
+    monkeypatch.setattr(aot, "load", real)
+    n = len(calls)
+    compiled.preload()  # (idempotent)
+    again = plan(problem_b()[0], config)
+    assert len(calls) == n and "loaded in" not in again.backend_note
 
 
 def test_car_distance_cost_uses_the_exact_length_for_cost_and_tie_break():

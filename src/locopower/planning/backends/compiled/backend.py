@@ -69,6 +69,8 @@ _STATUS = (
 
 _warm = False  # whether the kernel was compiled or loaded in this process
 _import_s = 0.0  # how long the first import of numba took [s]
+_preloaded = False  # whether :func:`preload` ran in this process
+_preload_s = 0.0  # how long it took [s], stated (once) by the next compiled result
 
 
 class CostQuantumError(ConfigError):
@@ -183,6 +185,28 @@ def kernel() -> tuple[Any, str, str]:
     from locopower.planning.backends.compiled import kernel as jit_kernel
 
     return jit_kernel.search, "jit", note
+
+
+def preload() -> None:
+    """Once per process, before a plan's clock starts (the planner facade calls it): import
+    the modules :func:`fit` and :func:`solve` use and load the ahead-of-time kernel (its
+    stamp's check and the extension's import, where ``LOCOPOWER_KERNEL`` allows it), so that no
+    ``plan_time_s`` includes these one-time costs, as none includes the JIT kernel's compile
+    (:func:`solve`). The next compiled result's note states the time. Never raises: what
+    fails here fails again, and is reported, in :func:`fit`."""
+    global _preloaded, _preload_s
+    if _preloaded:
+        return
+    _preloaded = True
+    t = time.perf_counter()
+    from locopower.planning.backends.compiled import kernel_types, tables  # noqa: F401
+    from locopower.planning.core import goal_distance, kernel_spec, search_rules  # noqa: F401
+
+    if (os.environ.get(ENV_KERNEL) or "auto").strip().lower() in ("auto", "aot"):
+        from locopower.planning.backends.compiled import aot
+
+        aot.load()  # (kept: the plan's own lookup finds it loaded)
+    _preload_s = time.perf_counter() - t
 
 
 #: Kernel inputs kept per problem (in its ``__dict__``, under this name), one per config.
@@ -385,8 +409,9 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
 
     model, goal = problem.model, problem.goal
     m = problem.n_controls
-    global _warm
+    global _warm, _preload_s
     setup_s = 0.0
+    pre_s, _preload_s = _preload_s, 0.0  # (before the plan's clock: not in plan_time_s)
     search = inputs.search
     if inputs.kernel == "jit" and not _warm:
         from locopower.planning.backends.compiled import kernel
@@ -447,19 +472,30 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         edges=dense,
         backend="compiled",
         kernel=inputs.kernel,
-        load_note=_load_note(setup_s, inputs.note) if setup_s or inputs.note else "",
+        load_note=_load_note(setup_s + pre_s, inputs.note),
     )
 
 
-def _load_note(setup_s: float, note: str) -> str:
-    """The result's note on the kernel's first load (``setup_s`` [s], 0: none) and ``note``."""
+def _load_note(load_s: float, note: str) -> str:
+    """The result's note on the backend's first load in this process (``load_s`` [s], 0:
+    none) and ``note``."""
+    if not (load_s or note):
+        return ""
     loaded = (
-        f"the compiled kernel was loaded in {setup_s:.1f} s (first use in this process; not "
+        f"the compiled kernel was loaded in {load_s:.2g} s (first use in this process; not "
         "counted in plan_time_s)"
-        if setup_s
+        if load_s
         else ""
     )
     return "; ".join(x for x in (loaded, note) if x)
 
 
-__all__ = ["CostQuantumError", "KernelInputs", "fit", "numba_available", "solve", "warm_up"]
+__all__ = [
+    "CostQuantumError",
+    "KernelInputs",
+    "fit",
+    "numba_available",
+    "preload",
+    "solve",
+    "warm_up",
+]
