@@ -43,10 +43,10 @@ here`` our median over it, ``rounds`` the range of the per-round ratios, ``x bes
 best run over its best (less sensitive to a loaded machine's preemptions); ``C++cost`` and
 ``C++exp`` are its cost and expansions (its heuristic is not admissible on A and B and its
 goal test differs, see the driver). ``wall ms`` is the median wall time of the whole
-``plan()`` call (``plan_time_s`` starts after the facade's first lines (the compiled backend's
-one-time load in a process is before it) and ends before the
-result object is wrapped, a few microseconds; the dense edges of ``PlanResult.edges`` are
-built on first use, outside both), ``x wall`` that over the library's median.
+``plan()`` call (``plan_time_s`` starts after the facade's first lines, the compiled
+backend's one-time load in a process included, and ends before the result object is wrapped,
+a few microseconds; the dense edges of ``PlanResult.edges`` are built on first use, outside
+both), ``x wall`` that over the library's median.
 
 ``q`` is ``PlannerConfig.cost_quantum``: ``--quantum on`` runs the cases as defined (problems
 A-D declare the common step of their edge costs, which lets the exact search round its
