@@ -166,3 +166,44 @@ def test_surface_lookup_equals_painting_the_regions_in_order():
     np.testing.assert_array_equal(m.surface_index(pts), expected)
     for k in (0, 1, 7):  # small batches, as the leg-wheel propagation asks
         np.testing.assert_array_equal(m.surface_index(pts[:k]), expected[:k])
+
+
+def test_surface_lookup_of_boxes_only_equals_painting_them_in_order():
+    """Rect regions only (the one-pass test of all boxes): overlapping boxes, one inside
+    another and one drawn twice, random points and points on their corners and edges: the
+    box drawn last wins, as painting them one by one with the closed box test does; NaN
+    positions get the default."""
+    names = ("a", "b", "c", "d")
+    rects = [("b", (0, 4, 0, 4)), ("c", (2, 6, 2, 6)), ("d", (1, 2, 1, 5)), ("b", (3, 3.5, 0, 7))]
+    regions = tuple(
+        (n, Polygon(((x0, y0), (x1, y0), (x1, y1), (x0, y1)))) for n, (x0, x1, y0, y1) in rects
+    )
+    m = SurfaceMap(names, "a", regions=regions)
+    assert m._boxes is not None
+    rng = np.random.default_rng(11)
+    corners = np.array(
+        [(x, y) for _, (x0, x1, y0, y1) in rects for x in (x0, x1) for y in (y0, y1)]
+    )
+    pts = np.vstack([rng.uniform(-1, 8, size=(4000, 2)), corners, [[np.nan, 1.0]]])
+
+    def closed_boxes(p):
+        out = np.full(len(p), 0)
+        for n, (x0, x1, y0, y1) in rects:
+            inside = (p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 1] >= y0) & (p[:, 1] <= y1)
+            out[inside] = names.index(n)
+        return out
+
+    expected = closed_boxes(pts)
+    assert len(set(expected.tolist())) == 4 and expected[-1] == 0
+    np.testing.assert_array_equal(m.surface_index(pts), expected)
+    np.testing.assert_array_equal(m.surface_index(pts[:4000]), _drawn_one_by_one(m, pts[:4000]))
+    for k in (0, 1, 7):
+        np.testing.assert_array_equal(m.surface_index(pts[:k]), expected[:k])
+    extra = np.array([[np.inf, 1.0], [1.0, -np.inf], [np.nan, np.nan], [1.0, np.nan]])
+    for x, y in np.vstack([pts[::50], corners, extra]):  # the one-point look-up: the same
+        assert m.surface_at(float(x), float(y)) == int(m.surface_index(np.array([[x, y]]))[0])
+    mixed = SurfaceMap(names, "a", regions=(*regions, ("d", Polygon(((1, 1), (5, 1), (3, 5))))))
+    assert mixed._boxes is None  # (a triangle: region by region)
+    assert [mixed.surface_at(float(x), float(y)) for x, y in pts[:300]] == _drawn_one_by_one(
+        mixed, pts[:300]
+    ).tolist()

@@ -12,6 +12,7 @@ position arrays.
 from __future__ import annotations
 
 import math
+from bisect import bisect_left, bisect_right
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -175,6 +176,10 @@ class SurfaceMap:
             is_box = bool(on_box and len(v) == 4)
             fast.append((names.index(s), lo, hi, is_box, v, np.roll(v, -1, axis=0)))
         object.__setattr__(self, "_fast", tuple(fast))
+        boxes = _box_table(fast) if fast else None
+        object.__setattr__(self, "_boxes", boxes)
+        lists = None if boxes is None else (boxes[0].tolist(), boxes[1].tolist(), boxes[2].tolist())
+        object.__setattr__(self, "_box_lists", lists)  # (the same, for :meth:`surface_at`)
 
     def index_of(self, name: str) -> int:
         """Index of surface ``name`` in :attr:`names`."""
@@ -189,6 +194,14 @@ class SurfaceMap:
             hit = lab >= 0
             out[hit] = lab[hit]
         px, py = p[:, 0], p[:, 1]
+        if self._boxes is not None:  # rect regions only: one look-up in the box table
+            xs, ys, table = self._boxes
+            ix = np.searchsorted(xs, px, "left") + np.searchsorted(xs, px, "right")
+            iy = np.searchsorted(ys, py, "left") + np.searchsorted(ys, py, "right")
+            lab = table[ix, iy]
+            hit = lab >= 0
+            out[hit] = lab[hit]
+            return out
         for idx, lo, hi, is_box, a, b in self._fast:
             cand = (px >= lo[0]) & (px <= hi[0]) & (py >= lo[1]) & (py <= hi[1])
             if is_box or not cand.any():
@@ -203,6 +216,19 @@ class SurfaceMap:
             inside = np.logical_xor.reduce(crosses & (qx < xint), axis=1)
             out[j[inside]] = idx
         return out
+
+    def surface_at(self, x: float, y: float) -> int:
+        """Surface index under one position [m] (:meth:`surface_index` for one point, without
+        arrays where the regions are all boxes and there is no image)."""
+        if self._boxes is None or self.image is not None:
+            return int(self.surface_index(np.array([[x, y]]))[0])
+        if not (x == x and y == y):  # NaN: no region (as the vectorised lookup)
+            return self.names.index(self.default)
+        xs, ys, rows = self._box_lists
+        lab = rows[bisect_left(xs, x) + bisect_right(xs, x)][
+            bisect_left(ys, y) + bisect_right(ys, y)
+        ]
+        return lab if lab >= 0 else self.names.index(self.default)
 
     def surfaces_at(self, positions: FloatArray) -> list[str]:
         """Surface names under each position ``(k, 2)``."""
@@ -241,3 +267,35 @@ class SurfaceMap:
         ]
         ax.set_aspect("equal")
         return ax, handles
+
+
+def _box_table(fast) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """For regions that are all axis-aligned boxes (``SurfaceMap._fast`` rows), the surface
+    of every cell of the grid their edges cut the plane into, ``(xs, ys, table)``: ``xs``,
+    ``ys`` the sorted distinct edge coordinates, ``table[i, j]`` the surface index (-1: no
+    box) of the cells ``i = searchsorted(xs, x, "left") + searchsorted(xs, x, "right")``
+    (even ``i``: the open interval between two edges, odd: on an edge) and ``j`` alike in
+    ``y``. Every position of a cell lies in the same closed boxes, so one test of a point of
+    each cell, the boxes painted in order, gives the lookup of the region-by-region test
+    exactly (NaN sorts past every edge: no box). ``None`` when a region is not a box."""
+    if not all(f[3] for f in fast):
+        return None
+
+    def cells(edges: np.ndarray) -> np.ndarray:
+        # a point of each cell: before the first edge, on each edge, between edges, after
+        mids = 0.5 * (edges[:-1] + edges[1:])
+        pts = np.empty(2 * edges.size + 1)
+        pts[0], pts[-1] = edges[0] - 1.0, edges[-1] + 1.0
+        pts[1::2] = edges
+        pts[2:-1:2] = mids
+        return pts
+
+    xs = np.unique(np.concatenate([[f[1][0], f[2][0]] for f in fast]))
+    ys = np.unique(np.concatenate([[f[1][1], f[2][1]] for f in fast]))
+    cx, cy = cells(xs), cells(ys)
+    table = np.full((cx.size, cy.size), -1, dtype=np.int64)
+    for idx, lo, hi, _is_box, _a, _b in fast:
+        inx = (cx >= lo[0]) & (cx <= hi[0])
+        iny = (cy >= lo[1]) & (cy <= hi[1])
+        table[np.ix_(inx, iny)] = idx
+    return xs, ys, table

@@ -221,7 +221,7 @@ class LegwheelModel(SystemModelBase):
         x, y = float(state[0]), float(state[1])
         if last is not None and last[0] is state and last[1] == x and last[2] == y:
             return last[3]
-        surf = int(self.terrain.surface_index(np.array([[x, y]]))[0])
+        surf = self.terrain.surface_at(x, y)
         self._cache[2] = (state, x, y, surf)
         return surf
 
