@@ -332,25 +332,25 @@ def test_world_arrays_are_shared_by_value_only():
     """Equal worlds (new objects) share their kernel arrays; a world with one circle moved, or
     another body radius, gets its own; a world with an occupancy image (an array, compared by
     identity) is packed as before; the shared arrays plan as a fresh pack does."""
-    from locopower.planning.backends.compiled import tables
+    from locopower.planning.backends.compiled import shared_tables as shared
     from locopower.planning.core.world import OccupancyGrid, PlanarWorld
 
     circles = ((0.0, 0.0, 0.5), (1.5, 1.5, 0.4))
-    first, _ = tables.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.125))
-    again, _ = tables.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.125))
+    first, _ = shared.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.125))
+    again, _ = shared.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.125))
     assert again["circles"] is first["circles"] and again is not first
-    moved, _ = tables.world_arrays(
+    moved, _ = shared.world_arrays(
         PlanarWorld(circles=((0.0, 0.0, 0.5), (1.5, 1.6, 0.4)), body_radius_m=0.125)
     )
     assert moved["circles"] is not first["circles"]
     assert moved["circles"][1, 1] == 1.6 and first["circles"][1, 1] == 1.5
-    wider, _ = tables.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.25))
+    wider, _ = shared.world_arrays(PlanarWorld(circles=circles, body_radius_m=0.25))
     assert wider["body_r"] == 0.25 and first["body_r"] == 0.125
     grid = OccupancyGrid(np.zeros((20, 20), bool), metres_per_pixel=0.5, origin_m=(-5.0, -5.0))
-    packed, why = tables.world_arrays(PlanarWorld(occupancy=grid))
+    packed, why = shared.world_arrays(PlanarWorld(occupancy=grid))
     assert why == "" and packed["use_grid"]
     problem, config = problem_b()
-    tables._WORLD_BY_VALUE.clear()
+    shared.WORLDS.clear()
     r1 = plan(problem_b()[0], config)  # packs the world
     r2 = plan(problem, config)  # equal world: shared arrays
     assert r1.expansions == r2.expansions and _bits_equal(r1.states, r2.states)
@@ -385,22 +385,22 @@ def test_model_tables_are_shared_by_value_only(monkeypatch):
     check spacing or another control set gets its own; the costs come from each problem's own
     objective (a time objective on the shared unicycle table tabulates durations, the
     distance objective lengths); plans of the shared table equal those of a fresh build."""
-    from locopower.planning.backends.compiled import tables
+    from locopower.planning.backends.compiled import shared_tables as shared
 
     built = []
-    builder = tables.TABLE_BUILDERS["body-frame"]
+    builder = shared.tables.TABLE_BUILDERS["body-frame"]
 
     def counted(problem, u, d):
         built.append(problem)
         return builder(problem, u, d)
 
-    monkeypatch.setitem(tables.TABLE_BUILDERS, "body-frame", counted)
+    monkeypatch.setitem(shared.tables.TABLE_BUILDERS, "body-frame", counted)
 
     def table(problem):
         u, d = problem.sampler.samples(problem.start)
-        return tables.model_table("body-frame", problem, u, d)
+        return shared.model_table("body-frame", problem, u, d)
 
-    tables._MODEL_BY_VALUE.clear()
+    shared.MODELS.clear()
     p1, config = problem_b()
     t1, a1, why = table(p1)
     assert why == "" and built == [p1]
@@ -411,16 +411,16 @@ def test_model_tables_are_shared_by_value_only(monkeypatch):
     finer = dataclasses.replace(p2, model=Unicycle(check_spacing_m=0.025))
     assert table(finer)[0] is not t1
     u, d = p2.sampler.samples(p2.start)
-    assert tables.model_table("body-frame", p2, u[:4], d[:4])[0] is not t1
+    assert shared.model_table("body-frame", p2, u[:4], d[:4])[0] is not t1
     timed = dataclasses.replace(p2, objective=TimeObjective(max_speed_mps=1.0))
     t3, a3, _ = table(timed)
     assert t3 is t1
     assert _bits_equal(a3["c_edge"][0], d)  # every edge lasts its duration
     assert _bits_equal(a1["c_edge"][0], np.abs(u[:, 0]) * d)  # |v| T
-    tables._MODEL_BY_VALUE.clear()
+    shared.MODELS.clear()
     fresh = plan(problem_b()[0], config)  # builds the table
-    shared = plan(problem_b()[0], config)  # an equal model: the shared table
-    assert fresh.expansions == shared.expansions and _bits_equal(fresh.states, shared.states)
+    again = plan(problem_b()[0], config)  # an equal model: the shared table
+    assert fresh.expansions == again.expansions and _bits_equal(fresh.states, again.states)
 
 
 def test_start_heuristic_check_is_the_planners_heuristic():
@@ -453,21 +453,21 @@ def test_goal_tables_are_shared_by_value_only():
     """Equal goals (new objects) share one kernel goal table; another radius or centre gets its
     own; box goals are packed on their finite dimensions; a goal the kernel cannot test is
     refused with the reason; re-planning to an equal goal plans as before."""
-    from locopower.planning.backends.compiled import tables
+    from locopower.planning.backends.compiled import shared_tables as shared
     from locopower.planning.core.interfaces import GoalRegion
 
-    tables._GOAL_BY_VALUE.clear()
+    shared.GOALS.clear()
     ball = GoalRegion(center=(3.0, 3.0, 0.0), radius=0.5)
-    t1, why = tables.goal_table(ball, (0, 1))
+    t1, why = shared.goal_table(ball, (0, 1))
     assert why == "" and t1.gmode == 0 and t1.goal_c.tolist() == [3.0, 3.0] and t1.goal_r == 0.5
-    assert tables.goal_table(GoalRegion(center=(3.0, 3.0, 0.0), radius=0.5), (0, 1))[0] is t1
-    assert tables.goal_table(GoalRegion(center=(3.0, 3.0, 0.0), radius=0.4), (0, 1))[0] is not t1
-    assert tables.goal_table(GoalRegion(center=(3.0, 3.1, 0.0), radius=0.5), (0, 1))[0] is not t1
+    assert shared.goal_table(GoalRegion(center=(3.0, 3.0, 0.0), radius=0.5), (0, 1))[0] is t1
+    assert shared.goal_table(GoalRegion(center=(3.0, 3.0, 0.0), radius=0.4), (0, 1))[0] is not t1
+    assert shared.goal_table(GoalRegion(center=(3.0, 3.1, 0.0), radius=0.5), (0, 1))[0] is not t1
     box = GoalRegion(center=(0.0, 1.0), box_tolerance=(0.05, math.inf))
-    tb, _ = tables.goal_table(box, (0,))
+    tb, _ = shared.goal_table(box, (0,))
     assert tb.gmode == 1 and tb.bdims.tolist() == [0] and tb.bc.tolist() == [0.0]
     assert tb.bt.tolist() == [0.05]
-    none, why = tables.goal_table(ball, (1, 2))
+    none, why = shared.goal_table(ball, (1, 2))
     assert none is None and "other than (x, y)" in why
     problem, config = problem_b()
     r1 = plan(problem, config)

@@ -108,10 +108,10 @@ class KernelProblem:
 
 
 def world_table(world):
-    """The kernel's world (:func:`locopower.planning.backends.compiled.tables.world_table`:
+    """The kernel's world (:func:`locopower.planning.backends.compiled.shared_tables.world_table`:
     bounds, inflated circles and polygons); ``None`` when the world declares none or has an
     occupancy image."""
-    from locopower.planning.backends.compiled.tables import world_table as table_of
+    from locopower.planning.backends.compiled.shared_tables import world_table as table_of
 
     table, _ = table_of(world)
     return None if table is None or table.use_grid else table

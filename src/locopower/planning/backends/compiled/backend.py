@@ -199,7 +199,7 @@ def preload() -> None:
         return
     _preloaded = True
     t = time.perf_counter()
-    from locopower.planning.backends.compiled import kernel_types, tables  # noqa: F401
+    from locopower.planning.backends.compiled import kernel_types, shared_tables  # noqa: F401
     from locopower.planning.core import goal_distance, kernel_spec, search_rules  # noqa: F401
 
     if (os.environ.get(ENV_KERNEL) or "auto").strip().lower() in ("auto", "aot"):
@@ -243,6 +243,7 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
 
 def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     """:func:`fit` without the per-problem cache."""
+    from locopower.planning.backends.compiled import shared_tables as shared
     from locopower.planning.backends.compiled import tables as ki
     from locopower.planning.core.samplers import ExplicitSampler
     from locopower.planning.models import robot_of
@@ -269,12 +270,12 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     limits = _search_table(config)
     if limits is None:
         return None, "more than three gridded dimensions are not compiled"
-    world, why = ki.world_table(problem.world, planar=spec.planar)
+    world, why = shared.world_table(problem.world, planar=spec.planar)
     if world is None:
         return None, why
     # With a cost quantum the heuristic stays unweighted (the weight follows the rounding).
     fold = float(config.heuristic_weight) if config.cost_quantum == 0 else 1.0
-    goal, why = ki.goal_table(problem.goal, tuple(model.position_dims))
+    goal, why = shared.goal_table(problem.goal, tuple(model.position_dims))
     if goal is None:
         return None, why
     heuristic, why = ki.heuristic_arrays(problem, fold, ki.SPEED_DIMS[spec.kernel])
@@ -286,7 +287,7 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         return None, note
     import_s, _import_s = _import_s, 0.0
     u, d = sampler.samples(problem.start)
-    model_table, arrays, why = ki.model_table(spec.kernel, problem, u, d)
+    model_table, arrays, why = shared.model_table(spec.kernel, problem, u, d)
     if model_table is None:
         return None, why
     if limits.quantum > 0:

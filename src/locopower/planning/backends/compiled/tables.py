@@ -10,11 +10,14 @@ own (cached) routines, so the kernel repeats their arithmetic rather than re-der
   (:mod:`locopower.planning.backends.compiled.car_shapes`; refused beyond ``MAX_SHAPES`` states);
 - :func:`double_integrator_arrays`: accelerations and durations (the kernel integrates
   exactly, in the model's order of operations);
-- :func:`world_arrays`, :func:`goal_table`, :func:`heuristic_arrays`: obstacles (bounds,
+- :func:`pack_world`, :func:`goal_arrays`, :func:`heuristic_arrays`: obstacles (bounds,
   circles, polygons, an occupancy image), the goal test and the heuristic.
 
+Equal worlds, models with their control sets, and goals share these tables between problems
+(:mod:`.shared_tables`).
+
 The label search's kernel (:mod:`locopower.planning.tradeoff.compiled_labels`) takes its edges
-(:func:`xrl_edges`) and its world (:func:`world_table`) from here too.
+(:func:`xrl_edges`) from here too, and its world from :func:`.shared_tables.world_table`.
 
 Each builder returns ``(dict of kernel arguments, "")`` or ``(None, why the problem does not
 fit)``.
@@ -73,10 +76,11 @@ def objective_why(problem: Problem) -> str:
     return obj.compiled_costs_why(problem.model)
 
 
-def _costs(obj, edges0, u, d) -> Arrays:
+def costs(obj, edges0, u, d) -> Arrays:
     """The per-control cost tables ``c_edge``, ``c_tie`` ``(1, b)`` of the objective on the
     edges ``edges0`` of controls ``u`` from one state, and those edges (``edges0``, which
-    :func:`model_table` keeps: the costs the kernel tabulates depend on the control only)."""
+    :func:`.shared_tables.model_table` keeps: the costs the kernel tabulates depend on the
+    control only)."""
     return {
         "c_edge": np.asarray(obj.edge_costs(edges0, u, d), dtype=float)[None, :],
         "c_tie": np.asarray(obj.tie_break_costs(edges0, u, d), dtype=float)[None, :],
@@ -97,7 +101,7 @@ def unicycle_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
         dyaw_min=float(dmin),
         dyaw_max=float(dmax),
         reach_m=np.array([float(reach)]),
-        **_costs(obj, edges0, u, d),
+        **costs(obj, edges0, u, d),
     )
     return out, ""
 
@@ -129,7 +133,7 @@ def xrl_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str]:
     edges0 = model.propagate_batch(problem.start, u, d)
     out.update(
         xrl_edges(model, problem.start, u, d),
-        **_costs(obj, edges0, u, d),
+        **costs(obj, edges0, u, d),
     )
     return out, ""
 
@@ -166,106 +170,15 @@ def double_integrator_arrays(problem: Problem, u, d) -> tuple[Arrays | None, str
         di_dur=np.ascontiguousarray(d, dtype=float),
         v_limit=float(model.speed_limit_mps),
         reach_m=np.zeros(1),
-        **_costs(obj, edges0, u, d),
+        **costs(obj, edges0, u, d),
     )
     return out, ""
 
 
-#: The edge generators (:data:`TABLE_BUILDERS`) whose model table does not depend on the
-#: start state (the car's does: its automaton starts at the start's speed and steering).
-START_FREE = frozenset({"body-frame", "arcs", "double-integrator"})
-
-#: :func:`model_table` of equal models and control sets (the models are frozen dataclasses
-#: compared by value, the controls and durations by their bytes), so a problem built afresh
-#: around an equal robot does not rebuild its table (about 0.06 ms for problem B). Keys:
-#: :func:`_model_key`; values ``(ModelTable, the edges its first costs came from)``.
-_MODEL_BY_VALUE: dict[Any, tuple] = {}
-
-
-def _model_key(generator: str, model, u, d):
-    """The key of a model table in :data:`_MODEL_BY_VALUE`, or ``None`` (not shared: a
-    generator whose table depends on the start, or a model that cannot be hashed)."""
-    if generator not in START_FREE:
-        return None
-    key = (generator, type(model), model, u.dtype.str, u.shape, u.tobytes(), d.dtype.str,
-           d.shape, d.tobytes())  # fmt: skip
-    try:
-        hash(key)
-    except TypeError:
-        return None
-    return key
-
-
-def model_table(generator: str, problem: Problem, u, d):
-    """``(ModelTable, arrays, "")``: the kernel's model table for the edge generator
-    ``generator`` (:data:`TABLE_BUILDERS`) and the controls ``u`` (b, m), ``d`` (b,) [s], with
-    the objective's per-control costs ``arrays["c_edge"]``, ``arrays["c_tie"]`` (and the
-    builder's other arrays, e.g. ``path_shapes``, when it ran); or ``(None, None, why not)``.
-
-    Shared between equal models and control sets (:data:`_MODEL_BY_VALUE`, read it, never
-    write): the costs of a later problem's objective are then taken on the edges the table's
-    first problem was built from, which gives its costs exactly, since the kernel tabulates
-    only costs that depend on the control alone (the objective's ``compiled_costs_why``)."""
-    from locopower.planning.backends.compiled import kernel_types as kt
-
-    key = _model_key(generator, problem.model, u, d)
-    hit = _MODEL_BY_VALUE.get(key) if key is not None else None
-    if hit is not None:
-        table, edges0 = hit
-        return table, _costs(problem.objective, edges0, u, d), ""
-    arrays, why = TABLE_BUILDERS[generator](problem, u, d)
-    if arrays is None:
-        return None, None, why
-    table = kt.make(kt.ModelTable, **{k: arrays[k] for k in kt.FIELD_TYPES["ModelTable"]})
-    if key is not None:
-        if len(_MODEL_BY_VALUE) >= 64:
-            _MODEL_BY_VALUE.clear()
-        _MODEL_BY_VALUE[key] = (table, arrays["edges0"])
-    return table, arrays, ""
-
-
-#: :func:`world_arrays` and :func:`world_table` of equal worlds (exact :class:`PlanarWorld` /
-#: :class:`FreeSpace` instances, compared by value: their fields are all they are built from),
-#: so a problem built afresh around an equal world does not repack it (about 0.1 ms for
-#: problem B). Keys: :func:`_world_key`; values ``[arrays, table or None]``.
-_WORLD_BY_VALUE: dict[Any, list] = {}
-
-
-def _world_key(world, planar: bool):
-    """The key of ``world`` in :data:`_WORLD_BY_VALUE`, or ``None`` (not shared: another
-    class, or a field that cannot be hashed)."""
-    from locopower.planning.core.world import FreeSpace, PlanarWorld
-
-    if type(world) not in (PlanarWorld, FreeSpace):
-        return None
-    key = (type(world), world, planar)
-    try:
-        hash(key)
-    except TypeError:
-        return None
-    return key
-
-
-def world_arrays(world, planar: bool = True) -> tuple[Arrays | None, str]:
+def pack_world(world, planar: bool = True) -> tuple[Arrays | None, str]:
     """Bounds, inflated circles, polygons and an occupancy image, from the world's
     :meth:`compiled_world` declaration (:mod:`locopower.planning.core.kernel_spec`); a 1-D
-    model (``planar=False``) accepts worlds without obstacles only. The arrays are shared
-    between equal worlds (:data:`_WORLD_BY_VALUE`): read them, never write."""
-    key = _world_key(world, planar)
-    hit = _WORLD_BY_VALUE.get(key) if key is not None else None
-    if hit is not None:
-        return dict(hit[0]), ""
-    arrays, why = _world_arrays(world, planar)
-    if key is not None and arrays is not None:
-        if len(_WORLD_BY_VALUE) >= 64:
-            _WORLD_BY_VALUE.clear()
-        _WORLD_BY_VALUE[key] = [arrays, None]
-        arrays = dict(arrays)
-    return arrays, why
-
-
-def _world_arrays(world, planar: bool) -> tuple[Arrays | None, str]:
-    """:func:`world_arrays`, computed."""
+    model (``planar=False``) accepts worlds without obstacles only. Or ``(None, why not)``."""
     name = type(world).__name__
     if not _provides(world, "compiled_world"):
         return None, f"world {name} does not declare compiled_world() (kernel_spec.py)"
@@ -314,25 +227,6 @@ def disc_index_arrays(cw) -> tuple[np.ndarray, np.ndarray]:
     return f, i
 
 
-def world_table(world, planar: bool = True):
-    """The world's :class:`~.kernel_types.WorldTable` (:func:`world_arrays`), or ``(None,
-    why not)``; used as is by the planner's and the label kernel (shared between equal
-    worlds, :data:`_WORLD_BY_VALUE`: read it, never write)."""
-    from locopower.planning.backends.compiled import kernel_types as kt
-
-    key = _world_key(world, planar)
-    hit = _WORLD_BY_VALUE.get(key) if key is not None else None
-    if hit is not None and hit[1] is not None:
-        return hit[1], ""
-    arrays, why = world_arrays(world, planar)
-    if arrays is None:
-        return None, why
-    table = kt.make(kt.WorldTable, **arrays)
-    if key is not None and key in _WORLD_BY_VALUE:
-        _WORLD_BY_VALUE[key][1] = table
-    return table, ""
-
-
 def _no_grid() -> Arrays:
     return {
         "use_grid": False,
@@ -342,25 +236,9 @@ def _no_grid() -> Arrays:
     }
 
 
-#: :func:`goal_table` of equal goals (:class:`~locopower.planning.core.interfaces.GoalRegion`,
-#: a frozen dataclass compared by value) on equal position dimensions: re-planning to one
-#: goal from new starts, or a problem built afresh, does not repack it. Values: GoalTable.
-_GOAL_BY_VALUE: dict[Any, Any] = {}
-
-
-def goal_table(goal, position_dims: tuple[int, ...]):
-    """The kernel's goal test, ``(GoalTable, "")``: a ball on ``(x, y)`` or a box with one or
-    two finite tolerances; or ``(None, why not)``. Shared between equal goals
-    (:data:`_GOAL_BY_VALUE`: read it, never write)."""
-    from locopower.planning.backends.compiled import kernel_types as kt
-
-    key = (goal, tuple(position_dims))
-    try:
-        hit = _GOAL_BY_VALUE.get(key)
-    except TypeError:  # (a goal whose fields cannot be hashed: not shared)
-        hit, key = None, None
-    if hit is not None:
-        return hit, ""
+def goal_arrays(goal, position_dims: tuple[int, ...]) -> tuple[Arrays | None, str]:
+    """The kernel's goal test (the fields of a GoalTable): a ball on ``(x, y)`` or a box with
+    one or two finite tolerances; or ``(None, why not)``."""
     out: Arrays = {
         "goal_c": np.zeros(2),
         "goal_r": 0.0,
@@ -386,12 +264,7 @@ def goal_table(goal, position_dims: tuple[int, ...]):
         )
     else:
         return None, "goal is neither a ball on position nor a box (no angle dimensions)"
-    table = kt.make(kt.GoalTable, **out)
-    if key is not None:
-        if len(_GOAL_BY_VALUE) >= 64:
-            _GOAL_BY_VALUE.clear()
-        _GOAL_BY_VALUE[key] = table
-    return table, ""
+    return out, ""
 
 
 def heuristic_arrays(
