@@ -273,7 +273,7 @@ def heuristic_arrays(
     """The heuristic fields of the kernel's objective table (``hmode``, ``hpar``,
     ``speed_dim``): the objective's declared heuristic
     (:class:`~locopower.planning.core.kernel_spec.CompiledHeuristic`: scaled gap, speed-aware
-    or bang-bang time, or a distance field) for the problem's goal (one :func:`goal_table`
+    or bang-bang time, or a distance field) for the problem's goal (one :func:`goal_arrays`
     accepts), weighted by ``weight``. ``speed_dims``: the model's speed states the kernel
     carries."""
     goal, obj = problem.goal, problem.objective
