@@ -10,7 +10,7 @@ import pytest
 pytest.importorskip("numba")
 
 from locopower.planning.backends.compiled import backend as compiled
-from locopower.planning.backends.compiled import kernel
+from locopower.planning.backends.compiled import kernel, workspace
 from locopower.planning.core.search_rules import best_goal_vertex, vertex_chain
 from locopower.planning.scenarios.reference import problem_a, problem_b, problem_c, problem_d
 
@@ -61,11 +61,14 @@ def test_kernel_path_of_the_reference_problems(build):
     problem.validate()
     inputs, why = compiled.fit(problem, config)
     assert inputs is not None, why
-    out = compiled._kernel_types().KernelOutput(*inputs.search(*inputs.args, 0.0))
+    kt = compiled._kernel_types()
+    out = kt.KernelOutput(*inputs.search(*inputs.args, 0.0, workspace.new(problem.n_states)))
+    ws, nv = kt.Workspace(*out.workspace), out.nv  # (the vertices: its first nv rows)
     assert out.found >= 0
     end = best_goal_vertex(
-        out.gl.tolist(), out.vgoal, out.vg, out.vtb, int(out.found), config.cost_rel_tolerance
+        ws.goals[: out.ngl].tolist(), ws.vgoal[:nv], ws.vg[:nv], ws.vtb[:nv], int(out.found),
+        config.cost_rel_tolerance,
     )
     assert out.end == end
-    assert out.path.tolist() == vertex_chain(end, out.vpar)
+    assert out.path.tolist() == vertex_chain(end, ws.vpar[:nv])
     assert out.path[0] == 0  # (the start)

@@ -267,7 +267,8 @@ def _write_stamp(key: str, path: Path) -> None:
 
 def signature():
     """numba signature of ``kernel.search`` (from :mod:`.kernel_types`): the start state, the
-    five tables, the clock origin; the output tuple."""
+    five tables, the clock origin, the workspace; the output tuple (the workspace's arrays in
+    it as a plain tuple)."""
     from numba import types
 
     from locopower.planning.backends.compiled import kernel_types as kt
@@ -281,8 +282,14 @@ def signature():
     tables = [
         types.NamedTuple([nb(k) for k in kt.FIELD_TYPES[t.__name__].values()], t) for t in kt.TABLES
     ]
-    out = types.Tuple([nb(k) for k in kt.OUTPUT_TYPES.values()])
-    return out(types.Array(types.float64, 1, "C"), *tables, types.float64)
+    ws = [nb(k) for k in kt.WORKSPACE_TYPES.values()]
+    out = types.Tuple(
+        [types.Tuple(ws) if k == "Workspace" else nb(k) for k in kt.OUTPUT_TYPES.values()]
+    )
+    return out(
+        types.Array(types.float64, 1, "C"), *tables, types.float64,
+        types.NamedTuple(ws, kt.Workspace),
+    )  # fmt: skip
 
 
 def build() -> Path:

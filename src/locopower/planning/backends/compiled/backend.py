@@ -414,6 +414,9 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     setup_s = 0.0
     pre_s, _preload_s = _preload_s, 0.0  # (before the plan's clock: not in plan_time_s)
     search = inputs.search
+    from locopower.planning.backends.compiled import workspace
+    from locopower.planning.backends.compiled.kernel_types import KernelOutput, Workspace
+
     if inputs.kernel == "jit" and not _warm:
         from locopower.planning.backends.compiled import kernel
 
@@ -430,17 +433,26 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         tc = time.perf_counter()
         # (One expansion without children, and a finite time limit: the clock is read too.)
         *head, limits = inputs.args  # (start and the problem's tables; then the limits)
-        search(*head, limits._replace(max_exp=1, max_gen=0, max_time=1e300), tc)
+        ws = workspace.take(head[0].shape[0])
+        ws = search(*head, limits._replace(max_exp=1, max_gen=0, max_time=1e300), tc, ws)[-1]
+        workspace.give(Workspace(*ws))
         t_limit0 = time.perf_counter()  # (numba's import and the load excluded too)
         setup_s = t_limit0 - t_setup0 + inputs.import_s
         _warm = True
     else:
         t_limit0 = t0
-    out = _kernel_types().KernelOutput(*search(*inputs.args, t_limit0))
+    # The search's arrays: kept from an earlier search in this process where there is one
+    # (.workspace), and kept for the next one (a search that raises never gives them back).
+    # The vertex arrays below are views of it: everything the outcome keeps is a copy.
+    out = KernelOutput(*search(*inputs.args, t_limit0, workspace.take(inputs.args[0].shape[0])))
+    ws = Workspace(*out.workspace)
     st, found, expansions, max_depth = out.status, out.found, out.expansions, out.max_depth
-    vs, vg, vtb, vpar, vctl, vce, vgoal, gl = (
-        out.vs, out.vg, out.vtb, out.vpar, out.vctl, out.vce, out.vgoal, out.gl
+    nv = int(out.nv)
+    vs, vg, vtb, vpar, vctl, vce, vgoal = (
+        ws.vs[:nv], ws.vg[:nv], ws.vtb[:nv], ws.vpar[:nv], ws.vctl[:nv], ws.vce[:nv],
+        ws.vgoal[:nv],
     )  # fmt: skip
+    gl = ws.goals[: int(out.ngl)]
     status = _STATUS[int(st)]
     if found >= 0:  # the kernel chose the goal vertex and traced its path (search_rules' rules)
         end, best_d, message, chain = int(out.end), 0.0, reached_message(int(expansions)), out.path
@@ -455,7 +467,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
     idx = vctl[steps]  # each edge's control
     # (each step's parent is the chain's vertex before it; fancy indexing copies)
     dense = functools.partial(_dense_edges, model, vs[chain[:-1]], u, d, idx, inputs.path_shapes)
-    return SearchOutcome(
+    outcome = SearchOutcome(
         status=status,
         states=vs[chain],
         controls=u[idx].reshape(len(idx), m),
@@ -475,6 +487,8 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         kernel=inputs.kernel,
         load_note=_load_note(setup_s + pre_s, inputs.note),
     )
+    workspace.give(ws)  # (after the last use of its views)
+    return outcome
 
 
 def _load_note(load_s: float, note: str) -> str:

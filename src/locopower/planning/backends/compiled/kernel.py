@@ -55,7 +55,6 @@ from locopower.planning.backends.compiled.kernel_store import (  # noqa: E402
     FOUND_V,
     GROW,
     HSIZE,
-    INITIAL_VERTICES,
     MAX_DEPTH,
     N_IV,
     NGL,
@@ -63,11 +62,11 @@ from locopower.planning.backends.compiled.kernel_store import (  # noqa: E402
     PRUNED,
     STATUS,
     cell_index,
+    clear_cells,
     find_cell,
     grow,
     heap_pop_fix,
     heap_push,
-    new_store,
     prefetch_row,
     put_cell,
     short,
@@ -124,13 +123,19 @@ def _f_value(g, h, quantum, h_weight):
 
 
 @njit(cache=True)
-def search(start, model, objective, goal, world, limits, t0):
+def search(start, model, objective, goal, world, limits, t0, ws):
     """SBMPO from ``start`` ``(n,)``; the tables are those of :mod:`.kernel_types` (field
-    types and meanings there); ``t0``: the clock reading the time limit counts from [s].
-    Returns the fields of :class:`~.kernel_types.KernelOutput`, in order."""
+    types and meanings there); ``t0``: the clock reading the time limit counts from [s];
+    ``ws``: the search's arrays (a :class:`~.kernel_types.Workspace` for states of ``n``
+    dimensions, its cell table empty), grown here where short. Returns the fields of
+    :class:`~.kernel_types.KernelOutput`, in order: the search's vertices are the first ``nv``
+    rows of the workspace returned (the same arrays, or their grown copies), whose cell table
+    is empty again."""
     n = start.shape[0]
     b = objective.c_edge.shape[1]
-    verts, heap, goals, table = new_store(n, INITIAL_VERTICES)
+    verts = (ws.vs, ws.vg, ws.vtb, ws.vpar, ws.vctl, ws.vce, ws.vdep, ws.vsh, ws.vclosed,
+             ws.vgoal, ws.vcnt, ws.vgate)  # fmt: skip
+    heap, goals, table = ws.heap, ws.goals, ws.table
     vs, vg, vtb, vpar, vctl, vce, vdep, vsh, vclosed, vgoal, vcnt, vgate = verts
     (g_mode, g_x, g_y, g_r, g_nb, g_d0, g_d1, g_c0, g_c1, g_t0, g_t1, h_mode,
      h_p0, h_p1, h_p2, h_p3, h_p4, h_p5, h_dim) = _goal_terms(goal, objective)  # fmt: skip
@@ -175,26 +180,14 @@ def search(start, model, objective, goal, world, limits, t0):
     if status == NO_PATH and iv[PRUNED] != 0:
         status = GENERATION_LIMIT
     nv, ngl = iv[NV], iv[NGL]
-    vs, vg, vtb, vpar, vctl, vce, _, _, _, vgoal, _, _ = verts
+    vs, vg, vtb, vpar, vctl, vce, _, _, _, vgoal, vcnt, _ = verts
     end = -1
     if iv[FOUND_V] >= 0:
         end = best_goal(goals, ngl, vgoal, vg, vtb, iv[FOUND_V], limits.rtol)
-    return (
-        status,
-        iv[FOUND_V],
-        iv[EXPANSIONS],
-        iv[MAX_DEPTH],
-        vs[:nv].copy(),
-        vg[:nv].copy(),
-        vtb[:nv].copy(),
-        vpar[:nv].copy(),
-        vctl[:nv].copy(),
-        vce[:nv].copy(),
-        vgoal[:nv].copy(),
-        goals[:ngl].copy(),
-        end,
-        chain(end, vpar),
-    )
+    path = chain(end, vpar)
+    clear_cells(table, vs, nv, vcnt, g, limits.inv_res, limits.gridded)  # (vcnt: spent)
+    return (status, iv[FOUND_V], iv[EXPANSIONS], iv[MAX_DEPTH], nv, ngl, end, path,
+            verts + (heap, goals, table))  # fmt: skip
 
 
 @njit(cache=True)

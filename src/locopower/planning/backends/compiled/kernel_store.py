@@ -31,7 +31,12 @@ from locopower.planning.backends.compiled import cache
 
 cache.install()  # before the first @njit(cache=True): one stamp per kernel's sources
 
-from locopower.planning.backends.compiled.kernel_parts import grow1, grow2, slot  # noqa: E402
+from locopower.planning.backends.compiled.kernel_parts import (  # noqa: E402
+    cell_key,
+    grow1,
+    grow2,
+    slot,
+)
 
 #: ``iv`` entries: vertices, heap size, goal vertices, push counter, expansions, deepest
 #: generation, whether a vertex was pruned by the generation limit, the goal vertex found
@@ -40,37 +45,6 @@ NV, HSIZE, NGL, COUNTER, EXPANSIONS, MAX_DEPTH, PRUNED, FOUND_V, STATUS = range(
 N_IV = 9
 #: The loop's return code asking for :func:`grow`.
 GROW = -1
-#: Vertices the arrays hold before the first :func:`grow`. Small on purpose: arrays of 64 KiB
-#: and more are mapped fresh from the system on every call (about 0.22 ms per search at
-#: 16 384 vertices on the 2-core CI machine, a fifth of a small plan), while doubling on demand
-#: costs the large searches almost nothing.
-INITIAL_VERTICES = 1 << 12
-
-
-@njit(cache=True)
-def new_store(n, cap):
-    """Empty arrays for states of ``n`` dimensions and about ``cap`` vertices (grown on
-    demand): ``(verts, heap, goals, table)``."""
-    verts = (
-        np.empty((cap, n)),  # state
-        np.empty(cap),  # cost-to-come
-        np.empty(cap),  # tie-break cost-to-come
-        np.empty(cap, np.int64),  # parent
-        np.empty(cap, np.int64),  # control of the edge from the parent
-        np.empty(cap),  # that edge's cost
-        np.empty(cap, np.int64),  # generation
-        np.empty(cap, np.int64),  # shape (mode 2)
-        np.zeros(cap, np.bool_),  # closed
-        np.zeros(cap, np.bool_),  # in the goal
-        np.empty(cap, np.int64),  # counter of its live heap entry
-        np.empty(cap),  # gate: a child is merged only below it
-    )
-    size = 2  # the cell table: a power of two, at least half empty
-    while size < 2 * cap:
-        size *= 2
-    return verts, np.empty((cap, 4)), np.empty(1024, np.int64), new_table(size)
-
-
 @njit(cache=True)
 def new_table(size):
     """An empty cell table of ``size`` slots (rows ``(kx, ky, kw, id)``, id -1: empty)."""
@@ -100,6 +74,26 @@ def put_cell(table, i, kx, ky, kw, v):
     table[i, 1] = ky
     table[i, 2] = kw
     table[i, 3] = v
+
+
+@njit(cache=True)
+def clear_cells(table, vs, nv, scratch, gdims, inv_res, gridded):
+    """Empty the cell table ``table`` of the search whose vertex states are ``vs[:nv]``, for the
+    next search of its workspace. A table much larger than the search (a workspace grown by an
+    earlier, larger search) is emptied slot by slot: each vertex's own cell (the key of its
+    state, from which it was entered) is found first, into ``scratch[:nv]``, and emptied after
+    all are found (emptying a slot breaks the probe sequences through it)."""
+    size = table.shape[0]
+    if size <= 16 * nv:
+        table[:, 3] = -1
+        return
+    mask = size - 1
+    for v in range(nv):
+        kx, ky, kw = cell_key(vs[v, gdims[0]], vs[v, gdims[1]], vs[v, gdims[2]], inv_res,
+                              gridded)  # fmt: skip
+        _, scratch[v] = find_cell(table, kx, ky, kw, mask)
+    for v in range(nv):
+        table[scratch[v], 3] = -1
 
 
 @njit(cache=True)

@@ -1,15 +1,18 @@
 """The compiled kernel's typed input tables and its output (no numba here).
 
-``kernel.search(start, model, objective, goal, world, limits, t0)`` takes five named tuples,
-each with fixed field types, so that every problem gives the kernel one and the same argument
-type (one compiled specialisation for the JIT, one exported signature for the ahead-of-time
-build, :mod:`.aot`):
+``kernel.search(start, model, objective, goal, world, limits, t0, workspace)`` takes a problem's
+five named tuples, each with fixed field types, so that every problem gives the kernel one and
+the same argument type (one compiled specialisation for the JIT, one exported signature for the
+ahead-of-time build, :mod:`.aot`):
 
 - :class:`ModelTable` the edge generator (``mode``) and its tables (:mod:`.tables`);
 - :class:`ObjectiveTable` per-shape edge and tie-break costs and the heuristic;
 - :class:`GoalTable` the goal test (ball or box);
 - :class:`WorldTable` bounds, circles, polygons and an occupancy image;
-- :class:`SearchTable` the grid, cost quantum, heuristic weight, tolerance and limits.
+- :class:`SearchTable` the grid, cost quantum, heuristic weight, tolerance and limits;
+
+and the search's own arrays, a :class:`Workspace` (:data:`WORKSPACE_TYPES`, kept between searches
+by :mod:`.workspace`).
 
 Each field's type is declared in :data:`FIELD_TYPES` (``"f8"``, ``"i8"``, ``"b1"`` scalars or
 ``"f8[2]"``-style C-contiguous arrays of that many dimensions); :func:`make` converts values to
@@ -35,6 +38,8 @@ __all__ = [
     "GoalTable",
     "KernelOutput",
     "ModelTable",
+    "WORKSPACE_TYPES",
+    "Workspace",
     "ObjectiveTable",
     "SearchTable",
     "WorldTable",
@@ -114,22 +119,40 @@ SearchTable = namedtuple("SearchTable", tuple(FIELD_TYPES["SearchTable"]))
 #: The tables in the kernel's argument order (after the start state).
 TABLES = (ModelTable, ObjectiveTable, GoalTable, WorldTable, SearchTable)
 
+#: The search's arrays (:mod:`.kernel_store`), given to ``kernel.search`` and returned by it
+#: (grown where the search needed more): ``V`` vertex rows, ``H`` heap rows, ``G`` goal entries,
+#: ``T`` cell-table slots (a power of two). Only the table carries a state between searches:
+#: every slot empty (id -1), as the kernel leaves it; the other arrays are written before read.
+WORKSPACE_TYPES: dict[str, str] = {
+    "vs": "f8[2]",  # (V, n) state
+    "vg": "f8[1]",  # (V,) cost-to-come
+    "vtb": "f8[1]",  # (V,) tie-break cost-to-come
+    "vpar": "i8[1]",  # (V,) parent
+    "vctl": "i8[1]",  # (V,) control of the edge from the parent
+    "vce": "f8[1]",  # (V,) that edge's cost
+    "vdep": "i8[1]",  # (V,) generation
+    "vsh": "i8[1]",  # (V,) shape (mode 2)
+    "vclosed": "b1[1]",  # (V,) closed
+    "vgoal": "b1[1]",  # (V,) in the goal
+    "vcnt": "i8[1]",  # (V,) counter of its live heap entry
+    "vgate": "f8[1]",  # (V,) a child is merged only below it
+    "heap": "f8[2]",  # (H, 4) rows (f, h, counter, id)
+    "goals": "i8[1]",  # (G,) goal vertices
+    "table": "i8[2]",  # (T, 4) cell-table rows (kx, ky, kw, id), id -1: empty
+}
+Workspace = namedtuple("Workspace", tuple(WORKSPACE_TYPES))
+
 #: What ``kernel.search`` returns, in order (``KernelOutput(*kernel.search(...))``).
 OUTPUT_TYPES: dict[str, str] = {
     "status": "i8",  # index into backend._STATUS
     "found": "i8",  # the goal vertex (-1: none)
     "expansions": "i8",
     "max_depth": "i8",
-    "vs": "f8[2]",  # (V, n) vertex states
-    "vg": "f8[1]",  # (V,) cost-to-come
-    "vtb": "f8[1]",  # (V,) tie-break cost-to-come
-    "vpar": "i8[1]",  # (V,) parent vertex (-1: the start)
-    "vctl": "i8[1]",  # (V,) control index of the edge from the parent
-    "vce": "f8[1]",  # (V,) that edge's primary cost
-    "vgoal": "b1[1]",  # (V,) in the goal region
-    "gl": "i8[1]",  # goal vertices in the order they were generated
+    "nv": "i8",  # vertices: the first nv rows of the workspace's vertex arrays (parent -1: start)
+    "ngl": "i8",  # goal vertices: workspace.goals[:ngl], in the order they were generated
     "end": "i8",  # with a goal vertex found: the one the path ends at (-1: none found)
     "path": "i8[1]",  # its vertices from the start (empty: none found)
+    "workspace": "Workspace",  # the workspace's arrays after the search (a plain tuple)
 }
 KernelOutput = namedtuple("KernelOutput", tuple(OUTPUT_TYPES))
 

@@ -1,0 +1,92 @@
+"""The planner kernel's arrays, kept between searches (no numba here).
+
+A search of the compiled kernel (:func:`.kernel.search`) needs about a dozen arrays that grow
+with it (:class:`~.kernel_types.Workspace`). Allocated afresh for every search, the large ones
+are mapped from the system and paged in again each time, and a growing search copies them and
+rehashes its cell table several times: on problem A (30 000 vertices) that was about a sixth of
+the plan time. So the arrays are kept, one set per state dimension, in this process: a search
+takes a set (:func:`take`), the kernel grows it where short and leaves its cell table empty,
+and the set comes back (:func:`give`) for the next search. A search that fails never gives its
+set back, so a set in the pool is always empty.
+
+A set larger than :data:`MAX_KEPT_BYTES` is not kept (the memory goes back to the system with
+it); :func:`release` drops every kept set. Threads planning at once each take their own set
+(one of them then starts from fresh arrays), so results never share arrays.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+from locopower.planning.backends.compiled.kernel_types import WORKSPACE_TYPES, Workspace
+
+__all__ = ["FIRST_VERTICES", "MAX_KEPT_BYTES", "give", "kept_bytes", "new", "release", "take"]
+
+#: Vertices a new set holds before the kernel grows it (the kernel doubles on demand).
+FIRST_VERTICES = 1 << 12
+#: A set larger than this is not kept after its search [bytes].
+MAX_KEPT_BYTES = 64 << 20
+
+_lock = threading.Lock()
+_kept: dict[int, Workspace] = {}  # state dimension -> an empty set
+
+_LINE = 64  # bytes
+_DTYPES = {"f8": np.float64, "i8": np.int64, "b1": np.bool_}
+
+
+def new(n: int, vertices: int = FIRST_VERTICES) -> Workspace:
+    """A fresh set for states of ``n`` dimensions and ``vertices`` vertices (its cell table,
+    the next power of two of at least twice as many slots, empty)."""
+    if n < 1 or vertices < 1:
+        raise ValueError(f"a workspace needs n >= 1 and vertices >= 1, got n={n}, {vertices}")
+    slots = 2
+    while slots < 2 * vertices:
+        slots *= 2
+    rows = {"heap": (vertices, 4), "goals": (1024,), "table": (slots, 4), "vs": (vertices, n)}
+    arrays = {
+        name: _aligned(rows.get(name, (vertices,)), _DTYPES[kind[:2]])
+        for name, kind in WORKSPACE_TYPES.items()
+    }
+    arrays["table"][:, 3] = -1
+    return Workspace(**arrays)
+
+
+def _aligned(shape: tuple[int, ...], dtype) -> np.ndarray:
+    """An uninitialised C-contiguous array that starts on a 64-byte boundary (a cache line).
+    numpy's own start only 16 bytes apart: a 32-byte row of the heap or the cell table would
+    then straddle two cache lines every other time, which made the kernel about 5 % slower."""
+    dtype = np.dtype(dtype)
+    nbytes = int(np.prod(shape)) * dtype.itemsize
+    raw = np.empty(nbytes + _LINE, np.uint8)
+    skip = -raw.ctypes.data % _LINE
+    return raw[skip : skip + nbytes].view(dtype).reshape(shape)
+
+
+def take(n: int) -> Workspace:
+    """An empty set for states of ``n`` dimensions: the kept one, else a new one."""
+    with _lock:
+        ws = _kept.pop(n, None)
+    return ws if ws is not None else new(n)
+
+
+def give(ws: Workspace) -> None:
+    """Keep ``ws`` (returned by a search, its cell table empty) for the next search, unless it
+    is larger than :data:`MAX_KEPT_BYTES`."""
+    if sum(a.nbytes for a in ws) > MAX_KEPT_BYTES:
+        return
+    with _lock:
+        _kept[ws.vs.shape[1]] = ws
+
+
+def kept_bytes() -> int:
+    """The memory the kept sets hold [bytes]."""
+    with _lock:
+        return sum(a.nbytes for ws in _kept.values() for a in ws)
+
+
+def release() -> None:
+    """Drop every kept set (their memory goes back to the system)."""
+    with _lock:
+        _kept.clear()
