@@ -66,7 +66,11 @@ def test_kernel_path_of_the_reference_problems(build):
     ws, nv = kt.Workspace(*out.workspace), out.nv  # (the vertices: its first nv rows)
     assert out.found >= 0
     end = best_goal_vertex(
-        ws.goals[: out.ngl].tolist(), ws.vgoal[:nv], ws.vg[:nv], ws.vtb[:nv], int(out.found),
+        ws.goals[: out.ngl].tolist(),
+        ws.vgoal[:nv],
+        ws.vg[:nv],
+        ws.vtb[:nv],
+        int(out.found),
         config.cost_rel_tolerance,
     )
     assert out.end == end

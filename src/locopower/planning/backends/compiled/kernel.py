@@ -186,8 +186,8 @@ def search(start, model, objective, goal, world, limits, t0, ws):
         end = best_goal(goals, ngl, vgoal, vg, vtb, iv[FOUND_V], limits.rtol)
     path = chain(end, vpar)
     clear_cells(table, vs, nv, vcnt, g, limits.inv_res, limits.gridded)  # (vcnt: spent)
-    return (status, iv[FOUND_V], iv[EXPANSIONS], iv[MAX_DEPTH], nv, ngl, end, path,
-            verts + (heap, goals, table))  # fmt: skip
+    ws_out = verts + (heap, goals, table)  # noqa: RUF005 (tuple concatenation: numba types it)
+    return status, iv[FOUND_V], iv[EXPANSIONS], iv[MAX_DEPTH], nv, ngl, end, path, ws_out
 
 
 @njit(cache=True)

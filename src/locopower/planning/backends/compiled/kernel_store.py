@@ -45,6 +45,8 @@ NV, HSIZE, NGL, COUNTER, EXPANSIONS, MAX_DEPTH, PRUNED, FOUND_V, STATUS = range(
 N_IV = 9
 #: The loop's return code asking for :func:`grow`.
 GROW = -1
+
+
 @njit(cache=True)
 def new_table(size):
     """An empty cell table of ``size`` slots (rows ``(kx, ky, kw, id)``, id -1: empty)."""
