@@ -146,3 +146,19 @@ def test_plans_reuse_the_set_and_threads_get_their_own():
     for r, s in zip(results, alone, strict=True):
         assert r.expansions == s.expansions and r.vertices == s.vertices
         np.testing.assert_array_equal(r.states, s.states)
+
+
+def test_a_table_much_larger_than_its_search_needed_is_shrunk_when_kept():
+    """The vertex arrays of a large search are kept whole; its cell table is replaced by one
+    sized for the last search where it is four or more times larger (a small search probing
+    a table spread over megabytes misses the caches)."""
+    workspace.release()
+    big = workspace.new(3, 1 << 16)
+    workspace.give(big, 20_000)  # (40 000 slots needed: 65 536 -> kept)
+    assert workspace.take(3).table is big.table
+    workspace.give(big, 1_000)  # (the first size, 8 192 slots: 131 072 is 16 times that)
+    kept = workspace.take(3)
+    assert kept.vs is big.vs and kept.heap is big.heap
+    assert kept.table.shape == (2 * workspace.FIRST_VERTICES, 4)
+    assert (kept.table[:, 3] == -1).all() and kept.table.ctypes.data % 64 == 0
+    workspace.release()

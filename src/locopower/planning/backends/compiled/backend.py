@@ -487,7 +487,7 @@ def solve(problem: Problem, config, inputs: KernelInputs, t0: float) -> SearchOu
         kernel=inputs.kernel,
         load_note=_load_note(setup_s + pre_s, inputs.note),
     )
-    workspace.give(ws)  # (after the last use of its views)
+    workspace.give(ws, nv)  # (after the last use of its views)
     return outcome
 
 

@@ -9,6 +9,12 @@ takes a set (:func:`take`), the kernel grows it where short and leaves its cell 
 and the set comes back (:func:`give`) for the next search. A search that fails never gives its
 set back, so a set in the pool is always empty.
 
+The cell table is kept at the size its last search needed: a table four or more times
+larger (left by an earlier, larger search) is replaced by a small one when the set comes
+back, because a small search probing a table spread over megabytes misses the caches on
+almost every probe (problem B after problem A r=0.10: about 5 % slower). The vertex arrays
+and the heap are kept whole: a search touches only their first rows.
+
 A set larger than :data:`MAX_KEPT_BYTES` is not kept (the memory goes back to the system with
 it); :func:`release` drops every kept set. Threads planning at once each take their own set
 (one of them then starts from fresh arrays), so results never share arrays.
@@ -41,16 +47,29 @@ def new(n: int, vertices: int = FIRST_VERTICES) -> Workspace:
     the next power of two of at least twice as many slots, empty)."""
     if n < 1 or vertices < 1:
         raise ValueError(f"a workspace needs n >= 1 and vertices >= 1, got n={n}, {vertices}")
-    slots = 2
-    while slots < 2 * vertices:
-        slots *= 2
-    rows = {"heap": (vertices, 4), "goals": (1024,), "table": (slots, 4), "vs": (vertices, n)}
+    rows = {"heap": (vertices, 4), "goals": (1024,), "table": (1, 4), "vs": (vertices, n)}
     arrays = {
         name: _aligned(rows.get(name, (vertices,)), _DTYPES[kind[:2]])
         for name, kind in WORKSPACE_TYPES.items()
     }
-    arrays["table"][:, 3] = -1
+    arrays["table"] = _table(vertices)
     return Workspace(**arrays)
+
+
+def _slots(vertices: int) -> int:
+    """Slots of a cell table for ``vertices`` vertices: a power of two, at least twice as many
+    (the kernel grows it at half full, :func:`.kernel_store.short`)."""
+    slots = 2
+    while slots < 2 * vertices:
+        slots *= 2
+    return slots
+
+
+def _table(vertices: int) -> np.ndarray:
+    """An empty cell table (rows ``(kx, ky, kw, id)``, id -1) for ``vertices`` vertices."""
+    table = _aligned((_slots(vertices), 4), np.int64)
+    table[:, 3] = -1
+    return table
 
 
 def _aligned(shape: tuple[int, ...], dtype) -> np.ndarray:
@@ -71,11 +90,16 @@ def take(n: int) -> Workspace:
     return ws if ws is not None else new(n)
 
 
-def give(ws: Workspace) -> None:
-    """Keep ``ws`` (returned by a search, its cell table empty) for the next search, unless it
-    is larger than :data:`MAX_KEPT_BYTES`."""
+def give(ws: Workspace, vertices: int | None = None) -> None:
+    """Keep ``ws`` (returned by a search of ``vertices`` vertices, its cell table empty) for the
+    next search, unless it is larger than :data:`MAX_KEPT_BYTES`; its table shrunk to that
+    search's size where it is four or more times larger."""
     if sum(a.nbytes for a in ws) > MAX_KEPT_BYTES:
         return
+    if vertices is not None:
+        need = _slots(max(vertices, FIRST_VERTICES))
+        if ws.table.shape[0] >= 4 * need:
+            ws = ws._replace(table=_table(max(vertices, FIRST_VERTICES)))
     with _lock:
         _kept[ws.vs.shape[1]] = ws
 
