@@ -55,6 +55,10 @@ Objective (:class:`ObjectiveBase`):
   returning bit-identical values to ``heuristics`` (see
   :mod:`locopower.planning.core.goal_distance`).
 - ``tie_break_name``: label of the tie-break cost for reports.
+- ``value_key() -> hashable | None``: a value that determines everything the objective
+  computes (two objectives with equal keys give equal costs and heuristics), so that what is
+  built from it can be shared between equal objectives of different problems (the compiled
+  backend's cost tables); ``None``: not shared.
 """
 
 from __future__ import annotations
@@ -173,6 +177,7 @@ class ObjectiveBase:
     heuristics = None
     goal_distance_scale = None
     scalar_heuristic_fn = None
+    value_key = None
 
 
 def undeclared(model, world, objective) -> str:

@@ -113,6 +113,17 @@ def _tie_break(spec: str | EdgeFn, position_dims: tuple[int, ...]) -> tuple[str,
     return spec, table[spec]
 
 
+def fn_value(fn):
+    """An edge function as a value: a method bound to an object that has a value (a model, a
+    frozen dataclass) as that object's type and value with the function, since two bound
+    methods compare their objects by identity; any other function as itself (identity)."""
+    owner = getattr(fn, "__self__", None)
+    func = getattr(fn, "__func__", None)
+    if owner is None or func is None or type(owner).__hash__ is None:
+        return fn
+    return (type(owner), owner, func)
+
+
 class BatchedObjective(ObjectiveBase):
     """Base class: scalar Objective methods implemented through the batched ones."""
 
@@ -207,6 +218,15 @@ class DistanceObjective(BatchedObjective):
         """Edge lengths ``(b,)`` [m]."""
         return self._length(edges, controls, durations_s)
 
+    def value_key(self):
+        """Declared capability (:class:`~locopower.planning.core.interfaces.ObjectiveBase`):
+        this class's value is its position dimensions and its two edge functions
+        (:func:`fn_value`); a subclass may hold more, so it is not keyed."""
+        if type(self) is not DistanceObjective:
+            return None
+        return (DistanceObjective, self.position_dims, fn_value(self._length),
+                fn_value(self._tie), self.tie_break_name)  # fmt: skip
+
     def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
         """Tie-break costs ``(b,)``."""
         return self._tie(edges, controls, durations_s)
@@ -294,6 +314,14 @@ class TimeObjective(BatchedObjective):
     def edge_costs(self, edges, controls, durations_s) -> FloatArray:
         """Edge durations ``(b,)`` [s]."""
         return duration_fn(edges, controls, durations_s)
+
+    def value_key(self):
+        """Declared capability (see :meth:`DistanceObjective.value_key`): the top speed, the
+        position and speed dimensions, the acceleration bound and the tie-break function."""
+        if type(self) is not TimeObjective:
+            return None
+        return (TimeObjective, self.max_speed_mps, self.position_dims, self.speed_dim,
+                self.max_accel_mps2, fn_value(self._tie), self.tie_break_name)  # fmt: skip
 
     def tie_break_costs(self, edges, controls, durations_s) -> FloatArray:
         """Tie-break costs ``(b,)``."""

@@ -257,7 +257,10 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
             f"robot {spec.name!r} declares no compiled edge generator (RobotSpec.kernel="
             f"{spec.kernel!r}; compiled: {', '.join(ki.TABLE_BUILDERS)}): no kernel tables"
         )
-    why = ki.objective_why(problem)
+    obj = problem.objective
+    why = shared.by_objective(
+        "why", obj, (type(model), model), lambda: ki.objective_why(problem)
+    )  # fmt: skip
     if why:
         return None, why
     if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
@@ -278,7 +281,11 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     goal, why = shared.goal_table(problem.goal, tuple(model.position_dims))
     if goal is None:
         return None, why
-    heuristic, why = ki.heuristic_arrays(problem, fold, ki.SPEED_DIMS[spec.kernel])
+    speed_dims = ki.SPEED_DIMS[spec.kernel]
+    h_key = (problem.goal, tuple(model.position_dims), fold, speed_dims)
+    heuristic, why = shared.by_objective(
+        "heuristic", obj, h_key, lambda: ki.heuristic_arrays(problem, fold, speed_dims)
+    )
     if heuristic is None:
         return None, why
     global _import_s
@@ -296,9 +303,13 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         if bad:
             raise CostQuantumError(bad)
     kt = _kernel_types()
-    objective = kt.make(
-        kt.ObjectiveTable, c_edge=arrays["c_edge"], c_tie=arrays["c_tie"], **heuristic
-    )
+    m_key = shared.model_key(spec.kernel, problem, u, d)
+    objective = shared.by_objective(
+        "table", obj, None if m_key is None else (m_key, h_key),
+        lambda: kt.make(
+            kt.ObjectiveTable, c_edge=arrays["c_edge"], c_tie=arrays["c_tie"], **heuristic
+        ),
+    )  # fmt: skip
     tables = [model_table, objective, goal, world]  # (kt.TABLES order; then the limits)
     args = (np.asarray(problem.start, dtype=float).copy(), *tables, limits)
     return KernelInputs(

@@ -84,7 +84,11 @@ def clear_cells(table, vs, nv, scratch, gdims, inv_res, gridded):
     next search of its workspace. A table much larger than the search (a workspace grown by an
     earlier, larger search) is emptied slot by slot: each vertex's own cell (the key of its
     state, from which it was entered) is found first, into ``scratch[:nv]``, and emptied after
-    all are found (emptying a slot breaks the probe sequences through it)."""
+    all are found (emptying a slot breaks the probe sequences through it).
+
+    The probe is written out here rather than calling :func:`find_cell`: a second caller of
+    that LLVM-inlined helper changed how LLVM compiled the search loop, which then ran 17 %
+    slower on problem B (the two builds interleaved in one process)."""
     size = table.shape[0]
     if size <= 16 * nv:
         table[:, 3] = -1
@@ -93,7 +97,10 @@ def clear_cells(table, vs, nv, scratch, gdims, inv_res, gridded):
     for v in range(nv):
         kx, ky, kw = cell_key(vs[v, gdims[0]], vs[v, gdims[1]], vs[v, gdims[2]], inv_res,
                               gridded)  # fmt: skip
-        _, scratch[v] = find_cell(table, kx, ky, kw, mask)
+        i = slot(kx, ky, kw, mask)
+        while not (table[i, 0] == kx and table[i, 1] == ky and table[i, 2] == kw):
+            i = (i + 1) & mask  # (every vertex's cell is in the table)
+        scratch[v] = i
     for v in range(nv):
         table[scratch[v], 3] = -1
 

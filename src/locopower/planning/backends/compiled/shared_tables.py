@@ -11,7 +11,11 @@ Each store (:class:`ValueStore`) holds at most 64 entries and is emptied when fu
 - :data:`MODELS`: :func:`model_table` of equal models and control sets, for the edge
   generators whose table does not depend on the start (:data:`START_FREE`; about 0.06 ms for
   problem B), with each problem's own objective's costs;
-- :data:`GOALS`: :func:`goal_table` of equal goals (re-planning to one goal from new starts).
+- :data:`GOALS`: :func:`goal_table` of equal goals (re-planning to one goal from new starts);
+- :data:`OBJECTIVES`: what is built from an objective that declares its value
+  (``value_key``, :class:`~locopower.planning.core.interfaces.ObjectiveBase`): whether the
+  kernel can tabulate it, its heuristic fields, its cost tables and the kernel's objective
+  table (:func:`by_objective`; about 0.04 ms for problem B).
 
 Read the shared tables, never write them. The arrays themselves are built by
 :mod:`locopower.planning.backends.compiled.tables`.
@@ -27,11 +31,15 @@ from locopower.planning.core.problem import Problem
 __all__ = [
     "GOALS",
     "MODELS",
+    "OBJECTIVES",
     "START_FREE",
     "WORLDS",
     "ValueStore",
+    "by_objective",
     "goal_table",
+    "model_key",
     "model_table",
+    "objective_key",
     "world_arrays",
     "world_table",
 ]
@@ -81,9 +89,42 @@ MODELS = ValueStore()
 #: Goal tables by goal value and position dimensions.
 GOALS = ValueStore()
 
+#: What is built from objectives of equal value, by what it is and the value of what else it
+#: depends on (:func:`by_objective`).
+OBJECTIVES = ValueStore(256)
+
 #: The edge generators (:data:`.tables.TABLE_BUILDERS`) whose model table does not depend on
 #: the start state (the car's does: its automaton starts at the start's speed and steering).
 START_FREE = frozenset({"body-frame", "arcs", "double-integrator"})
+
+
+def objective_key(objective):
+    """The objective's declared value (``value_key()``), or ``None`` (not shared)."""
+    fn = getattr(objective, "value_key", None)
+    return _hashable(fn()) if fn is not None else None
+
+
+def by_objective(what: str, objective, others, build):
+    """``build()``, shared between objectives of equal value (:func:`objective_key`) with equal
+    ``others`` (the values of everything else ``build`` reads); built every time for an
+    objective that declares no value, or with ``others`` ``None`` (not known by value).
+    ``what`` names the kind of thing built."""
+    okey = None if others is None else objective_key(objective)
+    key = None if okey is None else _hashable((what, okey, others))
+    hit = OBJECTIVES.get(key)
+    if hit is not None:
+        return hit
+    value = build()
+    OBJECTIVES.put(key, value)
+    return value
+
+
+def model_key(generator: str, problem: Problem, u, d):
+    """The value a model table is built from (:func:`model_table`), or ``None``."""
+    if generator not in START_FREE:
+        return None
+    return _hashable((generator, type(problem.model), problem.model, u.dtype.str, u.shape,
+                      u.tobytes(), d.dtype.str, d.shape, d.tobytes()))  # fmt: skip
 
 
 def _world_key(world, planar: bool):
@@ -140,14 +181,12 @@ def model_table(generator: str, problem: Problem, u, d):
     ``compiled_costs_why``)."""
     from locopower.planning.backends.compiled import kernel_types as kt
 
-    key = None
-    if generator in START_FREE:
-        key = _hashable((generator, type(problem.model), problem.model, u.dtype.str, u.shape,
-                         u.tobytes(), d.dtype.str, d.shape, d.tobytes()))  # fmt: skip
+    key = model_key(generator, problem, u, d)
     hit = MODELS.get(key)
     if hit is not None:
         table, edges0 = hit
-        return table, tables.costs(problem.objective, edges0, u, d), ""
+        obj = problem.objective
+        return table, by_objective("costs", obj, key, lambda: tables.costs(obj, edges0, u, d)), ""
     arrays, why = tables.TABLE_BUILDERS[generator](problem, u, d)
     if arrays is None:
         return None, None, why
