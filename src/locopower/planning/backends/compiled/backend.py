@@ -44,7 +44,6 @@ valid paths (the tests bound the effect: same status, same cost to 1e-9).
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import os
 import sys
@@ -90,6 +89,18 @@ class KernelInputs:
     search: Any = None  # that kernel's ``search``
     note: str = ""  # e.g. that the ahead-of-time kernel is being built
     path_shapes: Any = None  # the model's edge shapes by state, for its path_edges (the car)
+
+    def with_start(self, start: np.ndarray) -> KernelInputs:
+        """These inputs for another start state (the tables shared)."""
+        return KernelInputs(self.controls, self.durations_s, (start, *self.args[1:]),
+                            self.import_s, self.kernel, self.search, self.note,
+                            self.path_shapes)  # fmt: skip
+
+    def with_kernel(self, search, kernel: str, note: str, import_s: float) -> KernelInputs:
+        """These inputs for the kernel ``search`` of kind ``kernel`` (``dataclasses.replace``,
+        three times faster: it runs on every plan)."""
+        return KernelInputs(self.controls, self.durations_s, self.args, import_s, kernel,
+                            search, note, self.path_shapes)  # fmt: skip
 
 
 def _kernel_types():
@@ -219,26 +230,65 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
 
     The tables are built once per problem and config (a :class:`Problem` and its parts are
     immutable, and the kernel only reads its inputs) and kept on the problem, so re-planning
-    one problem costs the search only; the kernel itself is looked up on every call (the
-    ahead-of-time one may have been built since).
+    one problem costs the search only. A problem whose parts equal an earlier problem's in
+    value, its start apart, takes that problem's tables with its own start
+    (:func:`_shared_fit_key`): re-planning from new starts builds nothing. The kernel itself is
+    looked up on every call (the ahead-of-time one may have been built since).
     """
     fits = problem.__dict__.setdefault(_FITS_SLOT, {})
     hit = fits.get(config)
+    key = None
+    if hit is None:
+        from locopower.planning.backends.compiled import shared_tables as shared
+
+        key = _shared_fit_key(problem, config)
+        hit = shared.FITS.get(key)
+        if hit is not None:
+            start = np.asarray(problem.start, dtype=float).copy()
+            hit = hit.with_start(start)
+            fits[config] = hit
     if hit is not None:
         global _import_s
         search, kind, note = kernel()
         if search is None:
             return None, note
         import_s, _import_s = _import_s, 0.0
-        return dataclasses.replace(
-            hit, search=search, kernel=kind, note=note, import_s=import_s
-        ), ""
+        return hit.with_kernel(search, kind, note, import_s), ""
     inputs, why = _fit(problem, config)
     if inputs is not None:
         if len(fits) >= _MAX_FITS:
             fits.clear()
         fits[config] = inputs
+        if key is not None:
+            from locopower.planning.backends.compiled import shared_tables as shared
+
+            shared.FITS.put(key, inputs)
     return inputs, why
+
+
+def _shared_fit_key(problem: Problem, config):
+    """The value :func:`_fit`'s tables are built from, the start apart, or ``None`` (not
+    shared): the config, the model, the fixed controls and durations, the world, the goal and
+    the objective's declared value (``value_key``). Only for edge generators whose tables do not
+    depend on the start (:data:`.shared_tables.START_FREE`) and samplers whose controls are
+    fixed (an :class:`~locopower.planning.core.samplers.ExplicitSampler`'s own ``samples``)."""
+    from locopower.planning.backends.compiled import shared_tables as shared
+    from locopower.planning.core.samplers import ExplicitSampler
+    from locopower.planning.models import robot_of
+
+    model, sampler = problem.model, problem.sampler
+    spec = robot_of(model)
+    if spec is None or spec.kernel not in shared.START_FREE:
+        return None
+    if type(sampler).samples is not ExplicitSampler.samples:
+        return None
+    okey = shared.objective_key(problem.objective)
+    wkey = shared.world_key(problem.world, spec.planar)
+    if okey is None or wkey is None:
+        return None
+    u, d = sampler.controls, sampler.durations_s
+    return shared.hashed((config, okey, type(model), model, u.dtype.str, u.shape,
+                          u.tobytes(), d.tobytes(), wkey, problem.goal))  # fmt: skip
 
 
 def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:

@@ -12,6 +12,8 @@ Each store (:class:`ValueStore`) holds at most 64 entries and is emptied when fu
   generators whose table does not depend on the start (:data:`START_FREE`; about 0.06 ms for
   problem B), with each problem's own objective's costs;
 - :data:`GOALS`: :func:`goal_table` of equal goals (re-planning to one goal from new starts);
+- :data:`FITS`: all of them at once, for problems equal but for their start (re-planning
+  from new starts);
 - :data:`OBJECTIVES`: what is built from an objective that declares its value
   (``value_key``, :class:`~locopower.planning.core.interfaces.ObjectiveBase`): whether the
   kernel can tabulate it, its heuristic fields, its cost tables and the kernel's objective
@@ -29,18 +31,23 @@ from locopower.planning.backends.compiled import tables
 from locopower.planning.core.problem import Problem
 
 __all__ = [
+    "FITS",
     "GOALS",
     "MODELS",
     "OBJECTIVES",
     "START_FREE",
     "WORLDS",
+    "HashedKey",
     "ValueStore",
     "by_objective",
     "goal_table",
+    "hashable",
+    "hashed",
     "model_key",
     "model_table",
     "objective_key",
     "world_arrays",
+    "world_key",
     "world_table",
 ]
 
@@ -73,13 +80,38 @@ class ValueStore:
         return len(self._items)
 
 
-def _hashable(key):
+def hashable(key):
     """``key``, or ``None`` when a part of it cannot be hashed (then it is not shared)."""
     try:
         hash(key)
     except TypeError:
         return None
     return key
+
+
+class HashedKey:
+    """A key whose hash is computed once (a tuple's is computed on every look-up: for a key
+    holding dataclasses, a few microseconds each)."""
+
+    __slots__ = ("_hash", "key")
+
+    def __init__(self, key) -> None:
+        self.key = key
+        self._hash = hash(key)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, HashedKey) and self._hash == other._hash and self.key == other.key
+
+
+def hashed(key) -> HashedKey | None:
+    """``HashedKey(key)``, or ``None`` when a part of ``key`` cannot be hashed."""
+    try:
+        return HashedKey(key)
+    except TypeError:
+        return None
 
 
 #: World arrays and tables by world value: ``[arrays, WorldTable or None]``.
@@ -89,6 +121,9 @@ MODELS = ValueStore()
 #: Goal tables by goal value and position dimensions.
 GOALS = ValueStore()
 
+#: The compiled backend's whole kernel inputs, between problems equal in value but for their
+#: start (``backend._shared_fit_key``).
+FITS = ValueStore()
 #: What is built from objectives of equal value, by what it is and the value of what else it
 #: depends on (:func:`by_objective`).
 OBJECTIVES = ValueStore(256)
@@ -101,7 +136,7 @@ START_FREE = frozenset({"body-frame", "arcs", "double-integrator"})
 def objective_key(objective):
     """The objective's declared value (``value_key()``), or ``None`` (not shared)."""
     fn = getattr(objective, "value_key", None)
-    return _hashable(fn()) if fn is not None else None
+    return hashable(fn()) if fn is not None else None
 
 
 def by_objective(what: str, objective, others, build):
@@ -110,7 +145,7 @@ def by_objective(what: str, objective, others, build):
     objective that declares no value, or with ``others`` ``None`` (not known by value).
     ``what`` names the kind of thing built."""
     okey = None if others is None else objective_key(objective)
-    key = None if okey is None else _hashable((what, okey, others))
+    key = None if okey is None else hashable((what, okey, others))
     hit = OBJECTIVES.get(key)
     if hit is not None:
         return hit
@@ -123,22 +158,22 @@ def model_key(generator: str, problem: Problem, u, d):
     """The value a model table is built from (:func:`model_table`), or ``None``."""
     if generator not in START_FREE:
         return None
-    return _hashable((generator, type(problem.model), problem.model, u.dtype.str, u.shape,
+    return hashable((generator, type(problem.model), problem.model, u.dtype.str, u.shape,
                       u.tobytes(), d.dtype.str, d.shape, d.tobytes()))  # fmt: skip
 
 
-def _world_key(world, planar: bool):
+def world_key(world, planar: bool):
     from locopower.planning.core.world import FreeSpace, PlanarWorld
 
     if type(world) not in (PlanarWorld, FreeSpace):
         return None  # (another class: its fields need not be all it is built from)
-    return _hashable((type(world), world, planar))
+    return hashable((type(world), world, planar))
 
 
 def world_arrays(world, planar: bool = True):
     """:func:`.tables.pack_world` of ``world``, shared between equal worlds (:data:`WORLDS`):
     ``(arrays, "")`` (a new dict of the shared arrays) or ``(None, why not)``."""
-    key = _world_key(world, planar)
+    key = world_key(world, planar)
     hit = WORLDS.get(key)
     if hit is not None:
         return dict(hit[0]), ""
@@ -154,7 +189,7 @@ def world_table(world, planar: bool = True):
     why not)``; used as is by the planner's and the label kernel."""
     from locopower.planning.backends.compiled import kernel_types as kt
 
-    key = _world_key(world, planar)
+    key = world_key(world, planar)
     hit = WORLDS.get(key)
     if hit is not None and hit[1] is not None:
         return hit[1], ""
@@ -201,7 +236,7 @@ def goal_table(goal, position_dims: tuple[int, ...]):
     why not)``; shared between equal goals on equal position dimensions (:data:`GOALS`)."""
     from locopower.planning.backends.compiled import kernel_types as kt
 
-    key = _hashable((goal, tuple(position_dims)))
+    key = hashable((goal, tuple(position_dims)))
     hit = GOALS.get(key)
     if hit is not None:
         return hit, ""
