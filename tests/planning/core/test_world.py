@@ -79,3 +79,34 @@ def test_world_plot_returns_axes():
     )
     ax = w.plot(inflated=True)
     assert len(ax.patches) >= 3
+
+
+@pytest.mark.parametrize(
+    "world",
+    [
+        PlanarWorld(circles=((0.0, 0.0, 1.0), (2.0, 1.0, 0.5)), body_radius_m=0.25),
+        PlanarWorld(bounds_m=(-3.0, 3.0, -2.0, 2.0), circles=((0.0, 0.0, 1.0),)),
+        PlanarWorld(bounds_m=(-3.0, 3.0, -2.0, 2.0), body_radius_m=0.5),
+        PlanarWorld(),
+    ],
+)
+def test_a_few_positions_one_by_one_equal_the_array_test(world):
+    """Up to four positions are tested in Python floats (``_point_free``); they must give the
+    array test's verdict, on random points, points exactly on a bound or a circle's inflated
+    edge, NaN and infinities (the array test of more rows is the oracle)."""
+    rng = np.random.default_rng(11)
+    pts = [rng.uniform(-4.0, 4.0, 2).tolist() for _ in range(400)]
+    r = world.body_radius_m
+    if world.bounds_m is not None:
+        x0, x1, y0, y1 = world.bounds_m
+        pts += [[x0 + r, 0.0], [x1 - r, 0.0], [0.5, y0 + r], [0.5, y1 - r], [x1 - r, y1 - r]]
+    for cx, cy, cr in world.circles:
+        pts += [[cx + cr + r, cy], [cx, cy - cr - r], [cx, cy]]
+    nan, inf = float("nan"), float("inf")
+    pts += [[nan, 0.0], [0.0, nan], [inf, 0.0], [-inf, 5.0], [0.0, inf], [nan, nan]]
+    expected = world.positions_free(np.array(pts * 2))[: len(pts)]  # (more than four rows)
+    few = [bool(world.positions_free(np.array([q]))[0]) for q in pts]
+    assert few == expected.tolist()
+    pairs = np.array(pts[:4])
+    assert world.positions_free(pairs).tolist() == expected[:4].tolist()
+    assert world.positions_free(pairs).dtype == bool

@@ -171,6 +171,11 @@ class OccupancyGrid:
 _CHECKS = ("positions_free", "local_check", "clearance_m", "_free", "_grid_free")
 
 
+#: At most this many positions are tested one by one in Python (:meth:`PlanarWorld._point_free`)
+#: rather than as arrays.
+_FEW = 4
+
+
 @dataclass(frozen=True)
 class PlanarWorld(WorldBase):
     """Obstacles and bounds in the plane for a disc-shaped robot body.
@@ -220,6 +225,11 @@ class PlanarWorld(WorldBase):
         object.__setattr__(self, "_cx", c[:, 0].copy())
         object.__setattr__(self, "_cy", c[:, 1].copy())
         object.__setattr__(self, "_cr2", (c[:, 2] + self.body_radius_m) ** 2)
+        # The same circles as Python floats, for positions tested one at a time (_point_free).
+        object.__setattr__(
+            self, "_circle_rows", tuple(zip(self._cx.tolist(), self._cy.tolist(),
+                                            self._cr2.tolist(), strict=True))
+        )  # fmt: skip
         # Clearance bound: circles and polygon bounding circles (x, y, inflated radius) as
         # Python floats, and a round-off allowance scaled by the world's coordinates.
         r = self.body_radius_m
@@ -265,7 +275,30 @@ class PlanarWorld(WorldBase):
         p = np.asarray(positions, dtype=float)
         if p.ndim != 2 or p.shape[1] != 2:
             raise ConfigError(f"positions must have shape (k, 2); got {p.shape}.")
+        if p.shape[0] <= _FEW and not self.polygons and self.occupancy is None:
+            # (a handful, e.g. a problem's start and goal: Python floats, a few times faster)
+            return np.array([self._point_free(x, y) for x, y in p.tolist()], dtype=bool)
         return self._free(p, self.bounds_m is not None, None, range(len(self.polygons)))
+
+    def _point_free(self, x: float, y: float) -> bool:
+        """:meth:`_free` of one position against the bounds and circles (a world without
+        polygons or an image), with the same operations in the same order: the same verdict,
+        NaN and infinities included."""
+        r = self.body_radius_m
+        b = self.bounds_m
+        if b is not None and not (
+            x >= b[0] + r and x <= b[1] - r and y >= b[2] + r and y <= b[3] - r
+        ):
+            return False
+        rows = self._circle_rows
+        if b is None and not rows:
+            return math.isfinite(x) and math.isfinite(y)
+        for cx, cy, cr2 in rows:
+            dx = x - cx
+            dy = y - cy
+            if not (dx * dx + dy * dy >= cr2):
+                return False
+        return True
 
     def _free(self, p: FloatArray, use_bounds: bool, circles, polygons) -> NDArray[np.bool_]:
         """:meth:`positions_free` against the bounds (if ``use_bounds``), the circles of index
