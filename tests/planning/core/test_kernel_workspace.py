@@ -98,6 +98,7 @@ def test_new_sets_start_on_cache_lines_and_empty():
         assert a.flags.c_contiguous and a.flags.writeable, name
     assert ws.vs.shape == (100, 4) and ws.heap.shape == (100, 4)
     assert ws.table.shape == (256, 4) and (ws.table[:, 3] == -1).all()
+    assert workspace._nbytes(ws) == sum(a.nbytes for a in ws)  # (the cap's cheap count)
     with pytest.raises(ValueError, match="n >= 1"):
         workspace.new(0)
 

@@ -35,11 +35,16 @@ FIRST_VERTICES = 1 << 12
 #: A set larger than this is not kept after its search [bytes].
 MAX_KEPT_BYTES = 64 << 20
 
-_lock = threading.Lock()
-_kept: dict[int, Workspace] = {}  # state dimension -> an empty set
-
 _LINE = 64  # bytes
 _DTYPES = {"f8": np.float64, "i8": np.int64, "b1": np.bool_}
+#: Bytes per vertex of the one-dimensional vertex arrays (all but ``vs``, the state rows).
+_ROW_BYTES = sum(
+    np.dtype(_DTYPES[kind[:2]]).itemsize
+    for name, kind in WORKSPACE_TYPES.items()
+    if name not in ("vs", "heap", "goals", "table")
+)
+_lock = threading.Lock()
+_kept: dict[int, Workspace] = {}  # state dimension -> an empty set
 
 
 def new(n: int, vertices: int = FIRST_VERTICES) -> Workspace:
@@ -94,7 +99,7 @@ def give(ws: Workspace, vertices: int | None = None) -> None:
     """Keep ``ws`` (returned by a search of ``vertices`` vertices, its cell table empty) for the
     next search, unless it is larger than :data:`MAX_KEPT_BYTES`; its table shrunk to that
     search's size where it is four or more times larger."""
-    if sum(a.nbytes for a in ws) > MAX_KEPT_BYTES:
+    if _nbytes(ws) > MAX_KEPT_BYTES:
         return
     if vertices is not None:
         need = _slots(max(vertices, FIRST_VERTICES))
@@ -102,6 +107,12 @@ def give(ws: Workspace, vertices: int | None = None) -> None:
             ws = ws._replace(table=_table(max(vertices, FIRST_VERTICES)))
     with _lock:
         _kept[ws.vs.shape[1]] = ws
+
+
+def _nbytes(ws: Workspace) -> int:
+    """The memory of ``ws``'s arrays [bytes] (cheaper than summing its 15 arrays' sizes)."""
+    return (ws.vs.shape[0] * (ws.vs.shape[1] * 8 + _ROW_BYTES) + ws.heap.nbytes
+            + ws.goals.nbytes + ws.table.nbytes)  # fmt: skip
 
 
 def kept_bytes() -> int:
