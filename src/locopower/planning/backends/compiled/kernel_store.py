@@ -5,7 +5,9 @@ an array variable that is reassigned inside a loop on every iteration, which cos
 of the label search's time (the same structure as :mod:`.label_store`). Instead the loop
 returns :data:`GROW` before an expansion that might not fit (:func:`short`), the caller grows
 what is short (:func:`grow`) and calls the loop again; the loop's scalars live in the state
-vector ``iv`` (indices below).
+vector ``iv`` (indices below). The arrays themselves are the caller's, kept between searches
+(:mod:`.workspace`): the search hands them back, grown where it needed more, with its cell table
+emptied (:func:`clear_cells`).
 
 Two layouts are the planner's own (the label kernel keeps the four-array heap and the id table
 of :mod:`.kernel_parts`): the heap is one array of rows ``(f, h, counter, id)`` (the counter and
