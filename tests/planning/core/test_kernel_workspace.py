@@ -163,3 +163,22 @@ def test_a_table_much_larger_than_its_search_needed_is_shrunk_when_kept():
     assert kept.table.shape == (2 * workspace.FIRST_VERTICES, 4)
     assert (kept.table[:, 3] == -1).all() and kept.table.ctypes.data % 64 == 0
     workspace.release()
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="no fork on this platform")
+def test_a_forked_process_starts_with_no_kept_sets():
+    import os
+
+    workspace.release()
+    workspace.give(workspace.new(3))
+    assert workspace.kept_bytes() > 0
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # (the child: report what it kept, leave at once)
+        os.write(write, str(workspace.kept_bytes()).encode())
+        os._exit(0)
+    os.close(write)
+    reported = os.read(read, 64).decode()
+    os.waitpid(pid, 0)
+    assert reported == "0" and workspace.kept_bytes() > 0
+    workspace.release()

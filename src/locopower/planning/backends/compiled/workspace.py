@@ -16,12 +16,14 @@ almost every probe (problem B after problem A r=0.10: about 5 % slower). The ver
 and the heap are kept whole: a search touches only their first rows.
 
 A set larger than :data:`MAX_KEPT_BYTES` is not kept (the memory goes back to the system with
-it); :func:`release` drops every kept set. Threads planning at once each take their own set
-(one of them then starts from fresh arrays), so results never share arrays.
+it); :func:`release` drops every kept set, and a forked process starts with none. Threads
+planning at once each take their own set (one of them then starts from fresh arrays), so
+results never share arrays.
 """
 
 from __future__ import annotations
 
+import os
 import threading
 
 import numpy as np
@@ -125,3 +127,14 @@ def release() -> None:
     """Drop every kept set (their memory goes back to the system)."""
     with _lock:
         _kept.clear()
+
+
+def _after_fork_in_child() -> None:
+    """A forked process starts with a fresh lock and no kept sets (the parent's lock may have
+    been held by another of its threads at the fork)."""
+    global _lock
+    _lock = threading.Lock()
+    _kept.clear()
+
+
+os.register_at_fork(after_in_child=_after_fork_in_child)
