@@ -20,7 +20,7 @@ from locopower.planning.core.interfaces import (
     undeclared,
 )
 from locopower.planning.core.result import PlannerStatus
-from locopower.planning.core.samplers import ExplicitSampler
+from locopower.planning.core.samplers import is_fixed
 from locopower.planning.core.world import FreeSpace
 
 
@@ -145,7 +145,7 @@ class Problem:
                 "and (b,)."
             )
         # (A fixed ExplicitSampler checked its arrays when it was made.)
-        fixed = type(self.sampler).samples is ExplicitSampler.samples
+        fixed = is_fixed(self.sampler)
         if not (fixed or (np.isfinite(u).all() and np.isfinite(d).all() and (d > 0).all())):
             return PlannerStatus.INVALID_PARAMETERS, (
                 "sampler controls must be finite and durations positive and finite [s]."

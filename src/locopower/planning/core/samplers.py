@@ -106,6 +106,12 @@ class ExplicitSampler:
         return self.controls.shape[0]
 
 
+def is_fixed(sampler) -> bool:
+    """Whether ``sampler`` gives the same checked controls at every state: an
+    :class:`ExplicitSampler` (or a subclass) that keeps :meth:`ExplicitSampler.samples`."""
+    return isinstance(sampler, ExplicitSampler) and type(sampler).samples is ExplicitSampler.samples
+
+
 class GridSampler(ExplicitSampler):
     """The Cartesian product of per-dimension control values (first dimension varies slowest)."""
 

@@ -121,7 +121,7 @@ def fit_xrl(problem, objective_a, objective_b, grid_resolution) -> KernelProblem
     """Kernel arrays for an XRL problem, or ``None`` when it does not fit (see the module)."""
     from locopower.planning.core.config import grid_resolution_why
     from locopower.planning.core.kernel_spec import CompiledObjectiveProvider
-    from locopower.planning.core.samplers import ExplicitSampler
+    from locopower.planning.core.samplers import is_fixed
     from locopower.planning.models import robot_of
 
     model, sampler, goal = problem.model, problem.sampler, problem.goal
@@ -133,9 +133,7 @@ def fit_xrl(problem, objective_a, objective_b, grid_resolution) -> KernelProblem
             return None
         if obj.compiled_costs_why(model):  # another model's, or costs beyond the control
             return None
-    if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
-        ExplicitSampler.samples
-    ):
+    if not is_fixed(sampler):
         return None
     if not (goal.box_tolerance is None and goal.radius is not None):
         return None

@@ -259,9 +259,7 @@ def fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         if len(fits) >= _MAX_FITS:
             fits.clear()
         fits[config] = inputs
-        if key is not None:
-            from locopower.planning.backends.compiled import shared_tables as shared
-
+        if key is not None:  # (then ``shared`` was imported above)
             shared.FITS.put(key, inputs)
     return inputs, why
 
@@ -273,14 +271,12 @@ def _shared_fit_key(problem: Problem, config):
     depend on the start (:data:`.shared_tables.START_FREE`) and samplers whose controls are
     fixed (an :class:`~locopower.planning.core.samplers.ExplicitSampler`'s own ``samples``)."""
     from locopower.planning.backends.compiled import shared_tables as shared
-    from locopower.planning.core.samplers import ExplicitSampler
+    from locopower.planning.core.samplers import is_fixed
     from locopower.planning.models import robot_of
 
     model, sampler = problem.model, problem.sampler
     spec = robot_of(model)
-    if spec is None or spec.kernel not in shared.START_FREE:
-        return None
-    if type(sampler).samples is not ExplicitSampler.samples:
+    if spec is None or spec.kernel not in shared.START_FREE or not is_fixed(sampler):
         return None
     okey = shared.objective_key(problem.objective)
     wkey = shared.world_key(problem.world, spec.planar)
@@ -295,7 +291,7 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     """:func:`fit` without the per-problem cache."""
     from locopower.planning.backends.compiled import shared_tables as shared
     from locopower.planning.backends.compiled import tables as ki
-    from locopower.planning.core.samplers import ExplicitSampler
+    from locopower.planning.core.samplers import is_fixed
     from locopower.planning.models import robot_of
 
     model, sampler = problem.model, problem.sampler
@@ -313,9 +309,7 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
     )  # fmt: skip
     if why:
         return None, why
-    if not isinstance(sampler, ExplicitSampler) or type(sampler).samples is not (
-        ExplicitSampler.samples
-    ):
+    if not is_fixed(sampler):
         return None, f"sampler {type(sampler).__name__} is not a fixed ExplicitSampler"
     expected = (0, 1) if spec.planar else (0,)
     if tuple(model.position_dims) != expected:
@@ -353,13 +347,9 @@ def _fit(problem: Problem, config) -> tuple[KernelInputs | None, str]:
         if bad:
             raise CostQuantumError(bad)
     kt = _kernel_types()
-    m_key = shared.model_key(spec.kernel, problem, u, d)
-    objective = shared.by_objective(
-        "table", obj, None if m_key is None else (m_key, h_key),
-        lambda: kt.make(
-            kt.ObjectiveTable, c_edge=arrays["c_edge"], c_tie=arrays["c_tie"], **heuristic
-        ),
-    )  # fmt: skip
+    objective = kt.make(
+        kt.ObjectiveTable, c_edge=arrays["c_edge"], c_tie=arrays["c_tie"], **heuristic
+    )
     tables = [model_table, objective, goal, world]  # (kt.TABLES order; then the limits)
     args = (np.asarray(problem.start, dtype=float).copy(), *tables, limits)
     return KernelInputs(

@@ -16,8 +16,8 @@ Each store (:class:`ValueStore`) holds at most 64 entries and is emptied when fu
   from new starts);
 - :data:`OBJECTIVES`: what is built from an objective that declares its value
   (``value_key``, :class:`~locopower.planning.core.interfaces.ObjectiveBase`): whether the
-  kernel can tabulate it, its heuristic fields, its cost tables and the kernel's objective
-  table (:func:`by_objective`; about 0.04 ms for problem B).
+  kernel can tabulate it, its heuristic fields and its cost tables (:func:`by_objective`),
+  for problems that :data:`FITS` does not share (another world, goal or config).
 
 Read the shared tables, never write them. The arrays themselves are built by
 :mod:`locopower.planning.backends.compiled.tables`.

@@ -28,7 +28,12 @@ import threading
 
 import numpy as np
 
-from locopower.planning.backends.compiled.kernel_types import WORKSPACE_TYPES, Workspace
+from locopower.planning.backends.compiled.kernel_types import (
+    _DTYPES,  # (the kernel's dtypes)
+    WORKSPACE_TYPES,
+    Workspace,
+    parse_type,
+)
 
 __all__ = ["FIRST_VERTICES", "MAX_KEPT_BYTES", "give", "kept_bytes", "new", "release", "take"]
 
@@ -38,12 +43,12 @@ FIRST_VERTICES = 1 << 12
 MAX_KEPT_BYTES = 64 << 20
 
 _LINE = 64  # bytes
-_DTYPES = {"f8": np.float64, "i8": np.int64, "b1": np.bool_}
+_OWN_SHAPES = ("vs", "heap", "goals", "table")  # (the other arrays: one entry per vertex)
 #: Bytes per vertex of the one-dimensional vertex arrays (all but ``vs``, the state rows).
 _ROW_BYTES = sum(
-    np.dtype(_DTYPES[kind[:2]]).itemsize
+    np.dtype(_DTYPES[parse_type(kind)[0]]).itemsize
     for name, kind in WORKSPACE_TYPES.items()
-    if name not in ("vs", "heap", "goals", "table")
+    if name not in _OWN_SHAPES
 )
 _lock = threading.Lock()
 _kept: dict[int, Workspace] = {}  # state dimension -> an empty set
@@ -54,13 +59,13 @@ def new(n: int, vertices: int = FIRST_VERTICES) -> Workspace:
     the next power of two of at least twice as many slots, empty)."""
     if n < 1 or vertices < 1:
         raise ValueError(f"a workspace needs n >= 1 and vertices >= 1, got n={n}, {vertices}")
-    rows = {"heap": (vertices, 4), "goals": (1024,), "table": (1, 4), "vs": (vertices, n)}
+    rows = {"vs": (vertices, n), "heap": (vertices, 4), "goals": (1024,)}
     arrays = {
-        name: _aligned(rows.get(name, (vertices,)), _DTYPES[kind[:2]])
+        name: _aligned(rows.get(name, (vertices,)), _DTYPES[parse_type(kind)[0]])
         for name, kind in WORKSPACE_TYPES.items()
+        if name != "table"
     }
-    arrays["table"] = _table(vertices)
-    return Workspace(**arrays)
+    return Workspace(**arrays, table=_table(vertices))
 
 
 def _slots(vertices: int) -> int:
@@ -80,9 +85,10 @@ def _table(vertices: int) -> np.ndarray:
 
 
 def _aligned(shape: tuple[int, ...], dtype) -> np.ndarray:
-    """An uninitialised C-contiguous array that starts on a 64-byte boundary (a cache line).
-    numpy's own start only 16 bytes apart: a 32-byte row of the heap or the cell table would
-    then straddle two cache lines every other time, which made the kernel about 5 % slower."""
+    """An uninitialised C-contiguous array that starts on a 64-byte boundary (a cache line), so
+    that no 32-byte row of the heap or the cell table straddles two lines (numpy's own arrays
+    start only 16 bytes apart). No difference was measured on problems A and B: it is there so
+    that the rows' placement does not depend on where numpy's allocator put the array."""
     dtype = np.dtype(dtype)
     nbytes = int(np.prod(shape)) * dtype.itemsize
     raw = np.empty(nbytes + _LINE, np.uint8)
@@ -104,9 +110,9 @@ def give(ws: Workspace, vertices: int | None = None) -> None:
     if _nbytes(ws) > MAX_KEPT_BYTES:
         return
     if vertices is not None:
-        need = _slots(max(vertices, FIRST_VERTICES))
-        if ws.table.shape[0] >= 4 * need:
-            ws = ws._replace(table=_table(max(vertices, FIRST_VERTICES)))
+        floor = max(vertices, FIRST_VERTICES)
+        if ws.table.shape[0] >= 4 * _slots(floor):
+            ws = ws._replace(table=_table(floor))
     with _lock:
         _kept[ws.vs.shape[1]] = ws
 
@@ -120,7 +126,7 @@ def _nbytes(ws: Workspace) -> int:
 def kept_bytes() -> int:
     """The memory the kept sets hold [bytes]."""
     with _lock:
-        return sum(a.nbytes for ws in _kept.values() for a in ws)
+        return sum(_nbytes(ws) for ws in _kept.values())
 
 
 def release() -> None:
